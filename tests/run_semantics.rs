@@ -3,9 +3,9 @@
 //! 1e-6 m) — and never fails at run time for reachability or collision. Shown over every
 //! task of every example and over random programs on the palette cell.
 //!
-//! The random programs: `RANDOM_PROGRAMS` (default 48; geometric verification and the
-//! simulator's path checks cost about 0.3 s per program in a debug build on the project's
-//! 2-core machine) seeded sequences of move / pick+place / pick+stack / putin over the
+//! The random programs: `RANDOM_PROGRAMS` (default 300; the geometry, verifier and
+//! runtime crates are optimised even in the test profile, see the root Cargo.toml, so a
+//! program costs about 50 ms on the project's 2-core machine) seeded sequences of move / pick+place / pick+stack / putin over the
 //! palette example's cell, generated from a small symbolic model so they are valid; those
 //! the compiler accepts (geometry may still refuse a tall stack) are run and compared.
 //! `ROBOTC_RANDOM_PROGRAMS=1000 cargo test --release --test run_semantics` runs more.
@@ -15,7 +15,7 @@ use robotc_runtime::{simulate, Faults, Outcome, Quiet, Setup, SourceLoc};
 use robotc_sema::ir::TaskIr;
 use std::path::{Path, PathBuf};
 
-const RANDOM_PROGRAMS: usize = 48;
+const RANDOM_PROGRAMS: usize = 300;
 
 fn examples() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
@@ -34,9 +34,15 @@ struct Checked {
     ir: robotc_sema::ir::Ir,
     errors: Vec<String>,
     scenes: Vec<Option<Vec<robotc_sema::ir::PoseRecord>>>,
+    /// The robot model verified and simulated instead of the cell's (`--robot`).
+    robot: Option<&'static str>,
 }
 
 fn check(name: &str, text: &str) -> Checked {
+    check_on(name, text, None)
+}
+
+fn check_on(name: &str, text: &str, robot: Option<&'static str>) -> Checked {
     let loaded = robotc::driver::load_str(name, text);
     let mut c = robotc::driver::check_symbolic(&loaded, None);
     let mut errors: Vec<String> = c
@@ -47,7 +53,7 @@ fn check(name: &str, text: &str) -> Checked {
         .collect();
     let mut scenes = Vec::new();
     if errors.is_empty() {
-        let (diags, s) = robotc_verify::verify_with_scenes(&c.program, &mut c.ir, None);
+        let (diags, s) = robotc_verify::verify_with_scenes(&c.program, &mut c.ir, robot);
         errors.extend(
             diags
                 .iter()
@@ -61,6 +67,7 @@ fn check(name: &str, text: &str) -> Checked {
         ir: c.ir,
         errors,
         scenes,
+        robot,
     }
 }
 
@@ -74,7 +81,7 @@ fn run(c: &Checked, t: &TaskIr) -> Outcome {
         &Setup {
             program: &c.program,
             task: t,
-            robot: None,
+            robot: c.robot,
             faults: &faults,
             locate: &locate,
         },
@@ -230,8 +237,11 @@ fn random_palette_programs_end_where_the_compiler_predicted() {
                         let mut rng = SplitMix64::new(0x5eed_0000 + i as u64);
                         let len = 1 + (rng.next_u64() % 4) as usize;
                         let text = format!("{cell}\n{}", random_task(&mut rng, len));
-                        let name = format!("random{i}.robo");
-                        let c = check(&name, &text);
+                        // The cell's IRB 140, and the same cell retargeted to the UR5e and
+                        // the iiwa (as `--robot` does), in turn.
+                        let robot = [None, Some("ur5e"), Some("kuka_iiwa14")][i % 3];
+                        let name = format!("random{i}-{}.robo", robot.unwrap_or("irb140"));
+                        let c = check_on(&name, &text, robot);
                         if !c.errors.is_empty() {
                             refused += 1;
                             continue;

@@ -55,6 +55,10 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
         );
     }
     let (tx, rx) = mpsc::channel::<Source>();
+    // On a terminal the line editor shows the prompt (with the queue length it reads here)
+    // and waits for `ack` after each line, so a line's output comes before the next prompt.
+    let queue_len = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let (ack_tx, ack_rx) = mpsc::channel::<()>();
     match events {
         Some(path) => {
             let f = match std::fs::File::open(path) {
@@ -88,6 +92,11 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
                 let _ = tx.send(Source::End);
             });
         }
+        None if interactive => {
+            let names = session.completions();
+            let queued = std::sync::Arc::clone(&queue_len);
+            std::thread::spawn(move || line_editor(names, queued, ack_rx, tx));
+        }
         None => {
             std::thread::spawn(move || {
                 let stdin = std::io::stdin();
@@ -103,10 +112,10 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
     }
     let start = Instant::now();
     let mut out = std::io::stdout().lock();
-    let prompt = |s: &Session, out: &mut dyn Write| {
+    let prompt = |s: &Session, _out: &mut dyn Write| {
         if interactive {
-            let _ = write!(out, "robotc [{}]> ", s.queue_len());
-            let _ = out.flush();
+            queue_len.store(s.queue_len(), std::sync::atomic::Ordering::SeqCst);
+            let _ = ack_tx.send(());
         }
     };
     prompt(&session, &mut out);
@@ -200,5 +209,179 @@ fn load_grammar(session: &mut Session, path: &str, color: bool) -> Vec<String> {
                 .filter(|r| !r.anonymous)
                 .count()
         )]
+    }
+}
+
+/// Names completed at the cursor: the word under it, by prefix, from `names`.
+struct Completion {
+    names: Vec<String>,
+}
+
+impl rustyline::completion::Completer for Completion {
+    type Candidate = String;
+    fn complete(
+        &self,
+        line: &str,
+        pos: usize,
+        _ctx: &rustyline::Context<'_>,
+    ) -> rustyline::Result<(usize, Vec<String>)> {
+        Ok(complete_word(&self.names, line, pos))
+    }
+}
+impl rustyline::hint::Hinter for Completion {
+    type Hint = String;
+}
+impl rustyline::highlight::Highlighter for Completion {}
+impl rustyline::validate::Validator for Completion {}
+impl rustyline::Helper for Completion {}
+
+/// The start of the word that ends at `pos` and the names it is a prefix of (sorted,
+/// without repeats). A word is what follows the last space, quote or `|`.
+fn complete_word(names: &[String], line: &str, pos: usize) -> (usize, Vec<String>) {
+    let pos = pos.min(line.len());
+    let pos = (0..=pos)
+        .rev()
+        .find(|&i| line.is_char_boundary(i))
+        .unwrap_or(0);
+    let start = line[..pos]
+        .rfind(|c: char| c.is_whitespace() || c == '"' || c == '|' || c == '(' || c == ',')
+        .map(|i| i + 1)
+        .unwrap_or(0);
+    let word = &line[start..pos];
+    let mut found: Vec<String> = names
+        .iter()
+        .filter(|n| n.starts_with(word) && n.len() > word.len())
+        .cloned()
+        .collect();
+    found.sort();
+    found.dedup();
+    (start, found)
+}
+
+/// Where the REPL keeps its history: `$ROBOTC_HISTORY`, else `~/.robotc_history`.
+fn history_path() -> Option<std::path::PathBuf> {
+    match std::env::var_os("ROBOTC_HISTORY") {
+        Some(p) if !p.is_empty() => Some(p.into()),
+        _ => std::env::var_os("HOME").map(|h| Path::new(&h).join(".robotc_history")),
+    }
+}
+
+/// The terminal reader: a line editor with history (kept across sessions) and completion
+/// of object, slot, skill and task names and of the REPL's commands. It sends each line and
+/// waits for the main loop to have handled it before it shows the next prompt.
+fn line_editor(
+    names: Vec<String>,
+    queue_len: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    ack: mpsc::Receiver<()>,
+    tx: mpsc::Sender<Source>,
+) {
+    use rustyline::error::ReadlineError;
+    let config = rustyline::Config::builder()
+        .auto_add_history(false)
+        .history_ignore_dups(true)
+        .map(|b| b.max_history_size(1000))
+        .and_then(|b| b.map(|b| b.build()));
+    let editor = match config {
+        Ok(c) => rustyline::Editor::<Completion, rustyline::history::FileHistory>::with_config(c),
+        Err(e) => Err(e),
+    };
+    let mut editor = match editor {
+        Ok(e) => e,
+        Err(e) => {
+            // No line editor on this terminal: read plain lines.
+            eprintln!("note: no line editing ({e}); reading plain lines");
+            let stdin = std::io::stdin();
+            for line in stdin.lock().lines() {
+                let Ok(line) = line else { break };
+                if tx.send(Source::Line(line)).is_err() || ack.recv().is_err() {
+                    return;
+                }
+            }
+            let _ = tx.send(Source::End);
+            return;
+        }
+    };
+    editor.set_helper(Some(Completion { names }));
+    let history = history_path();
+    if let Some(h) = &history {
+        let _ = editor.load_history(h);
+    }
+    // The first prompt waits for the banner.
+    if ack.recv().is_err() {
+        return;
+    }
+    loop {
+        let prompt = format!(
+            "robotc [{}]> ",
+            queue_len.load(std::sync::atomic::Ordering::SeqCst)
+        );
+        match editor.readline(&prompt) {
+            Ok(line) => {
+                if !line.trim().is_empty() {
+                    let _ = editor.add_history_entry(line.as_str());
+                    if let Some(h) = &history {
+                        let _ = editor.save_history(h);
+                    }
+                }
+                if tx.send(Source::Line(line)).is_err() || ack.recv().is_err() {
+                    return;
+                }
+            }
+            // Ctrl-C clears the line, as in a shell.
+            Err(ReadlineError::Interrupted) => continue,
+            Err(_) => break,
+        }
+    }
+    let _ = tx.send(Source::End);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::complete_word;
+
+    fn names() -> Vec<String> {
+        [
+            "block1",
+            "block2",
+            "palette.L1",
+            "palette.L10",
+            "pick",
+            "place",
+            "putin",
+            "queue",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    #[test]
+    fn completes_the_word_under_the_cursor() {
+        assert_eq!(
+            complete_word(&names(), "pi", 2),
+            (0, vec!["pick".to_string()])
+        );
+        assert_eq!(
+            complete_word(&names(), "pick bl", 7),
+            (5, vec!["block1".to_string(), "block2".to_string()])
+        );
+        assert_eq!(
+            complete_word(&names(), "move block1 to palette.L1", 25),
+            (15, vec!["palette.L10".to_string()])
+        );
+        assert_eq!(
+            complete_word(&names(), "say \"pick up\" | \"pl", 21),
+            (17, vec!["place".to_string()])
+        );
+    }
+
+    #[test]
+    fn nothing_to_complete() {
+        assert_eq!(complete_word(&names(), "zz", 2), (0, vec![]));
+        // A cursor past the end or inside a character is clamped, not a panic.
+        assert_eq!(complete_word(&names(), "zü", 2).1, Vec::<String>::new());
+        assert_eq!(
+            complete_word(&names(), "qu", 99),
+            (0, vec!["queue".to_string()])
+        );
     }
 }

@@ -464,3 +464,26 @@ fn bad_event_lines_are_reported() {
     has(&s, "unknown modality `smell`");
     has(&s, "the N-best list is empty");
 }
+
+/// On a terminal: Tab completes skill and object names, the prompt shows the queue length,
+/// Up recalls the last line, Ctrl-C drops a half-typed line, and the history file keeps
+/// what was entered (tests/repl/terminal_session.py drives the REPL on a pseudo-terminal).
+#[test]
+fn on_a_terminal_lines_are_edited_completed_and_kept_in_the_history() {
+    let history = std::env::temp_dir().join(format!("robotc-history-{}", std::process::id()));
+    let _ = std::fs::remove_file(&history);
+    let out = Command::new("python3")
+        .arg("tests/repl/terminal_session.py")
+        .arg(env!("CARGO_BIN_EXE_robotc"))
+        .arg("examples/palette/main.robo")
+        .arg(&history)
+        .output()
+        .expect("python3 runs");
+    let _ = std::fs::remove_file(&history);
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

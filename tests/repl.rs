@@ -487,3 +487,22 @@ fn on_a_terminal_lines_are_edited_completed_and_kept_in_the_history() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A rejection names the queued command that made the state so, not a line of the
+/// wrapper the REPL parses a command in.
+#[test]
+fn a_rejection_cites_the_queued_command_that_made_it_so() {
+    let s = run(
+        PALETTE,
+        "pick block1\nundo\npick block1\nmove block5 to palette.L10\n",
+        "cite",
+    );
+    has(&s, "queued 1: pick block1");
+    has(
+        &s,
+        "`pick` requires hand_empty, but the gripper holds block1 since queued command 1",
+    );
+    assert!(!s.out.contains("since line"), "{}", s.out);
+    assert!(!s.out.contains("    at queued command"), "{}", s.out);
+    assert_eq!(queue(&s), vec!["pick block1".to_string()]);
+}

@@ -135,6 +135,15 @@ impl SourceMap {
             .unwrap_or("?");
         format!("{name}:{}", lc.line)
     }
+
+    /// Where a span is, for a message about another file than the one being reported on:
+    /// `file:line`, or just the file's name when its text is one line (a REPL command).
+    pub fn place(&self, span: Span) -> String {
+        match self.try_get(span.file) {
+            Some(f) if !f.text.trim_end().contains('\n') => f.name.clone(),
+            _ => self.location(span),
+        }
+    }
 }
 
 #[cfg(test)]

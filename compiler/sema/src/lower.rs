@@ -904,6 +904,8 @@ impl<'a> Lowerer<'a> {
         let shown = show_cond(self.p, c, args);
         let map = self.map;
         let since_text = |s: Option<Span>| match s {
+            // Made so in another file: a `use`d one, or an earlier REPL command.
+            Some(span) if span.file != call.file => format!(" since {}", map.place(span)),
             Some(span) => format!(" since line {}", map.line_col(span).line),
             None => " as the cell declares".to_string(),
         };

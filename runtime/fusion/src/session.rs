@@ -182,6 +182,33 @@ impl Session {
         self.run.is_some()
     }
 
+    /// The queue for viewers: each command's text and its verified steps, in order.
+    pub fn queued(&self) -> Vec<(&str, &[Step])> {
+        self.queue
+            .iter()
+            .map(|q| (q.text.as_str(), q.steps.as_slice()))
+            .collect()
+    }
+
+    /// Every step executed so far, in order (what the interpreter replays), for viewers.
+    pub fn history(&self) -> &[Step] {
+        &self.history
+    }
+
+    /// The batch being executed (each command's text and steps) and the session time its
+    /// last motion ends at, for viewers.
+    pub fn running(&self) -> Option<(Vec<(&str, &[Step])>, f64)> {
+        let r = self.run.as_ref()?;
+        let end = r.timeline.last().map_or(0.0, |m| m.end);
+        Some((
+            r.batch
+                .iter()
+                .map(|q| (q.text.as_str(), q.steps.as_slice()))
+                .collect(),
+            end,
+        ))
+    }
+
     /// The world as executed so far.
     pub fn world(&self) -> &World {
         &self.world
@@ -581,8 +608,14 @@ impl Session {
     /// them, or says why not.
     pub fn statement(&mut self, text: &str) -> Vec<String> {
         self.lines += 1;
-        let name = format!("<repl {}>", self.lines);
-        let src = format!("task repl {{\n{text}\n}}\n");
+        // Named as the command it becomes, so that a later rejection can say what made
+        // its state so ("… since queued command 1"); one line when the text is one line.
+        let name = format!("{COMMAND_FILE}{}", self.queue.len() + 1);
+        let src = if text.contains('\n') {
+            format!("task repl {{\n{text}\n}}\n")
+        } else {
+            format!("task repl {{ {text} }}")
+        };
         let id = self.map.add(name, src.clone());
         let (file, mut diags) = robotc_syntax::parse(&src, id);
         let body: Vec<ast::Stmt> = file
@@ -1077,6 +1110,10 @@ pub fn parse_say(rest: &str) -> Result<Vec<Reading>, String> {
     Ok(out)
 }
 
+/// The source name of a REPL command's text: "queued command 3" (its queue position if
+/// it is accepted); messages about later commands cite it by that name.
+const COMMAND_FILE: &str = "queued command ";
+
 /// A diagnostic in a few lines: message, the user's text under it when the span is in a
 /// REPL line, help and notes.
 pub fn render_short(d: &Diagnostic, map: &SourceMap) -> Vec<String> {
@@ -1088,7 +1125,7 @@ pub fn render_short(d: &Diagnostic, map: &SourceMap) -> Vec<String> {
     )];
     let span = d.primary_span();
     if let Some(f) = map.try_get(span.file) {
-        if !f.name.starts_with("<repl") {
+        if !f.name.starts_with(COMMAND_FILE) {
             out.push(format!("    at {}", map.location(span)));
         }
     }

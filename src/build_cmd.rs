@@ -46,6 +46,17 @@ pub fn build_main(a: &BuildArgs) -> i32 {
         return 1;
     }
     emit(&c.diagnostics, &loaded.map, a.color);
+    // The program a controller starts runs one task: `main`, else the only one — the rule
+    // of `robotc run`, the same for every target. Several and none named `main`: the user
+    // says which.
+    if a.task.is_none() && c.ir.tasks.len() > 1 && !c.ir.tasks.iter().any(|t| t.name == "main") {
+        let names: Vec<&str> = c.ir.tasks.iter().map(|t| t.name.as_str()).collect();
+        eprintln!(
+            "error: say which task to build with --task (tasks: {}), or name one `main`",
+            names.join(", ")
+        );
+        return 2;
+    }
     let Some(robot) = c.program.robots.first() else {
         eprintln!("error: the cell has no robot");
         return 1;

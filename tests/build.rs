@@ -238,3 +238,63 @@ fn builds_are_deterministic_and_leave_no_temporary_files() {
         );
     }
 }
+
+/// Which task a built program runs follows `robotc run`'s rule for every target: `main`,
+/// else the only task; several and none named `main` is exit 2 asking for `--task`, and
+/// nothing is written. With `--task` it builds, and the program runs that task.
+#[test]
+fn several_tasks_without_main_need_task_for_every_target() {
+    let dir = fresh_dir("multi");
+    let src = dir.join("multi.robo");
+    let palette = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/palette/main.robo"),
+    )
+    .unwrap();
+    let cell = &palette[..palette.find("\ntask ").expect("the example has tasks")];
+    std::fs::write(
+        &src,
+        format!(
+            "{cell}\ntask first {{ move block1 to palette.L10 }}\n\
+             task second {{ move block3 to palette.L10 }}\n"
+        ),
+    )
+    .unwrap();
+    let src = src.to_str().unwrap();
+    for robot in ["abb_irb140", "ur5e", "kuka_iiwa14"] {
+        let out_dir = dir.join(robot);
+        let o = out_dir.to_str().unwrap();
+        let out = robotc(&["build", src, "--robot", robot, "-o", o]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{robot}: {err}");
+        assert!(
+            err.contains("say which task to build with --task (tasks: first, second)"),
+            "{robot}: {err}"
+        );
+        assert!(
+            !out_dir.exists() || files_in(&out_dir).is_empty(),
+            "{robot}"
+        );
+
+        let out = robotc(&["build", src, "--robot", robot, "--task", "second", "-o", o]);
+        assert!(
+            out.status.success(),
+            "{robot}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let files = files_in(&out_dir);
+        let text: String = files
+            .iter()
+            .map(|f| std::fs::read_to_string(out_dir.join(f)).unwrap())
+            .collect();
+        // Task names appear as routine names and in the source comments (`(second)`).
+        assert!(
+            text.contains("second"),
+            "{robot}: the task `second` is built"
+        );
+        let routines = ["task_first", "def first", "taskFirst", "task first"];
+        assert!(
+            !routines.iter().any(|r| text.contains(r)),
+            "{robot}: only the chosen task is built"
+        );
+    }
+}

@@ -17,17 +17,6 @@ pub enum Segment {
     Exit { skill: SkillId, args: Vec<Value> },
 }
 
-/// The value of a skill-body term at a call (`_` has none).
-fn substitute(t: &Term, args: &[Value]) -> Option<Value> {
-    match t {
-        Term::Param(i) => args.get(*i).cloned(),
-        Term::Object(o) => Some(Value::Object(*o)),
-        Term::Slot(s) => Some(Value::Slot(*s)),
-        Term::Region(r) => Some(Value::Region(*r)),
-        Term::Wildcard => None,
-    }
-}
-
 /// The segments of a step. Lowering emits exactly one motion per primitive statement of
 /// the skill bodies, in order; if the counts do not agree (a skill changed since the IR was
 /// built), the step is checked as one skill around all its motions.
@@ -84,7 +73,7 @@ fn expand(
                 *next += 1;
             }
             SkillStmt::Call(callee, terms, _) => {
-                let sub: Vec<Value> = terms.iter().filter_map(|t| substitute(t, args)).collect();
+                let sub: Vec<Value> = terms.iter().filter_map(|t| t.value(args)).collect();
                 if !expand(p, *callee, &sub, next, out, depth + 1) {
                     return false;
                 }

@@ -953,13 +953,7 @@ fn term_of(v: &Value) -> Term {
 }
 
 fn subst(t: &Term, args: &[Value]) -> Option<Value> {
-    match t {
-        Term::Param(i) => args.get(*i).cloned(),
-        Term::Object(o) => Some(Value::Object(*o)),
-        Term::Slot(s) => Some(Value::Slot(*s)),
-        Term::Region(r) => Some(Value::Region(*r)),
-        Term::Wildcard => None,
-    }
+    t.value(args)
 }
 
 pub fn accepts(p: &Program, alts: &[TypeAlt], v: &Value) -> bool {

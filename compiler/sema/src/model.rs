@@ -249,6 +249,22 @@ pub enum Term {
     Wildcard,
 }
 
+impl Term {
+    /// The value a term stands for in a call with `args` (`None` for `_`, or a parameter
+    /// the call does not have). The one substitution of skill parameters, used by
+    /// lowering and by the runtime checks.
+    pub fn value(&self, args: &[crate::ir::Value]) -> Option<crate::ir::Value> {
+        use crate::ir::Value;
+        match self {
+            Term::Param(i) => args.get(*i).cloned(),
+            Term::Object(o) => Some(Value::Object(*o)),
+            Term::Slot(s) => Some(Value::Slot(*s)),
+            Term::Region(r) => Some(Value::Region(*r)),
+            Term::Wildcard => None,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Pred {
     Holding(Term),

@@ -425,8 +425,17 @@ fn jointtarget_deg(d: &Decl) -> Vec<f64> {
     v[0].nums()
 }
 
+/// `floor(θ / 90°)`, the RAPID manual's quadrant, with a value within
+/// `robotc_geometry::ik::FLAG_SNAP` of a multiple of 90° taken as that multiple (the
+/// compiler's documented rule: a solver's ±1e-17 for an exact 0° must not flip cf4).
 fn quarter(rad: f64) -> i32 {
-    (rad / std::f64::consts::FRAC_PI_2).floor() as i32
+    let q = std::f64::consts::FRAC_PI_2;
+    let n = (rad / q).round();
+    if (rad - n * q).abs() < robotc_geometry::ik::FLAG_SNAP {
+        n as i32
+    } else {
+        (rad / q).floor() as i32
+    }
 }
 
 /// Reads every target back and compares it with the plan and with forward kinematics of

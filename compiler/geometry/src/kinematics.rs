@@ -76,6 +76,28 @@ impl Frame {
     }
 }
 
+/// The partial products of the last query of [`RobotModel::fk_frame_shared`]:
+/// `frames[k]` is the frame after joints `1..=k` of `q`, valid for `k ≤ valid`.
+pub(crate) struct SharedFk {
+    q: [f64; 6],
+    frames: [Frame; 7],
+    valid: usize,
+}
+
+impl SharedFk {
+    pub(crate) fn new() -> SharedFk {
+        let id = Frame {
+            r: Matrix3::identity(),
+            p: Vector3::zeros(),
+        };
+        SharedFk {
+            q: [0.0; 6],
+            frames: [id; 7],
+            valid: 0,
+        }
+    }
+}
+
 /// One joint of the chain folded for [`RobotModel::fk_frame`]: the joint origin's rotation
 /// times the joint rotation is `a + sin θ·b + (1 − cos θ)·c` (Rodrigues' formula with the
 /// origin multiplied in: `a = R_o`, `b = R_o·K`, `c = R_o·K²`, `K` the axis' cross-product
@@ -228,6 +250,33 @@ impl RobotModel {
         for (j, &v) in self.folded.joints.iter().zip(q) {
             j.advance(&mut t, v);
         }
+        let f = &self.folded.flange;
+        Frame {
+            r: mul3(&t.r, &f.r),
+            p: t.p + mul3v(&t.r, &f.p),
+        }
+    }
+
+    /// [`RobotModel::fk_frame`] of a 6-joint chain for a sequence of queries that share
+    /// leading joint values (the branches of a closed-form solution share joint 1, the two
+    /// wrist solutions of a spherical wrist joints 1–3): the partial products of the
+    /// longest prefix equal (bit for bit) to the previous query's are reused. Exactly the
+    /// same operations on the same inputs as `fk_frame`, so the result is bit-identical.
+    pub(crate) fn fk_frame_shared(&self, q: &[f64; 6], cache: &mut SharedFk) -> Frame {
+        if self.folded.joints.len() != 6 {
+            return self.fk_frame(q);
+        }
+        let mut l = 0;
+        while l < cache.valid && q[l].to_bits() == cache.q[l].to_bits() {
+            l += 1;
+        }
+        let mut t = cache.frames[l];
+        for (k, (joint, &v)) in self.folded.joints.iter().zip(q).enumerate().skip(l) {
+            joint.advance(&mut t, v);
+            cache.frames[k + 1] = t;
+            cache.q[k] = v;
+        }
+        cache.valid = 6;
         let f = &self.folded.flange;
         Frame {
             r: mul3(&t.r, &f.r),

@@ -99,13 +99,29 @@ pub fn from_xyz_rotation_vector(xyz: [f64; 3], rv: [f64; 3]) -> Pose {
     )
 }
 
+/// Below this magnitude a component of a unit quaternion is rounding noise for the choice of
+/// its canonical sign. Closed-form and numeric solutions, and the products of the
+/// frame chain, carry errors of a few 1e-16 per component; a `w` of ±1e-17 is a half turn
+/// whose sign the last bits of a computation decide. 1e-12 is far above that noise and far
+/// below anything that prints (the IR prints 4 decimals, the RAPID backend 6–9), and either
+/// sign is the same rotation, so the choice changes no pose, only which of the two equal
+/// quadruples is written.
+pub const QUATERNION_SIGN_EPSILON: f64 = 1e-12;
+
 /// The rotation as a quaternion `[w, x, y, z]` with the canonical sign: `w > 0`, or, for a
-/// half turn (`w = 0`), the first non-zero of `x, y, z` positive.
+/// half turn (`|w|` below [`QUATERNION_SIGN_EPSILON`], rounding noise), the first of
+/// `x, y, z` whose magnitude is above it positive. So the same rotation prints the same
+/// four numbers whatever the last bits of the computation that produced it.
 pub fn quaternion_wxyz(rotation: &UnitQuaternion<f64>) -> [f64; 4] {
     let q = rotation.quaternion();
     let mut out = [q.w, q.i, q.j, q.k];
-    let first_nonzero = out.iter().copied().find(|v| *v != 0.0).unwrap_or(1.0);
-    if first_nonzero < 0.0 {
+    let sign_by = out
+        .iter()
+        .copied()
+        .find(|v| v.abs() > QUATERNION_SIGN_EPSILON)
+        // Unreachable for a unit quaternion (some component is ≥ 0.5); keep the sign as is.
+        .unwrap_or(1.0);
+    if sign_by < 0.0 {
         for v in &mut out {
             *v = -*v;
         }
@@ -113,7 +129,8 @@ pub fn quaternion_wxyz(rotation: &UnitQuaternion<f64>) -> [f64; 4] {
     out
 }
 
-/// Below this |w| a unit quaternion is a half turn up to rounding.
+/// Below this |w| a unit quaternion is a half turn up to rounding (the rotation vector's
+/// axis sign; see [`rotation_vector`]).
 const HALF_TURN_W: f64 = 1e-15;
 
 /// The rotation as a rotation vector (axis × angle) with the angle in `[0, π]`.
@@ -123,8 +140,14 @@ const HALF_TURN_W: f64 = 1e-15;
 /// π the two vectors `±axis·π` are the same rotation; the one whose first non-zero component
 /// is positive is returned, so output is deterministic.
 pub fn rotation_vector(rotation: &UnitQuaternion<f64>) -> [f64; 3] {
-    let [w, x, y, z] = quaternion_wxyz(rotation);
-    let mut v = Vector3::new(x, y, z);
+    // The sign with `w ≥ 0` (not the canonical sign above, which may make a `w` of −1e-17
+    // negative): the angle below is `2·atan2(|v|, w)` and needs `v` to go with `w ≥ 0`.
+    let q = rotation.quaternion();
+    let (w, mut v) = if q.w < 0.0 {
+        (-q.w, -q.imag())
+    } else {
+        (q.w, q.imag())
+    };
     let s = v.norm();
     if s < 1e-300 {
         return [0.0, 0.0, 0.0];
@@ -247,6 +270,35 @@ mod tests {
         assert_eq!(quaternion_wxyz(&q), [0.5, 0.5, -0.5, -0.5]);
         let half = UnitQuaternion::from_quaternion(Quaternion::new(0.0, 0.0, -1.0, 0.0));
         assert_eq!(quaternion_wxyz(&half), [0.0, 0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn quaternion_sign_ignores_rounding_noise() {
+        // A half turn about x whose `w` is rounding noise of either sign, as products of the
+        // frame chain leave it: the same four numbers come out (the IR must not depend on
+        // the last bits of the IK).
+        for w in [0.0, -0.0, 1e-17, -1e-17, 6e-17, -6e-17, 1e-13, -1e-13] {
+            for s in [1.0, -1.0] {
+                let q = Quaternion::new(s * w, -s, 0.0, 0.0);
+                let got = quaternion_wxyz(&UnitQuaternion::new_unchecked(q));
+                assert!(
+                    got[1] == 1.0 && got[2] == 0.0 && got[3] == 0.0,
+                    "w {w} s {s}: {got:?}"
+                );
+                assert!(got[0].abs() <= 1e-13);
+            }
+        }
+        // Noise in the leading imaginary part is skipped too: the sign follows y.
+        for x in [1e-17, -1e-17] {
+            for s in [1.0, -1.0] {
+                let q = Quaternion::new(s * -1e-17, s * x, s * -0.6, s * 0.8);
+                let got = quaternion_wxyz(&UnitQuaternion::new_unchecked(q));
+                assert_eq!([got[2], got[3]], [0.6, -0.8], "x {x} s {s}");
+            }
+        }
+        // Above the noise, `w` decides as before.
+        let q = UnitQuaternion::new_unchecked(Quaternion::new(-1e-9, -1.0, 0.0, 0.0));
+        assert_eq!(quaternion_wxyz(&q), [1e-9, 1.0, 0.0, 0.0]);
     }
 
     #[test]

@@ -1,10 +1,10 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, Unreachable};
-use crate::kinematics::Frame;
+use crate::kinematics::{mul3, mul3v, Frame};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Below this |sin θ5| the wrist is treated as singular: the two wrist axes that θ5
@@ -30,7 +30,7 @@ pub(super) fn solve(
             d4,
             d5,
             d6,
-        } => ur_branches([*d1, *a2, *a3, *d4, *d5, *d6], target, &seed),
+        } => ur_branches([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed),
         SolverSpec::SphericalWrist {
             a1,
             a2,
@@ -51,7 +51,7 @@ pub(super) fn solve(
                 c4: *c4,
                 offsets: *offsets_rad,
             },
-            target,
+            &frame,
             &seed,
         ),
         SolverSpec::Numeric => return model.ik_numeric(target, opts),
@@ -65,7 +65,10 @@ pub(super) fn solve(
     // The branch that misses the limits least, for the proof when nothing is in limits.
     let mut best_miss: Option<(f64, usize, f64)> = None;
     let mut geometric = 0usize;
-    for b in &branches {
+    let mut shared = crate::kinematics::SharedFk::new();
+    // The flags' per-target quantities, once per query.
+    let flags = super::config::FlagContext::new(model, target);
+    for b in branches.as_slice() {
         let principal: Branch = b.map(wrap);
         // Per joint, the in-limit representative nearest the seed (no allocation: this is
         // the hot path of path checking).
@@ -93,8 +96,9 @@ pub(super) fn solve(
             }
             continue;
         }
-        // Re-check the branch once with the URDF chain (representatives share the FK).
-        let first = if model.verify_frame(&first, &frame, opts) {
+        // Re-check the branch once with the URDF chain (representatives share the FK; so
+        // do the leading joints of consecutive branches).
+        let first = if model.verify_frame_shared(&first, &frame, opts, &mut shared) {
             first.to_vec()
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off: polish
@@ -116,10 +120,10 @@ pub(super) fn solve(
         };
         if opts.all_turns {
             for q in super::turn_variants(model, &first) {
-                push_unique(model, target, &mut solutions, q);
+                push_unique(model, &flags, &mut solutions, q);
             }
         } else {
-            push_unique(model, target, &mut solutions, first);
+            push_unique(model, &flags, &mut solutions, first);
         }
     }
 
@@ -147,11 +151,24 @@ pub(super) fn solve(
             timed_out: false,
         };
     }
-    solutions.sort_by(|a, b| a.travel_from(&seed).total_cmp(&b.travel_from(&seed)));
-    IkOutcome::Solved { solutions }
+    // Nearest the seed first: each solution's travel computed once (the same sum as
+    // `travel_from`), then a stable sort on it.
+    let mut keyed: Vec<(f64, JointSolution)> = solutions
+        .into_iter()
+        .map(|s| (s.travel_from(&seed), s))
+        .collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    IkOutcome::Solved {
+        solutions: keyed.into_iter().map(|(_, s)| s).collect(),
+    }
 }
 
-fn push_unique(model: &RobotModel, target: &Pose, out: &mut Vec<JointSolution>, q: Vec<f64>) {
+fn push_unique(
+    model: &RobotModel,
+    flags: &super::config::FlagContext,
+    out: &mut Vec<JointSolution>,
+    q: Vec<f64>,
+) {
     // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
     if out
         .iter()
@@ -160,7 +177,7 @@ fn push_unique(model: &RobotModel, target: &Pose, out: &mut Vec<JointSolution>, 
         return;
     }
     // The solution's flange is the target (just verified), so the flags need no FK.
-    let config = super::config::configuration_at(model, &q, target);
+    let config = flags.flags(model, &q);
     out.push(JointSolution { joints: q, config });
 }
 
@@ -302,16 +319,13 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// lateral offset `d4`; then θ5 and θ6 follow from the orientation, and joints 2–4 are a
 /// planar two-link problem.
 ///
-/// This composes the DH transforms as isometries. A scalar/3×3 rewrite was measured (13 %
-/// fewer instructions per query: the FK re-checks and the bookkeeping dominate) and left
-/// out because it changes the joint values in their last bits, which flips the printed
-/// sign of half-turn quaternions whose `w` is rounding noise in the examples' IR.
-fn ur_branches(p: [f64; 6], t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unreachable> {
-    let [_d1, a2, a3, d4, _d5, d6] = p;
-    let (d, a, al) = ur_dh(p);
-    let r = t.rotation.to_rotation_matrix();
-    let m = r.matrix();
-    let pos = t.translation.vector;
+/// Written in scalar trigonometry and 3×3 products (the DH rotations have `α = 0, ±90°`,
+/// whose sines and cosines are exact), with `R₁ᵀ·R` shared by both wrist branches and
+/// θ4 = θ234 − θ2 − θ3 from the rotation about the parallel axes 2–4.
+fn ur_branches(p: [f64; 6], t: &Frame, seed: &[f64]) -> Result<Branches, Unreachable> {
+    let [d1, a2, a3, d4, d5, d6] = p;
+    let m = &t.r;
+    let pos = t.p;
     let z6 = m.column(2).into_owned();
     let p05 = pos - z6 * d6;
     let rxy = p05.x.hypot(p05.y);
@@ -324,17 +338,22 @@ fn ur_branches(p: [f64; 6], t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unrea
     }
     let phi = p05.y.atan2(p05.x);
     let psi = (d4 / rxy).clamp(-1.0, 1.0).acos();
-    let mut out = Vec::with_capacity(8);
+    let mut out = Branches::new();
     let mut nearest_span = f64::INFINITY;
     let mut farthest_span: f64 = 0.0;
+    let p0 = Vector3::new(pos.x, pos.y, pos.z - d1);
     for s1 in [1.0, -1.0] {
         let t1 = phi + s1 * psi + FRAC_PI_2;
         let (sn1, cs1) = t1.sin_cos();
+        // R₁ = Rz(θ1)·Rx(90°); its transpose takes the target into frame 1.
+        let r1t = Matrix3::new(cs1, sn1, 0.0, 0.0, 0.0, 1.0, sn1, -cs1, 0.0);
+        let m1 = mul3(&r1t, m);
+        let v1 = mul3v(&r1t, &p0);
         let c5 = (z6.x * sn1 - z6.y * cs1).clamp(-1.0, 1.0);
         let acos5 = c5.acos();
         for s5 in [1.0, -1.0] {
             let t5 = s5 * acos5;
-            let sn5 = t5.sin();
+            let (sn5, cs5) = t5.sin_cos();
             let t6 = if sn5.abs() < WRIST_SINGULAR {
                 // Axes 4 and 6 are parallel: keep joint 6 where the seed has it.
                 seed[5]
@@ -344,13 +363,24 @@ fn ur_branches(p: [f64; 6], t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unrea
                 let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
                 ((-x0y * sn1 + y0y * cs1) / sn5).atan2((x0x * sn1 - y0x * cs1) / sn5)
             };
-            let t01 = dh(t1, d[0], a[0], al[0]);
-            let t45 = dh(t5, d[4], a[4], al[4]);
-            let t56 = dh(t6, d[5], a[5], al[5]);
-            let t14 = t01.inverse() * t * (t45 * t56).inverse();
-            let p13 = t14
-                .transform_point(&nalgebra::Point3::new(0.0, -d4, 0.0))
-                .coords;
+            let (sn6, cs6) = t6.sin_cos();
+            // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed; p₄₆ = (0, 0, d5) + d6·(R₅ z).
+            let r46t = Matrix3::new(
+                cs5 * cs6,
+                sn5 * cs6,
+                -sn6,
+                -cs5 * sn6,
+                -sn5 * sn6,
+                -cs6,
+                -sn5,
+                cs5,
+                0.0,
+            );
+            let p46 = Vector3::new(-d6 * sn5, d6 * cs5, d5);
+            let r14 = mul3(&m1, &r46t);
+            let p14 = v1 - mul3v(&r14, &p46);
+            let p13 = p14 - r14.column(1) * d4;
+            let t234 = r14[(1, 0)].atan2(r14[(0, 0)]);
             let span = p13.x.hypot(p13.y);
             nearest_span = nearest_span.min(span);
             farthest_span = farthest_span.max(span);
@@ -363,12 +393,7 @@ fn ur_branches(p: [f64; 6], t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unrea
                 let t3 = s3 * acos3;
                 let (sn3, cs3) = t3.sin_cos();
                 let t2 = p13.y.atan2(p13.x) - (a3 * sn3).atan2(a2 + a3 * cs3);
-                let t12 = dh(t2, d[1], a[1], al[1]);
-                let t23 = dh(t3, d[2], a[2], al[2]);
-                let t34 = (t12 * t23).inverse() * t14;
-                let m34 = t34.rotation.to_rotation_matrix();
-                let t4 = m34.matrix()[(1, 0)].atan2(m34.matrix()[(0, 0)]);
-                out.push([t1, t2, t3, t4, t5, t6]);
+                out.push([t1, t2, t3, t234 - t2 - t3, t5, t6]);
             }
         }
     }
@@ -390,6 +415,36 @@ fn ur_branches(p: [f64; 6], t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unrea
         });
     }
     Ok(out)
+}
+
+/// Up to 8 branches, without allocation.
+struct Branches {
+    q: [Branch; 8],
+    n: usize,
+}
+
+impl Branches {
+    fn new() -> Branches {
+        Branches {
+            q: [[0.0; 6]; 8],
+            n: 0,
+        }
+    }
+
+    fn push(&mut self, b: Branch) {
+        if self.n < 8 {
+            self.q[self.n] = b;
+            self.n += 1;
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    fn as_slice(&self) -> &[Branch] {
+        &self.q[..self.n]
+    }
 }
 
 /// Parameters of an ortho-parallel arm with a spherical wrist. The solver's zero has the
@@ -428,12 +483,11 @@ impl SwParams {
 }
 
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
-/// vendor's angles, or a proof that none exists. Quaternion arithmetic, for the same reason
-/// as [`ur_branches`]: the joint values must not move in their last bits (a wrist angle of
-/// ±1e-17 decides ABB's cf4 in the examples' IR).
-fn sw_branches(p: &SwParams, t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unreachable> {
-    let rot = t.rotation;
-    let c = t.translation.vector - rot * Vector3::new(0.0, 0.0, p.c4);
+/// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
+/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`.
+fn sw_branches(p: &SwParams, t: &Frame, seed: &[f64]) -> Result<Branches, Unreachable> {
+    let rot = &t.r;
+    let c = t.p - rot.column(2) * p.c4;
     let rho2 = c.x * c.x + c.y * c.y - p.b * p.b;
     if rho2 < 0.0 {
         return Err(Unreachable::TooClose {
@@ -447,13 +501,15 @@ fn sw_branches(p: &SwParams, t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unre
     let psi = p.a2.atan2(p.c3);
     let zz = c.z - p.c1;
     let (smax, smin) = (p.c2 + k, (p.c2 - k).abs());
-    let mut out = Vec::with_capacity(8);
-    let mut spans = Vec::with_capacity(2);
-    for r in [rho, -rho] {
-        let t1 = c.y.atan2(c.x) - p.b.atan2(r);
+    let mut out = Branches::new();
+    let mut spans = [f64::NAN; 2];
+    let azimuth = c.y.atan2(c.x);
+    for (ri, r) in [rho, -rho].into_iter().enumerate() {
+        let t1 = azimuth - p.b.atan2(r);
+        let (sn1, cs1) = t1.sin_cos();
         let rr = r - p.a1;
         let s2 = rr * rr + zz * zz;
-        spans.push(s2.sqrt());
+        spans[ri] = s2.sqrt();
         let cos3 = (s2 - p.c2 * p.c2 - k * k) / (2.0 * p.c2 * k);
         if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&cos3) {
             continue;
@@ -466,24 +522,34 @@ fn sw_branches(p: &SwParams, t: &Pose, seed: &[f64]) -> Result<Vec<Branch>, Unre
             let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
             let t2 = rr.atan2(zz) - wx.atan2(wz);
             // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
-            let r03 = rz(t1) * ry(t2 + t3);
-            let m: Matrix3<f64> = *Rotation3::from(r03.inverse() * rot).matrix();
+            let (sa, ca) = (t2 + t3).sin_cos();
+            // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ.
+            let r03t = Matrix3::new(
+                ca * cs1,
+                ca * sn1,
+                -sa,
+                -sn1,
+                cs1,
+                0.0,
+                sa * cs1,
+                sa * sn1,
+                ca,
+            );
+            let m = mul3(&r03t, rot);
             let sb = m[(0, 2)].hypot(m[(1, 2)]);
             let seed_t4 = seed[3] + p.offsets[3];
             let seed_t6 = seed[5] + p.offsets[5];
             if sb < WRIST_SINGULAR {
-                let wrists: [(f64, f64, f64); 1] = if m[(2, 2)] > 0.0 {
+                let (t4, t5, t6) = if m[(2, 2)] > 0.0 {
                     // θ5 = 0: only θ4 + θ6 is determined.
                     let sum = m[(1, 0)].atan2(m[(0, 0)]);
-                    [(seed_t4, 0.0, sum - seed_t4)]
+                    (seed_t4, 0.0, sum - seed_t4)
                 } else {
                     // θ5 = π: only θ4 − θ6 is determined.
                     let diff = (-m[(0, 1)]).atan2(m[(1, 1)]);
-                    [(diff + seed_t6, PI, seed_t6)]
+                    (diff + seed_t6, PI, seed_t6)
                 };
-                for (t4, t5, t6) in wrists {
-                    out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
-                }
+                out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
                 continue;
             }
             let t5 = sb.atan2(m[(2, 2)]);

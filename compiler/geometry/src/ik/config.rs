@@ -81,13 +81,49 @@ pub enum Configuration {
     },
 }
 
+/// Angles (rad) and lengths (m) within this of a flag's boundary are taken to be on it.
+///
+/// A flag is a step function of a joint value (`floor(θ / 90°)`, the sign of θ or sin θ,
+/// which side of a line the wrist centre is on). At the boundary itself the value is
+/// usually exact in the source (an axis at 0°, a wrist centre on axis 1), but the solver
+/// returns it as ±1e-17 or ±1e-15 depending on the last bits of its arithmetic, and a flag
+/// taken from that noise flips between two solvers that agree to the last printed digit.
+/// 1e-9 is the accuracy every solution is held to (the FK re-check accepts 1e-9 m and
+/// 1e-9 rad), six orders of magnitude above the closed-form solvers' rounding, and far
+/// below anything a controller resolves (1e-9 rad is 1 nm at a metre; pendants show
+/// 1e-4°). Within it the value is snapped onto the boundary, which then counts as the
+/// upper side (`floor` of an exact multiple of 90°, "not negative").
+pub const FLAG_SNAP: f64 = 1e-9;
+
+/// `v`, or 0 when it is within [`FLAG_SNAP`] of 0.
+fn snap(v: f64) -> f64 {
+    if v.abs() < FLAG_SNAP {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// `floor(a / 90°)`, with `a` within [`FLAG_SNAP`] of a multiple of 90° taken as that
+/// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
-    (a / FRAC_PI_2).floor() as i32
+    let x = a / FRAC_PI_2;
+    let n = x.round();
+    if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
+        n as i32
+    } else {
+        x.floor() as i32
+    }
+}
+
+/// Whether `v` is negative beyond the snap: a value within [`FLAG_SNAP`] of 0 is not.
+fn negative(v: f64) -> bool {
+    v <= -FLAG_SNAP
 }
 
 fn neg_bits(q: &[f64]) -> u32 {
     q.iter().enumerate().fold(0, |acc, (i, v)| {
-        if *v < 0.0 && i < 32 {
+        if negative(*v) && i < 32 {
             acc | (1 << i)
         } else {
             acc
@@ -110,41 +146,92 @@ pub(super) fn configuration(model: &RobotModel, q: &[f64]) -> Configuration {
 
 /// The flags of `q` whose flange pose `flange` is already known (the IK target).
 pub(super) fn configuration_at(model: &RobotModel, q: &[f64], flange: &Pose) -> Configuration {
-    match (model.info.configuration, &model.info.solver) {
-        (ConfigurationKind::Ur, SolverSpec::Ur { d6, .. }) if q.len() == 6 => ur(flange, q, *d6),
-        (
-            ConfigurationKind::Abb,
-            SolverSpec::SphericalWrist {
+    FlagContext::new(model, flange).flags(model, q)
+}
+
+/// What the flags of every solution of one IK query share: the quantities that depend on
+/// the flange pose only (the UR wrist point's azimuth, the ABB wrist centre), computed
+/// once per query instead of once per solution. [`FlagContext::flags`] gives exactly what
+/// [`configuration_at`] gives (the same operations in the same order).
+pub(super) enum FlagContext {
+    /// UR: the azimuth of the wrist-1 point.
+    Ur { phi: f64 },
+    /// ABB: the wrist centre, and the solver's a1, c1 and joint offsets.
+    Abb {
+        wc: nalgebra::Vector3<f64>,
+        a1: f64,
+        c1: f64,
+        offsets: [f64; 6],
+    },
+    /// KUKA LBR and generic robots: from the joints alone.
+    Joints,
+}
+
+impl FlagContext {
+    pub(super) fn new(model: &RobotModel, t: &Pose) -> FlagContext {
+        match (model.info.configuration, &model.info.solver) {
+            (ConfigurationKind::Ur, SolverSpec::Ur { d6, .. }) => {
+                let z6 = t.rotation * nalgebra::Vector3::z();
+                let p05 = t.translation.vector - z6 * *d6;
+                FlagContext::Ur {
+                    phi: p05.y.atan2(p05.x),
+                }
+            }
+            (
+                ConfigurationKind::Abb,
+                SolverSpec::SphericalWrist {
+                    a1,
+                    c1,
+                    c4,
+                    offsets_rad,
+                    ..
+                },
+            ) => FlagContext::Abb {
+                wc: t.translation.vector - t.rotation * nalgebra::Vector3::new(0.0, 0.0, *c4),
+                a1: *a1,
+                c1: *c1,
+                offsets: *offsets_rad,
+            },
+            _ => FlagContext::Joints,
+        }
+    }
+
+    pub(super) fn flags(&self, model: &RobotModel, q: &[f64]) -> Configuration {
+        match self {
+            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q),
+            FlagContext::Abb {
+                wc,
                 a1,
                 c1,
-                c4,
-                offsets_rad,
-                ..
+                offsets,
+            } if q.len() == 6 => abb(wc, q, *a1, *c1, offsets),
+            _ => match model.info.configuration {
+                ConfigurationKind::KukaLbr if q.len() == 7 => {
+                    let bit = |v: f64, b: u8| if negative(v) { 1u8 << b } else { 0 };
+                    Configuration::KukaLbr {
+                        status: bit(q[1], 0) | bit(q[3], 1) | bit(q[5], 2),
+                        turn: neg_bits(q) as u8,
+                        e1_rad: q[2],
+                    }
+                }
+                _ => Configuration::Generic { turn: neg_bits(q) },
             },
-        ) if q.len() == 6 => abb(flange, q, *a1, *c1, *c4, offsets_rad),
-        (ConfigurationKind::KukaLbr, _) if q.len() == 7 => {
-            let bit = |v: f64, b: u8| if v < 0.0 { 1u8 << b } else { 0 };
-            Configuration::KukaLbr {
-                status: bit(q[1], 0) | bit(q[3], 1) | bit(q[5], 2),
-                turn: neg_bits(q) as u8,
-                e1_rad: q[2],
-            }
         }
-        _ => Configuration::Generic { turn: neg_bits(q) },
     }
 }
 
-fn ur(t: &Pose, q: &[f64], d6: f64) -> Configuration {
-    let z6 = t.rotation * nalgebra::Vector3::z();
-    let p05 = t.translation.vector - z6 * d6;
-    let phi = p05.y.atan2(p05.x);
+fn ur(phi: f64, q: &[f64]) -> Configuration {
+    // The shoulder angle of the branch, ±ψ in (−π, π]: ψ = 0 is the wrist point on the
+    // shoulder cylinder (both branches meet), ±π the same seen across the wrap.
     let branch = super::wrap(q[0] - phi - FRAC_PI_2);
-    let shoulder = if branch >= 0.0 {
+    let lefty = !negative(branch) || (std::f64::consts::PI + branch) < FLAG_SNAP;
+    let shoulder = if lefty {
         UrShoulder::Lefty
     } else {
         UrShoulder::Righty
     };
-    let s3 = q[2].sin();
+    // sin θ near 0 means θ near 0 or π, where sin has slope ±1: snapping sin is snapping θ.
+    let s3 = snap(q[2].sin());
     let up = if shoulder == UrShoulder::Lefty {
         s3 > 0.0
     } else {
@@ -153,7 +240,7 @@ fn ur(t: &Pose, q: &[f64], d6: f64) -> Configuration {
     Configuration::Ur {
         shoulder,
         elbow: if up { UrElbow::Up } else { UrElbow::Down },
-        wrist: if q[4].sin() >= 0.0 {
+        wrist: if snap(q[4].sin()) >= 0.0 {
             UrWrist::Positive
         } else {
             UrWrist::Negative
@@ -161,22 +248,123 @@ fn ur(t: &Pose, q: &[f64], d6: f64) -> Configuration {
     }
 }
 
-fn abb(t: &Pose, q: &[f64], a1: f64, c1: f64, c4: f64, offsets: &[f64; 6]) -> Configuration {
-    let wc = t.translation.vector - t.rotation * nalgebra::Vector3::new(0.0, 0.0, c4);
+fn abb(
+    wc: &nalgebra::Vector3<f64>,
+    q: &[f64],
+    a1: f64,
+    c1: f64,
+    offsets: &[f64; 6],
+) -> Configuration {
     let (s1, c1a) = q[0].sin_cos();
     // Wrist centre in the arm plane: r forward along the direction joint 1 faces.
     let r = wc.x * c1a + wc.y * s1;
-    let behind_axis1 = r < 0.0;
+    // Distances (m) in the arm plane: within FLAG_SNAP (1 nm) of a boundary, the wrist
+    // centre is on it (on axis 1, on the lower arm's line), which counts as in front.
+    let behind_axis1 = negative(r);
     // Relative to the lower arm (the line through axes 2 and 3): the forward normal of the
     // lower arm, in the (r, z) plane, is (cos θ2, −sin θ2) with θ2 measured from vertical.
     let t2 = q[1] + offsets[1];
     let (rr, zz) = (r - a1, wc.z - c1);
-    let behind_lower_arm = rr * t2.cos() - zz * t2.sin() < 0.0;
-    let axis5_negative = q[4] + offsets[4] < 0.0;
+    let behind_lower_arm = negative(rr * t2.cos() - zz * t2.sin());
+    let axis5_negative = negative(q[4] + offsets[4]);
     Configuration::Abb {
         cf1: quarter(q[0]),
         cf4: quarter(q[3]),
         cf6: quarter(q[5]),
         cfx: 4 * behind_axis1 as i32 + 2 * behind_lower_arm as i32 + axis5_negative as i32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn flags(robot: &str, q: &[f64]) -> Configuration {
+        configuration(&RobotModel::shipped(robot).unwrap(), q)
+    }
+
+    /// Rounding noise around a flag boundary, the values solvers return for an exact 0.
+    const NOISE: [f64; 7] = [0.0, -0.0, 1e-17, -1e-17, 4e-16, -4e-16, -1e-12];
+
+    #[test]
+    fn quarter_snaps_to_exact_multiples_only() {
+        for n in -4..=4 {
+            let b = n as f64 * FRAC_PI_2;
+            for e in NOISE {
+                assert_eq!(quarter(b + e), n, "{n}·90° + {e}");
+            }
+            // Beyond the snap the floor decides as before.
+            assert_eq!(quarter(b - 1e-6), n - 1);
+            assert_eq!(quarter(b + 1e-6), n);
+        }
+        assert_eq!(quarter(f64::NAN), 0);
+        assert_eq!(quarter(f64::INFINITY), i32::MAX);
+    }
+
+    #[test]
+    fn abb_flags_do_not_follow_noise() {
+        // The palette's IRB 140 pose with axis 4 at rounding noise (cf4 used to be 0 or −1).
+        let base = [0.3, 0.4, -0.2, 0.0, 0.7, FRAC_PI_2];
+        let want = flags("abb_irb140", &base);
+        assert!(matches!(
+            want,
+            Configuration::Abb {
+                cf1: 0,
+                cf4: 0,
+                cf6: 1,
+                ..
+            }
+        ));
+        for e in NOISE {
+            let mut q = base;
+            q[3] = e;
+            q[5] = FRAC_PI_2 + e;
+            assert_eq!(flags("abb_irb140", &q), want, "noise {e}");
+        }
+        // Axis 5 at noise: not negative.
+        let mut q = base;
+        q[4] = -1e-17;
+        let Configuration::Abb { cfx, .. } = flags("abb_irb140", &q) else {
+            panic!()
+        };
+        assert_eq!(cfx & 1, 0);
+        // A real negative angle still counts.
+        q[3] = -1e-6;
+        q[4] = -1e-6;
+        let Configuration::Abb { cf4, cfx, .. } = flags("abb_irb140", &q) else {
+            panic!()
+        };
+        assert_eq!((cf4, cfx & 1), (-1, 1));
+    }
+
+    #[test]
+    fn kuka_and_generic_bits_do_not_follow_noise() {
+        for e in NOISE {
+            let q = [e, e, 0.5, e, 0.0, e, e];
+            let Configuration::KukaLbr { status, turn, .. } = flags("kuka_iiwa14", &q) else {
+                panic!()
+            };
+            assert_eq!((status, turn), (0, 0), "noise {e}");
+        }
+        let q = [0.0, -1e-6, 0.5, -1e-6, 0.0, 0.0, -1e-6];
+        let Configuration::KukaLbr { status, turn, .. } = flags("kuka_iiwa14", &q) else {
+            panic!()
+        };
+        assert_eq!((status, turn), (0b011, 0b100_1010));
+        assert_eq!(neg_bits(&[-1e-17, -1e-3, 1e-17]), 0b10);
+    }
+
+    #[test]
+    fn ur_flags_do_not_follow_noise() {
+        // θ3 and θ5 at 0 and at π (sin θ is rounding noise there: sin π = 1.2e-16).
+        for (t3, t5) in [(0.0, 0.0), (PI, PI), (0.0, PI), (PI, 0.0)] {
+            let base = [0.2, -1.0, t3, -0.5, t5, 0.3];
+            let want = flags("ur5e", &base);
+            for e in NOISE {
+                let q = [0.2, -1.0, t3 + e, -0.5, t5 + e, 0.3];
+                assert_eq!(flags("ur5e", &q), want, "θ3 {t3} θ5 {t5} noise {e}");
+            }
+        }
     }
 }

@@ -14,7 +14,7 @@ mod config;
 mod numeric;
 
 pub(crate) use closed::closed_form_fk;
-pub use config::{Configuration, UrElbow, UrShoulder, UrWrist};
+pub use config::{Configuration, UrElbow, UrShoulder, UrWrist, FLAG_SNAP};
 
 use crate::kinematics::Frame;
 use crate::model::{RobotModel, SolverSpec};
@@ -269,6 +269,24 @@ impl RobotModel {
         let (dp, da) = got.distance(target);
         // Closed-form solutions are exact up to rounding; allow the tolerance or 1e-9,
         // whichever is larger, so a tight numeric tolerance does not reject them.
+        dp <= opts.position_tolerance_m.max(1e-9) && da <= opts.orientation_tolerance_rad.max(1e-9)
+    }
+
+    /// [`RobotModel::verify_frame`] for the 6-joint closed-form branches, with the FK's
+    /// partial products shared between consecutive calls ([`RobotModel::fk_frame_shared`]:
+    /// bit-identical to `fk_frame`).
+    pub(crate) fn verify_frame_shared(
+        &self,
+        q: &[f64; 6],
+        target: &Frame,
+        opts: &IkOptions,
+        cache: &mut crate::kinematics::SharedFk,
+    ) -> bool {
+        if q.len() != self.dof() || !self.within_limits(q, 1e-12) {
+            return false;
+        }
+        let got = self.fk_frame_shared(q, cache);
+        let (dp, da) = got.distance(target);
         dp <= opts.position_tolerance_m.max(1e-9) && da <= opts.orientation_tolerance_rad.max(1e-9)
     }
 

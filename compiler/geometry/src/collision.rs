@@ -234,6 +234,137 @@ pub struct CollisionWorld<'m> {
     /// Per obstacle, for a box: its half extents and the inverse of its pose, for the exact
     /// sphere-against-box broad phase.
     obstacle_boxes: Vec<Option<([f64; 3], Pose)>>,
+    /// Per obstacle, an axis-aligned box (base frame) containing it, widened by twice the
+    /// margin: exact for a box, its bounding sphere's for the others.
+    obstacle_aabbs: Vec<Aabb>,
+    /// The bounding-volume tree over `obstacle_aabbs`, built at the first query after the
+    /// obstacles changed.
+    tree: std::sync::OnceLock<ObstacleTree>,
+}
+
+/// An axis-aligned box in the base frame (m).
+#[derive(Debug, Clone, Copy)]
+struct Aabb {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Aabb {
+    /// The box `centre ± half`; unbounded if any number is not finite, so that a NaN
+    /// never lets the tree prune what the exact tests would have looked at.
+    fn around(centre: &Vector3<f64>, half: [f64; 3]) -> Aabb {
+        if !(centre.iter().all(|v| v.is_finite()) && half.iter().all(|v| v.is_finite())) {
+            return Aabb {
+                min: [f64::NEG_INFINITY; 3],
+                max: [f64::INFINITY; 3],
+            };
+        }
+        Aabb {
+            min: [centre.x - half[0], centre.y - half[1], centre.z - half[2]],
+            max: [centre.x + half[0], centre.y + half[1], centre.z + half[2]],
+        }
+    }
+
+    fn merge(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: [0, 1, 2].map(|i| self.min[i].min(o.min[i])),
+            max: [0, 1, 2].map(|i| self.max[i].max(o.max[i])),
+        }
+    }
+
+    /// Overlap, closed: touching boxes overlap, and NaN bounds never prune (every
+    /// comparison with NaN is false, so `disjoint` stays false).
+    fn overlaps(&self, o: &Aabb) -> bool {
+        let disjoint = (0..3).any(|i| self.max[i] < o.min[i] || o.max[i] < self.min[i]);
+        !disjoint
+    }
+}
+
+/// A bounding-volume hierarchy over the obstacles' boxes (median split on the longest
+/// axis, up to 4 obstacles per leaf), so a moving shape meets only the obstacles near it
+/// instead of all of them.
+struct ObstacleTree {
+    nodes: Vec<TreeNode>,
+    /// Obstacle indices, each leaf a range of it.
+    order: Vec<usize>,
+}
+
+struct TreeNode {
+    aabb: Aabb,
+    /// Leaf: `order[start..end]`; inner node: children `start` and `end`.
+    start: usize,
+    end: usize,
+    leaf: bool,
+}
+
+impl ObstacleTree {
+    fn build(aabbs: &[Aabb]) -> ObstacleTree {
+        let mut t = ObstacleTree {
+            nodes: Vec::with_capacity(aabbs.len().max(1)),
+            order: (0..aabbs.len()).collect(),
+        };
+        if !aabbs.is_empty() {
+            t.split(aabbs, 0, aabbs.len());
+        }
+        t
+    }
+
+    /// Builds the node for `order[from..to]` and returns its index.
+    fn split(&mut self, aabbs: &[Aabb], from: usize, to: usize) -> usize {
+        let bounds = self.order[from + 1..to]
+            .iter()
+            .fold(aabbs[self.order[from]], |b, &i| b.merge(&aabbs[i]));
+        let me = self.nodes.len();
+        self.nodes.push(TreeNode {
+            aabb: bounds,
+            start: from,
+            end: to,
+            leaf: true,
+        });
+        if to - from <= 4 {
+            return me;
+        }
+        let axis = (0..3)
+            .max_by(|&a, &b| {
+                (bounds.max[a] - bounds.min[a]).total_cmp(&(bounds.max[b] - bounds.min[b]))
+            })
+            .unwrap_or(0);
+        let centre = |i: usize| aabbs[i].min[axis] + aabbs[i].max[axis];
+        self.order[from..to].sort_by(|&a, &b| centre(a).total_cmp(&centre(b)).then(a.cmp(&b)));
+        let mid = from + (to - from) / 2;
+        let left = self.split(aabbs, from, mid);
+        let right = self.split(aabbs, mid, to);
+        self.nodes[me] = TreeNode {
+            aabb: bounds,
+            start: left,
+            end: right,
+            leaf: false,
+        };
+        me
+    }
+
+    /// Calls `f` with every obstacle whose box overlaps `q`.
+    fn query(&self, q: &Aabb, stack: &mut Vec<usize>, mut f: impl FnMut(usize)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        stack.clear();
+        stack.push(0);
+        while let Some(at) = stack.pop() {
+            let n = &self.nodes[at];
+            if !n.aabb.overlaps(q) {
+                continue;
+            }
+            if n.leaf {
+                for &i in &self.order[n.start..n.end] {
+                    f(i);
+                }
+            } else {
+                stack.push(n.start);
+                stack.push(n.end);
+            }
+        }
+    }
 }
 
 /// Margin (m) the broad phase leaves to parry's `f32` narrow phase: a pair is culled only
@@ -311,6 +442,8 @@ impl<'m> CollisionWorld<'m> {
             tool: None,
             obstacles: Vec::new(),
             obstacle_boxes: Vec::new(),
+            obstacle_aabbs: Vec::new(),
+            tree: std::sync::OnceLock::new(),
         }
     }
 
@@ -332,6 +465,27 @@ impl<'m> CollisionWorld<'m> {
             Primitive::Box { half_extents } => Some((half_extents, (pose * fix).inverse())),
             _ => None,
         });
+        let placed = pose * fix;
+        let widen = 2.0 * BROAD_PHASE_MARGIN;
+        let half = match primitive {
+            // A box's extent along each base axis: |R|·h.
+            Primitive::Box { half_extents } => {
+                let r = placed.rotation.to_rotation_matrix();
+                let m = r.matrix();
+                [0, 1, 2].map(|i| {
+                    (0..3)
+                        .map(|j| m[(i, j)].abs() * half_extents[j])
+                        .sum::<f64>()
+                        + widen
+                })
+            }
+            // The bounding sphere's box: the pair is then culled only where the
+            // sphere-sphere test of `hit` would reject it too.
+            _ => [primitive.bounding_radius() + widen; 3],
+        };
+        self.obstacle_aabbs
+            .push(Aabb::around(&placed.translation.vector, half));
+        self.tree = std::sync::OnceLock::new();
         self.obstacles.push((
             name.to_string(),
             Compiled {
@@ -426,26 +580,42 @@ impl<'m> CollisionWorld<'m> {
             movers.into_iter().map(|(id, r)| (id, &all[r])).collect();
         let any_hit = |a: &[Posed], b: &[Posed]| a.iter().any(|x| b.iter().any(|y| hit(x, y)));
 
-        // Against the fixed obstacles.
-        for (oi, ((_, c, pose), boxed)) in
-            self.obstacles.iter().zip(&self.obstacle_boxes).enumerate()
-        {
+        // Against the fixed obstacles. The tree gives, per moving shape, the obstacles whose
+        // box overlaps its bounding sphere's box; every other (obstacle, part) pair is one
+        // the tests below would reject anyway (the sphere is clear of the obstacle's box,
+        // or of its bounding sphere, by more than the margin), so only the candidates are
+        // tested, in the same order as all pairs would be (obstacle, then part), and the
+        // first contact is the same.
+        let tree = self
+            .tree
+            .get_or_init(|| ObstacleTree::build(&self.obstacle_aabbs));
+        let mut candidates: Vec<(usize, usize)> = Vec::new();
+        let mut stack = Vec::with_capacity(32);
+        for (mi, (_, shapes)) in movers.iter().enumerate() {
+            for sh in shapes.iter() {
+                let q = Aabb::around(&sh.centre, [sh.radius; 3]);
+                tree.query(&q, &mut stack, |oi| candidates.push((oi, mi)));
+            }
+        }
+        candidates.sort_unstable();
+        candidates.dedup();
+        for (oi, mi) in candidates {
+            let ((_, c, pose), boxed) = (&self.obstacles[oi], &self.obstacle_boxes[oi]);
+            let (id, shapes) = &movers[mi];
+            if ignored(*id, PartId::Obstacle(oi)) {
+                continue;
+            }
             let o = posed(c, pose);
-            for (id, shapes) in &movers {
-                if ignored(*id, PartId::Obstacle(oi)) {
-                    continue;
-                }
-                let touches = |s: &Posed| {
-                    if let Some((half, inv)) = boxed {
-                        if sphere_clear_of_box(s, half, inv) {
-                            return false;
-                        }
+            let touches = |s: &Posed| {
+                if let Some((half, inv)) = boxed {
+                    if sphere_clear_of_box(s, half, inv) {
+                        return false;
                     }
-                    hit(s, &o)
-                };
-                if shapes.iter().any(touches) {
-                    return Some((*id, PartId::Obstacle(oi)));
                 }
+                hit(s, &o)
+            };
+            if shapes.iter().any(touches) {
+                return Some((*id, PartId::Obstacle(oi)));
             }
         }
         // Robot against itself.
@@ -508,5 +678,147 @@ impl<'m> CollisionWorld<'m> {
             }
         }
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    impl CollisionWorld<'_> {
+        /// The obstacle test without the tree: every (obstacle, part) pair in order, as
+        /// before the tree existed.
+        fn first_obstacle_contact_brute(
+            &self,
+            q: &[f64],
+            ignore: &[(PartId, PartId)],
+        ) -> Option<(PartId, PartId)> {
+            let mut poses = Vec::new();
+            self.model.body_poses_into(q, &mut poses);
+            let flange = poses[poses.len() - 1];
+            let mut movers: Vec<(PartId, Vec<Posed>)> = Vec::new();
+            for (i, shapes) in self.bodies.iter().enumerate() {
+                movers.push((
+                    PartId::Link(i),
+                    shapes.iter().map(|c| posed(c, &poses[i])).collect(),
+                ));
+            }
+            if let Some((_, shapes)) = &self.tool {
+                movers.push((
+                    PartId::Tool,
+                    shapes.iter().map(|c| posed(c, &flange)).collect(),
+                ));
+            }
+            for (oi, ((_, c, pose), boxed)) in
+                self.obstacles.iter().zip(&self.obstacle_boxes).enumerate()
+            {
+                let o = posed(c, pose);
+                for (id, shapes) in &movers {
+                    if ignore.contains(&(*id, PartId::Obstacle(oi))) {
+                        continue;
+                    }
+                    let touches = |s: &Posed| {
+                        if let Some((half, inv)) = boxed {
+                            if sphere_clear_of_box(s, half, inv) {
+                                return false;
+                            }
+                        }
+                        hit(s, &o)
+                    };
+                    if shapes.iter().any(touches) {
+                        return Some((*id, PartId::Obstacle(oi)));
+                    }
+                }
+            }
+            None
+        }
+    }
+
+    /// The tree finds the same first obstacle contact as testing every pair, on random
+    /// arm configurations among 60 random obstacles of every kind (a good share of them touching
+    /// the arm somewhere), with some pairs ignored.
+    #[test]
+    fn tree_finds_the_same_first_contact_as_all_pairs() {
+        for robot in ["abb_irb140", "ur5e"] {
+            let m = RobotModel::shipped(robot).unwrap();
+            let mut rng = SplitMix64::new(11);
+            let mut w = CollisionWorld::new(&m);
+            w.set_tool(&Attached {
+                name: "tool".into(),
+                shapes: vec![LinkShape {
+                    name: "tool".into(),
+                    primitive: Primitive::Box {
+                        half_extents: [0.03, 0.03, 0.06],
+                    },
+                    pose: crate::pose::from_xyz_rpy([0.0, 0.0, 0.06], [0.0; 3]),
+                }],
+            });
+            for i in 0..60 {
+                let size = rng.range(0.005, 0.04);
+                let prim = match i % 4 {
+                    0 => Primitive::Box {
+                        half_extents: [size, rng.range(0.005, 0.04), rng.range(0.005, 0.04)],
+                    },
+                    1 => Primitive::Sphere { radius: size },
+                    2 => Primitive::Cylinder {
+                        radius: size,
+                        half_length: rng.range(0.005, 0.04),
+                    },
+                    _ => Primitive::Capsule {
+                        radius: size,
+                        half_length: rng.range(0.0, 0.04),
+                    },
+                };
+                let at = crate::pose::from_xyz_rpy(
+                    [
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(0.1, 1.3),
+                    ],
+                    [
+                        rng.range(-3.0, 3.0),
+                        rng.range(-1.5, 1.5),
+                        rng.range(-3.0, 3.0),
+                    ],
+                );
+                w.add_obstacle(&format!("o{i}"), prim, at).unwrap();
+            }
+            let ignore = [
+                (PartId::Tool, PartId::Obstacle(3)),
+                (PartId::Link(2), PartId::Obstacle(7)),
+            ];
+            let (mut hits, mut clear) = (0, 0);
+            for _ in 0..2000 {
+                let q: Vec<f64> = m
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        let (lo, hi) = j.limits.sampling_range();
+                        rng.range(lo, hi)
+                    })
+                    .collect();
+                let mut poses = Vec::new();
+                m.body_poses_into(&q, &mut poses);
+                let flange = poses[poses.len() - 1];
+                let got = w
+                    .first_collision_posed(&poses, &flange, None, &ignore)
+                    .filter(|(_, b)| matches!(b, PartId::Obstacle(_)));
+                let want = w.first_obstacle_contact_brute(&q, &ignore);
+                // Where an obstacle is hit, the tree's answer is that obstacle contact
+                // (self-collision is tested after the obstacles).
+                if want.is_some() {
+                    assert_eq!(got, want, "{robot} at {q:?}");
+                    hits += 1;
+                } else {
+                    assert!(got.is_none(), "{robot} at {q:?}: {got:?}");
+                    clear += 1;
+                }
+            }
+            assert!(
+                hits > 100 && clear > 100,
+                "{robot}: {hits} hits, {clear} clear"
+            );
+        }
     }
 }

@@ -24,6 +24,7 @@ use robotc_geometry::{CollisionWorld, PartId, RobotModel, ToolModel};
 use robotc_sema::ir::{Ir, Motion, PoseRecord, Solution, Step, Target, TaskIr, Value};
 use robotc_sema::model::Program;
 use scene::Scene;
+use std::rc::Rc;
 
 pub use catalog::ShippedCatalog;
 pub use scene::pose_record;
@@ -108,7 +109,22 @@ struct TaskVerifier<'a> {
     scene: Scene,
     /// The held object and its pose in the TCP frame.
     held: Option<(usize, Pose)>,
+    /// The last collision world built, with what it was built from: the motions of a
+    /// step (and consecutive steps) mostly see the same obstacles at the same poses, so
+    /// the world (shapes, obstacle tree) is built once per scene state and reused.
+    world_cache: std::cell::RefCell<Option<CachedWorld<'a>>>,
 }
+
+/// A collision world and everything it is a function of besides the verifier's constants
+/// (program, model, tool, base): the obstacles with their poses and the involved objects.
+struct CachedWorld<'m> {
+    objects: Vec<(usize, Pose)>,
+    involved: Vec<usize>,
+    world: Rc<StepWorld<'m>>,
+}
+
+/// A step's collision world and its ignored pairs.
+type StepWorld<'m> = (CollisionWorld<'m>, Vec<(PartId, PartId)>);
 
 /// A failure of one motion, turned into a diagnostic by the caller.
 struct Failure {
@@ -141,6 +157,7 @@ impl<'a> TaskVerifier<'a> {
             q: model.home(),
             scene: Scene::new(p),
             held: None,
+            world_cache: std::cell::RefCell::new(None),
         }
     }
 
@@ -331,11 +348,24 @@ impl<'a> TaskVerifier<'a> {
         self.base.inverse() * tcp_world * self.tcp.inverse()
     }
 
-    fn world(&self, involved: &[usize]) -> (CollisionWorld<'a>, Vec<(PartId, PartId)>) {
+    /// The collision world of the current scene state: the cached one when the obstacles,
+    /// their poses and the involved objects are exactly those it was built from.
+    fn world(&self, involved: &[usize]) -> Rc<StepWorld<'a>> {
         let objects = self.scene.obstacles(self.p, self.held.map(|h| h.0));
-        cell_collision_world(
+        if let Some(c) = self.world_cache.borrow().as_ref() {
+            if c.objects == objects && c.involved == involved {
+                return c.world.clone();
+            }
+        }
+        let world = Rc::new(cell_collision_world(
             self.p, self.model, self.tool, &self.base, &objects, involved,
-        )
+        ));
+        *self.world_cache.borrow_mut() = Some(CachedWorld {
+            objects,
+            involved: involved.to_vec(),
+            world: world.clone(),
+        });
+        world
     }
 
     fn held_shape(&self) -> Option<robotc_geometry::Attached> {
@@ -365,7 +395,8 @@ impl<'a> TaskVerifier<'a> {
         let IkOutcome::Solved { solutions } = &outcome else {
             return Err(self.ik_fail(&outcome, describe));
         };
-        let (world, ignore) = self.world(involved);
+        let step_world = self.world(involved);
+        let (world, ignore) = (&step_world.0, &step_world.1);
         let held = self.held_shape();
         let mut last_err = None;
         // Nearest first; the first collision-free joint path wins.
@@ -387,7 +418,7 @@ impl<'a> TaskVerifier<'a> {
                     continue;
                 }
             };
-            match world.first_collision_along(&path.samples, held.as_ref(), &ignore) {
+            match world.first_collision_along(&path.samples, held.as_ref(), ignore) {
                 Ok(None) => {
                     self.q = s.joints.clone();
                     return Ok(Solution {
@@ -436,15 +467,16 @@ impl<'a> TaskVerifier<'a> {
             tcp: self.tcp,
             ..LinearMoveOptions::default()
         };
-        let (world, ignore) = self.world(involved);
+        let step_world = self.world(involved);
+        let (world, ignore) = (&step_world.0, &step_world.1);
         let held = self.held_shape();
         match robotc_geometry::check_linear_move_collision_free(
-            &world,
+            world,
             &self.q,
             &target_base,
             &opts,
             held.as_ref(),
-            &ignore,
+            ignore,
         ) {
             Ok(path) => {
                 let end = path

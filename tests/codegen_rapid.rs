@@ -668,10 +668,11 @@ fn palette_tooldata_is_the_cells_tool() {
             parse_agg("[[0,0,0],[1,0,0,0]]"),
         ]
     );
-    // The payload of a held block: 60 g.
+    // The payload of a held block: 60 g, its centre 20 mm along the TCP's z (a top grasp
+    // on a 40 mm block), its axes a half turn about x from the TCP's, m·2·(40 mm)²/12 each.
     assert_eq!(
         m.decl("load_block4").value,
-        parse_agg("[0.06,[0,0,0],[1,0,0,0],0,0,0]")
+        parse_agg("[0.06,[0,0,20],[0,1,0,0],0.000016,0.000016,0.000016]")
     );
 }
 

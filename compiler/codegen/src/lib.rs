@@ -18,6 +18,25 @@ use robotc_geometry::Configuration;
 use robotc_sema::ir::{Motion, PoseRecord, TaskIr};
 use robotc_sema::model::Program;
 
+/// The object and grasp a motion goes to, if it targets a grasp (directly or above it).
+fn grasp_of(m: &Motion) -> Option<(usize, &str)> {
+    let target = match m {
+        Motion::Approach { target, .. }
+        | Motion::MoveJoint { target, .. }
+        | Motion::MoveLinear { target, .. }
+        | Motion::GuardedMove { target, .. } => target,
+        _ => return None,
+    };
+    let mut t = target;
+    loop {
+        match t {
+            robotc_sema::ir::Target::Grasp { object, grasp } => return Some((*object, grasp)),
+            robotc_sema::ir::Target::Above { target, .. } => t = target,
+            _ => return None,
+        }
+    }
+}
+
 /// A target language.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Target {
@@ -99,6 +118,8 @@ pub enum OpKind {
     Attach {
         object: String,
         mass_kg: f64,
+        /// Where the object's mass sits in the gripper; `None` when the object has no size.
+        load: Option<HeldLoad>,
     },
     Detach {
         object: String,
@@ -106,6 +127,45 @@ pub enum OpKind {
     Wait {
         duration_s: f64,
     },
+}
+
+/// A held object's mass distribution relative to the TCP, for the controllers' payload
+/// data: the object as a solid of uniform density of its declared shape and size, held by
+/// the grasp the plan last moved to for it (else its first grasp).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeldLoad {
+    /// The centre of gravity in the TCP frame (m).
+    pub cog_in_tcp_m: [f64; 3],
+    /// The orientation of the object's axes (its principal axes) in the TCP frame,
+    /// w, x, y, z.
+    pub axes_in_tcp_wxyz: [f64; 4],
+    /// The principal moments of inertia about the centre of gravity (kg·m²).
+    pub moments_kgm2: [f64; 3],
+}
+
+impl HeldLoad {
+    /// The load of object `o` held with grasp `grasp` (name; `None`: its first grasp, else
+    /// the TCP at the object's frame). `None` when the object has no size.
+    pub fn of(p: &Program, o: usize, grasp: Option<&str>) -> Option<HeldLoad> {
+        let obj = &p.objects[o];
+        let (shape, centre) = robotc_verify::scene::shape_of(obj)?;
+        let g = match grasp {
+            Some(name) => obj.props.grasps.iter().find(|g| g.name == name),
+            None => obj.props.grasps.first(),
+        };
+        // TCP = object · grasp, so the object in the TCP frame is grasp⁻¹.
+        let object_in_tcp = g
+            .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+            .unwrap_or_else(Pose::identity)
+            .inverse();
+        let c = object_in_tcp * centre;
+        let t = c.translation.vector;
+        Some(HeldLoad {
+            cog_in_tcp_m: [t.x, t.y, t.z],
+            axes_in_tcp_wxyz: pose::quaternion_wxyz(&c.rotation),
+            moments_kgm2: shape.principal_inertia(obj.mass()),
+        })
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -202,7 +262,13 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         let mut spans = Vec::new();
         for st in &t.steps {
             let source = map.location(st.span);
+            // The grasp each object was last approached with in this step.
+            let mut grasped: Vec<(usize, &str)> = Vec::new();
             for m in &st.motions {
+                if let Some((o, g)) = grasp_of(&m.motion) {
+                    grasped.retain(|(x, _)| *x != o);
+                    grasped.push((o, g));
+                }
                 let describe = robotc_sema::print::motion(p, &m.motion);
                 let sol = m.solution.as_ref();
                 let at = |s: &robotc_sema::ir::Solution| {
@@ -289,6 +355,11 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                     (Motion::Attach { object }, _) => OpKind::Attach {
                         object: p.objects[*object].name.clone(),
                         mass_kg: p.objects[*object].mass(),
+                        load: HeldLoad::of(
+                            p,
+                            *object,
+                            grasped.iter().find(|(o, _)| o == object).map(|(_, g)| *g),
+                        ),
                     },
                     (Motion::Detach { object }, _) => OpKind::Detach {
                         object: p.objects[*object].name.clone(),

@@ -5,7 +5,7 @@
 //! * a header comment naming the robot, tool, cell, source file and robotc version;
 //! * `PERS tooldata` from the cell's tool, `PERS wobjdata` for the robot base (the identity:
 //!   the plan's poses are already in the robot base frame), one `PERS loaddata` per object
-//!   the program attaches (for `GripLoad`), `CONST speeddata` for speeds the program states;
+//!   the program attaches and grasp it holds it by (for `GripLoad`), `CONST speeddata` for speeds the program states;
 //! * per task, `CONST robtarget`s (mm, unit quaternion scalar first, the confdata of the IK
 //!   branch the verifier chose) and a `CONST jointtarget` for the task's first joint move,
 //!   which is a `MoveAbsJ` because the robot's configuration at the start of a task is not
@@ -26,13 +26,13 @@
 mod names;
 mod text;
 
-use crate::{capability_error, OpKind, OutputFile, Plan, Target, TaskPlan, ToolData};
+use crate::{capability_error, HeldLoad, OpKind, OutputFile, Plan, Target, TaskPlan, ToolData};
 use names::Names;
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::Configuration;
 use std::fmt::Write as _;
-use text::{comment_text, list, num, DEG, KG, MM, QUAT, SECONDS};
+use text::{comment_text, list, num, DEG, KG, KGM2, MM, QUAT, SECONDS};
 
 /// Unused external axes.
 const NO_EAX: &str = "[9E9,9E9,9E9,9E9,9E9,9E9]";
@@ -294,7 +294,8 @@ struct Printer<'a> {
     wobj: String,
     tasks: Vec<TaskNames>,
     /// Payload data per attached object: (object name, identifier, mass kg).
-    loads: Vec<(String, String, f64)>,
+    /// (object, identifier, mass, where it sits in the gripper), one per distinct hold.
+    loads: Vec<(String, String, f64, Option<HeldLoad>)>,
     /// Speeds the program states: (mm/s, identifier).
     speeds: Vec<(f64, String)>,
 }
@@ -323,16 +324,21 @@ impl<'a> Printer<'a> {
                 }
             })
             .collect();
-        let mut loads: Vec<(String, String, f64)> = Vec::new();
+        let mut loads: Vec<(String, String, f64, Option<HeldLoad>)> = Vec::new();
         let mut speeds: Vec<(f64, String)> = Vec::new();
         for op in plan.tasks.iter().flat_map(|t| &t.ops) {
             match &op.kind {
-                // One payload per object, the first time it is attached.
-                OpKind::Attach { object, mass_kg }
-                    if *mass_kg > 0.0 && !loads.iter().any(|(o, _, _)| o == object) =>
+                // One payload per object and way of holding it (another grasp moves the
+                // centre of gravity), in the order first attached.
+                OpKind::Attach {
+                    object,
+                    mass_kg,
+                    load,
+                } if *mass_kg > 0.0
+                    && !loads.iter().any(|(o, _, _, l)| o == object && l == load) =>
                 {
                     let id = names.fresh(&format!("load_{}", names::stem(object, 27)));
-                    loads.push((object.clone(), id, *mass_kg));
+                    loads.push((object.clone(), id, *mass_kg, load.clone()));
                 }
                 OpKind::MoveJoint {
                     speed_m_s: Some(v), ..
@@ -540,21 +546,42 @@ impl<'a> Printer<'a> {
             comment(
                 w,
                 1,
-                "Payloads set by GripLoad while an object is held: its mass, the centre of gravity",
+                "Payloads set by GripLoad while an object is held: mass (kg), centre of gravity",
             );
             comment(
                 w,
                 1,
-                "taken at the TCP (the plan does not carry the grasp offset), no inertia.",
+                "(mm) and principal axes in the tool frame, moments of inertia (kg m2) of the",
             );
-            for (object, id, mass) in &self.loads {
+            comment(
+                w,
+                1,
+                "object as a uniform solid of its declared shape and size.",
+            );
+            for (object, id, mass, load) in &self.loads {
                 comment(w, 1, &format!("Object {}.", comment_text(object)));
+                let (cog, aom, moments) = match load {
+                    Some(l) => (
+                        l.cog_in_tcp_m.map(|v| v * 1000.0),
+                        l.axes_in_tcp_wxyz,
+                        l.moments_kgm2,
+                    ),
+                    None => {
+                        comment(w, 1, "No size declared: its mass is taken at the TCP.");
+                        ([0.0; 3], [1.0, 0.0, 0.0, 0.0], [0.0; 3])
+                    }
+                };
                 line(
                     w,
                     1,
                     &format!(
-                        "PERS loaddata {id} := [{},[0,0,0],[1,0,0,0],0,0,0];",
-                        num(*mass, KG)
+                        "PERS loaddata {id} := [{},{},{},{},{},{}];",
+                        num(*mass, KG),
+                        list(&cog, MM),
+                        list(&aom, QUAT),
+                        num(moments[0], KGM2),
+                        num(moments[1], KGM2),
+                        num(moments[2], KGM2)
                     ),
                 );
             }
@@ -724,10 +751,18 @@ impl<'a> Printer<'a> {
                         ),
                     }
                 }
-                OpKind::Attach { object, mass_kg } => {
+                OpKind::Attach {
+                    object,
+                    mass_kg,
+                    load,
+                } => {
                     comment(b, 2, &where_);
-                    match self.loads.iter().find(|(o, _, _)| o == object) {
-                        Some((_, id, _)) => line(b, 2, &format!("GripLoad {id};")),
+                    match self
+                        .loads
+                        .iter()
+                        .find(|(o, _, _, l)| o == object && l == load)
+                    {
+                        Some((_, id, _, _)) => line(b, 2, &format!("GripLoad {id};")),
                         None => {
                             comment(
                                 b,

@@ -489,7 +489,9 @@ fn resolve<'p>(
                 ));
             }
         }
-        OpKind::Attach { object, mass_kg } => Action::Attach {
+        OpKind::Attach {
+            object, mass_kg, ..
+        } => Action::Attach {
             object,
             mass_kg: *mass_kg,
         },

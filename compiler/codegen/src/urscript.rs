@@ -23,7 +23,7 @@
 
 mod builtins;
 
-use crate::{capability_error, OpKind, OutputFile, Plan, Target, ToolData};
+use crate::{capability_error, HeldLoad, OpKind, OutputFile, Plan, Target, ToolData};
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
 use std::collections::BTreeSet;
@@ -543,13 +543,24 @@ impl TaskPrinter<'_> {
             }
             OpKind::GripperOpen => self.gripper(false),
             OpKind::GripperClose => self.gripper(true),
-            OpKind::Attach { object, mass_kg } => {
-                self.payload.attached.push((object.clone(), *mass_kg));
+            OpKind::Attach {
+                object,
+                mass_kg,
+                load,
+            } => {
+                self.payload
+                    .attached
+                    .push((object.clone(), *mass_kg, load.clone()));
                 let call = self.payload.call_at(&self.tcp);
                 self.emit(&call);
             }
             OpKind::Detach { object } => {
-                if let Some(i) = self.payload.attached.iter().position(|(o, _)| o == object) {
+                if let Some(i) = self
+                    .payload
+                    .attached
+                    .iter()
+                    .position(|(o, _, _)| o == object)
+                {
                     self.payload.attached.remove(i);
                 }
                 let call = self.payload.call_at(&self.tcp);
@@ -607,8 +618,13 @@ fn ur_reach_m() -> f64 {
 struct Payload {
     tool_mass: f64,
     tool_cog: [f64; 3],
-    attached: Vec<(String, f64)>,
+    /// Each held object: name, mass, and where its mass sits in the gripper.
+    attached: Vec<(String, f64, Option<HeldLoad>)>,
 }
+
+/// One body of the payload in the flange frame: mass, centre of gravity (m) and inertia
+/// tensor about that centre along the flange axes (kg·m²).
+type Body = (f64, [f64; 3], nalgebra::Matrix3<f64>);
 
 impl Payload {
     fn new(tool: Option<&ToolData>) -> Payload {
@@ -619,41 +635,74 @@ impl Payload {
         }
     }
 
-    /// `set_target_payload` with the held objects' centre of gravity taken at the TCP (the
-    /// plan gives an object's mass, not where its centre sits in the gripper).
+    /// `set_target_payload` for the tool and the held objects, with `tcp` the TCP in the
+    /// flange frame. An object with a size is a uniform solid held as the plan grasped it;
+    /// one without is a point mass at the TCP.
     fn call_at(&self, tcp: &Pose) -> String {
-        let t = tcp.translation.vector;
-        let held: Vec<(f64, [f64; 3])> = self
+        let held: Vec<Body> = self
             .attached
             .iter()
-            .map(|(_, m)| (*m, [t.x, t.y, t.z]))
+            .map(|(_, m, load)| match load {
+                Some(l) => {
+                    let c = tcp * nalgebra::Point3::from(nalgebra::Vector3::from(l.cog_in_tcp_m));
+                    let [w, x, y, z] = l.axes_in_tcp_wxyz;
+                    let axes = tcp.rotation
+                        * nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                            w, x, y, z,
+                        ));
+                    let r = axes.to_rotation_matrix().into_inner();
+                    let inertia = r
+                        * nalgebra::Matrix3::from_diagonal(&l.moments_kgm2.into())
+                        * r.transpose();
+                    (*m, [c.x, c.y, c.z], inertia)
+                }
+                None => {
+                    let t = tcp.translation.vector;
+                    (*m, [t.x, t.y, t.z], nalgebra::Matrix3::zeros())
+                }
+            })
             .collect();
         self.call(&held)
     }
 
-    fn call(&self, held: &[(f64, [f64; 3])]) -> String {
-        let mut m = self.tool_mass;
-        let mut moment = self.tool_cog.map(|c| c * self.tool_mass);
-        for (hm, at) in held {
-            m += hm;
-            for k in 0..3 {
-                moment[k] += hm * at[k];
-            }
-        }
+    /// The combined mass, centre of gravity and inertia about it (parallel axes) of the
+    /// tool (a point mass: its model gives no inertia) and `held`. The inertia is given as
+    /// the tensor's elements `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, origin at the combined
+    /// centre of gravity, axes along the flange's.
+    fn call(&self, held: &[Body]) -> String {
+        let mut bodies: Vec<Body> =
+            vec![(self.tool_mass, self.tool_cog, nalgebra::Matrix3::zeros())];
+        bodies.extend_from_slice(held);
+        let m: f64 = bodies.iter().map(|b| b.0).sum();
         let cog = if m > 0.0 {
-            moment.map(|c| c / m)
+            let mut c = [0.0; 3];
+            for (bm, at, _) in &bodies {
+                for k in 0..3 {
+                    c[k] += bm * at[k] / m;
+                }
+            }
+            c
         } else {
             self.tool_cog
         };
-        // Inertia: zero, i.e. a point mass at the CoG (what the controller assumes when a
-        // program gives none); the cell describes no inertia tensors.
+        let mut inertia = nalgebra::Matrix3::zeros();
+        for (bm, at, own) in &bodies {
+            let d = nalgebra::Vector3::new(at[0] - cog[0], at[1] - cog[1], at[2] - cog[2]);
+            inertia +=
+                own + (nalgebra::Matrix3::identity() * d.norm_squared() - d * d.transpose()) * *bm;
+        }
         format!(
-            "set_target_payload({}, [{}, {}, {}], [{z}, {z}, {z}, {z}, {z}, {z}])",
+            "set_target_payload({}, [{}, {}, {}], [{}, {}, {}, {}, {}, {}])",
             num(m),
             num(cog[0]),
             num(cog[1]),
             num(cog[2]),
-            z = num(0.0)
+            inertia_num(inertia[(0, 0)]),
+            inertia_num(inertia[(1, 1)]),
+            inertia_num(inertia[(2, 2)]),
+            inertia_num(inertia[(0, 1)]),
+            inertia_num(inertia[(0, 2)]),
+            inertia_num(inertia[(1, 2)])
         )
     }
 }
@@ -902,11 +951,21 @@ pub fn string_literal(s: &str) -> String {
 
 /// A number with six decimals, never `-0.000000`.
 pub fn num(v: f64) -> String {
+    num_places(v, 6)
+}
+
+/// Moments of inertia in kg·m²: nine decimals (a 60 g, 40 mm block has 1.6e-5).
+fn inertia_num(v: f64) -> String {
+    num_places(v, 9)
+}
+
+/// A number with `places` decimals, never negative zero.
+fn num_places(v: f64, places: usize) -> String {
     debug_assert!(
         v.is_finite(),
         "non-finite number reached the URScript printer"
     );
-    let s = format!("{v:.6}");
+    let s = format!("{v:.places$}");
     if s.trim_start_matches('-')
         .bytes()
         .all(|b| b == b'0' || b == b'.')

@@ -45,6 +45,51 @@ pub enum Primitive {
 }
 
 impl Primitive {
+    /// The principal moments of inertia (kg·m²) of the solid of uniform density and mass
+    /// `mass_kg`, about its centre and along its own axes (x, y, z; z is the axis of a
+    /// cylinder or capsule).
+    pub fn principal_inertia(&self, mass_kg: f64) -> [f64; 3] {
+        let m = mass_kg;
+        match *self {
+            Primitive::Box {
+                half_extents: [a, b, c],
+            } => {
+                // (2a)² / 12 = a² / 3
+                [
+                    m * (b * b + c * c) / 3.0,
+                    m * (a * a + c * c) / 3.0,
+                    m * (a * a + b * b) / 3.0,
+                ]
+            }
+            Primitive::Cylinder {
+                radius: r,
+                half_length: l,
+            } => {
+                let across = m * (r * r / 4.0 + l * l / 3.0);
+                [across, across, m * r * r / 2.0]
+            }
+            Primitive::Sphere { radius: r } => [0.4 * m * r * r; 3],
+            Primitive::Capsule {
+                radius: r,
+                half_length: l,
+            } => {
+                // A cylinder of length h and two hemispherical caps, by volume share; each
+                // cap's moment across the axis taken about the centre (parallel axes).
+                let h = 2.0 * l;
+                let v_cyl = std::f64::consts::PI * r * r * h;
+                let v_caps = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+                let (mc, ms) = if v_cyl + v_caps > 0.0 {
+                    (m * v_cyl / (v_cyl + v_caps), m * v_caps / (v_cyl + v_caps))
+                } else {
+                    (0.0, m)
+                };
+                let across = mc * (r * r / 4.0 + h * h / 12.0)
+                    + ms * (0.4 * r * r + h * h / 4.0 + 3.0 * h * r / 8.0);
+                [across, across, mc * r * r / 2.0 + ms * 0.4 * r * r]
+            }
+        }
+    }
+
     /// From a URDF geometry; `Ok(None)` for a mesh, which this crate does not load.
     pub(crate) fn from_urdf(g: &urdf_rs::Geometry) -> Result<Option<Primitive>, String> {
         Ok(Some(match g {

@@ -346,6 +346,7 @@ fn attach_and_detach_switch_the_payload() {
             OpKind::Attach {
                 object: "MODULE".to_string(),
                 mass_kg: 0.25,
+                load: None,
             },
             OpKind::Detach {
                 object: "MODULE".to_string(),
@@ -353,6 +354,7 @@ fn attach_and_detach_switch_the_payload() {
             OpKind::Attach {
                 object: "feather".to_string(),
                 mass_kg: 0.0,
+                load: None,
             },
         ],
     );

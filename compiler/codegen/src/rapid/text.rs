@@ -16,6 +16,8 @@ pub const QUAT: usize = 6;
 pub const KG: usize = 4;
 /// Decimals for times in seconds.
 pub const SECONDS: usize = 3;
+/// Decimals for moments of inertia in kg·m² (a 60 g, 40 mm block has 1.6e-5).
+pub const KGM2: usize = 8;
 
 /// `v` rounded to `decimals`, trailing zeros trimmed, `-0` printed as `0`.
 pub fn num(v: f64, decimals: usize) -> String {

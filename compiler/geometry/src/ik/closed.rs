@@ -186,21 +186,22 @@ fn push_unique(
 fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     use std::f64::consts::TAU;
     let k_lo = if lo.is_finite() {
-        ((lo - v) / TAU).ceil()
+        ceil((lo - v) / TAU)
     } else {
         f64::NEG_INFINITY
     };
     let k_hi = if hi.is_finite() {
-        ((hi - v) / TAU).floor()
+        floor((hi - v) / TAU)
     } else {
         f64::INFINITY
     };
-    if k_lo > k_hi {
+    // NaN (a non-finite branch value) is out too: `clamp` below must not see it.
+    if k_lo > k_hi || k_lo.is_nan() || k_hi.is_nan() {
         return None;
     }
     let ideal = (to - v) / TAU;
     let mut best: Option<f64> = None;
-    for k in [ideal.floor(), ideal.ceil()] {
+    for k in [floor(ideal), ceil(ideal)] {
         let x = v + k.clamp(k_lo, k_hi) * TAU;
         // Rounding of v + kτ can step just outside a limit; such a representative is out.
         if x < lo || x > hi {
@@ -223,6 +224,32 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
             .into_iter()
             .min_by(|a, b| (a - to).abs().total_cmp(&(b - to).abs()))
     })
+}
+
+/// `x.floor()` without the library call (the default x86-64 target has no rounding
+/// instruction, and the representatives take four roundings per joint and branch): the
+/// truncation through `i64` is exact below 2⁵² in magnitude, where every `f64` with a
+/// fraction lies; larger values, infinities and NaN are returned as `floor` returns them
+/// (unchanged). Equal to `x.floor()` for every input except that `−0.0` gives `+0.0`, the
+/// same integer.
+#[inline]
+fn floor(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x
+    }
+}
+
+/// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
+#[inline]
+fn ceil(x: f64) -> f64 {
+    -floor(-x) + 0.0
 }
 
 /// Of the representatives `v + 2πk`, the one nearest `[lo, hi]`, and its distance outside.
@@ -585,4 +612,39 @@ fn to_vendor(p: &SwParams, t: Branch) -> Branch {
         v[i] = t[i] - p.offsets[i];
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_ceil_match_the_library() {
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let random: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
+        let small: Vec<f64> = (0..100_000).map(|_| rng.range(-3.0, 3.0)).collect();
+        for x in special.into_iter().chain(random).chain(small) {
+            assert_eq!(floor(x), x.floor(), "floor {x}");
+            assert_eq!(ceil(x), x.ceil(), "ceil {x}");
+        }
+        assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
+        assert_eq!(nearest_representative(f64::NAN, -3.0, 3.0, 0.0), None);
+    }
 }

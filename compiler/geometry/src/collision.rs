@@ -282,6 +282,9 @@ pub struct CollisionWorld<'m> {
     /// Per obstacle, an axis-aligned box (base frame) containing it, widened by twice the
     /// margin: exact for a box, its bounding sphere's for the others.
     obstacle_aabbs: Vec<Aabb>,
+    /// Per obstacle, its parry pose and centre: what `posed` gives for it, computed once
+    /// (obstacles do not move).
+    obstacle_posed: Vec<(parry3d::math::Isometry<f32>, Vector3<f64>)>,
     /// The bounding-volume tree over `obstacle_aabbs`, built at the first query after the
     /// obstacles changed.
     tree: std::sync::OnceLock<ObstacleTree>,
@@ -417,6 +420,10 @@ impl ObstacleTree {
 /// (≈ 0.1 µm at a metre) still reaches parry.
 const BROAD_PHASE_MARGIN: f64 = 1e-6;
 
+/// Up to this many obstacles every (obstacle, part) pair is tested; above it the
+/// obstacle tree picks the candidates (its queries cost more than a few exact tests).
+const TREE_MIN_OBSTACLES: usize = 8;
+
 /// Whether a shape's bounding sphere stays clear of a box by more than the margin: the
 /// sphere contains the shape, so then the shape cannot touch the box.
 fn sphere_clear_of_box(s: &Posed, half: &[f64; 3], box_inv: &Pose) -> bool {
@@ -488,6 +495,7 @@ impl<'m> CollisionWorld<'m> {
             obstacles: Vec::new(),
             obstacle_boxes: Vec::new(),
             obstacle_aabbs: Vec::new(),
+            obstacle_posed: Vec::new(),
             tree: std::sync::OnceLock::new(),
         }
     }
@@ -531,15 +539,14 @@ impl<'m> CollisionWorld<'m> {
         self.obstacle_aabbs
             .push(Aabb::around(&placed.translation.vector, half));
         self.tree = std::sync::OnceLock::new();
-        self.obstacles.push((
-            name.to_string(),
-            Compiled {
-                shape,
-                local: fix,
-                radius: primitive.bounding_radius(),
-            },
-            pose,
-        ));
+        let compiled = Compiled {
+            shape,
+            local: fix,
+            radius: primitive.bounding_radius(),
+        };
+        let at = posed(&compiled, &pose);
+        self.obstacle_posed.push((at.pose, at.centre));
+        self.obstacles.push((name.to_string(), compiled, pose));
         Ok(self.obstacles.len() - 1)
     }
 
@@ -631,26 +638,20 @@ impl<'m> CollisionWorld<'m> {
         // or of its bounding sphere, by more than the margin), so only the candidates are
         // tested, in the same order as all pairs would be (obstacle, then part), and the
         // first contact is the same.
-        let tree = self
-            .tree
-            .get_or_init(|| ObstacleTree::build(&self.obstacle_aabbs));
-        let mut candidates: Vec<(usize, usize)> = Vec::new();
-        let mut stack = Vec::with_capacity(32);
-        for (mi, (_, shapes)) in movers.iter().enumerate() {
-            for sh in shapes.iter() {
-                let q = Aabb::around(&sh.centre, [sh.radius; 3]);
-                tree.query(&q, &mut stack, |oi| candidates.push((oi, mi)));
-            }
-        }
-        candidates.sort_unstable();
-        candidates.dedup();
-        for (oi, mi) in candidates {
-            let ((_, c, pose), boxed) = (&self.obstacles[oi], &self.obstacle_boxes[oi]);
+        let test = |oi: usize, mi: usize| -> bool {
             let (id, shapes) = &movers[mi];
             if ignored(*id, PartId::Obstacle(oi)) {
-                continue;
+                return false;
             }
-            let o = posed(c, pose);
+            let (_, c, _) = &self.obstacles[oi];
+            let (pose, centre) = &self.obstacle_posed[oi];
+            let o = Posed {
+                shape: &c.shape,
+                pose: *pose,
+                centre: *centre,
+                radius: c.radius,
+            };
+            let boxed = &self.obstacle_boxes[oi];
             let touches = |s: &Posed| {
                 if let Some((half, inv)) = boxed {
                     if sphere_clear_of_box(s, half, inv) {
@@ -659,8 +660,35 @@ impl<'m> CollisionWorld<'m> {
                 }
                 hit(s, &o)
             };
-            if shapes.iter().any(touches) {
-                return Some((*id, PartId::Obstacle(oi)));
+            shapes.iter().any(touches)
+        };
+        if self.obstacles.len() <= TREE_MIN_OBSTACLES {
+            // A few obstacles: every pair, which costs less than the tree.
+            for oi in 0..self.obstacles.len() {
+                for (mi, (id, _)) in movers.iter().enumerate() {
+                    if test(oi, mi) {
+                        return Some((*id, PartId::Obstacle(oi)));
+                    }
+                }
+            }
+        } else {
+            let tree = self
+                .tree
+                .get_or_init(|| ObstacleTree::build(&self.obstacle_aabbs));
+            let mut candidates: Vec<(usize, usize)> = Vec::with_capacity(64);
+            let mut stack = Vec::with_capacity(32);
+            for (mi, (_, shapes)) in movers.iter().enumerate() {
+                for sh in shapes.iter() {
+                    let q = Aabb::around(&sh.centre, [sh.radius; 3]);
+                    tree.query(&q, &mut stack, |oi| candidates.push((oi, mi)));
+                }
+            }
+            candidates.sort_unstable();
+            candidates.dedup();
+            for (oi, mi) in candidates {
+                if test(oi, mi) {
+                    return Some((movers[mi].0, PartId::Obstacle(oi)));
+                }
             }
         }
         // Robot against itself.

@@ -9,7 +9,9 @@ use std::path::PathBuf;
 mod build_cmd;
 mod kin_cmd;
 mod lsp;
+mod preview;
 mod repl;
+mod serve;
 
 #[derive(Parser)]
 #[command(
@@ -26,6 +28,12 @@ struct Cli {
 enum DiagFormat {
     Human,
     Json,
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum PreviewFormat {
+    Html,
+    Svg,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -101,6 +109,32 @@ enum Command {
     Explain { code: String },
     /// Run the language server on stdio.
     Lsp,
+    /// Write a view of the verified plan: a self-contained HTML page (3-D, timeline) or SVG.
+    Preview {
+        file: PathBuf,
+        /// Only this task (default: every task, `main` shown first).
+        #[arg(long)]
+        task: Option<String>,
+        /// Verify for another robot model than the cell's.
+        #[arg(long)]
+        robot: Option<String>,
+        /// html (default) or svg (top and side views).
+        #[arg(long, value_enum, default_value = "html")]
+        format: PreviewFormat,
+        /// Output file (default: standard output).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+    },
+    /// Command the cell from a local web page: the REPL's engine, a 3-D view, clicks as events.
+    Serve {
+        file: PathBuf,
+        /// Port (0: any free port; the URL is printed).
+        #[arg(long, default_value_t = 8137)]
+        port: u16,
+        /// Address to listen on (default: 127.0.0.1, this machine only).
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+    },
     /// Command the robot interactively: statements, multimodal events and queue commands.
     Repl {
         file: PathBuf,
@@ -168,6 +202,29 @@ fn main() {
             realtime,
         }),
         Command::Explain { code } => explain(&code),
+        Command::Preview {
+            file,
+            task,
+            robot,
+            format,
+            out,
+        } => preview::preview_main(&preview::PreviewArgs {
+            file: &file,
+            task: task.as_deref(),
+            robot: robot.as_deref(),
+            format: match format {
+                PreviewFormat::Html => preview::Format::Html,
+                PreviewFormat::Svg => preview::Format::Svg,
+            },
+            out: out.as_deref(),
+            color: use_color(),
+        }),
+        Command::Serve { file, port, host } => serve::serve_main(&serve::ServeArgs {
+            file: &file,
+            host: &host,
+            port,
+            color: use_color(),
+        }),
         Command::Lsp => lsp::lsp_main(),
         Command::Repl {
             file,

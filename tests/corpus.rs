@@ -162,6 +162,9 @@ fn every_registry_code_is_exercised_by_the_corpus() {
         .iter()
         .map(|c| c.code.0)
         .filter(|c| !produced.contains(c) && !c.starts_with("E08") && !c.starts_with("E09"))
+        // E11xx/W11xx come from `robotc preview` and `robotc serve`: tests/view.rs
+        // produces each of them.
+        .filter(|c| !c[1..].starts_with("11"))
         .collect();
     assert!(
         missing.is_empty(),

@@ -231,6 +231,42 @@ codes! {
          would expand it forever, so its alternatives are not used.";
     UNUSED_PARAMETER = "W0201", "unused skill parameter",
         "A skill declares a parameter that neither its conditions nor its body use.";
+    PREVIEW_NO_SHAPE = "W1101", "object drawn without a shape",
+        "`robotc preview` and `robotc serve` draw each object from its size and shape. \
+         This object (or its kind) has no `size`, so the view draws it as a small sphere \
+         at its frame; verification also has no collision shape for it. Operators \
+         (`human`) are always drawn as a marker and get no warning.";
+    PREVIEW_UNVERIFIED = "W1102", "preview without a verified plan",
+        "The program has errors before geometric verification (syntax, names, kinds, \
+         symbolic preconditions), so no task was verified and the preview shows the cell \
+         without paths or joint configurations. Fix the errors it lists; a program that \
+         fails only geometric verification is previewed up to the failing target.";
+    SERVE_BAD_REQUEST = "E1110", "malformed request to robotc serve",
+        "A request to the `robotc serve` API could not be read: the body of a POST is not \
+         a JSON object, is not UTF-8, lacks a field the endpoint needs, or the request \
+         line or headers are malformed. The reply is HTTP 400 with this code; the session \
+         is unchanged. docs/view.md lists each endpoint's fields.";
+    SERVE_FORBIDDEN = "E1111", "request from another origin",
+        "`robotc serve` answers only pages it served itself: a request whose `Origin` \
+         header is not the server's own address (`http://127.0.0.1:PORT`, \
+         `http://localhost:PORT`, or the `--host` given), or whose `Host` header names \
+         another host, gets HTTP 403. This keeps other web pages open in the browser from \
+         commanding the robot. Open the page from the URL the server printed.";
+    SERVE_NOT_FOUND = "E1112", "no such resource",
+        "`robotc serve` serves only its own page and API (docs/view.md); it never reads \
+         files by request path, so any other path (including ones with `..`) gets HTTP \
+         404.";
+    SERVE_METHOD = "E1113", "method not allowed",
+        "The page and `/api/scene`, `/api/state` take GET; `/api/event`, `/api/approve` \
+         and `/api/reject` take POST. Any other method gets HTTP 405.";
+    SERVE_TOO_LARGE = "E1114", "request too large",
+        "A request's headers exceed 16 KiB or its body 64 KiB (an event is a few hundred \
+         bytes). The reply is HTTP 413 and the connection is closed.";
+    SERVE_NOT_APPROVED = "E1115", "queued commands not approved",
+        "In `robotc serve` each queued command is proposed with its verified path and \
+         must be approved before `execute` runs the queue (seed 001: the user approves \
+         the previewed plan or re-plans). Approve it, or reject it to take it off the \
+         queue. The reply is HTTP 409; the queue is unchanged.";
 }
 
 /// The entry of a code, if it exists (case-insensitive).

@@ -48,6 +48,9 @@ struct Run {
     done_steps: usize,
 }
 
+/// A queued or running command as viewers see it: its text and its verified steps.
+pub type CommandSteps<'a> = (&'a str, &'a [Step]);
+
 /// Inputs the session takes: a typed line or an event object.
 #[derive(Clone, Debug)]
 pub enum Input {
@@ -183,7 +186,7 @@ impl Session {
     }
 
     /// The queue for viewers: each command's text and its verified steps, in order.
-    pub fn queued(&self) -> Vec<(&str, &[Step])> {
+    pub fn queued(&self) -> Vec<CommandSteps<'_>> {
         self.queue
             .iter()
             .map(|q| (q.text.as_str(), q.steps.as_slice()))
@@ -197,7 +200,7 @@ impl Session {
 
     /// The batch being executed (each command's text and steps) and the session time its
     /// last motion ends at, for viewers.
-    pub fn running(&self) -> Option<(Vec<(&str, &[Step])>, f64)> {
+    pub fn running(&self) -> Option<(Vec<CommandSteps<'_>>, f64)> {
         let r = self.run.as_ref()?;
         let end = r.timeline.last().map_or(0.0, |m| m.end);
         Some((

@@ -1,0 +1,117 @@
+// robotc preview: the verified plan of a task over the cell, with a timeline.
+'use strict';
+
+(() => {
+  const doc = JSON.parse(document.getElementById('robotc-scene').textContent);
+  const canvas = document.getElementById('view');
+  const panel = document.getElementById('panel');
+  const view = new RV.View(canvas, doc.cell);
+  const el = (tag, attrs, ...kids) => {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
+    }
+    for (const k of kids) e.append(k);
+    return e;
+  };
+  let plan = null, t = 0, playing = false, last = 0, speed = 1;
+
+  panel.append(el('h1', {}, doc.title));
+  const info = el('div', { class: 'info' });
+  panel.append(info);
+  const controls = el('div', { class: 'controls' });
+  const taskSel = el('select', { id: 'task' });
+  doc.plans.forEach((p, i) => taskSel.append(el('option', { value: String(i) }, 'task ' + p.name)));
+  taskSel.addEventListener('change', () => choose(Number(taskSel.value)));
+  const play = el('button', { id: 'play', onclick: () => { playing = !playing; if (playing && plan && t >= plan.duration) t = 0; play.textContent = playing ? 'pause' : 'play'; last = performance.now(); if (playing) requestAnimationFrame(tick); } }, 'play');
+  const slider = el('input', { id: 'time', type: 'range', min: '0', max: '1000', value: '0' });
+  slider.addEventListener('input', () => { if (plan) { t = plan.duration * Number(slider.value) / 1000; show(); } });
+  const clock = el('span', { id: 'clock', class: 'clock' }, '0.0 s');
+  const speedSel = el('select', { id: 'speed' });
+  for (const s of [1, 2, 4, 8]) speedSel.append(el('option', { value: String(s) }, s + '×'));
+  speedSel.addEventListener('change', () => { speed = Number(speedSel.value); });
+  if (doc.plans.length > 1) controls.append(taskSel);
+  controls.append(play, slider, clock, speedSel);
+  const views = el('div', { class: 'controls' },
+    el('button', { onclick: () => view.setView('fit') }, 'fit'),
+    el('button', { onclick: () => view.setView('top') }, 'top'),
+    el('button', { onclick: () => view.setView('side') }, 'side'));
+  const labels = el('input', { type: 'checkbox', id: 'labels' });
+  labels.checked = true;
+  labels.addEventListener('change', () => { view.labels = labels.checked; view.draw(); });
+  views.append(el('label', {}, labels, ' labels'));
+  panel.append(controls, views);
+  panel.append(el('div', { class: 'legend' },
+    el('span', { class: 'sw', style: 'background:' + RV.KIND.joint }), 'joint move ',
+    el('span', { class: 'sw', style: 'background:' + RV.KIND.linear }), 'linear move ',
+    el('span', { class: 'sw', style: 'background:' + RV.KIND.guarded }), 'guarded move ',
+    el('span', { class: 'sq', style: 'background:#d62b2b' }), 'gripper closes ',
+    el('span', { class: 'sq', style: 'background:#2b9d3a' }), 'gripper opens'));
+  const failureBox = el('div', { id: 'failure', class: 'failure' });
+  const stepList = el('ol', { id: 'steps', class: 'steps' });
+  const diagList = el('ul', { id: 'diagnostics', class: 'diags' });
+  panel.append(failureBox, el('h2', {}, 'Steps'), stepList, el('h2', {}, 'Diagnostics'), diagList);
+  if (!doc.diagnostics.length) diagList.append(el('li', { class: 'none' }, 'none'));
+  for (const d of doc.diagnostics) {
+    const li = el('li', { class: d.severity }, `${d.severity}[${d.code}]: ${d.message}`);
+    if (d.at) li.append(el('div', { class: 'at' }, d.at));
+    for (const n of d.notes) li.append(el('div', { class: 'note' }, 'note: ' + n));
+    if (d.help) li.append(el('div', { class: 'note' }, 'help: ' + d.help));
+    diagList.append(li);
+  }
+
+  function choose(i) {
+    plan = doc.plans[i] || null;
+    t = 0;
+    stepList.textContent = '';
+    failureBox.textContent = '';
+    failureBox.style.display = 'none';
+    if (!plan) {
+      info.textContent = doc.cell.robot ? 'No task to preview.' : 'The cell has no robot.';
+      view.overlay = { segments: [], markers: [], failure: null, highlight: -1, dim: [] };
+      view.setState(null);
+      return;
+    }
+    RV.checkPlan(doc.cell, plan);
+    info.textContent = `${plan.steps.length} steps, ${plan.duration.toFixed(1)} s planned` +
+      (plan.verified ? '' : ' — not verified geometrically: the program has errors (see below)');
+    plan.steps.forEach((s, k) => {
+      const li = el('li', { class: s.failed ? 'failed' : '' }, s.text);
+      li.append(el('span', { class: 'at' }, ' ' + s.at));
+      li.addEventListener('click', () => { t = plan.frames[s.frame_start].t; show(); });
+      stepList.append(li);
+    });
+    const f = plan.failure;
+    if (f) {
+      failureBox.style.display = 'block';
+      failureBox.append(el('b', {}, `step ${f.step + 1} failed verification — ${f.code}`), el('div', {}, f.message));
+      for (const n of f.notes) failureBox.append(el('div', { class: 'note' }, 'note: ' + n));
+      if (f.help) failureBox.append(el('div', { class: 'note' }, 'help: ' + f.help));
+    }
+    view.overlay = { segments: plan.segments, markers: plan.markers, failure: f, highlight: -1, dim: [] };
+    view.fit(f && f.at ? [f.at] : []);
+    show();
+  }
+  function show() {
+    if (!plan) return;
+    const f = RV.frameAt(plan, t);
+    const st = RV.stateAt(doc.cell, plan, f);
+    view.overlay.highlight = plan.frames.length > 1 ? st.step : -1;
+    view.setState(st);
+    slider.value = String(plan.duration > 0 ? Math.round(1000 * t / plan.duration) : 0);
+    clock.textContent = `${t.toFixed(1)} / ${plan.duration.toFixed(1)} s`;
+    [...stepList.children].forEach((li, k) => li.classList.toggle('current', k === st.step && plan.frames.length > 1));
+  }
+  function tick(now) {
+    if (!playing || !plan) return;
+    t += (now - last) / 1000 * speed;
+    last = now;
+    if (t >= plan.duration) { t = plan.duration; playing = false; play.textContent = 'play'; }
+    show();
+    if (playing) requestAnimationFrame(tick);
+  }
+  window.addEventListener('resize', () => view.draw());
+  choose(Math.min(doc.selected, Math.max(0, doc.plans.length - 1)));
+  taskSel.value = String(doc.selected);
+  window.robotcView = { view, doc, get plan() { return plan; }, seek: (s) => { t = s; show(); }, ready: true };
+})();

@@ -1,0 +1,1111 @@
+//! The scene of a program as data for the viewers: the cell (robot chain and shapes,
+//! objects, slots, regions) and, per task, the verified plan replayed motion by motion —
+//! joint frames for the animation, TCP paths per move kind, gripper markers, where each
+//! object is (or which it follows, held in the gripper) from which frame on, and the first
+//! target that failed verification with its diagnostic.
+//!
+//! The replay composes object poses exactly as the verifier does (`robotc_verify::scene`:
+//! declared frames, slots, attach keeps the object's pose relative to the TCP, detach
+//! releases it there), so the picture is the plan the verifier checked. Joint moves are
+//! interpolated in joint space (the controller's interpolation); linear and guarded moves
+//! are re-sampled with `check_linear_move` from the verified start joints, so the drawn
+//! TCP path is the straight line the verifier checked.
+
+use robotc_diagnostics::{Diagnostic, SourceMap};
+use robotc_geometry::model::JointKind;
+use robotc_geometry::pose::{self, Pose};
+use robotc_geometry::{LinearMoveOptions, Primitive, RobotModel, ToolModel};
+use robotc_sema::ir::{Motion, Step, Target, TaskIr, Value};
+use robotc_sema::model::{Category, Parent, Program};
+use robotc_sema::world::World;
+use robotc_verify::scene::{self as vscene, Scene};
+use serde::Serialize;
+
+/// Default linear speed (m/s) when neither the motion nor the robot gives one (as the
+/// REPL's timeline).
+const DEFAULT_LINEAR_M_S: f64 = 0.25;
+/// Gripper open/close duration (s), as the REPL's timeline.
+const GRIPPER_S: f64 = 0.3;
+/// Most animation samples per motion.
+const MAX_SAMPLES: usize = 24;
+
+/// A pose: position (m) and unit quaternion `[w, x, y, z]`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PoseJ {
+    pub p: [f64; 3],
+    pub q: [f64; 4],
+}
+
+impl PoseJ {
+    pub fn of(pose: &Pose) -> PoseJ {
+        let t = pose.translation.vector;
+        let q = pose::quaternion_wxyz(&pose.rotation);
+        PoseJ {
+            p: [r6(t.x), r6(t.y), r6(t.z)],
+            q: [r6(q[0]), r6(q[1]), r6(q[2]), r6(q[3])],
+        }
+    }
+}
+
+/// Rounds to 1e-6 (µm, µrad): enough for drawing, and stable JSON.
+pub fn r6(v: f64) -> f64 {
+    if !v.is_finite() {
+        return 0.0;
+    }
+    let r = (v * 1e6).round() / 1e6;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+fn p3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    [r6(v.x), r6(v.y), r6(v.z)]
+}
+
+/// A drawable primitive in its parent's frame.
+#[derive(Clone, Debug, Serialize)]
+pub struct ShapeView {
+    /// `box` (with `half`), `cylinder` / `capsule` (along z: `radius`, `half_length`),
+    /// `sphere` (`radius`).
+    pub shape: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub half: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub half_length: Option<f64>,
+    pub pose: PoseJ,
+}
+
+impl ShapeView {
+    pub fn of(prim: &Primitive, at: &Pose) -> ShapeView {
+        let mut s = ShapeView {
+            shape: "box",
+            half: None,
+            radius: None,
+            half_length: None,
+            pose: PoseJ::of(at),
+        };
+        match *prim {
+            Primitive::Box { half_extents } => {
+                s.half = Some(half_extents.map(r6));
+            }
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => {
+                s.shape = "cylinder";
+                s.radius = Some(r6(radius));
+                s.half_length = Some(r6(half_length));
+            }
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => {
+                s.shape = "capsule";
+                s.radius = Some(r6(radius));
+                s.half_length = Some(r6(half_length));
+            }
+            Primitive::Sphere { radius } => {
+                s.shape = "sphere";
+                s.radius = Some(r6(radius));
+            }
+        }
+        s
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct JointView {
+    pub name: String,
+    /// `revolute` or `prismatic`.
+    pub kind: &'static str,
+    /// The joint frame in the parent body's frame.
+    pub origin: PoseJ,
+    pub axis: [f64; 3],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BodyView {
+    pub name: String,
+    pub shapes: Vec<ShapeView>,
+}
+
+/// The robot: base pose in the cell, the chain (for forward kinematics in the page), the
+/// bodies' collision shapes, the tool's shapes and TCP in the flange frame.
+#[derive(Clone, Debug, Serialize)]
+pub struct RobotView {
+    pub name: String,
+    pub model: String,
+    pub display_name: String,
+    pub base: PoseJ,
+    pub joints: Vec<JointView>,
+    /// `bodies[0]` is the base, `bodies[i + 1]` moves with joint `i`.
+    pub bodies: Vec<BodyView>,
+    pub flange_offset: PoseJ,
+    pub tool: Vec<ShapeView>,
+    pub tcp: PoseJ,
+    pub home: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ObjectView {
+    pub name: String,
+    pub kind: String,
+    pub category: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub color: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// The shape in the object's frame (origin at the centre of its bottom face); `None`
+    /// for objects without a size (operators), drawn as a marker.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeView>,
+    pub human: bool,
+    /// A click on it is a `select` event (parts and tools); elsewhere a click is a `point`.
+    pub selectable: bool,
+    /// The pose at the start (declared frames).
+    pub pose: PoseJ,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SlotView {
+    /// `owner.slot`, the name a `select` event takes.
+    pub id: String,
+    pub owner: usize,
+    /// In the owner's frame.
+    pub local: PoseJ,
+    /// Whether the view draws it (and a click can select it). The `top` slot of a part
+    /// is not drawn: a click on the part means the part (stacking takes the object).
+    pub drawn: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RegionView {
+    pub name: String,
+    /// The region's centre frame in the cell at the start.
+    pub pose: PoseJ,
+    /// Full extents (m).
+    pub extent: [f64; 3],
+}
+
+/// The cell at its declared state.
+#[derive(Clone, Debug, Serialize)]
+pub struct CellView {
+    pub name: String,
+    pub robot: Option<RobotView>,
+    pub objects: Vec<ObjectView>,
+    pub slots: Vec<SlotView>,
+    pub regions: Vec<RegionView>,
+}
+
+/// One animation frame: time (s) and joints (rad).
+#[derive(Clone, Debug, Serialize)]
+pub struct Frame {
+    pub t: f64,
+    pub q: Vec<f64>,
+    /// The step it belongs to.
+    pub step: usize,
+}
+
+/// A TCP path piece of one motion.
+#[derive(Clone, Debug, Serialize)]
+pub struct Segment {
+    /// `joint`, `linear` or `guarded`.
+    pub kind: &'static str,
+    pub step: usize,
+    /// The motion as the IR prints it (`movel above(...)`).
+    pub motion: String,
+    /// TCP positions in the cell (m).
+    pub points: Vec<[f64; 3]>,
+    /// Joints at the end of the motion (rad) and the verified TCP there: the page checks
+    /// its forward kinematics against these.
+    pub end_q: Vec<f64>,
+    pub end_tcp: [f64; 3],
+}
+
+/// Where the gripper opens or closes.
+#[derive(Clone, Debug, Serialize)]
+pub struct Marker {
+    /// `open` or `close`.
+    pub kind: &'static str,
+    pub at: [f64; 3],
+    pub step: usize,
+    pub frame: usize,
+}
+
+/// From `frame` on, an object is at `pose` (cell frame), or held at `held` (TCP frame).
+#[derive(Clone, Debug, Serialize)]
+pub struct TrackEntry {
+    pub frame: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseJ>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held: Option<PoseJ>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StepView {
+    /// The user's statement as written.
+    pub text: String,
+    /// `file:line:column` of the statement.
+    pub at: String,
+    pub skill: String,
+    pub frame_start: usize,
+    pub frame_end: usize,
+    pub failed: bool,
+}
+
+/// The first target that failed geometric verification.
+#[derive(Clone, Debug, Serialize)]
+pub struct FailureView {
+    pub step: usize,
+    pub code: String,
+    pub message: String,
+    pub notes: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub help: Option<String>,
+    /// What the failing motion aimed at, as the user names it.
+    pub target: String,
+    /// The failing target's TCP position (m), when it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub at: Option<[f64; 3]>,
+}
+
+/// One task's plan, replayed.
+#[derive(Clone, Debug, Serialize, Default)]
+pub struct PlanView {
+    pub name: String,
+    pub steps: Vec<StepView>,
+    pub frames: Vec<Frame>,
+    pub segments: Vec<Segment>,
+    pub markers: Vec<Marker>,
+    /// Per object (index as in `cell.objects`): where it is from which frame on.
+    pub tracks: Vec<Vec<TrackEntry>>,
+    pub failure: Option<FailureView>,
+    /// Whether geometric verification ran (it does not when the program has other errors).
+    pub verified: bool,
+    pub duration: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DiagView {
+    pub severity: &'static str,
+    pub code: String,
+    pub message: String,
+    pub at: String,
+    pub notes: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub help: Option<String>,
+}
+
+impl DiagView {
+    pub fn of(d: &Diagnostic, map: &SourceMap) -> DiagView {
+        let span = d.primary_span();
+        DiagView {
+            severity: if d.is_error() { "error" } else { "warning" },
+            code: d.code.0.to_string(),
+            message: d.message.clone(),
+            at: if map.try_get(span.file).is_some() {
+                map.location(span)
+            } else {
+                String::new()
+            },
+            notes: d.notes.clone(),
+            help: d.help.clone(),
+        }
+    }
+}
+
+/// Everything a viewer page shows: the cell, the plans and the diagnostics.
+#[derive(Clone, Debug, Serialize)]
+pub struct ViewDoc {
+    /// Format version of this JSON.
+    pub version: u32,
+    pub title: String,
+    pub cell: CellView,
+    pub plans: Vec<PlanView>,
+    /// The plan shown first.
+    pub selected: usize,
+    pub diagnostics: Vec<DiagView>,
+}
+
+/// The robot of the cell as verification sees it (model, tool, base and TCP poses).
+pub struct RobotSetup {
+    pub model: RobotModel,
+    pub tool: Option<ToolModel>,
+    pub base: Pose,
+    /// TCP in the flange frame.
+    pub tcp: Pose,
+    pub name: String,
+    pub speed: Option<f64>,
+}
+
+impl RobotSetup {
+    /// The cell's first robot, loaded as `robotc_verify` loads it (`robot_override`:
+    /// `--robot`). `Err` says why there is none.
+    pub fn of(p: &Program, robot_override: Option<&str>) -> Result<RobotSetup, String> {
+        let robot = p.robots.first().ok_or("the cell has no robot")?;
+        let name = robot_override.unwrap_or(&robot.model);
+        let model = RobotModel::shipped(name)
+            .map_err(|e| format!("robot model `{name}` cannot be loaded: {e}"))?;
+        let tool = robot
+            .tool
+            .as_ref()
+            .and_then(|t| ToolModel::shipped(&t.model).ok());
+        let tcp = match &robot.tool {
+            Some(t) => pose::from_xyz_rpy(t.tcp.xyz, t.tcp.rpy),
+            None => Pose::identity(),
+        };
+        Ok(RobotSetup {
+            model,
+            tool,
+            base: pose::from_xyz_rpy(robot.base.xyz, robot.base.rpy),
+            tcp,
+            name: robot.name.clone(),
+            speed: robot.speed,
+        })
+    }
+
+    pub fn tcp_world(&self, q: &[f64]) -> Pose {
+        self.base * self.model.fk(q).unwrap_or_else(|_| Pose::identity()) * self.tcp
+    }
+}
+
+fn category_name(c: Category) -> &'static str {
+    c.name()
+}
+
+/// The cell at its declared state.
+pub fn cell_view(p: &Program, robot: Option<&RobotSetup>) -> CellView {
+    let mut scene = Scene::new(p);
+    scene.reset(p, &World::initial(p));
+    let objects = p
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| ObjectView {
+            name: o.name.clone(),
+            kind: p
+                .kinds
+                .get(o.kind)
+                .map(|k| k.name.clone())
+                .unwrap_or_default(),
+            category: category_name(o.category),
+            color: o.props.color.clone(),
+            label: o.props.label.clone(),
+            shape: vscene::shape_of(o).map(|(prim, centre)| ShapeView::of(&prim, &centre)),
+            human: o.human,
+            selectable: matches!(o.category, Category::Part | Category::Tool) && !o.human,
+            pose: PoseJ::of(&scene.pose(i)),
+        })
+        .collect();
+    let slots = p
+        .slots
+        .iter()
+        .enumerate()
+        .map(|(s, slot)| {
+            let owner = &p.objects[slot.owner];
+            let part = matches!(owner.category, Category::Part | Category::Tool) && !owner.human;
+            SlotView {
+                id: p.slot_path(s),
+                owner: slot.owner,
+                local: PoseJ::of(&vscene::slot_in_owner(p, s)),
+                drawn: !(part && slot.name == "top"),
+            }
+        })
+        .collect();
+    let regions = p
+        .regions
+        .iter()
+        .map(|r| {
+            let parent = match r.parent {
+                Parent::World => Pose::identity(),
+                Parent::Object(x) => scene.pose(x),
+                Parent::Slot(s) => scene.location_pose(p, &Value::Slot(s)),
+            };
+            RegionView {
+                name: r.name.clone(),
+                pose: PoseJ::of(&(parent * vscene::region_in_parent(r))),
+                extent: r.extent.map(r6),
+            }
+        })
+        .collect();
+    CellView {
+        name: p.cell_name.clone().unwrap_or_default(),
+        robot: robot.map(robot_view),
+        objects,
+        slots,
+        regions,
+    }
+}
+
+/// The robot part of the document.
+pub fn robot_view(r: &RobotSetup) -> RobotView {
+    let m = &r.model;
+    RobotView {
+        name: r.name.clone(),
+        model: m.name().to_string(),
+        display_name: m.info.display_name.clone(),
+        base: PoseJ::of(&r.base),
+        joints: m
+            .joints
+            .iter()
+            .map(|j| JointView {
+                name: j.name.clone(),
+                kind: match j.kind {
+                    JointKind::Prismatic => "prismatic",
+                    _ => "revolute",
+                },
+                origin: PoseJ::of(&j.origin),
+                axis: p3(&j.axis.into_inner()),
+            })
+            .collect(),
+        bodies: m
+            .bodies
+            .iter()
+            .map(|b| BodyView {
+                name: b.display_name.clone(),
+                shapes: b
+                    .shapes
+                    .iter()
+                    .map(|s| ShapeView::of(&s.primitive, &s.pose))
+                    .collect(),
+            })
+            .collect(),
+        flange_offset: PoseJ::of(&m.flange_offset),
+        tool: match &r.tool {
+            Some(t) => t
+                .shapes
+                .iter()
+                .map(|s| ShapeView::of(&s.primitive, &s.pose))
+                .collect(),
+            None => generic_tool(&r.tcp),
+        },
+        tcp: PoseJ::of(&r.tcp),
+        home: m.home().into_iter().map(r6).collect(),
+    }
+}
+
+/// A tool without a shipped model (`custom`) is drawn as a cylinder of 25 mm radius from
+/// the flange to the TCP, so the view shows where the TCP is.
+fn generic_tool(tcp: &Pose) -> Vec<ShapeView> {
+    let v = tcp.translation.vector;
+    let len = v.norm();
+    if len < 1e-3 {
+        return Vec::new();
+    }
+    let rot = nalgebra::UnitQuaternion::rotation_between(&nalgebra::Vector3::z(), &v)
+        .unwrap_or_else(|| {
+            nalgebra::UnitQuaternion::from_axis_angle(
+                &nalgebra::Vector3::x_axis(),
+                std::f64::consts::PI,
+            )
+        });
+    let at = Pose::from_parts(nalgebra::Translation3::from(v / 2.0), rot);
+    vec![ShapeView::of(
+        &Primitive::Cylinder {
+            radius: 0.025,
+            half_length: len / 2.0,
+        },
+        &at,
+    )]
+}
+
+/// Replays verified steps from a world and a joint state, building a plan view.
+pub struct Replay<'a> {
+    p: &'a Program,
+    r: &'a RobotSetup,
+    map: &'a SourceMap,
+    scene: Scene,
+    q: Vec<f64>,
+    held: Option<(usize, Pose)>,
+    t: f64,
+    plan: PlanView,
+    stopped: bool,
+}
+
+impl<'a> Replay<'a> {
+    /// Starts at `world` (object locations) with the robot at `q` (its home when `None`).
+    pub fn new(
+        p: &'a Program,
+        r: &'a RobotSetup,
+        map: &'a SourceMap,
+        world: &World,
+        q: Option<Vec<f64>>,
+    ) -> Replay<'a> {
+        let mut scene = Scene::new(p);
+        scene.reset(p, world);
+        let q = q
+            .filter(|q| q.len() == r.model.dof())
+            .unwrap_or_else(|| r.model.home());
+        let mut rp = Replay {
+            p,
+            r,
+            map,
+            scene,
+            q,
+            held: None,
+            t: 0.0,
+            plan: PlanView {
+                tracks: vec![Vec::new(); p.objects.len()],
+                verified: true,
+                ..PlanView::default()
+            },
+            stopped: false,
+        };
+        rp.push_frame(0.0, usize::MAX);
+        for o in 0..p.objects.len() {
+            let pose = rp.scene.pose(o);
+            rp.plan.tracks[o].push(TrackEntry {
+                frame: 0,
+                pose: Some(PoseJ::of(&pose)),
+                held: None,
+            });
+        }
+        rp
+    }
+
+    /// Current joints.
+    pub fn joints(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Whether a failure stopped the replay.
+    pub fn stopped(&self) -> bool {
+        self.stopped
+    }
+
+    /// Every object's pose in the cell now (a held object where the gripper has it).
+    pub fn object_poses(&self) -> Vec<Pose> {
+        let mut v = self.scene.poses();
+        if let Some((o, rel)) = self.held {
+            if let Some(x) = v.get_mut(o) {
+                *x = self.tcp_now() * rel;
+            }
+        }
+        v
+    }
+
+    /// Starts a new plan from where the replay is now: frames, paths, markers and steps so
+    /// far are dropped, and every object's track starts at its current pose (the REPL
+    /// replays what was executed, then shows the queue from there).
+    pub fn restart(&mut self) {
+        let poses = self.object_poses();
+        self.plan.steps.clear();
+        self.plan.frames.clear();
+        self.plan.segments.clear();
+        self.plan.markers.clear();
+        self.plan.failure = None;
+        self.stopped = false;
+        self.t = 0.0;
+        self.push_frame(0.0, usize::MAX);
+        for (o, pose) in poses.iter().enumerate() {
+            let entry = match self.held {
+                Some((h, rel)) if h == o => TrackEntry {
+                    frame: 0,
+                    pose: None,
+                    held: Some(PoseJ::of(&rel)),
+                },
+                _ => TrackEntry {
+                    frame: 0,
+                    pose: Some(PoseJ::of(pose)),
+                    held: None,
+                },
+            };
+            self.plan.tracks[o] = vec![entry];
+        }
+    }
+
+    /// The held object and its pose in the TCP frame.
+    pub fn held(&self) -> Option<(usize, Pose)> {
+        self.held
+    }
+
+    fn push_frame(&mut self, dt: f64, step: usize) {
+        self.t += dt.max(0.0);
+        let step = if step == usize::MAX { 0 } else { step };
+        self.plan.frames.push(Frame {
+            t: (self.t * 1000.0).round() / 1000.0,
+            q: self.q.iter().map(|v| r6(*v)).collect(),
+            step,
+        });
+    }
+
+    fn frame_index(&self) -> usize {
+        self.plan.frames.len().saturating_sub(1)
+    }
+
+    fn tcp_now(&self) -> Pose {
+        self.r.tcp_world(&self.q)
+    }
+
+    /// Adds the samples of one motion as frames (spread over `duration`) and a segment.
+    fn motion_samples(
+        &mut self,
+        samples: Vec<Vec<f64>>,
+        duration: f64,
+        kind: &'static str,
+        step: usize,
+        text: String,
+        end_tcp: [f64; 3],
+    ) {
+        let samples = thin(samples, MAX_SAMPLES);
+        let mut points = vec![p3(&self.tcp_now().translation.vector)];
+        let n = samples.len().saturating_sub(1).max(1);
+        for s in samples.iter().skip(1) {
+            self.q = s.clone();
+            points.push(p3(&self.tcp_now().translation.vector));
+            self.push_frame(duration / n as f64, step);
+        }
+        if samples.len() <= 1 {
+            self.push_frame(duration, step);
+        }
+        self.plan.segments.push(Segment {
+            kind,
+            step,
+            motion: text,
+            points,
+            end_q: self.q.iter().map(|v| r6(*v)).collect(),
+            end_tcp,
+        });
+    }
+
+    /// Replays one step; returns `false` (and records the failure) when a motion has no
+    /// verified solution. `diag` is the diagnostic verification gave for this step.
+    pub fn step(&mut self, index: usize, step: &Step, diag: Option<&Diagnostic>) -> bool {
+        if self.stopped {
+            return false;
+        }
+        let frame_start = self.frame_index();
+        // The statement as the user wrote it when it names its arguments; a statement in a
+        // loop (`move b to s`) is shown with the values it was called with.
+        let written = self.map.snippet(step.span).trim().to_string();
+        let written = written
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .trim()
+            .to_string();
+        let called = step_text(self.p, step);
+        let names: Vec<String> = step
+            .args
+            .iter()
+            .filter(|a| !matches!(a, Value::Quantity(..)))
+            .map(|a| robotc_sema::print::value(self.p, a))
+            .collect();
+        let written_words = words(&written);
+        let names_written = names.iter().all(|n| written_words.contains(&n.as_str()));
+        let text = if !written.is_empty() && written.len() <= 200 && names_written {
+            written
+        } else {
+            called
+        };
+        self.plan.steps.push(StepView {
+            text,
+            at: if self.map.try_get(step.span.file).is_some() {
+                self.map.location(step.span)
+            } else {
+                String::new()
+            },
+            skill: step.skill.clone(),
+            frame_start,
+            frame_end: frame_start,
+            failed: false,
+        });
+        let region_pose = step
+            .region_choice
+            .as_ref()
+            .and_then(|r| pose::from_xyz_quat_wxyz(r.position_m, r.quaternion_wxyz).ok());
+        let mut ok = true;
+        for node in &step.motions {
+            let text = robotc_sema::print::motion(self.p, &node.motion);
+            let targeted = matches!(
+                node.motion,
+                Motion::Approach { .. }
+                    | Motion::MoveJoint { .. }
+                    | Motion::MoveLinear { .. }
+                    | Motion::GuardedMove { .. }
+                    | Motion::Retract { .. }
+            );
+            if targeted && node.solution.is_none() {
+                self.fail(index, step, &node.motion, region_pose, diag);
+                ok = false;
+                break;
+            }
+            match (&node.motion, &node.solution) {
+                (Motion::Approach { .. } | Motion::MoveJoint { .. }, Some(s)) => {
+                    let to = s.joints_rad.clone();
+                    let path = robotc_geometry::interpolate_joint_move(
+                        &self.r.model,
+                        &self.q,
+                        &to,
+                        2f64.to_radians(),
+                    )
+                    .map(|p| p.samples)
+                    .unwrap_or_else(|_| vec![self.q.clone(), to.clone()]);
+                    let d = robotc_geometry::joint_move_duration(&self.r.model, &self.q, &to)
+                        .unwrap_or(0.0);
+                    let end = s.tcp_world.position_m.map(r6);
+                    self.motion_samples(path, d.max(0.02), "joint", index, text, end);
+                }
+                (
+                    Motion::MoveLinear { speed_m_s, .. } | Motion::GuardedMove { speed_m_s, .. },
+                    Some(s),
+                ) => {
+                    let kind = if matches!(node.motion, Motion::GuardedMove { .. }) {
+                        "guarded"
+                    } else {
+                        "linear"
+                    };
+                    let speed = speed_m_s
+                        .or(self.r.speed)
+                        .unwrap_or(DEFAULT_LINEAR_M_S)
+                        .max(1e-4);
+                    self.linear(s, speed, kind, index, text);
+                }
+                (Motion::Retract { .. }, Some(s)) => {
+                    let speed = self.r.speed.unwrap_or(DEFAULT_LINEAR_M_S).max(1e-4);
+                    self.linear(s, speed, "linear", index, text);
+                }
+                (Motion::Open | Motion::Close, _) => {
+                    let kind = if matches!(node.motion, Motion::Open) {
+                        "open"
+                    } else {
+                        "close"
+                    };
+                    let at = p3(&self.tcp_now().translation.vector);
+                    self.push_frame(GRIPPER_S, index);
+                    let frame = self.frame_index();
+                    self.plan.markers.push(Marker {
+                        kind,
+                        at,
+                        step: index,
+                        frame,
+                    });
+                }
+                (Motion::Attach { object }, _) => {
+                    let rel = self.tcp_now().inverse() * self.scene.pose(*object);
+                    self.held = Some((*object, rel));
+                    self.scene.hold(*object);
+                    let frame = self.frame_index();
+                    self.plan.tracks[*object].push(TrackEntry {
+                        frame,
+                        pose: None,
+                        held: Some(PoseJ::of(&rel)),
+                    });
+                }
+                (Motion::Detach { object }, _) => {
+                    let (o, at) = match self.held.take() {
+                        Some((o, rel)) => (o, self.tcp_now() * rel),
+                        None => (*object, self.scene.pose(*object)),
+                    };
+                    self.scene.release(o, at);
+                    let frame = self.frame_index();
+                    self.plan.tracks[o].push(TrackEntry {
+                        frame,
+                        pose: Some(PoseJ::of(&at)),
+                        held: None,
+                    });
+                }
+                (Motion::Wait { duration_s }, _) => self.push_frame(duration_s.min(60.0), index),
+                (Motion::WaitForce { timeout_s, .. }, _) => {
+                    self.push_frame(timeout_s.min(1.0), index)
+                }
+                (Motion::Rotate { angle_rad, .. }, _) => {
+                    self.push_frame((angle_rad.abs() / std::f64::consts::TAU).min(60.0), index)
+                }
+                _ => {}
+            }
+        }
+        if ok {
+            for (o, l) in step.post.loc.iter().enumerate() {
+                self.scene.set_loc(o, *l);
+            }
+        }
+        let end = self.frame_index();
+        if let Some(s) = self.plan.steps.last_mut() {
+            s.frame_end = end;
+            s.failed = !ok;
+        }
+        ok
+    }
+
+    fn linear(
+        &mut self,
+        s: &robotc_sema::ir::Solution,
+        speed: f64,
+        kind: &'static str,
+        index: usize,
+        text: String,
+    ) {
+        let to = s.joints_rad.clone();
+        let target = pose::from_xyz_quat_wxyz(s.tcp_world.position_m, s.tcp_world.quaternion_wxyz)
+            .ok()
+            .map(|t| self.r.base.inverse() * t);
+        let start_tcp = self.tcp_now().translation.vector;
+        let dist = (nalgebra::Vector3::from(s.tcp_world.position_m) - start_tcp).norm();
+        let opts = LinearMoveOptions {
+            tcp: self.r.tcp,
+            ..LinearMoveOptions::default()
+        };
+        let mut samples = target
+            .and_then(|t| {
+                robotc_geometry::check_linear_move(&self.r.model, &self.q, &t, &opts).ok()
+            })
+            .map(|p| p.samples)
+            .unwrap_or_else(|| vec![self.q.clone(), to.clone()]);
+        // The verified end joints are the end of the path, whatever the re-sampling gave.
+        if let Some(last) = samples.last_mut() {
+            *last = to;
+        }
+        let end = s.tcp_world.position_m.map(r6);
+        self.motion_samples(samples, (dist / speed).max(0.02), kind, index, text, end);
+    }
+
+    fn fail(
+        &mut self,
+        index: usize,
+        step: &Step,
+        motion: &Motion,
+        region_pose: Option<Pose>,
+        diag: Option<&Diagnostic>,
+    ) {
+        self.stopped = true;
+        let payload = diag.is_some_and(|d| d.code == robotc_diagnostics::registry::PAYLOAD);
+        let (target, at) = if payload {
+            (
+                "the payload".to_string(),
+                Some(p3(&self.tcp_now().translation.vector)),
+            )
+        } else {
+            match target_of(motion) {
+                Some(t) => {
+                    let rp = region_pose.or_else(|| self.region_centre(step));
+                    (
+                        robotc_sema::print::target(self.p, t),
+                        Some(p3(&self.target_pose(t, rp).translation.vector)),
+                    )
+                }
+                None => (
+                    "the retract point".to_string(),
+                    Some(p3(&self.tcp_now().translation.vector)),
+                ),
+            }
+        };
+        self.plan.failure = Some(match diag {
+            Some(d) => FailureView {
+                step: index,
+                code: d.code.0.to_string(),
+                message: d.message.clone(),
+                notes: d.notes.clone(),
+                help: d.help.clone(),
+                target,
+                at,
+            },
+            None => FailureView {
+                step: index,
+                code: String::new(),
+                message: format!(
+                    "`{}` was not verified geometrically",
+                    robotc_sema::print::motion(self.p, motion)
+                ),
+                notes: Vec::new(),
+                help: None,
+                target,
+                at,
+            },
+        });
+    }
+
+    /// The centre of the goal region a step places into (for a failed region choice).
+    fn region_centre(&self, step: &Step) -> Option<Pose> {
+        step.args.iter().find_map(|a| match a {
+            Value::Region(r) => {
+                let region = &self.p.regions[*r];
+                let parent = match region.parent {
+                    Parent::World => Pose::identity(),
+                    Parent::Object(x) => self.scene.pose(x),
+                    Parent::Slot(s) => self.scene.location_pose(self.p, &Value::Slot(s)),
+                };
+                Some(parent * vscene::region_in_parent(region))
+            }
+            _ => None,
+        })
+    }
+
+    /// The TCP pose a target asks for, composed as the verifier composes it.
+    fn target_pose(&self, t: &Target, region_pose: Option<Pose>) -> Pose {
+        let grasp_of = |o: usize| {
+            self.p.objects[o]
+                .props
+                .grasps
+                .first()
+                .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                .unwrap_or_else(Pose::identity)
+        };
+        match t {
+            Target::Grasp { object, grasp } => {
+                let g = self.p.objects[*object]
+                    .props
+                    .grasps
+                    .iter()
+                    .find(|g| &g.name == grasp)
+                    .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                    .unwrap_or_else(Pose::identity);
+                self.scene.pose(*object) * g
+            }
+            Target::Place { object, location } => {
+                let obj_at = match location {
+                    Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
+                    other => self.scene.location_pose(self.p, other),
+                };
+                let rel = match self.held {
+                    Some((o, rel)) if o == *object => rel,
+                    _ => grasp_of(*object).inverse(),
+                };
+                obj_at * rel.inverse()
+            }
+            Target::Above { target, height_m } => {
+                pose::from_xyz_rpy([0.0, 0.0, *height_m], [0.0; 3])
+                    * self.target_pose(target, region_pose)
+            }
+            Target::Hand { operator } => {
+                let at = self.scene.pose(*operator);
+                pose::from_xyz_rpy(
+                    [at.translation.x, at.translation.y, at.translation.z],
+                    [std::f64::consts::PI, 0.0, 0.0],
+                )
+            }
+            Target::Here => self.tcp_now(),
+        }
+    }
+
+    /// The plan so far.
+    pub fn finish(mut self, name: &str) -> PlanView {
+        self.plan.name = name.to_string();
+        self.plan.duration = self.plan.frames.last().map_or(0.0, |f| f.t);
+        self.plan
+    }
+}
+
+fn target_of(m: &Motion) -> Option<&Target> {
+    match m {
+        Motion::Approach { target, .. }
+        | Motion::MoveJoint { target, .. }
+        | Motion::MoveLinear { target, .. }
+        | Motion::GuardedMove { target, .. } => Some(target),
+        _ => None,
+    }
+}
+
+/// At most `n` samples, first and last kept, evenly spaced.
+fn thin(samples: Vec<Vec<f64>>, n: usize) -> Vec<Vec<f64>> {
+    if samples.len() <= n || n < 2 {
+        return samples;
+    }
+    let last = samples.len() - 1;
+    (0..n)
+        .map(|i| samples[(i * last + (n - 1) / 2) / (n - 1)].clone())
+        .collect()
+}
+
+/// `move block3 to palette.L10`: the skill and its arguments with their prepositions, as
+/// the statement would be written.
+pub fn step_text(p: &Program, s: &Step) -> String {
+    let params = p.skill_named(&s.skill).map(|k| &p.skills[k].params);
+    let mut parts = vec![s.skill.clone()];
+    for (i, a) in s.args.iter().enumerate() {
+        if let Some(l) = params
+            .and_then(|ps| ps.get(i))
+            .and_then(|x| x.label.clone())
+        {
+            parts.push(l);
+        }
+        parts.push(robotc_sema::print::value(p, a));
+    }
+    parts.join(" ")
+}
+
+fn words(s: &str) -> Vec<&str> {
+    s.split_whitespace().collect()
+}
+
+/// Replays one task of the verified IR. `verified`: whether geometric verification ran;
+/// `diags`: the program's diagnostics (the failing step's is matched by its span).
+pub fn plan_view(
+    p: &Program,
+    r: &RobotSetup,
+    map: &SourceMap,
+    task: &TaskIr,
+    verified: bool,
+    diags: &[Diagnostic],
+) -> PlanView {
+    let mut rp = Replay::new(p, r, map, &task.initial, None);
+    if verified {
+        for (i, step) in task.steps.iter().enumerate() {
+            let diag = diags
+                .iter()
+                .find(|d| d.is_error() && d.primary_span() == step.span);
+            let diag = diag.or_else(|| diags.iter().find(|d| d.is_error()));
+            if !rp.step(i, step, diag) {
+                break;
+            }
+        }
+    }
+    let mut plan = rp.finish(&task.name);
+    plan.verified = verified;
+    plan
+}
+
+/// The whole document for `robotc preview`.
+pub fn view_doc(
+    title: &str,
+    p: &Program,
+    r: Option<&RobotSetup>,
+    map: &SourceMap,
+    tasks: &[&TaskIr],
+    verified: bool,
+    diags: &[Diagnostic],
+) -> ViewDoc {
+    let plans = match r {
+        Some(r) => tasks
+            .iter()
+            .map(|t| plan_view(p, r, map, t, verified, diags))
+            .collect(),
+        None => Vec::new(),
+    };
+    ViewDoc {
+        version: 1,
+        title: title.to_string(),
+        cell: cell_view(p, r),
+        plans,
+        selected: 0,
+        diagnostics: diags.iter().map(|d| DiagView::of(d, map)).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_the_ends() {
+        let v: Vec<Vec<f64>> = (0..100).map(|i| vec![i as f64]).collect();
+        let t = thin(v, 24);
+        assert_eq!(t.len(), 24);
+        assert_eq!(t[0], vec![0.0]);
+        assert_eq!(t[23], vec![99.0]);
+        assert!(t.windows(2).all(|w| w[0][0] < w[1][0]));
+        assert_eq!(thin(vec![vec![1.0]], 24).len(), 1);
+    }
+
+    #[test]
+    fn rounding_is_stable() {
+        assert_eq!(r6(-0.0000001), 0.0);
+        assert_eq!(r6(f64::INFINITY), 0.0);
+        assert_eq!(r6(0.1234567), 0.123457);
+    }
+}

@@ -1,0 +1,180 @@
+//! `robotc preview FILE [--task NAME] [--robot NAME] [--format html|svg] [-o OUT]`: the
+//! verified plan over the cell, as one self-contained HTML page (3-D view, timeline) or as
+//! deterministic top and side views in SVG (docs/view.md).
+//!
+//! Exit status: 0 when the view was written and the program has no errors; 1 when it was
+//! written and the program has errors (the view shows what was verified up to the first
+//! failure, the failed target and its diagnostic; the diagnostics also go to stderr);
+//! 2 when nothing was written (unreadable file, unknown task, unwritable output).
+
+use robotc::driver;
+use robotc_diagnostics::{registry as codes, render_human, Diagnostic};
+use robotc_sema::ir::TaskIr;
+use robotc_view::scene::{RobotSetup, ViewDoc};
+use std::io::Write;
+use std::path::Path;
+
+#[derive(Copy, Clone, PartialEq, Eq, Debug)]
+pub enum Format {
+    Html,
+    Svg,
+}
+
+pub struct PreviewArgs<'a> {
+    pub file: &'a Path,
+    pub task: Option<&'a str>,
+    pub robot: Option<&'a str>,
+    pub format: Format,
+    pub out: Option<&'a Path>,
+    pub color: bool,
+}
+
+/// What a preview produced: the page or the SVG, and whether the program has errors.
+pub struct Built {
+    pub text: String,
+    pub has_errors: bool,
+}
+
+/// Builds the scene document of a loaded program (shared with the tests and `serve`).
+pub fn build_doc(
+    loaded: &driver::Loaded,
+    title: &str,
+    task: Option<&str>,
+    robot: Option<&str>,
+) -> Result<(ViewDoc, Vec<Diagnostic>), String> {
+    let mut c = driver::check_symbolic(loaded, task);
+    let symbolic_ok = !c.diagnostics.iter().any(|d| d.is_error());
+    if symbolic_ok {
+        let geo = robotc_verify::verify(&c.program, &mut c.ir, robot);
+        c.diagnostics.extend(geo);
+    }
+    if let Some(t) = task {
+        if c.program.task_named(t).is_none() {
+            let names: Vec<&str> = c.program.tasks.iter().map(|t| t.name.as_str()).collect();
+            return Err(format!(
+                "no task `{t}` in {title} (tasks: {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ));
+        }
+    }
+    let tasks: Vec<&TaskIr> =
+        c.ir.tasks
+            .iter()
+            .filter(|t| task.is_none_or(|n| t.name == n))
+            .collect();
+    let mut diags = c.diagnostics.clone();
+    if !symbolic_ok {
+        let span = tasks.first().map(|t| t.span).unwrap_or_else(|| {
+            c.diagnostics
+                .iter()
+                .find(|d| d.is_error())
+                .map(|d| d.primary_span())
+                .unwrap_or_default()
+        });
+        diags.push(
+            Diagnostic::warning(
+                codes::PREVIEW_UNVERIFIED,
+                "the preview shows the cell without a verified plan: the program has errors",
+                span,
+            )
+            .with_help(
+                "fix the errors above; geometric verification runs on a program without them",
+            ),
+        );
+    }
+    for o in &c.program.objects {
+        if o.props.size.is_none() && !o.human {
+            diags.push(
+                Diagnostic::warning(
+                    codes::PREVIEW_NO_SHAPE,
+                    format!(
+                        "`{}` has no size: the view draws it as a small sphere",
+                        o.name
+                    ),
+                    o.span,
+                )
+                .with_help("give it (or its kind) a `size [x, y, z] mm`"),
+            );
+        }
+    }
+    let setup = RobotSetup::of(&c.program, robot).ok();
+    let mut doc = robotc_view::view_doc(
+        title,
+        &c.program,
+        setup.as_ref(),
+        &loaded.map,
+        &tasks,
+        symbolic_ok,
+        &diags,
+    );
+    doc.selected = doc.plans.iter().position(|p| p.name == "main").unwrap_or(0);
+    Ok((doc, diags))
+}
+
+/// Builds the preview of a file.
+pub fn build(a: &PreviewArgs) -> Result<Built, String> {
+    let loaded = driver::load(&[a.file.to_path_buf()])
+        .map_err(|e| format!("cannot read `{}`: {}", e.path.display(), e.message))?;
+    let title = a.file.display().to_string();
+    let (doc, diags) = build_doc(&loaded, &title, a.task, a.robot)?;
+    let text = match a.format {
+        Format::Html => robotc_view::html::preview_html(&doc),
+        Format::Svg => robotc_view::svg::svg(&doc, (!doc.plans.is_empty()).then_some(doc.selected)),
+    };
+    if !diags.is_empty() {
+        let _ = anstream::stderr().write_all(render_human(&diags, &loaded.map, a.color).as_bytes());
+    }
+    Ok(Built {
+        text,
+        has_errors: diags.iter().any(|d| d.is_error()),
+    })
+}
+
+pub fn preview_main(a: &PreviewArgs) -> i32 {
+    let built = match build(a) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    match a.out {
+        Some(path) => {
+            // Written whole to a temporary name, then renamed: a reader never sees half a page.
+            let tmp = path.with_extension(format!(
+                "{}.tmp",
+                path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+            ));
+            let res = std::fs::write(&tmp, &built.text).and_then(|_| std::fs::rename(&tmp, path));
+            if let Err(e) = res {
+                let _ = std::fs::remove_file(&tmp);
+                eprintln!("error: cannot write `{}`: {e}", path.display());
+                return 2;
+            }
+            eprintln!(
+                "wrote {}{}",
+                path.display(),
+                if built.has_errors {
+                    " (the program has errors: the view shows them)"
+                } else {
+                    ""
+                }
+            );
+        }
+        None => {
+            let mut out = std::io::stdout().lock();
+            if out
+                .write_all(built.text.as_bytes())
+                .and_then(|_| out.flush())
+                .is_err()
+            {
+                return 2;
+            }
+        }
+    }
+    i32::from(built.has_errors)
+}

@@ -227,3 +227,97 @@ fn malformed_fault_files_are_usage_errors_with_the_line() {
     assert_eq!(r.code, Some(2));
     assert!(r.stderr.contains("cannot read"), "{}", r.stderr);
 }
+
+/// A skill's own reaction (`on failure …`, seed 004's predefined reaction) replaces the
+/// safe stop: after the jam the robot turns the screw back, lets go and backs off, then
+/// stops (exit 1). Without the fault the reaction never runs.
+#[test]
+fn a_skills_failure_reaction_runs_instead_of_the_safe_stop() {
+    const PROGRAM: &str = "tests/faults/screw_reaction.robo";
+    let r = robotc_run(PROGRAM, &[], Some("screw_jam"));
+    assert_eq!(r.code, Some(1), "{}{}", r.stdout, r.stderr);
+    assert_has(&r, "reaction of careful_screw(screw1, nut1):");
+    assert_has(&r, "    rotate -400 deg torque 2 Nm");
+    assert_has(&r, "    retract 80 mm");
+    assert_has(&r, "the reaction of `careful_screw` ran; the robot stopped");
+    assert!(!r.stdout.contains("safe stop:"), "{}", r.stdout);
+    // Let go on the nut, not fastened.
+    assert_eq!(r.world["holding"], serde_json::Value::Null);
+    assert_eq!(r.world["objects"]["screw1"]["parent"], "nut1");
+    let ok = robotc_run(PROGRAM, &[], None);
+    assert_eq!(ok.code, Some(0), "{}", ok.stdout);
+    assert!(!ok.stdout.contains("reaction of"), "{}", ok.stdout);
+    assert_eq!(ok.world["objects"]["screw1"]["parent"], "nut1");
+}
+
+/// A reaction's motions are checked like any motion: one that cannot be made (a retract
+/// far out of reach) ends the reaction there and the robot stops where it is.
+#[test]
+fn a_reaction_motion_that_cannot_be_made_ends_the_reaction() {
+    let text = std::fs::read_to_string("tests/faults/screw_reaction.robo")
+        .unwrap()
+        .replace("on failure retract 80 mm", "on failure retract 3000 mm");
+    let dir = std::env::temp_dir().join(format!("robotc-reaction-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("far.robo");
+    std::fs::write(&file, text).unwrap();
+    let r = robotc_run(file.to_str().unwrap(), &[], Some("screw_jam"));
+    assert_eq!(r.code, Some(1), "{}{}", r.stdout, r.stderr);
+    assert_has(&r, "    open");
+    assert!(!r.stdout.contains("    retract 3000 mm"), "{}", r.stdout);
+    assert_has(&r, "the reaction of `careful_screw` stopped: ");
+    assert_has(&r, "the robot stopped where it is");
+}
+
+/// The reaction is part of the IR (`robotc ir` shows it), and no backend writes one yet:
+/// building is E0901 for every target rather than a program that behaves otherwise.
+#[test]
+fn reactions_are_in_the_ir_and_refused_by_the_backends() {
+    let out = Command::new(env!("CARGO_BIN_EXE_robotc"))
+        .args(["ir", "tests/faults/screw_reaction.robo"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let ir = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        ir.contains("on failure of careful_screw(screw1, nut1): rotate -400 deg torque 2 Nm; open; detach screw1; retract 80 mm"),
+        "{ir}"
+    );
+    for robot in ["kuka_iiwa14", "ur5e", "abb_irb140"] {
+        let dir = std::env::temp_dir().join(format!(
+            "robotc-reaction-build-{}-{robot}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let out = Command::new(env!("CARGO_BIN_EXE_robotc"))
+            .args([
+                "build",
+                "tests/faults/screw_reaction.robo",
+                "--robot",
+                robot,
+                "-o",
+            ])
+            .arg(&dir)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("NO_COLOR", "1")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{robot}: {err}");
+        assert!(
+            !dir.exists() || std::fs::read_dir(&dir).unwrap().next().is_none(),
+            "{robot}: files written"
+        );
+        if robot == "abb_irb140" {
+            // Retargeted to the IRB 140 the cell does not verify (the wrist hits the flange
+            // above the nut): refused before code generation.
+            assert!(err.contains("E0705"), "{robot}: {err}");
+        } else {
+            assert!(
+                err.contains("E0901")
+                    && err.contains("cannot express the failure reaction of `careful_screw`"),
+                "{robot}: {err}"
+            );
+        }
+    }
+}

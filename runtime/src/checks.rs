@@ -4,7 +4,7 @@
 //! the pick is reported against `pick`'s `ensures`, not only at the end of the `move`.
 
 use robotc_sema::ir::{Step, Value};
-use robotc_sema::model::{Program, SkillId, SkillStmt, Term};
+use robotc_sema::model::{Program, SkillId, SkillStmt};
 
 /// One point of a step's execution.
 #[derive(Clone, Debug, PartialEq)]

@@ -127,6 +127,11 @@ struct Machine<'a> {
     place_target: Option<Target>,
     attached_in_step: bool,
     slip_done: bool,
+    /// The skill calls of the step under way, outermost first (for its failure reaction).
+    active: Vec<(robotc_sema::model::SkillId, Vec<Value>)>,
+    /// A failure reaction is running: injected faults no longer apply (they hit the
+    /// program's own motions).
+    reacting: bool,
 }
 
 /// Runs a task from the cell's initial state. `Err` only when the run cannot start (no
@@ -190,6 +195,8 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
         place_target: None,
         attached_in_step: false,
         slip_done: false,
+        active: Vec::new(),
+        reacting: false,
         model,
         tool,
     };
@@ -225,7 +232,17 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
                 m.record(vec![Event::Failure {
                     message: stop.message.clone(),
                 }]);
-                m.safe_stop(&stop);
+                // The innermost failing skill call with an `on failure` reaction runs it;
+                // without one, the safe stop.
+                let reaction = m.active.iter().rev().find_map(|(sid, args)| {
+                    step.reactions
+                        .iter()
+                        .find(|r| r.skill == p.skills[*sid].name && &r.args == args)
+                });
+                match reaction {
+                    Some(r) => m.react(r),
+                    None => m.safe_stop(&stop),
+                }
                 stopped = Some(reason);
                 break;
             }
@@ -462,6 +479,7 @@ impl Machine<'_> {
     fn run_step(&mut self, step: &Step) -> Result<(), Stop> {
         let p = self.p;
         let mut first = true;
+        self.active.clear();
         for seg in segments(p, step) {
             match seg {
                 Segment::Enter { skill, args } => {
@@ -486,6 +504,7 @@ impl Machine<'_> {
                     self.record(vec![Event::StepStart {
                         skill: p.skills[skill].name.clone(),
                     }]);
+                    self.active.push((skill, args));
                 }
                 Segment::Motion(k) => {
                     first = false;
@@ -512,6 +531,7 @@ impl Machine<'_> {
                     self.record(vec![Event::StepEnd {
                         skill: p.skills[skill].name.clone(),
                     }]);
+                    self.active.pop();
                 }
             }
         }
@@ -676,7 +696,7 @@ impl Machine<'_> {
     /// A slip armed for motion `k` of this step (`None`: the safe stop's retract): the part
     /// falls halfway through it.
     fn slip_armed(&self, k: Option<usize>) -> Option<usize> {
-        if self.slip_done || self.scene.in_gripper().is_none() {
+        if self.slip_done || self.reacting || self.scene.in_gripper().is_none() {
             return None;
         }
         self.faults.faults.iter().position(|f| {
@@ -1239,7 +1259,9 @@ impl Machine<'_> {
             .iter()
             .enumerate()
             .find_map(|(i, f)| match f.kind {
-                FaultKind::ScrewJam { at_rad } if f.at_step == Some(self.step_no) => {
+                FaultKind::ScrewJam { at_rad }
+                    if f.at_step == Some(self.step_no) && !self.reacting =>
+                {
                     Some((i, at_rad.unwrap_or(angle.abs() / 3.0)))
                 }
                 _ => None,
@@ -1279,6 +1301,86 @@ impl Machine<'_> {
         }
         self.torque_nm = 0.0;
         Ok(())
+    }
+
+    /// Runs a skill's `on failure` reaction from where the robot stopped: each motion is
+    /// checked before it is made (reach, limits, collisions) like every motion; one that
+    /// cannot be made ends the reaction there. The program stops after it either way.
+    fn react(&mut self, r: &robotc_sema::ir::Reaction) {
+        let args: Vec<String> = r
+            .args
+            .iter()
+            .map(|a| robotc_sema::print::value(self.p, a))
+            .collect();
+        self.say(format!("  reaction of {}({}):", r.skill, args.join(", ")));
+        self.record(vec![Event::Reaction {
+            skill: r.skill.clone(),
+        }]);
+        self.reacting = true;
+        let mut outcome = Ok(());
+        for node in &r.motions {
+            let text = robotc_sema::print::motion(self.p, &node.motion);
+            let done = match &node.motion {
+                Motion::Retract { distance_m } => {
+                    let to =
+                        self.tcp_world() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
+                    self.linear_move(&to, None, None, 0, &text)
+                }
+                Motion::Open => {
+                    self.open();
+                    Ok(())
+                }
+                Motion::Close => {
+                    self.close();
+                    Ok(())
+                }
+                Motion::Detach { object } => {
+                    if self.attached == Some(*object) {
+                        self.attached = None;
+                    }
+                    self.record(vec![Event::Detach {
+                        object: self.name(*object),
+                    }]);
+                    Ok(())
+                }
+                Motion::Rotate {
+                    angle_rad,
+                    torque_nm,
+                } => self.rotate(*angle_rad, *torque_nm),
+                Motion::Wait { duration_s } => {
+                    self.dwell(if duration_s.is_finite() {
+                        duration_s.max(0.0)
+                    } else {
+                        0.0
+                    });
+                    Ok(())
+                }
+                // The language admits no other motion in a reaction.
+                _ => Err(Stop::in_place(format!(
+                    "`{text}` cannot run in a failure reaction"
+                ))),
+            };
+            match done {
+                Ok(()) => {
+                    self.say(format!("    {text}"));
+                    self.record(vec![Event::MotionEnd { motion: text }]);
+                }
+                Err(e) => {
+                    outcome = Err(e.message);
+                    break;
+                }
+            }
+        }
+        self.reacting = false;
+        let msg = match outcome {
+            Ok(()) => format!("the reaction of `{}` ran; the robot stopped", r.skill),
+            Err(e) => format!(
+                "the reaction of `{}` stopped: {e}; the robot stopped where it is",
+                r.skill
+            ),
+        };
+        self.say(format!("  {msg}"));
+        self.record(vec![Event::SafeStop { message: msg }]);
     }
 
     /// Stops the robot: retracts along the tool axis when that path is free and

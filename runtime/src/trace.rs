@@ -110,9 +110,13 @@ pub enum Event {
     Failure {
         message: String,
     },
-    /// The safe stop's retract, or why it was not done.
+    /// The safe stop's retract, or why it was not done; after a reaction, how it ended.
     SafeStop {
         message: String,
+    },
+    /// A skill's `on failure` reaction begins (its motions follow as `motion_end`).
+    Reaction {
+        skill: String,
     },
 }
 

@@ -219,6 +219,8 @@ pub struct Plan {
     pub task_spans: Vec<Span>,
     /// The span of each op's statement, parallel to `ops`, for capability diagnostics.
     pub op_spans: Vec<Vec<Span>>,
+    /// The `on failure` reactions of the plan's steps: the skill and the user's statement.
+    pub reactions: Vec<(String, Span)>,
 }
 
 pub fn pose_of(r: &PoseRecord) -> Pose {
@@ -408,6 +410,11 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         robotc_version: env!("CARGO_PKG_VERSION").to_string(),
         task_spans,
         op_spans,
+        reactions: tasks
+            .iter()
+            .flat_map(|t| &t.steps)
+            .flat_map(|st| st.reactions.iter().map(|r| (r.skill.clone(), st.span)))
+            .collect(),
     }
 }
 
@@ -420,6 +427,26 @@ pub struct OutputFile {
 
 /// Prints a plan for a target. Errors are capability diagnostics (E0901).
 pub fn generate(target: Target, plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
+    // A failure reaction would make the robot behave differently from the simulator if
+    // it were left out, and no printer writes one yet: refuse rather than differ.
+    if !plan.reactions.is_empty() {
+        return Err(plan
+            .reactions
+            .iter()
+            .map(|(skill, span)| {
+                Diagnostic::error(
+                    codes::CAPABILITY,
+                    format!(
+                        "{} cannot express the failure reaction of `{skill}` yet: `on failure` runs in the simulator only",
+                        target.name()
+                    ),
+                    *span,
+                )
+                .with_primary_message(format!("not expressible in {}", target.name()))
+                .with_help("run the program with `robotc run`, or take the `on failure` lines out of the skill to build it")
+            })
+            .collect());
+    }
     match target {
         Target::Rapid => rapid::generate(plan),
         Target::UrScript => urscript::generate(plan),

@@ -147,6 +147,12 @@ codes! {
     BAD_RANGE = "E0505", "invalid name range",
         "A range `block1..block9` must join two names with the same stem and numeric \
          suffixes in increasing order.";
+    REACTION = "E0507", "invalid failure reaction",
+        "`on failure PRIMITIVE` in a skill body names what the robot does when the skill \
+         fails at run time (a condition that does not hold, a jam, a timeout): motions that \
+         make sense from wherever the robot stopped — retract, open, close, rotate, wait, \
+         detach. A reaction cannot move to a target (its pose is not known in advance), \
+         and `on` introduces nothing else in a skill body.";
     ENSURES_INVALID = "E0506", "condition cannot be ensured",
         "An `ensures` names a derived condition (clear, free, hand_empty, stackable) that \
          follows from the world and cannot be made true directly; ensure the relation that \

@@ -109,6 +109,19 @@ pub struct MotionNode {
     pub solution: Option<Solution>,
 }
 
+/// What the robot does when a skill of the step fails at run time (`on failure …` in
+/// the skill): motions without targets, run from wherever the failure left it, before the
+/// program stops. Not verified in advance (the state is not known); the interpreter checks
+/// each motion before it makes it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reaction {
+    /// The skill call whose failure it answers (a composite's inner skills have their
+    /// own): the skill and its arguments.
+    pub skill: String,
+    pub args: Vec<Value>,
+    pub motions: Vec<MotionNode>,
+}
+
 /// One skill call of a task, expanded.
 #[derive(Clone, Debug, Serialize)]
 pub struct Step {
@@ -125,6 +138,9 @@ pub struct Step {
     /// A goal-region placement chosen by geometric verification: the object's pose there.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub region_choice: Option<PoseRecord>,
+    /// The failure reactions of the step's skills, innermost skills included.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reactions: Vec<Reaction>,
 }
 
 #[derive(Clone, Debug, Serialize)]

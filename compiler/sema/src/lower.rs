@@ -21,6 +21,8 @@ pub struct Lowerer<'a> {
     pub map: &'a SourceMap,
     pub diags: Vec<Diagnostic>,
     stack: Vec<String>,
+    /// The failure reactions of the skills of the step being lowered.
+    reactions: Vec<Reaction>,
 }
 
 /// An argument before type checking.
@@ -39,6 +41,7 @@ impl<'a> Lowerer<'a> {
             map,
             diags: Vec::new(),
             stack: Vec::new(),
+            reactions: Vec::new(),
         }
     }
 
@@ -496,8 +499,10 @@ impl<'a> Lowerer<'a> {
         let mut motions = Vec::new();
         let mut w = (**world).clone();
         self.stack.push(name.to_string());
+        self.reactions.clear();
         let done = self.run_skill(sid, &args, c.span, &mut w, &mut motions);
         self.stack.pop();
+        let reactions = std::mem::take(&mut self.reactions);
         let post = Arc::new(w);
         *world = post.clone();
         if !done {
@@ -512,6 +517,7 @@ impl<'a> Lowerer<'a> {
             post,
             motions,
             region_choice: None,
+            reactions,
         });
     }
 
@@ -729,6 +735,31 @@ impl<'a> Lowerer<'a> {
                 }
                 return false;
             }
+        }
+        if !skill.reaction.is_empty()
+            && !self
+                .reactions
+                .iter()
+                .any(|r| r.skill == skill.name && r.args == args)
+        {
+            let motions = skill
+                .reaction
+                .iter()
+                .filter_map(|st| match st {
+                    SkillStmt::Primitive(p, span) => Some(MotionNode {
+                        motion: self.motion(p, args)?,
+                        span: *span,
+                        skill: skill.name.clone(),
+                        solution: None,
+                    }),
+                    SkillStmt::Call(..) => None,
+                })
+                .collect();
+            self.reactions.push(Reaction {
+                skill: skill.name.clone(),
+                args: args.to_vec(),
+                motions,
+            });
         }
         for st in &skill.body {
             match st {

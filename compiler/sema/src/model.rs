@@ -363,6 +363,9 @@ pub struct Skill {
     pub requires: Vec<CondExpr>,
     pub ensures: Vec<CondExpr>,
     pub body: Vec<SkillStmt>,
+    /// `on failure …`: what the robot does when the skill fails at run time (motions
+    /// without a target, in order), before it stops.
+    pub reaction: Vec<SkillStmt>,
     pub from_stdlib: bool,
     #[serde(skip)]
     pub span: Span,

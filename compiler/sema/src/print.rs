@@ -253,6 +253,17 @@ pub fn ir_text(p: &Program, ir: &Ir, map: &SourceMap) -> String {
                     );
                 }
             }
+            for r in &st.reactions {
+                let args: Vec<String> = r.args.iter().map(|a| value(p, a)).collect();
+                let motions: Vec<String> = r.motions.iter().map(|m| motion(p, &m.motion)).collect();
+                let _ = writeln!(
+                    s,
+                    "    on failure of {}({}): {}",
+                    r.skill,
+                    args.join(", "),
+                    motions.join("; ")
+                );
+            }
             for d in diff(p, &st.pre, &st.post) {
                 let _ = writeln!(s, "    post: {d}");
             }

@@ -168,6 +168,7 @@ impl<'a> Resolver<'a> {
                 requires: vec![],
                 ensures: vec![],
                 body: vec![],
+                reaction: vec![],
                 from_stdlib: *std,
                 span: s.span,
             });

@@ -22,6 +22,9 @@ pub const BUILTIN_PREDICATES: &[&str] = &[
     "stackable",
 ];
 
+/// The motions `on failure` may use: none moves to a target.
+pub const REACTION_PRIMITIVES: &[&str] = &["retract", "open", "close", "rotate", "wait", "detach"];
+
 pub const PRIMITIVES: &[&str] = &[
     "approach", "joint", "linear", "guarded", "wait", "rotate", "retract", "open", "close",
     "attach", "detach",
@@ -253,6 +256,7 @@ impl SkillChecker<'_> {
         let mut requires = Vec::new();
         let mut ensures = Vec::new();
         let mut body = Vec::new();
+        let mut reaction = Vec::new();
         for item in &s.body {
             match item {
                 ast::SkillItem::Requires(c, _) => {
@@ -287,6 +291,11 @@ impl SkillChecker<'_> {
                         .with_help("call the skill from a task's `for` loop"),
                     );
                 }
+                ast::SkillItem::Stmt(ast::Stmt::Call(c)) if c.name.name == "on" => {
+                    if let Some(st) = self.reaction(c, &params) {
+                        reaction.push(st);
+                    }
+                }
                 ast::SkillItem::Stmt(ast::Stmt::Call(c)) => {
                     if let Some(st) = self.stmt(c, &params) {
                         body.push(st);
@@ -298,7 +307,7 @@ impl SkillChecker<'_> {
         if user {
             for (i, prm) in params.iter().enumerate() {
                 let used = requires.iter().chain(&ensures).any(|c| cond_uses(c, i))
-                    || body.iter().any(|b| stmt_uses(b, i));
+                    || body.iter().chain(&reaction).any(|b| stmt_uses(b, i));
                 if !used {
                     self.diags.push(
                         Diagnostic::warning(
@@ -316,6 +325,78 @@ impl SkillChecker<'_> {
         sk.requires = requires;
         sk.ensures = ensures;
         sk.body = body;
+        sk.reaction = reaction;
+    }
+
+    /// `on failure PRIMITIVE ARGS…`: one motion of the skill's reaction. Only motions that
+    /// need no target pose: they run from wherever the failure left the robot.
+    fn reaction(&mut self, c: &ast::Call, params: &[ParamDef]) -> Option<SkillStmt> {
+        let word = |a: Option<&ast::Arg>| match a {
+            Some(ast::Arg::Expr(ast::Expr {
+                kind: ast::ExprKind::Path(p),
+                ..
+            })) if p.len() == 1 => Some(p[0].clone()),
+            _ => None,
+        };
+        let usage = "write `on failure retract 80 mm` (also open, close, rotate, wait, detach)";
+        match word(c.args.first()) {
+            Some(w) if w.name == "failure" => {}
+            _ => {
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::REACTION,
+                        "`on` in a skill body introduces a failure reaction: `on failure …`",
+                        c.span,
+                    )
+                    .with_primary_message("expected `failure` after `on`")
+                    .with_help(usage),
+                );
+                return None;
+            }
+        }
+        let Some(name) = word(c.args.get(1)) else {
+            self.diags.push(
+                Diagnostic::error(
+                    codes::REACTION,
+                    "`on failure` needs the motion the robot makes when the skill fails",
+                    c.span,
+                )
+                .with_help(usage),
+            );
+            return None;
+        };
+        if !REACTION_PRIMITIVES.contains(&name.name.as_str()) {
+            let (why, help) = if PRIMITIVES.contains(&name.name.as_str()) {
+                (
+                    format!("`{}` cannot be a failure reaction: it moves to a target, and where the robot will be when the skill fails is not known in advance", name.name),
+                    "react with motions relative to where the robot stopped: retract, open, close, rotate, wait, detach".to_string(),
+                )
+            } else {
+                (
+                    format!(
+                        "`{}` is not a motion a failure reaction can make",
+                        name.name
+                    ),
+                    match did_you_mean(&name.name, REACTION_PRIMITIVES.iter().copied()) {
+                        Some(h) => format!("did you mean `{h}`?"),
+                        None => usage.to_string(),
+                    },
+                )
+            };
+            self.diags.push(
+                Diagnostic::error(codes::REACTION, why, name.span)
+                    .with_primary_message("not allowed in `on failure`")
+                    .with_help(help),
+            );
+            return None;
+        }
+        let call = ast::Call {
+            name,
+            args: c.args[2..].to_vec(),
+            span: c.span,
+        };
+        self.primitive(&call, params)
+            .map(|p| SkillStmt::Primitive(p, c.span))
     }
 
     fn param_type(&mut self, t: &ast::TypeExpr) -> Vec<TypeAlt> {

@@ -67,6 +67,7 @@ fn plan(tool: Option<ToolData>, ops: Vec<OpKind>) -> Plan {
         robotc_version: "0.0.0".to_string(),
         task_spans: vec![Default::default()],
         op_spans: vec![vec![Default::default(); n]],
+        reactions: vec![],
     }
 }
 

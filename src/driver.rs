@@ -68,70 +68,165 @@ pub fn new_loaded() -> Loaded {
     l
 }
 
+/// A file to load: one on disk, or an editor's buffer (its text, and its path when it is
+/// saved, for the `use`s relative to it).
+pub enum Root<'a> {
+    Path(PathBuf),
+    Buffer {
+        name: &'a str,
+        text: &'a str,
+        path: Option<&'a Path>,
+    },
+}
+
+/// What [`load_roots`] loaded, and where each file came from.
+pub struct LoadReport {
+    pub loaded: Loaded,
+    /// The roots' file ids, in the order they were loaded (the last root first).
+    pub roots: Vec<FileId>,
+    /// The files read from disk (roots given as paths and every `use`d file).
+    pub disk: Vec<(FileId, PathBuf)>,
+    /// For each file a `use` brought in (stdlib modules included): the `use` in a root
+    /// file that brought it, directly or through other files.
+    pub origins: std::collections::HashMap<FileId, Span>,
+}
+
 /// Loads the given files and, transitively, what they `use`.
 pub fn load(paths: &[PathBuf]) -> Result<Loaded, IoError> {
+    load_roots(paths.iter().cloned().map(Root::Path).collect()).map(|r| r.loaded)
+}
+
+/// The one loader of `use`d files, for `robotc` and the language server: the roots and
+/// what they `use`, depth first from the last root, each file once (by canonical path). A root path that
+/// cannot be read is an [`IoError`]; a `use`d file that cannot be read is an E0209 at the
+/// `use`.
+pub fn load_roots(roots: Vec<Root>) -> Result<LoadReport, IoError> {
     let mut l = new_loaded();
+    let mut report_roots = Vec::new();
+    let mut disk: Vec<(FileId, PathBuf)> = Vec::new();
+    let mut origins: std::collections::HashMap<FileId, Span> = Default::default();
     let mut seen: Vec<PathBuf> = Vec::new();
-    let mut queue: Vec<(PathBuf, Option<Span>)> = paths.iter().map(|p| (p.clone(), None)).collect();
     let mut std_loaded: Vec<String> = Vec::new();
-    while let Some((path, from)) = queue.pop() {
-        let key = path.canonicalize().unwrap_or_else(|_| path.clone());
-        if seen.contains(&key) {
-            continue;
-        }
-        seen.push(key);
-        let bytes = match std::fs::read(&path) {
-            Ok(b) => b,
-            Err(e) => match from {
-                None => {
-                    return Err(IoError {
-                        path,
-                        message: e.to_string(),
-                    })
+    let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+    // (file to read, or a buffer already added; the `use` that asked for it)
+    enum Next<'a> {
+        Disk(PathBuf, Option<(Span, Option<Span>)>),
+        Buffer(&'a str, &'a str, Option<&'a Path>),
+    }
+    let mut queue: Vec<Next> = roots
+        .into_iter()
+        .map(|r| match r {
+            Root::Path(p) => Next::Disk(p, None),
+            Root::Buffer { name, text, path } => Next::Buffer(name, text, path),
+        })
+        .collect();
+    // A stack: the last root first, each file followed by what it uses.
+    while let Some(next) = queue.pop() {
+        let (id, path, origin) = match next {
+            Next::Buffer(name, text, path) => {
+                if let Some(p) = path {
+                    seen.push(canonical(p));
                 }
-                Some(span) => {
-                    l.diagnostics.push(
-                        Diagnostic::error(
-                            codes::UNKNOWN_FILE,
-                            format!("cannot read `{}`: {e}", path.display()),
-                            span,
-                        )
-                        .with_primary_message("used here")
-                        .with_help("paths in `use` are relative to the file that uses them"),
-                    );
+                let id = add_source(&mut l, name, text.as_bytes(), false);
+                report_roots.push(id);
+                (id, path.map(Path::to_path_buf), None)
+            }
+            Next::Disk(path, from) => {
+                let key = canonical(&path);
+                if seen.contains(&key) {
                     continue;
                 }
-            },
+                seen.push(key);
+                let bytes = match std::fs::read(&path) {
+                    Ok(b) => b,
+                    Err(e) => match from {
+                        None => {
+                            return Err(IoError {
+                                path,
+                                message: e.to_string(),
+                            })
+                        }
+                        Some((span, _)) => {
+                            l.diagnostics.push(
+                                Diagnostic::error(
+                                    codes::UNKNOWN_FILE,
+                                    format!("cannot read `{}`: {e}", path.display()),
+                                    span,
+                                )
+                                .with_primary_message("used here")
+                                .with_help(
+                                    "paths in `use` are relative to the file that uses them",
+                                ),
+                            );
+                            continue;
+                        }
+                    },
+                };
+                let id = add_source(&mut l, &path.display().to_string(), &bytes, false);
+                disk.push((id, path.clone()));
+                match from {
+                    None => report_roots.push(id),
+                    Some((span, root_use)) => {
+                        origins.insert(id, root_use.unwrap_or(span));
+                    }
+                }
+                (
+                    id,
+                    Some(path),
+                    from.map(|(span, root_use)| root_use.unwrap_or(span)),
+                )
+            }
         };
-        let id = add_source(&mut l, &path.display().to_string(), &bytes, false);
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let uses: Vec<ast::UseDecl> = l
             .files
-            .last()
+            .iter()
+            .rev()
+            .find(|(f, _, _)| *f == id)
             .map(|(_, f, _)| {
                 f.items
                     .iter()
-                    .filter_map(|i| {
-                        if let ast::Item::Use(u) = i {
-                            Some(u.clone())
-                        } else {
-                            None
-                        }
+                    .filter_map(|i| match i {
+                        ast::Item::Use(u) => Some(u.clone()),
+                        _ => None,
                     })
                     .collect()
             })
             .unwrap_or_default();
-        let _ = id;
+        let dir = path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf);
         for u in uses {
+            // The `use` in a root that (transitively) brought this file in.
+            let root_use = origin.unwrap_or(u.span);
             match u.target {
-                ast::UseTarget::File(p, span) => queue.push((dir.join(p), Some(span))),
-                ast::UseTarget::Std(path) => {
-                    use_std(&mut l, &path, &mut std_loaded);
+                ast::UseTarget::File(rel, span) => match &dir {
+                    Some(dir) => {
+                        queue.push(Next::Disk(dir.join(rel), Some((span, Some(root_use)))))
+                    }
+                    None => l.diagnostics.push(
+                        Diagnostic::error(
+                            codes::UNKNOWN_FILE,
+                            format!("cannot read `{rel}`: the document is not saved"),
+                            span,
+                        )
+                        .with_help("paths in `use` are relative to the file that uses them; save the file first"),
+                    ),
+                },
+                ast::UseTarget::Std(parts) => {
+                    if let Some(sid) = use_std(&mut l, &parts, &mut std_loaded) {
+                        origins.insert(sid, root_use);
+                    }
                 }
             }
         }
     }
-    Ok(l)
+    Ok(LoadReport {
+        loaded: l,
+        roots: report_roots,
+        disk,
+        origins,
+    })
 }
 
 /// Resolves `use std` / `use std.NAME`: adds the module's source once (returning its id

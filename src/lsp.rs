@@ -25,11 +25,11 @@ use lsp_types::{
     TextDocumentSyncOptions, Uri,
 };
 use robotc::driver;
-use robotc_diagnostics::{registry as codes, Diagnostic, FileId, Severity, Span};
+use robotc_diagnostics::{Diagnostic, FileId, Severity, Span};
 use robotc_sema::model::{Category, LocalPose, Parent, Program};
 use robotc_syntax::ast;
 use robotc_syntax::lexer::{Spanned, Tok};
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::{mpsc, Arc};
@@ -834,93 +834,24 @@ struct LoadedDocument {
 /// and what it `use`s, as `robotc check` does. Problems in a used file are shown at the
 /// `use` in the document that brought it in.
 fn load_document(path: Option<&Path>, name: &str, text: &str) -> LoadedDocument {
-    let mut l = driver::new_loaded();
-    let doc = driver::add_source(&mut l, name, text.as_bytes(), false);
-    let mut disk: Vec<(FileId, PathBuf)> = Vec::new();
-    let mut origins: HashMap<FileId, Span> = HashMap::new();
-    let mut seen: Vec<PathBuf> = path
-        .map(|p| p.canonicalize().unwrap_or_else(|_| p.to_path_buf()))
-        .into_iter()
-        .collect();
-    let mut std_loaded: Vec<String> = Vec::new();
-    let mut queue: VecDeque<(FileId, Option<PathBuf>)> = VecDeque::new();
-    queue.push_back((doc, path.map(Path::to_path_buf)));
-    while let Some((file, file_path)) = queue.pop_front() {
-        let uses: Vec<ast::UseDecl> = l
-            .files
-            .iter()
-            .find(|(id, _, _)| *id == file)
-            .map(|(_, f, _)| {
-                f.items
-                    .iter()
-                    .filter_map(|i| match i {
-                        ast::Item::Use(u) => Some(u.clone()),
-                        _ => None,
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        for u in uses {
-            let origin = if file == doc {
-                u.span
-            } else {
-                origins.get(&file).copied().unwrap_or(u.span)
-            };
-            match u.target {
-                ast::UseTarget::File(rel, span) => {
-                    let Some(dir) = file_path.as_deref().and_then(Path::parent) else {
-                        l.diagnostics.push(
-                            Diagnostic::error(
-                                codes::UNKNOWN_FILE,
-                                format!("cannot read `{rel}`: the document is not saved"),
-                                span,
-                            )
-                            .with_help("paths in `use` are relative to the file that uses them; save the file first"),
-                        );
-                        continue;
-                    };
-                    let target = dir.join(&rel);
-                    let key = target.canonicalize().unwrap_or_else(|_| target.clone());
-                    if seen.contains(&key) {
-                        continue;
-                    }
-                    seen.push(key);
-                    match std::fs::read(&target) {
-                        Ok(bytes) => {
-                            let id = driver::add_source(
-                                &mut l,
-                                &target.display().to_string(),
-                                &bytes,
-                                false,
-                            );
-                            origins.insert(id, origin);
-                            disk.push((id, target.clone()));
-                            queue.push_back((id, Some(target)));
-                        }
-                        Err(e) => l.diagnostics.push(
-                            Diagnostic::error(
-                                codes::UNKNOWN_FILE,
-                                format!("cannot read `{}`: {e}", target.display()),
-                                span,
-                            )
-                            .with_primary_message("used here")
-                            .with_help("paths in `use` are relative to the file that uses them"),
-                        ),
-                    }
-                }
-                ast::UseTarget::Std(parts) => {
-                    if let Some(id) = driver::use_std(&mut l, &parts, &mut std_loaded) {
-                        origins.insert(id, origin);
-                    }
-                }
+    match driver::load_roots(vec![driver::Root::Buffer { name, text, path }]) {
+        Ok(r) => LoadedDocument {
+            doc: r.roots.first().copied().unwrap_or_default(),
+            loaded: r.loaded,
+            disk: r.disk,
+            origins: r.origins,
+        },
+        // Only a root given as a path can fail to be read; the buffer is in memory.
+        Err(_) => {
+            let mut l = driver::new_loaded();
+            let doc = driver::add_source(&mut l, name, text.as_bytes(), false);
+            LoadedDocument {
+                loaded: l,
+                doc,
+                disk: Vec::new(),
+                origins: HashMap::new(),
             }
         }
-    }
-    LoadedDocument {
-        loaded: l,
-        doc,
-        disk,
-        origins,
     }
 }
 

@@ -510,7 +510,7 @@ impl App {
         let want = |m: &str| req.method == m;
         match route {
             "/" | "/index.html" => {
-                if !want("GET") && !want("HEAD") {
+                if !want("GET") {
                     return Response::error(405, codes::SERVE_METHOD, "the page takes GET");
                 }
                 Response {

@@ -295,6 +295,28 @@ fn svg_snapshot_screw_nut() {
 }
 
 #[test]
+fn svg_snapshot_of_a_failed_target() {
+    // Written under target/ by a relative path, so the title in the SVG is the same everywhere.
+    let src = palette_with(
+        "slot L10 at [0, 260, 10] mm",
+        "slot L10 at [0, 2600, 10] mm",
+    );
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/view-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("unreachable.robo"), src).unwrap();
+    let o = robotc(&[
+        "preview",
+        "target/view-tests/unreachable.robo",
+        "--task",
+        "sort",
+        "--format",
+        "svg",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    insta::assert_snapshot!("svg_failed_target", String::from_utf8(o.stdout).unwrap());
+}
+
+#[test]
 fn svg_snapshot_handover() {
     let o = robotc(&["preview", "examples/handover/main.robo", "--format", "svg"]);
     assert_eq!(o.status.code(), Some(0));

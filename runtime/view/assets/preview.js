@@ -73,7 +73,7 @@
       return;
     }
     RV.checkPlan(doc.cell, plan);
-    info.textContent = `${plan.steps.length} steps, ${plan.duration.toFixed(1)} s planned` +
+    info.textContent = `${plan.steps.length} step${plan.steps.length === 1 ? '' : 's'}, ${plan.duration.toFixed(1)} s planned` +
       (plan.verified ? '' : ' — not verified geometrically: the program has errors (see below)');
     plan.steps.forEach((s, k) => {
       const li = el('li', { class: s.failed ? 'failed' : '' }, s.text);

@@ -525,10 +525,11 @@ pub fn svg(doc: &ViewDoc, plan: Option<usize>) -> String {
     if let Some(pl) = plan {
         let _ = writeln!(
             s,
-            "<text x=\"{}\" y=\"{}\">{} steps, {} s planned{}</text>",
+            "<text x=\"{}\" y=\"{}\">{} step{}, {} s planned{}</text>",
             f1(MARGIN),
             f1(ty),
             pl.steps.len(),
+            if pl.steps.len() == 1 { "" } else { "s" },
             f1(pl.duration),
             if pl.verified {
                 ""

@@ -364,6 +364,8 @@ fn raw(port: u16, request: &[u8]) -> (u16, String) {
     let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
     s.write_all(request).unwrap();
+    // Nothing more comes: a request cut short is answered at once, not at the timeout.
+    let _ = s.shutdown(std::net::Shutdown::Write);
     let mut buf = Vec::new();
     let _ = s.read_to_end(&mut buf);
     let text = String::from_utf8_lossy(&buf).into_owned();
@@ -730,4 +732,45 @@ fn serve_refuses_a_program_with_errors() {
     assert_eq!(o.status.code(), Some(1));
     let o = robotc(&["serve", "no/such/file.robo", "--port", "0"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn serve_survives_random_requests() {
+    let srv = serve("examples/palette/main.robo");
+    let p = srv.port;
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let pieces: [&[u8]; 10] = [
+        b"GET ",
+        b"POST ",
+        b"/api/event",
+        b" HTTP/1.1\r\n",
+        b"Host: 127.0.0.1\r\n",
+        b"Content-Length: 7\r\n",
+        b"\r\n",
+        b"{\"modality\":\"select\",\"target\":\"block3\"}",
+        b"\xff\x00\x80",
+        b":",
+    ];
+    for _ in 0..60 {
+        let mut req = Vec::new();
+        for _ in 0..(next() % 12) {
+            let k = (next() % 12) as usize;
+            match pieces.get(k) {
+                Some(piece) => req.extend_from_slice(piece),
+                None => req.extend((0..next() % 20).map(|_| (next() % 256) as u8)),
+            }
+        }
+        req.extend_from_slice(b"\r\n\r\n");
+        let (s, _) = raw(p, &req);
+        assert!(s == 0 || (200..500).contains(&s), "status {s}");
+    }
+    let (s, b) = request(p, "GET", "/api/state", &[], "");
+    assert_eq!(s, 200);
+    assert_eq!(json(&b)["running"], false);
 }

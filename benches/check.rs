@@ -5,7 +5,7 @@
 //! nine blocks through ten slots, so every statement is a real skill call whose conditions
 //! are evaluated and whose effects change the world.
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, Criterion, Throughput};
 use robotc_diagnostics::FileId;
 
 const LINES: usize = 100_000;
@@ -81,5 +81,36 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// `ROBOTC_CHECK_PROFILE=lex|parse|check` runs that stage once on the same program and
+/// exits, for instruction counts (`valgrind --tool=callgrind`); `none` builds the program
+/// only, to subtract.
+fn profile(stage: &str) {
+    let text = program(LINES);
+    let n = match stage {
+        "none" => text.len(),
+        "lex" => {
+            let mut d = Vec::new();
+            robotc_syntax::lexer::lex(&text, FileId(1), &mut d).len()
+        }
+        "parse" => robotc_syntax::parse(&text, FileId(1)).0.items.len(),
+        "check" => {
+            let loaded = robotc::driver::load_str("bench.robo", &text);
+            let c = robotc::driver::check_symbolic(&loaded, None);
+            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
+            c.ir.tasks[0].steps.len()
+        }
+        other => panic!("unknown stage `{other}` (lex, parse, check or none)"),
+    };
+    println!("{stage}: {n}");
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(stage) = std::env::var("ROBOTC_CHECK_PROFILE") {
+        profile(&stage);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -1143,7 +1143,7 @@ impl Walker<'_> {
                 ast::Item::Skill(s) => self.skill(s),
                 ast::Item::Task(t) => {
                     self.push(&t.name, Sym::Task(t.name.name.clone()), true);
-                    for s in &t.body {
+                    for s in t.body.iter() {
                         self.stmt(s);
                     }
                 }

@@ -14,32 +14,7 @@ const CORPUS: &str = "tests/corpus";
 /// Files whose diagnostics are known to be wrong or unhelpful. Their expected code is still
 /// checked, but their output is not snapshotted, so nothing wrong gets accepted. Each entry
 /// says why; remove it (and review the new snapshot) once the compiler is fixed.
-const KNOWN_BAD_OUTPUT: &[(&str, &str)] = &[
-    (
-        "call_bad_param_label.robo",
-        "cascade: the rejected label `then` reappears as `unknown object then` in the call",
-    ),
-    (
-        "dup_param.robo",
-        "cascade: the call is then checked against a signature the user never wrote",
-    ),
-    (
-        "name_skill_typo.robo",
-        "cascade: the failed call is skipped, so the next `place` fails E0501",
-    ),
-    (
-        "syntax_requires_unclosed_paren.robo",
-        "error points at the next line and never mentions the unclosed `(`",
-    ),
-    (
-        "syntax_task_params.robo",
-        "cascade: the task's closing `}` is reported as a second error",
-    ),
-    (
-        "syntax_two_statements_one_line.robo",
-        "cascade: recovery drops `pick`, so the `place` after the comma fails E0501",
-    ),
-];
+const KNOWN_BAD_OUTPUT: &[(&str, &str)] = &[];
 
 fn corpus_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(CORPUS)

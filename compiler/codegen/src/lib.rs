@@ -377,7 +377,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                     kind,
                     source: source.clone(),
                     describe,
-                    skill: m.skill.clone(),
+                    skill: m.skill.to_string(),
                 });
                 spans.push(st.span);
             }

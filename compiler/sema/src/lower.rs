@@ -10,6 +10,7 @@ use crate::world::{FactEntry, Loc, World};
 use robotc_diagnostics::{did_you_mean, registry as codes, Diagnostic, SourceMap, Span};
 use robotc_syntax::ast::{self, Arg, ExprKind, Ident};
 use robotc_units::Dimension;
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -20,7 +21,23 @@ pub struct Lowerer<'a> {
     pub p: &'a Program,
     pub map: &'a SourceMap,
     pub diags: Vec<Diagnostic>,
-    stack: Vec<String>,
+    /// The tasks and skills being expanded, outermost first.
+    stack: Vec<Cow<'a, str>>,
+    /// Each skill's name as motion nodes carry it (shared, so a node does not allocate).
+    skill_names: Vec<Name>,
+    /// Each object's default grasp (its first, or `top`).
+    default_grasps: Vec<Name>,
+    /// How many motions the last call of each skill produced: the next step's capacity.
+    motion_hint: Vec<usize>,
+    /// Argument lists of nested skill calls, reused so expanding a call does not allocate.
+    value_pool: Vec<Vec<Value>>,
+    /// The argument buffers of [`Lowerer::call`], reused from call to call.
+    vals_buf: Vec<(ArgVal, Span)>,
+    args_buf: Vec<Option<Value>>,
+    /// Set once a statement of the task could not be run at all (an unknown skill, a skill
+    /// whose signature is broken): the world after it is unknown, so conditions that fail
+    /// later are not reported; they would be echoes of that one error.
+    world_unknown: bool,
     /// The failure reactions of the skills of the step being lowered.
     reactions: Vec<Reaction>,
 }
@@ -41,6 +58,21 @@ impl<'a> Lowerer<'a> {
             map,
             diags: Vec::new(),
             stack: Vec::new(),
+            skill_names: p
+                .skills
+                .iter()
+                .map(|s| Name::from(s.name.as_str()))
+                .collect(),
+            default_grasps: p
+                .objects
+                .iter()
+                .map(|o| Name::from(o.props.grasps.first().map_or("top", |g| g.name.as_str())))
+                .collect(),
+            motion_hint: vec![0; p.skills.len()],
+            value_pool: Vec::new(),
+            vals_buf: Vec::new(),
+            args_buf: Vec::new(),
+            world_unknown: false,
             reactions: Vec::new(),
         }
     }
@@ -59,7 +91,8 @@ impl<'a> Lowerer<'a> {
             steps: Vec::new(),
         };
         let mut world = initial;
-        self.stack.push(t.name.clone());
+        self.world_unknown = false;
+        self.stack.push(Cow::Owned(t.name.clone()));
         let mut scope = Scope::new();
         self.stmts(&t.body, &mut scope, &mut world, &mut ir.steps);
         self.stack.pop();
@@ -358,10 +391,10 @@ impl<'a> Lowerer<'a> {
                 );
                 return;
             }
-            self.stack.push(name.to_string());
-            let body = self.p.tasks[t].body.clone();
+            let p = self.p;
+            self.stack.push(Cow::Borrowed(&p.tasks[t].name));
             let mut inner = Scope::new();
-            self.stmts(&body, &mut inner, world, out);
+            self.stmts(&p.tasks[t].body, &mut inner, world, out);
             self.stack.pop();
             return;
         }
@@ -380,6 +413,7 @@ impl<'a> Lowerer<'a> {
                 .map(|s| s.name.as_str())
                 .chain(self.p.tasks.iter().map(|t| t.name.as_str()));
             let hint = did_you_mean(name, names);
+            self.world_unknown = true;
             self.diags.push(
                 Diagnostic::error(codes::UNKNOWN_SKILL, format!("unknown skill `{name}`"), c.name.span)
                     .with_primary_message("no skill or task of this name")
@@ -391,8 +425,15 @@ impl<'a> Lowerer<'a> {
             return;
         };
         let skill = &self.p.skills[sid];
+        if skill.signature_error {
+            // Its declaration is already reported; what the call meant is unknown.
+            self.world_unknown = true;
+            return;
+        }
         // Match arguments to parameters, honouring their prepositions.
-        let mut vals: Vec<(ArgVal, Span)> = Vec::new();
+        // (A buffer lost on an early return is simply allocated again.)
+        let mut vals = std::mem::take(&mut self.vals_buf);
+        vals.clear();
         let mut pi = 0;
         let mut i = 0;
         let args = &c.args;
@@ -472,7 +513,8 @@ impl<'a> Lowerer<'a> {
             return;
         }
         // Type-check concrete arguments; `any` is resolved after the others.
-        let mut args_v: Vec<Option<Value>> = Vec::new();
+        let mut args_v = std::mem::take(&mut self.args_buf);
+        args_v.clear();
         for (k, (v, span)) in vals.iter().enumerate() {
             match v {
                 ArgVal::Value(val) => {
@@ -494,14 +536,18 @@ impl<'a> Lowerer<'a> {
                 args_v[k] = Some(Value::Object(o));
             }
         }
-        let args: Vec<Value> = args_v.into_iter().flatten().collect();
+        let args: Vec<Value> = args_v.drain(..).flatten().collect();
+        self.args_buf = args_v;
+        self.vals_buf = vals;
         let pre = world.clone();
-        let mut motions = Vec::new();
+        let mut motions = Vec::with_capacity(self.motion_hint[sid]);
         let mut w = (**world).clone();
-        self.stack.push(name.to_string());
+        let p = self.p;
+        self.stack.push(Cow::Borrowed(&p.skills[sid].name));
         self.reactions.clear();
         let done = self.run_skill(sid, &args, c.span, &mut w, &mut motions);
         self.stack.pop();
+        self.motion_hint[sid] = motions.len();
         let reactions = std::mem::take(&mut self.reactions);
         let post = Arc::new(w);
         *world = post.clone();
@@ -509,7 +555,7 @@ impl<'a> Lowerer<'a> {
             return;
         }
         out.push(Step {
-            skill: name.to_string(),
+            skill: skill.name.clone(),
             args,
             span: c.span,
             choices,
@@ -682,7 +728,7 @@ impl<'a> Lowerer<'a> {
             let mut w = world.clone();
             let mark = self.diags.len();
             let mut sink = Vec::new();
-            self.stack.push(skill.name.clone());
+            self.stack.push(Cow::Borrowed(&skill.name));
             let ok = self.run_skill(sid, &trial, span, &mut w, &mut sink);
             self.stack.pop();
             let why: Vec<String> = self.diags.drain(mark..).map(|d| d.message).collect();
@@ -711,7 +757,9 @@ impl<'a> Lowerer<'a> {
         for r in reasons.into_iter().take(3) {
             d = d.with_note(r);
         }
-        self.diags.push(d);
+        if !self.world_unknown {
+            self.diags.push(d);
+        }
         None
     }
 
@@ -727,7 +775,9 @@ impl<'a> Lowerer<'a> {
         let skill = &self.p.skills[sid];
         for c in &skill.requires {
             if !eval(self.p, w, c, args) {
-                self.requires_failed(skill, c, args, call, w);
+                if !self.world_unknown {
+                    self.requires_failed(skill, c, args, call, w);
+                }
                 // Go on as if the step had succeeded, so one mistake gives one error and
                 // not a cascade through every later statement.
                 for c in &skill.ensures {
@@ -749,7 +799,7 @@ impl<'a> Lowerer<'a> {
                     SkillStmt::Primitive(p, span) => Some(MotionNode {
                         motion: self.motion(p, args)?,
                         span: *span,
-                        skill: skill.name.clone(),
+                        skill: self.skill_names[sid].clone(),
                         solution: None,
                     }),
                     SkillStmt::Call(..) => None,
@@ -768,13 +818,15 @@ impl<'a> Lowerer<'a> {
                         motions.push(MotionNode {
                             motion: m,
                             span: *span,
-                            skill: skill.name.clone(),
+                            skill: self.skill_names[sid].clone(),
                             solution: None,
                         });
                     }
                 }
                 SkillStmt::Call(callee, terms, _) => {
-                    let sub: Vec<Value> = terms.iter().filter_map(|t| subst(t, args)).collect();
+                    let mut sub = self.value_pool.pop().unwrap_or_default();
+                    sub.clear();
+                    sub.extend(terms.iter().filter_map(|t| subst(t, args)));
                     if self.stack.len() > MAX_CALL_DEPTH
                         || self
                             .stack
@@ -793,9 +845,10 @@ impl<'a> Lowerer<'a> {
                         );
                         return false;
                     }
-                    self.stack.push(self.p.skills[*callee].name.clone());
+                    self.stack.push(Cow::Borrowed(&self.p.skills[*callee].name));
                     let ok = self.run_skill(*callee, &sub, call, w, motions);
                     self.stack.pop();
+                    self.value_pool.push(sub);
                     if !ok {
                         return false;
                     }
@@ -891,13 +944,8 @@ impl<'a> Lowerer<'a> {
                     return None;
                 };
                 let grasp = match g {
-                    Some(g) => g.clone(),
-                    None => self.p.objects[o]
-                        .props
-                        .grasps
-                        .first()
-                        .map(|g| g.name.clone())
-                        .unwrap_or_else(|| "top".into()),
+                    Some(g) => Name::from(g.as_str()),
+                    None => self.default_grasps[o].clone(),
                 };
                 Target::Grasp { object: o, grasp }
             }
@@ -941,7 +989,7 @@ impl<'a> Lowerer<'a> {
             None => " as the cell declares".to_string(),
         };
         let (code, why, since) = explain(self.p, w, c, args, &since_text);
-        let user_call = self.stack.first().map(|s| s.as_str()).unwrap_or("");
+        let user_call = self.stack.first().map(|s| s.as_ref()).unwrap_or("");
         let via = if self.stack.len() > 2 {
             format!(" (while running `{}`)", self.stack[1..].join(" → "))
         } else {

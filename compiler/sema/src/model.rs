@@ -367,6 +367,10 @@ pub struct Skill {
     /// without a target, in order), before it stops.
     pub reaction: Vec<SkillStmt>,
     pub from_stdlib: bool,
+    /// Its parameter list has an error already reported (a duplicate name, a word that is
+    /// not a preposition): calls of it are not checked against the broken signature.
+    #[serde(skip)]
+    pub signature_error: bool,
     #[serde(skip)]
     pub span: Span,
 }
@@ -383,7 +387,8 @@ pub struct FactDef {
 #[derive(Clone, Debug)]
 pub struct Task {
     pub name: String,
-    pub body: Vec<robotc_syntax::ast::Stmt>,
+    /// The statements as written (shared with the syntax tree).
+    pub body: std::sync::Arc<Vec<robotc_syntax::ast::Stmt>>,
     pub span: Span,
 }
 

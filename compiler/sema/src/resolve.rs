@@ -170,6 +170,7 @@ impl<'a> Resolver<'a> {
                 body: vec![],
                 reaction: vec![],
                 from_stdlib: *std,
+                signature_error: false,
                 span: s.span,
             });
         }

@@ -229,8 +229,10 @@ impl SkillChecker<'_> {
                         format!("parameter `{}` is declared twice", prm.name.name),
                         prm.name.span,
                     )
-                    .with_label(prev, "first declared here"),
+                    .with_label(prev, "first declared here")
+                    .with_help("give each parameter its own name"),
                 );
+                self.p.skills[id].signature_error = true;
                 continue;
             }
             if let Some(l) = &prm.label {
@@ -243,6 +245,7 @@ impl SkillChecker<'_> {
                         )
                         .with_help(format!("use one of: {}", PREPOSITIONS.join(", "))),
                     );
+                    self.p.skills[id].signature_error = true;
                 }
             }
             let accepts = self.param_type(&prm.ty);

@@ -119,7 +119,8 @@ pub enum SkillItem {
 #[derive(Clone, Debug)]
 pub struct TaskDecl {
     pub name: Ident,
-    pub body: Vec<Stmt>,
+    /// Shared with the checked program, which keeps task bodies as written.
+    pub body: std::sync::Arc<Vec<Stmt>>,
     pub span: Span,
 }
 

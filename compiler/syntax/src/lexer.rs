@@ -173,6 +173,32 @@ pub const KEYWORDS: &[(&str, Tok)] = &[
     ("false", Tok::False),
 ];
 
+/// The keyword `s` spells, if any: [`KEYWORDS`] as one `match` (a test checks they agree).
+pub fn keyword(s: &str) -> Option<Tok> {
+    Some(match s {
+        "use" => Tok::Use,
+        "cell" => Tok::Cell,
+        "kind" => Tok::Kind,
+        "skill" => Tok::Skill,
+        "task" => Tok::Task,
+        "grammar" => Tok::Grammar,
+        "rule" => Tok::Rule,
+        "fact" => Tok::Fact,
+        "requires" => Tok::Requires,
+        "ensures" => Tok::Ensures,
+        "initially" => Tok::Initially,
+        "for" => Tok::For,
+        "in" => Tok::In,
+        "any" => Tok::Any,
+        "not" => Tok::Not,
+        "and" => Tok::And,
+        "or" => Tok::Or,
+        "true" => Tok::True,
+        "false" => Tok::False,
+        _ => return None,
+    })
+}
+
 impl std::fmt::Display for Tok {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some((kw, _)) = KEYWORDS.iter().find(|(_, t)| t == self) {
@@ -297,11 +323,7 @@ fn convert(
             );
             Tok::Str(s.trim_matches('\'').to_string())
         }
-        Raw::Ident => KEYWORDS
-            .iter()
-            .find(|(k, _)| *k == s)
-            .map(|(_, t)| t.clone())
-            .unwrap_or_else(|| Tok::Ident(s.to_string())),
+        Raw::Ident => keyword(s).unwrap_or_else(|| Tok::Ident(s.to_string())),
         Raw::Number => match s.parse::<f64>() {
             Ok(v) if v.is_finite() => Tok::Number(v),
             _ => {

@@ -16,22 +16,36 @@ lalrpop_mod!(
     grammar
 );
 
+/// A mistake the grammar recognises and recovers from by itself (byte ranges).
+#[doc(hidden)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Mistake {
+    /// `pick block1, place block1 at L9`: the `,` between two statements.
+    StatementComma(usize, usize),
+    /// `task tidy(b: part) { ... }`: the parameter list.
+    TaskParams(usize, usize),
+}
+
 /// Parses one file. Lexical and syntax errors come back as diagnostics; at most one syntax
 /// error is reported per line, since the ones after it on that line are usually echoes.
 pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
     let mut diags = Vec::new();
     let tokens = lexer::lex(text, file, &mut diags);
-    let mut recovered: Vec<ErrorRecovery<usize, Tok, ()>> = Vec::new();
-    let result =
-        grammar::FileParser::new().parse(file, &mut recovered, tokens.into_iter().map(Ok::<_, ()>));
+    let mut recovered: Vec<ErrorRecovery<usize, Tok, Mistake>> = Vec::new();
+    let result = grammar::FileParser::new().parse(
+        file,
+        &mut recovered,
+        tokens.into_iter().map(Ok::<_, Mistake>),
+    );
     let mut syntax: Vec<Diagnostic> = Vec::new();
+    let mut brackets = None;
     for r in recovered {
-        syntax.push(convert_error(r.error, text, file));
+        syntax.push(convert_error(r.error, text, file, &mut brackets));
     }
     let ast = match result {
         Ok(ast) => ast,
         Err(e) => {
-            syntax.push(convert_error(e, text, file));
+            syntax.push(convert_error(e, text, file, &mut brackets));
             ast::File::default()
         }
     };
@@ -50,7 +64,12 @@ pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
     (ast, diags)
 }
 
-fn convert_error(e: ParseError<usize, Tok, ()>, text: &str, file: FileId) -> Diagnostic {
+fn convert_error(
+    e: ParseError<usize, Tok, Mistake>,
+    text: &str,
+    file: FileId,
+    brackets: &mut Option<OpenBrackets>,
+) -> Diagnostic {
     match e {
         ParseError::InvalidToken { location } => Diagnostic::error(
             codes::UNEXPECTED_TOKEN,
@@ -73,6 +92,12 @@ fn convert_error(e: ParseError<usize, Tok, ()>, text: &str, file: FileId) -> Dia
             token: (l, tok, r),
             expected,
         } => {
+            if expected.iter().any(|e| e == "\")\"" || e == "\"]\"") {
+                let open = brackets.get_or_insert_with(|| OpenBrackets::new(text, file));
+                if let Some(d) = unclosed_on_earlier_line(open, text, file, l, r) {
+                    return d;
+                }
+            }
             let (l, r) = if tok == Tok::Semi {
                 // An inserted end of statement has no width: point at the line's end.
                 (l, l.max(r))
@@ -100,12 +125,115 @@ fn convert_error(e: ParseError<usize, Tok, ()>, text: &str, file: FileId) -> Dia
             format!("unexpected {tok}"),
             Span::new(file, l, r),
         ),
-        ParseError::User { .. } => Diagnostic::error(
+        ParseError::User {
+            error: Mistake::StatementComma(l, r),
+        } => {
+            // Nothing after the `,` on its line: the next line's statement was joined on.
+            let rest = text.get(r..).unwrap_or("");
+            let rest = rest[..rest.find('\n').unwrap_or(rest.len())].trim();
+            let at_line_end = rest.is_empty() || rest.starts_with("//");
+            let (message, help) = if at_line_end {
+                (
+                    "a `,` after a statement",
+                    "remove the `,`; each statement goes on its own line",
+                )
+            } else {
+                (
+                    "two statements on one line",
+                    "put each statement on its own line",
+                )
+            };
+            Diagnostic::error(codes::UNEXPECTED_TOKEN, message, Span::new(file, l, r))
+                .with_primary_message("statements are not separated by `,`")
+                .with_help(help)
+        }
+        ParseError::User {
+            error: Mistake::TaskParams(l, r),
+        } => Diagnostic::error(
             codes::UNEXPECTED_TOKEN,
-            "syntax error",
-            Span::new(file, 0, 0),
-        ),
+            "a task takes no parameters",
+            Span::new(file, l, r),
+        )
+        .with_primary_message("parameters are declared here")
+        .with_help(
+            "name the objects in the task's statements, or declare a `skill` with these \
+             parameters and call it from the task",
+        )
+        .with_note("the task's body is checked once the parameters are removed"),
     }
+}
+
+/// For each token of the file (by start), the innermost `(` or `[` open before it (`None`
+/// when that is a `{` or nothing): built once, on the first error that needs it, so many
+/// errors in a large file cost one extra lexing pass.
+struct OpenBrackets {
+    starts: Vec<usize>,
+    open: Vec<Option<(usize, usize, Tok)>>,
+}
+
+impl OpenBrackets {
+    fn new(text: &str, file: FileId) -> Self {
+        let mut scratch = Vec::new();
+        let tokens = lexer::lex(text, file, &mut scratch);
+        let mut stack: Vec<(usize, usize, Tok)> = Vec::new();
+        let mut starts = Vec::with_capacity(tokens.len());
+        let mut open = Vec::with_capacity(tokens.len());
+        for (l, t, r) in tokens {
+            starts.push(l);
+            open.push(stack.last().filter(|b| b.2 != Tok::LBrace).cloned());
+            match t {
+                Tok::LParen | Tok::LBracket | Tok::LBrace => stack.push((l, r, t)),
+                Tok::RParen | Tok::RBracket | Tok::RBrace => {
+                    stack.pop();
+                }
+                _ => {}
+            }
+        }
+        OpenBrackets { starts, open }
+    }
+
+    fn before(&self, at: usize) -> Option<&(usize, usize, Tok)> {
+        let i = self.starts.partition_point(|&s| s < at);
+        self.open.get(i)?.as_ref()
+    }
+}
+
+/// An error inside brackets at a token on a later line than the innermost open `(` or `[`:
+/// newlines do not end statements inside brackets, so a bracket left open swallows the
+/// next line. Points at the bracket instead of at the next line's first word.
+fn unclosed_on_earlier_line(
+    open: &OpenBrackets,
+    text: &str,
+    file: FileId,
+    at: usize,
+    end: usize,
+) -> Option<Diagnostic> {
+    let &(l, r, ref t) = open.before(at)?;
+    // (The line's start, not the text in between: that is bounded by the line's length.)
+    let line_start = text.get(..at)?.rfind('\n')?;
+    if r > line_start {
+        return None;
+    }
+    let (what, close) = if *t == Tok::LParen {
+        ("(", ")")
+    } else {
+        ("[", "]")
+    };
+    Some(
+        Diagnostic::error(
+            codes::UNEXPECTED_TOKEN,
+            format!("`{what}` is never closed"),
+            Span::new(file, l, r),
+        )
+        .with_primary_message(format!(
+            "this `{what}` has no matching `{close}` on its line"
+        ))
+        .with_label(
+            Span::new(file, at, end.max(at)),
+            "so this line was read as part of it",
+        )
+        .with_help(format!("add the missing `{close}`")),
+    )
 }
 
 /// lalrpop lists every terminal that could come next; people want a few meaningful ones.

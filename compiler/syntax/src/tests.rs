@@ -88,3 +88,13 @@ fn deep_nesting_is_bounded() {
 fn unclosed_block_reports_end_of_file() {
     assert!(codes_of("cell c {\n object a: part\n").contains(&"E0102"));
 }
+#[test]
+fn keyword_match_agrees_with_the_table() {
+    for (k, t) in crate::lexer::KEYWORDS {
+        assert_eq!(crate::lexer::keyword(k).as_ref(), Some(t), "{k}");
+    }
+    assert_eq!(crate::lexer::KEYWORDS.len(), 19);
+    for w in ["user", "cells", "Use", "an", "o", ""] {
+        assert_eq!(crate::lexer::keyword(w), None, "{w}");
+    }
+}

@@ -621,7 +621,7 @@ impl Session {
         };
         let id = self.map.add(name, src.clone());
         let (file, mut diags) = robotc_syntax::parse(&src, id);
-        let body: Vec<ast::Stmt> = file
+        let body: std::sync::Arc<Vec<ast::Stmt>> = file
             .items
             .into_iter()
             .find_map(|i| match i {

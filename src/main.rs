@@ -6,7 +6,9 @@ use robotc_diagnostics::{render_human, to_json};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
+mod audio;
 mod build_cmd;
+mod grammar_cmd;
 mod kin_cmd;
 mod lsp;
 mod preview;
@@ -144,7 +146,43 @@ enum Command {
         /// Write the final world (and the queue) as JSON.
         #[arg(long = "world-out")]
         world_out: Option<PathBuf>,
+        /// Decode a 16 kHz mono WAV file first and feed what was said as speech events
+        /// (needs a build with `--features speech`; docs/speech.md).
+        #[arg(long)]
+        audio: Option<PathBuf>,
+        /// The recogniser's pronunciation dictionary (default: Debian's cmudict-en-us.dict).
+        #[arg(long)]
+        dict: Option<PathBuf>,
     },
+    /// Speech grammars: `robotc grammar export FILE --format srgs|jsgf`.
+    #[command(subcommand)]
+    Grammar(GrammarCommand),
+}
+
+#[derive(Subcommand)]
+enum GrammarCommand {
+    /// Write the speech part of the program's grammar for a recogniser (SRGS 1.0 or JSGF).
+    Export {
+        file: PathBuf,
+        #[arg(long, value_enum)]
+        format: SpeechFormat,
+        /// Output file (default: standard output).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        /// The recogniser's pronunciation dictionary (default: $ROBOTC_SPEECH_DICT, else
+        /// Debian's /usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict).
+        #[arg(long)]
+        dict: Option<PathBuf>,
+        /// Export a `.3mg` grammar over the program's scene instead of its own grammar.
+        #[arg(long = "grammar")]
+        three_mg: Option<PathBuf>,
+    },
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum SpeechFormat {
+    Srgs,
+    Jsgf,
 }
 
 fn main() {
@@ -230,7 +268,29 @@ fn main() {
             file,
             events,
             world_out,
-        } => repl::repl_main(&file, events.as_deref(), world_out.as_deref()),
+            audio,
+            dict,
+        } => match audio::Options::new(audio.as_deref(), dict.as_deref()) {
+            Ok(speech) => repl::repl_main(&file, events.as_deref(), world_out.as_deref(), speech),
+            Err(code) => code,
+        },
+        Command::Grammar(GrammarCommand::Export {
+            file,
+            format,
+            out,
+            dict,
+            three_mg,
+        }) => grammar_cmd::export_main(&grammar_cmd::ExportArgs {
+            file: &file,
+            format: match format {
+                SpeechFormat::Srgs => robotc_speech::Format::Srgs,
+                SpeechFormat::Jsgf => robotc_speech::Format::Jsgf,
+            },
+            out: out.as_deref(),
+            dict: dict.as_deref(),
+            three_mg: three_mg.as_deref(),
+            color: use_color(),
+        }),
     };
     std::process::exit(code);
 }

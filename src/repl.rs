@@ -21,7 +21,12 @@ enum Source {
     End,
 }
 
-pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -> i32 {
+pub fn repl_main(
+    file: &Path,
+    events: Option<&Path>,
+    world_out: Option<&Path>,
+    speech: crate::audio::Options,
+) -> i32 {
     let loaded = match driver::load(&[file.to_path_buf()]) {
         Ok(l) => l,
         Err(e) => {
@@ -110,8 +115,17 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
             });
         }
     }
-    let start = Instant::now();
+    let mut start = Instant::now();
     let mut out = std::io::stdout().lock();
+    // `--audio`: decoded first, from session time 0; the clock then starts at its end.
+    let mut speech = crate::audio::Speech::new(speech);
+    if let Some(path) = speech.opts.audio.clone() {
+        let (lines, end) = speech.audio(&mut session, 0.0, &path);
+        print_lines(&mut out, &lines);
+        start = Instant::now()
+            .checked_sub(Duration::from_secs_f64(end.clamp(0.0, 1e6)))
+            .unwrap_or(start);
+    }
     let prompt = |s: &Session, _out: &mut dyn Write| {
         if interactive {
             queue_len.store(s.queue_len(), std::sync::atomic::Ordering::SeqCst);
@@ -142,7 +156,10 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
         let lines = match msg {
             Source::End => break,
             Source::Bad(e) => vec![format!("error: {e}")],
-            Source::Event(t, v) => session.input(t, Input::Event(v)),
+            Source::Event(t, v) => match speech.event(&mut session, t, &v) {
+                Some(lines) => lines,
+                None => session.input(t, Input::Event(v)),
+            },
             Source::Line(l) => {
                 let t = start.elapsed().as_secs_f64();
                 let trimmed = l.trim();
@@ -150,7 +167,12 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
                     Some(path) if !session.is_running() => {
                         load_grammar(&mut session, path.trim(), color)
                     }
-                    _ => session.input(t, Input::Line(l)),
+                    _ => match trimmed.strip_prefix("audio ") {
+                        Some(path) if !session.is_running() => {
+                            speech.audio(&mut session, t, Path::new(path.trim())).0
+                        }
+                        _ => session.input(t, Input::Line(l)),
+                    },
                 }
             }
         };
@@ -172,7 +194,7 @@ pub fn repl_main(file: &Path, events: Option<&Path>, world_out: Option<&Path>) -
             return 2;
         }
     }
-    0
+    i32::from(speech.failed)
 }
 
 fn print_lines(out: &mut dyn Write, lines: &[String]) {

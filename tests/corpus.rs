@@ -132,11 +132,18 @@ fn every_registry_code_is_exercised_by_the_corpus() {
     }
     // The E08 codes belong to `robotc kin`, which takes no program: tests/cli.rs
     // (`every_kin_code_is_exercised`) produces each of them. The E09 codes come from
-    // `robotc build`, exercised by tests/build.rs.
+    // `robotc build`, exercised by tests/build.rs. The speech codes (E10, W10) come from
+    // `robotc grammar export` and audio input: tests/speech.rs produces each of them.
     let missing: Vec<&str> = CODES
         .iter()
         .map(|c| c.code.0)
-        .filter(|c| !produced.contains(c) && !c.starts_with("E08") && !c.starts_with("E09"))
+        .filter(|c| {
+            !produced.contains(c)
+                && !c.starts_with("E08")
+                && !c.starts_with("E09")
+                && !c.starts_with("E10")
+                && !c.starts_with("W10")
+        })
         // E11xx/W11xx come from `robotc preview` and `robotc serve`: tests/view.rs
         // produces each of them.
         .filter(|c| !c[1..].starts_with("11"))

@@ -235,6 +235,53 @@ codes! {
         "A grammar rule can begin with a reference to itself before any word or input is \
          matched (directly, or through rules that may match nothing). An incremental parser \
          would expand it forever, so its alternatives are not used.";
+    SPEECH_UNKNOWN_WORD = "E1001", "word not in the recogniser's dictionary",
+        "A word of a grammar rule is not in the speech recogniser's pronunciation dictionary \
+         (`cmudict-en-us.dict`, or the file given with --dict), nor can it be written as \
+         dictionary words (`woodenblock` as `wooden block`). A recogniser cannot hear a \
+         word it cannot pronounce, so the grammar is not exported.";
+    SPEECH_NO_DICTIONARY = "E1002", "recogniser dictionary missing",
+        "The pronunciation dictionary the exported grammar is checked against cannot be \
+         read. It comes from Debian's `pocketsphinx-en-us` package \
+         (/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict); give another with \
+         --dict FILE or $ROBOTC_SPEECH_DICT.";
+    SPEECH_BAD_REFERENCE = "E1003", "exported rule reference undefined",
+        "The exporter checks its own output: every rule reference of the exported grammar \
+         must name a rule it defines, once. Schemas do not check this. Seeing this code is \
+         a defect of the exporter.";
+    SPEECH_LEFT_RECURSIVE = "E1004", "speech projection is left-recursive",
+        "In the speech projection an input of another modality becomes optional (the click \
+         may supply it), so a rule that starts with an input followed by a reference to \
+         itself can begin with itself before any word. Recognisers reject such grammars.";
+    SPEECH_EMPTY = "E1005", "nothing can be said",
+        "Every alternative of the grammar's root needs another modality (a gesture) or was \
+         dropped, so the speech grammar would accept no sentence.";
+    AUDIO_MALFORMED = "E1006", "not a readable WAV file",
+        "The audio file cannot be read, is not a RIFF WAVE file, or is cut short.";
+    AUDIO_FORMAT = "E1007", "unsupported audio format",
+        "The recogniser's model takes 16 kHz, mono, 16-bit PCM audio. Convert with \
+         `sox IN.wav -r 16000 -c 1 -b 16 OUT.wav`.";
+    SPEECH_NOT_BUILT = "E1008", "built without speech recognition",
+        "This robotc was built without the `speech` feature, so it cannot decode audio. \
+         Build with `cargo build --features speech` (needs Debian's libpocketsphinx-dev).";
+    SPEECH_RECOGNISER = "E1009", "the recogniser cannot start",
+        "pocketsphinx could not load its model or the exported grammar. The model comes \
+         from Debian's `pocketsphinx-en-us` (set $ROBOTC_SPEECH_MODEL for another).";
+    AUDIO_EVENT = "E1010", "malformed audio event",
+        "An `audio` event of the JSON-lines protocol needs a string `path` naming a WAV \
+         file.";
+    SPEECH_LEXICON_WORD = "W1021", "lexicon word not in the recogniser's dictionary",
+        "A verb or noun of the verb lexicon (stdlib/grammars/lexicon.txt) is not in the \
+         recogniser's dictionary (the Spanish verbs in an English dictionary). Its \
+         commands are left out of the speech grammar; typed and scripted input still \
+         takes them.";
+    SPEECH_SCENE_WORD = "W1022", "scene word not in the recogniser's dictionary",
+        "A word describing something in the scene (a name part, kind, colour or label) is \
+         not in the recogniser's dictionary. Spoken descriptions with it are left out; the \
+         thing can still be clicked or pointed at.";
+    SPEECH_WILDCARD = "W1023", "wildcard approximated in JSGF",
+        "JSGF has no wildcard. A `*` of the grammar is written as any word of the grammar, \
+         repeated; SRGS keeps it as `GARBAGE`.";
     UNUSED_PARAMETER = "W0201", "unused skill parameter",
         "A skill declares a parameter that neither its conditions nor its body use.";
     PREVIEW_NO_SHAPE = "W1101", "object drawn without a shape",

@@ -367,6 +367,15 @@ impl Parser {
                                     h2.used.push(ev);
                                     Self::advance(&mut h2);
                                     self.settle(h2, out, scene, depth + 1);
+                                    // Speech may still describe what was clicked ("pick up
+                                    // wooden block three" after the click): the input also
+                                    // stays open for a description, which then takes the
+                                    // click when they agree (`close_description`).
+                                    if words.is_empty()
+                                        && (modality == "select" || modality == "point")
+                                    {
+                                        out.push(h);
+                                    }
                                     return;
                                 }
                             }
@@ -422,7 +431,9 @@ impl Parser {
                     out.push(h2);
                 }
             }
-            if !d.words.is_empty() {
+            // Only a deictic so far ("move that to …"): a word that is not one ends it,
+            // and the input waits for its click.
+            if !d.words.is_empty() || !FILLERS.contains(&w) {
                 let mut closed = Vec::new();
                 self.close_description(h.clone(), scene, &mut closed);
                 for c in closed {
@@ -546,6 +557,22 @@ impl Parser {
                 var: d.var,
                 role: d.role,
             });
+        } else if let Some(k) = h.pending.iter().position(|&ev| {
+            matches!(&self.events[ev].token, Token::Entity(e) if d.cands.contains(e))
+                && self
+                    .modalities
+                    .fills(&self.events[ev].modality, &d.modality)
+        }) {
+            // A click that came before the words and fits what they describe: they
+            // name one thing together.
+            let ev = h.pending.remove(k);
+            let Token::Entity(e) = self.events[ev].token.clone() else {
+                return;
+            };
+            if !h.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
+                return;
+            }
+            h.used.push(ev);
         } else if d.cands.len() == 1 {
             if !h
                 .b

@@ -1,0 +1,412 @@
+//! Offline recognition with Debian's libpocketsphinx (`libpocketsphinx3`,
+//! "5prealpha" API: configuration through sphinxbase's `cmd_ln_t`). Only the few
+//! functions used are declared, as they are in `/usr/include/pocketsphinx/pocketsphinx.h`
+//! and `ps_search.h`; the registry crates declare an older, different API.
+//!
+//! Two decoders run over the same audio, chunk by chunk: one constrained by the exported
+//! JSGF grammar, and a phone loop (`-allphone`) that may say anything. The grammar path
+//! cannot score better than free phones; how much worse it scores per frame is the
+//! rejection measure: speech outside the grammar forces the grammar path through
+//! phones that were not said, and scores far below the phone loop.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::{Path, PathBuf};
+use std::ptr;
+
+#[repr(C)]
+struct PsDecoder {
+    _p: [u8; 0],
+}
+#[repr(C)]
+struct CmdLn {
+    _p: [u8; 0],
+}
+#[repr(C)]
+struct ArgT {
+    _p: [u8; 0],
+}
+#[repr(C)]
+struct PsSeg {
+    _p: [u8; 0],
+}
+#[repr(C)]
+struct PsNbest {
+    _p: [u8; 0],
+}
+
+extern "C" {
+    fn ps_args() -> *const ArgT;
+    fn cmd_ln_parse_r(
+        inout: *mut CmdLn,
+        defn: *const ArgT,
+        argc: i32,
+        argv: *mut *mut c_char,
+        strict: i32,
+    ) -> *mut CmdLn;
+    fn cmd_ln_free_r(c: *mut CmdLn) -> c_int;
+    fn err_set_logfp(stream: *mut c_void);
+    fn ps_init(config: *mut CmdLn) -> *mut PsDecoder;
+    fn ps_free(ps: *mut PsDecoder) -> c_int;
+    fn ps_set_jsgf_string(ps: *mut PsDecoder, name: *const c_char, jsgf: *const c_char) -> c_int;
+    fn ps_set_search(ps: *mut PsDecoder, name: *const c_char) -> c_int;
+    fn ps_start_stream(ps: *mut PsDecoder) -> c_int;
+    fn ps_start_utt(ps: *mut PsDecoder) -> c_int;
+    fn ps_process_raw(
+        ps: *mut PsDecoder,
+        data: *const i16,
+        n_samples: usize,
+        no_search: c_int,
+        full_utt: c_int,
+    ) -> c_int;
+    fn ps_end_utt(ps: *mut PsDecoder) -> c_int;
+    fn ps_get_hyp(ps: *mut PsDecoder, out_best_score: *mut i32) -> *const c_char;
+    fn ps_get_n_frames(ps: *mut PsDecoder) -> c_int;
+    fn ps_seg_iter(ps: *mut PsDecoder) -> *mut PsSeg;
+    fn ps_seg_next(seg: *mut PsSeg) -> *mut PsSeg;
+    fn ps_seg_word(seg: *mut PsSeg) -> *const c_char;
+    fn ps_seg_frames(seg: *mut PsSeg, sf: *mut c_int, ef: *mut c_int);
+    fn ps_nbest(ps: *mut PsDecoder) -> *mut PsNbest;
+    fn ps_nbest_next(nb: *mut PsNbest) -> *mut PsNbest;
+    fn ps_nbest_hyp(nb: *mut PsNbest, out_score: *mut i32) -> *const c_char;
+    fn ps_nbest_free(nb: *mut PsNbest);
+}
+
+/// Where Debian's `pocketsphinx-en-us` puts the US-English model.
+pub const DEFAULT_MODEL: &str = "/usr/share/pocketsphinx/model/en-us";
+/// Overrides [`DEFAULT_MODEL`] (a directory with `en-us/` and `en-us-phone.lm.bin`).
+pub const MODEL_ENV: &str = "ROBOTC_SPEECH_MODEL";
+
+/// Frames per second of the model's front end (`-frate`, default 100).
+const FRAME_RATE: f64 = 100.0;
+
+/// Per-frame score margin (log base 1.0001) of the grammar path below the phone loop
+/// beyond which an utterance is rejected as outside the grammar. Measured on the
+/// synthetic test speech (docs/speech.md, "Rejection").
+pub const DEFAULT_REJECT_MARGIN: f64 = 12.0;
+
+/// The grammar decoder's word insertion penalty (`-wip`), measured on the synthetic
+/// test speech (docs/speech.md).
+pub const GRAMMAR_WIP: &str = "1e-4";
+
+pub struct ModelPaths {
+    pub hmm: PathBuf,
+    pub phone_lm: PathBuf,
+    pub dict: PathBuf,
+}
+
+impl ModelPaths {
+    /// The model directory from `$ROBOTC_SPEECH_MODEL` or the Debian path, and a
+    /// dictionary.
+    pub fn locate(dict: &Path) -> ModelPaths {
+        let dir = match std::env::var_os(MODEL_ENV) {
+            Some(v) if !v.is_empty() => PathBuf::from(v),
+            _ => PathBuf::from(DEFAULT_MODEL),
+        };
+        ModelPaths {
+            hmm: dir.join("en-us"),
+            phone_lm: dir.join("en-us-phone.lm.bin"),
+            dict: dict.to_path_buf(),
+        }
+    }
+
+    fn check(&self) -> Result<(), String> {
+        for (what, p) in [
+            ("acoustic model", &self.hmm),
+            ("phone language model", &self.phone_lm),
+            ("dictionary", &self.dict),
+        ] {
+            if !p.exists() {
+                return Err(format!(
+                    "the {what} `{}` does not exist (install Debian's pocketsphinx-en-us, or set {MODEL_ENV})",
+                    p.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One decoder instance.
+struct Decoder {
+    ps: *mut PsDecoder,
+    config: *mut CmdLn,
+}
+
+impl Drop for Decoder {
+    fn drop(&mut self) {
+        // SAFETY: both were returned non-null by pocketsphinx and are freed once here.
+        unsafe {
+            ps_free(self.ps);
+            cmd_ln_free_r(self.config);
+        }
+    }
+}
+
+fn cstr(s: &str) -> Result<CString, String> {
+    CString::new(s).map_err(|_| format!("`{s}` contains a NUL byte"))
+}
+
+fn path_str(p: &Path) -> Result<CString, String> {
+    cstr(&p.to_string_lossy())
+}
+
+impl Decoder {
+    fn new(args: &[(&str, CString)]) -> Result<Decoder, String> {
+        // SAFETY: disabling sphinxbase's log output (a NULL stream is documented).
+        unsafe { err_set_logfp(ptr::null_mut()) };
+        let mut owned: Vec<CString> = vec![cstr("robotc")?];
+        for (k, v) in args {
+            owned.push(cstr(k)?);
+            owned.push(v.clone());
+        }
+        let mut argv: Vec<*mut c_char> = owned.iter().map(|s| s.as_ptr() as *mut c_char).collect();
+        // SAFETY: argv points at NUL-terminated strings that outlive the call;
+        // cmd_ln_parse_r copies what it keeps.
+        let config = unsafe {
+            cmd_ln_parse_r(
+                ptr::null_mut(),
+                ps_args(),
+                argv.len() as i32,
+                argv.as_mut_ptr(),
+                1,
+            )
+        };
+        if config.is_null() {
+            return Err("pocketsphinx rejected its configuration".into());
+        }
+        // SAFETY: config is a valid cmd_ln_t.
+        let ps = unsafe { ps_init(config) };
+        if ps.is_null() {
+            // SAFETY: config is ours to free.
+            unsafe { cmd_ln_free_r(config) };
+            return Err("pocketsphinx could not load the model".into());
+        }
+        Ok(Decoder { ps, config })
+    }
+
+    fn hyp(&self) -> (Option<String>, i32) {
+        let mut score = 0i32;
+        // SAFETY: ps is valid; the returned string belongs to the decoder and is copied.
+        let p = unsafe { ps_get_hyp(self.ps, &mut score) };
+        if p.is_null() {
+            return (None, score);
+        }
+        // SAFETY: non-null, NUL-terminated.
+        let s = unsafe { CStr::from_ptr(p) }
+            .to_string_lossy()
+            .trim()
+            .to_string();
+        ((!s.is_empty()).then_some(s), score)
+    }
+}
+
+pub use crate::events::{Decoded, Partial, WordTiming};
+
+struct Stream {
+    rate: u32,
+    samples: usize,
+    partials: Vec<Partial>,
+}
+
+pub struct Recogniser {
+    grammar: Decoder,
+    phones: Decoder,
+    stream: Option<Stream>,
+    /// How many N-best entries to read at the end of an utterance (0: none).
+    pub nbest: usize,
+    /// Samples per chunk fed to the decoders (default 0.1 s).
+    pub chunk: usize,
+    pub reject_margin: f64,
+}
+
+impl Recogniser {
+    /// Loads the model twice (grammar and phone loop) and the grammar.
+    pub fn new(paths: &ModelPaths, jsgf: &str) -> Result<Recogniser, String> {
+        paths.check()?;
+        let common =
+            |extra: Vec<(&'static str, CString)>| -> Result<Vec<(&'static str, CString)>, String> {
+                let mut v = vec![
+                    ("-hmm", path_str(&paths.hmm)?),
+                    ("-dict", path_str(&paths.dict)?),
+                    ("-logfn", cstr("/dev/null")?),
+                ];
+                v.extend(extra);
+                Ok(v)
+            };
+        // A low word insertion penalty: grammars of commands are full of optional short
+        // words (`[ "the" ]`, `[ "to" ]`) that the default (0.65) lets the decoder put
+        // into pauses and noise.
+        let grammar = Decoder::new(&common(vec![("-wip", cstr(GRAMMAR_WIP)?)])?)?;
+        // Context-independent phones: the triphone loop costs several times real time.
+        let phones = Decoder::new(&common(vec![
+            ("-allphone", path_str(&paths.phone_lm)?),
+            ("-allphone_ci", cstr("yes")?),
+        ])?)?;
+        let name = cstr("robotc")?;
+        let text = cstr(jsgf)?;
+        // SAFETY: valid decoder and NUL-terminated strings; pocketsphinx copies them.
+        let rc = unsafe { ps_set_jsgf_string(grammar.ps, name.as_ptr(), text.as_ptr()) };
+        if rc != 0 {
+            return Err("pocketsphinx rejected the JSGF grammar".into());
+        }
+        // SAFETY: as above.
+        if unsafe { ps_set_search(grammar.ps, name.as_ptr()) } != 0 {
+            return Err("pocketsphinx could not select the grammar".into());
+        }
+        Ok(Recogniser {
+            grammar,
+            phones,
+            stream: None,
+            nbest: 10,
+            chunk: 1600,
+            reject_margin: DEFAULT_REJECT_MARGIN,
+        })
+    }
+
+    /// Starts an utterance: a stream of its own (the frame counter of word timings and
+    /// the noise estimates start again).
+    pub fn begin(&mut self, rate: u32) -> Result<(), String> {
+        // SAFETY: valid decoders.
+        unsafe {
+            if ps_start_stream(self.grammar.ps) < 0
+                || ps_start_stream(self.phones.ps) < 0
+                || ps_start_utt(self.grammar.ps) < 0
+                || ps_start_utt(self.phones.ps) < 0
+            {
+                return Err("pocketsphinx could not start an utterance".into());
+            }
+        }
+        self.stream = Some(Stream {
+            rate,
+            samples: 0,
+            partials: Vec::new(),
+        });
+        Ok(())
+    }
+
+    /// Feeds audio of the utterance; returns the partial result when it changed.
+    pub fn feed(&mut self, chunk: &[i16]) -> Result<Option<Partial>, String> {
+        let Some(st) = &mut self.stream else {
+            return Err("no utterance was started".into());
+        };
+        let (g, ph) = (self.grammar.ps, self.phones.ps);
+        // SAFETY: chunk is a valid slice of i16 of the given length.
+        unsafe {
+            if ps_process_raw(g, chunk.as_ptr(), chunk.len(), 0, 0) < 0
+                || ps_process_raw(ph, chunk.as_ptr(), chunk.len(), 0, 0) < 0
+            {
+                return Err("pocketsphinx failed on the audio".into());
+            }
+        }
+        st.samples += chunk.len();
+        let t = st.samples as f64 / st.rate as f64;
+        if let (Some(text), _) = self.grammar.hyp() {
+            let st = self.stream.as_mut().ok_or("no utterance")?;
+            if st.partials.last().is_none_or(|p| p.text != text) {
+                let p = Partial { t, text };
+                st.partials.push(p.clone());
+                return Ok(Some(p));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Ends the utterance: the final hypothesis (or its rejection), word timings and the
+    /// distinct N-best strings.
+    pub fn end(&mut self) -> Result<Decoded, String> {
+        let Some(st) = self.stream.take() else {
+            return Err("no utterance was started".into());
+        };
+        let (g, ph) = (self.grammar.ps, self.phones.ps);
+        // SAFETY: valid decoders with an utterance started.
+        unsafe {
+            ps_end_utt(g);
+            ps_end_utt(ph);
+        }
+        let (best, gscore) = self.grammar.hyp();
+        let (_, pscore) = self.phones.hyp();
+        // SAFETY: valid decoder.
+        let frames = unsafe { ps_get_n_frames(g) }.max(1);
+        let margin = (gscore as f64 - pscore as f64) / frames as f64;
+        let mut words = Vec::new();
+        let mut nbest = Vec::new();
+        if best.is_some() {
+            // SAFETY: each iterator is walked to its end (where pocketsphinx frees it) or
+            // freed explicitly; strings are copied before the next call.
+            unsafe {
+                let mut raw: Vec<(String, i32, i32)> = Vec::new();
+                // Debian's decoder numbers segment frames from the decoder's first
+                // utterance: the first segment (silence included) starts this one.
+                let mut first_frame: Option<i32> = None;
+                let mut seg = ps_seg_iter(g);
+                while !seg.is_null() {
+                    let w = ps_seg_word(seg);
+                    let (mut sf, mut ef) = (0, 0);
+                    ps_seg_frames(seg, &mut sf, &mut ef);
+                    first_frame.get_or_insert(sf);
+                    if !w.is_null() {
+                        let mut w = CStr::from_ptr(w).to_string_lossy().to_string();
+                        // Pronunciation variants are `to(3)`: the word is `to`.
+                        if let Some(i) = w.find('(').filter(|&i| i > 0 && w.ends_with(')')) {
+                            w.truncate(i);
+                        }
+                        if !w.is_empty() && !w.starts_with(['<', '(', '[']) {
+                            raw.push((w, sf, ef));
+                        }
+                    }
+                    seg = ps_seg_next(seg);
+                }
+                let base = first_frame.unwrap_or(0);
+                for (w, sf, ef) in raw {
+                    words.push(WordTiming {
+                        word: w,
+                        start: (sf - base) as f64 / FRAME_RATE,
+                        end: (ef + 1 - base) as f64 / FRAME_RATE,
+                    });
+                }
+                if self.nbest > 0 {
+                    let mut nb = ps_nbest(g);
+                    let mut k = 0;
+                    while !nb.is_null() && k < self.nbest {
+                        let mut sc = 0;
+                        let h = ps_nbest_hyp(nb, &mut sc);
+                        if !h.is_null() {
+                            let s = CStr::from_ptr(h).to_string_lossy().trim().to_string();
+                            if !s.is_empty() && !nbest.contains(&s) {
+                                nbest.push(s);
+                            }
+                        }
+                        k += 1;
+                        nb = ps_nbest_next(nb);
+                    }
+                    if !nb.is_null() {
+                        ps_nbest_free(nb);
+                    }
+                }
+            }
+        }
+        let accepted = best.is_some() && margin >= -self.reject_margin;
+        Ok(Decoded {
+            partials: st.partials,
+            text: if accepted { best.clone() } else { None },
+            best,
+            words,
+            nbest,
+            margin_per_frame: margin,
+            frames,
+            audio_s: st.samples as f64 / st.rate as f64,
+        })
+    }
+
+    /// Decodes one utterance in chunks of [`Recogniser::chunk`] samples.
+    pub fn decode(&mut self, samples: &[i16], rate: u32) -> Result<Decoded, String> {
+        self.begin(rate)?;
+        for chunk in samples.chunks(self.chunk.max(160)) {
+            if let Err(e) = self.feed(chunk) {
+                let _ = self.end();
+                return Err(e);
+            }
+        }
+        self.end()
+    }
+}

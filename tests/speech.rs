@@ -471,12 +471,12 @@ fn recogniser_for(f: &Fixture) -> Recogniser {
     Recogniser::new(&ModelPaths::locate(&dict_path(None)), &jsgf).expect("recogniser")
 }
 
-// Measured 61/90 = 68 % exact (18:20 UTC, docs/speech.md "Status"): most misses hear
+// Measured 65/90 = 72 % exact (docs/speech.md "Status"): most misses hear
 // the optional `the` for `to` ("move block two the palette l two"). Below the issue's
 // 95 %: not run by default so CI reports the rest; `cargo test --features speech --test
 // speech -- --ignored` runs it and fails until recognition is better.
 #[test]
-#[ignore = "known failure: 68 % exact of the required 95 % (docs/speech.md, Status)"]
+#[ignore = "known failure: 72 % exact of the required 95 % (docs/speech.md, Status)"]
 fn synthetic_speech_of_the_examples_is_recognised_exactly() {
     let dir = tmpdir("synth");
     let mut n = 0;

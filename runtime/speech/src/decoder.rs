@@ -61,6 +61,7 @@ extern "C" {
     fn ps_end_utt(ps: *mut PsDecoder) -> c_int;
     fn ps_get_hyp(ps: *mut PsDecoder, out_best_score: *mut i32) -> *const c_char;
     fn ps_get_n_frames(ps: *mut PsDecoder) -> c_int;
+    fn ps_get_in_speech(ps: *mut PsDecoder) -> u8;
     fn ps_seg_iter(ps: *mut PsDecoder) -> *mut PsSeg;
     fn ps_seg_next(seg: *mut PsSeg) -> *mut PsSeg;
     fn ps_seg_word(seg: *mut PsSeg) -> *const c_char;
@@ -206,6 +207,10 @@ struct Stream {
     rate: u32,
     samples: usize,
     partials: Vec<Partial>,
+    /// The voice-activity detector heard speech, and then heard it stop: the utterance
+    /// is over (as `pocketsphinx_continuous` ends it); later audio is not decoded.
+    heard: bool,
+    ended: bool,
 }
 
 pub struct Recogniser {
@@ -214,6 +219,8 @@ pub struct Recogniser {
     stream: Option<Stream>,
     /// How many N-best entries to read at the end of an utterance (0: none).
     pub nbest: usize,
+    /// End the utterance where the voice-activity detector hears speech stop.
+    pub endpoint: bool,
     /// Samples per chunk fed to the decoders (default 0.1 s).
     pub chunk: usize,
     pub reject_margin: f64,
@@ -258,6 +265,7 @@ impl Recogniser {
             phones,
             stream: None,
             nbest: 10,
+            endpoint: true,
             chunk: 1600,
             reject_margin: DEFAULT_REJECT_MARGIN,
         })
@@ -280,6 +288,8 @@ impl Recogniser {
             rate,
             samples: 0,
             partials: Vec::new(),
+            heard: false,
+            ended: false,
         });
         Ok(())
     }
@@ -290,6 +300,10 @@ impl Recogniser {
             return Err("no utterance was started".into());
         };
         let (g, ph) = (self.grammar.ps, self.phones.ps);
+        st.samples += chunk.len();
+        if st.ended {
+            return Ok(None);
+        }
         // SAFETY: chunk is a valid slice of i16 of the given length.
         unsafe {
             if ps_process_raw(g, chunk.as_ptr(), chunk.len(), 0, 0) < 0
@@ -297,8 +311,13 @@ impl Recogniser {
             {
                 return Err("pocketsphinx failed on the audio".into());
             }
+            let speech = ps_get_in_speech(g) != 0;
+            if speech {
+                st.heard = true;
+            } else if st.heard && self.endpoint {
+                st.ended = true;
+            }
         }
-        st.samples += chunk.len();
         let t = st.samples as f64 / st.rate as f64;
         if let (Some(text), _) = self.grammar.hyp() {
             let st = self.stream.as_mut().ok_or("no utterance")?;

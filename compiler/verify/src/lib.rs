@@ -291,47 +291,14 @@ impl<'a> TaskVerifier<'a> {
 
     /// The TCP pose (cell frame) a target asks for.
     fn target(&self, t: &Target, region_pose: Option<Pose>) -> Result<Pose, Failure> {
-        Ok(match t {
-            Target::Grasp { object, grasp } => {
-                let g = self.p.objects[*object]
-                    .props
-                    .grasps
-                    .iter()
-                    .find(|g| &g.name == grasp);
-                let gp = g
-                    .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
-                    .unwrap_or_else(Pose::identity);
-                self.scene.pose(*object) * gp
-            }
-            Target::Place { object, location } => {
-                let obj_at = match location {
-                    Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
-                    other => self.scene.location_pose(self.p, other),
-                };
-                let rel = match self.held {
-                    Some((o, rel)) if o == *object => rel,
-                    _ => {
-                        let g = self.p.objects[*object].props.grasps.first();
-                        g.map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
-                            .unwrap_or_else(Pose::identity)
-                            .inverse()
-                    }
-                };
-                obj_at * rel.inverse()
-            }
-            Target::Above { target, height_m } => {
-                pose::from_xyz_rpy([0.0, 0.0, *height_m], [0.0; 3])
-                    * self.target(target, region_pose)?
-            }
-            Target::Hand { operator } => {
-                let at = self.scene.pose(*operator);
-                pose::from_xyz_rpy(
-                    [at.translation.x, at.translation.y, at.translation.z],
-                    [std::f64::consts::PI, 0.0, 0.0],
-                )
-            }
-            Target::Here => self.tcp_now(),
-        })
+        Ok(target_pose(
+            self.p,
+            &self.scene,
+            self.held,
+            &|| self.tcp_now(),
+            t,
+            region_pose,
+        ))
     }
 
     /// IK seeded at the current joints. The numeric solver is bounded by its attempts and
@@ -737,4 +704,59 @@ pub fn is_valid(p: &PoseRecord) -> bool {
         .iter()
         .chain(&p.quaternion_wxyz)
         .all(|v| v.is_finite())
+}
+
+/// The TCP pose (cell frame) a target asks for in `scene`: a grasp on the object's frame,
+/// a place with the held object's pose in the TCP frame (`held`; else its first grasp),
+/// a height above another target, the operator's hand from above, or `here` (the current
+/// TCP, asked only then). `region_pose` is the object's pose in a goal region when the location is one.
+/// The one composition of targets, used by the verifier and the scene view.
+pub fn target_pose(
+    p: &Program,
+    scene: &Scene,
+    held: Option<(usize, Pose)>,
+    tcp_now: &dyn Fn() -> Pose,
+    t: &Target,
+    region_pose: Option<Pose>,
+) -> Pose {
+    match t {
+        Target::Grasp { object, grasp } => {
+            let g = p.objects[*object]
+                .props
+                .grasps
+                .iter()
+                .find(|g| *g.name == **grasp)
+                .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                .unwrap_or_else(Pose::identity);
+            scene.pose(*object) * g
+        }
+        Target::Place { object, location } => {
+            let obj_at = match location {
+                Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
+                other => scene.location_pose(p, other),
+            };
+            let rel = match held {
+                Some((o, rel)) if o == *object => rel,
+                _ => {
+                    let g = p.objects[*object].props.grasps.first();
+                    g.map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                        .unwrap_or_else(Pose::identity)
+                        .inverse()
+                }
+            };
+            obj_at * rel.inverse()
+        }
+        Target::Above { target, height_m } => {
+            pose::from_xyz_rpy([0.0, 0.0, *height_m], [0.0; 3])
+                * target_pose(p, scene, held, tcp_now, target, region_pose)
+        }
+        Target::Hand { operator } => {
+            let at = scene.pose(*operator);
+            pose::from_xyz_rpy(
+                [at.translation.x, at.translation.y, at.translation.z],
+                [std::f64::consts::PI, 0.0, 0.0],
+            )
+        }
+        Target::Here => tcp_now(),
+    }
 }

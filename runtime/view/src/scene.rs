@@ -936,54 +936,18 @@ impl<'a> Replay<'a> {
         })
     }
 
-    /// The TCP pose a target asks for, composed as the verifier composes it.
+    /// The TCP pose a target asks for, composed by the verifier's own function.
     fn target_pose(&self, t: &Target, region_pose: Option<Pose>) -> Pose {
-        let grasp_of = |o: usize| {
-            self.p.objects[o]
-                .props
-                .grasps
-                .first()
-                .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
-                .unwrap_or_else(Pose::identity)
-        };
-        match t {
-            Target::Grasp { object, grasp } => {
-                let g = self.p.objects[*object]
-                    .props
-                    .grasps
-                    .iter()
-                    .find(|g| &g.name == grasp)
-                    .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
-                    .unwrap_or_else(Pose::identity);
-                self.scene.pose(*object) * g
-            }
-            Target::Place { object, location } => {
-                let obj_at = match location {
-                    Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
-                    other => self.scene.location_pose(self.p, other),
-                };
-                let rel = match self.held {
-                    Some((o, rel)) if o == *object => rel,
-                    _ => grasp_of(*object).inverse(),
-                };
-                obj_at * rel.inverse()
-            }
-            Target::Above { target, height_m } => {
-                pose::from_xyz_rpy([0.0, 0.0, *height_m], [0.0; 3])
-                    * self.target_pose(target, region_pose)
-            }
-            Target::Hand { operator } => {
-                let at = self.scene.pose(*operator);
-                pose::from_xyz_rpy(
-                    [at.translation.x, at.translation.y, at.translation.z],
-                    [std::f64::consts::PI, 0.0, 0.0],
-                )
-            }
-            Target::Here => self.tcp_now(),
-        }
+        robotc_verify::target_pose(
+            self.p,
+            &self.scene,
+            self.held,
+            &|| self.tcp_now(),
+            t,
+            region_pose,
+        )
     }
 
-    /// The plan so far.
     pub fn finish(mut self, name: &str) -> PlanView {
         self.plan.name = name.to_string();
         self.plan.duration = self.plan.frames.last().map_or(0.0, |f| f.t);

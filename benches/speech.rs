@@ -18,7 +18,10 @@ use std::process::Command;
 use std::time::Instant;
 
 fn run(cmd: &str, args: &[&str]) {
+    // sox in repeatable mode (`-R`): the same noise floor on every run, as in the tests.
+    let repeatable: &[&str] = if cmd == "sox" { &["-R"] } else { &[] };
     let o = Command::new(cmd)
+        .args(repeatable)
         .args(args)
         .output()
         .unwrap_or_else(|e| panic!("`{cmd}` cannot run ({e}): apt-get install espeak-ng sox"));

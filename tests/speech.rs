@@ -391,7 +391,13 @@ fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -> Pa
     let p = |s: &str| dir.join(format!("{name}.{s}.wav")).display().to_string();
     let (raw, speech, floor, mixed, pad) = (p("raw"), p("16k"), p("floor"), p("mixed"), p("pad"));
     let out = dir.join(format!("{name}.wav"));
+    // `-R`: sox's repeatable mode seeds its noise generator and dither with a fixed
+    // value, so the same sentence gives the same audio on every run (and the recogniser,
+    // being deterministic, the same words): without it the noise floor differs per run
+    // and a marginal utterance passes or fails by chance.
     let sox = |args: &[&str]| {
+        let args: Vec<&str> = std::iter::once("-R").chain(args.iter().copied()).collect();
+        let args = args.as_slice();
         let o = tool("sox", args, SYNTH);
         assert!(
             o.status.success(),

@@ -87,6 +87,17 @@ const GRIPPER_S: f64 = 0.3;
 const DEFAULT_LINEAR_M_S: f64 = 0.25;
 const ROTATE_RAD_S: f64 = std::f64::consts::TAU;
 
+/// The grammar a program is commanded with: its own `grammar` blocks, or — for programs
+/// without one — the standard English grammar (its source added to `map`). The one
+/// choice, used by the session and by the speech exporter.
+pub fn program_grammar(program: &Program, map: &mut SourceMap) -> graph::GrammarSrc {
+    if program.grammars.iter().any(|g| !g.rules.is_empty()) {
+        graph::from_native(&program.grammars)
+    } else {
+        graph::from_native(&std_english(map))
+    }
+}
+
 /// The standard English grammar's source, for programs without a grammar.
 fn std_english(map: &mut SourceMap) -> Vec<ast::GrammarDecl> {
     let Some((_, name, text)) = robotc_sema::STD_MODULES
@@ -121,12 +132,7 @@ impl Session {
             .unwrap_or_default();
         let world = Arc::new(World::initial(&program));
         let state = verifier.start(&program, &world);
-        let grammars = if program.grammars.iter().any(|g| !g.rules.is_empty()) {
-            program.grammars.clone()
-        } else {
-            std_english(&mut map)
-        };
-        let src = graph::from_native(&grammars);
+        let src = program_grammar(&program, &mut map);
         let (g, diags) = graph::compile(&src, &program);
         let lexicon = Lexicon::standard().for_program(&program);
         let mut s = Session {

@@ -22,7 +22,6 @@ use robotc_fusion::graph::{self, GrammarGraph};
 use robotc_fusion::lexicon::Lexicon;
 use robotc_fusion::scene::SceneIndex;
 use robotc_sema::model::Program;
-use robotc_syntax::ast;
 use std::collections::HashMap;
 
 pub use project::SpeechGrammar;
@@ -43,14 +42,10 @@ pub fn repl_grammar(
             let id = map.add(name, text);
             robotc_fusion::threemg::parse(text, id)
         }
-        None => {
-            let grammars = if program.grammars.iter().any(|g| !g.rules.is_empty()) {
-                program.grammars.clone()
-            } else {
-                std_english(map)
-            };
-            (graph::from_native(&grammars), Vec::new())
-        }
+        None => (
+            robotc_fusion::session::program_grammar(program, map),
+            Vec::new(),
+        ),
     };
     let spans: HashMap<String, Span> = src
         .rules
@@ -63,25 +58,6 @@ pub fn repl_grammar(
         .for_program(program)
         .extend_graph(&mut g);
     (g, spans, diags)
-}
-
-/// The standard English grammar's blocks (as the REPL's session loads them).
-fn std_english(map: &mut SourceMap) -> Vec<ast::GrammarDecl> {
-    let Some((_, name, text)) = robotc_sema::STD_MODULES
-        .iter()
-        .find(|(n, _, _)| *n == "english")
-    else {
-        return Vec::new();
-    };
-    let id = map.add(*name, *text);
-    let (file, _) = robotc_syntax::parse(text, id);
-    file.items
-        .into_iter()
-        .filter_map(|i| match i {
-            ast::Item::Grammar(g) => Some(g),
-            _ => None,
-        })
-        .collect()
 }
 
 /// The scene index for descriptions (positions do not matter to what can be said).

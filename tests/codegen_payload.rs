@@ -109,15 +109,15 @@ fn a_side_grasped_cylinder() {
     let o = c.program.object_named("can1").unwrap();
     let l = HeldLoad::of(&c.program, o, Some("side")).expect("the can has a size");
     for k in 0..3 {
-        assert!(l.cog_in_tcp_m[k].abs() < 1e-12, "{:?}", l.cog_in_tcp_m);
+        assert!(l.cog_in_tcp_m()[k].abs() < 1e-12, "{:?}", l.cog_in_tcp_m());
     }
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let want = [h, 0.0, -h, 0.0];
     let same = |q: [f64; 4]| (0..4).all(|k| (q[k] - want[k]).abs() < 1e-12);
     assert!(
-        same(l.axes_in_tcp_wxyz) || same(l.axes_in_tcp_wxyz.map(|v| -v)),
+        same(l.axes_in_tcp_wxyz()) || same(l.axes_in_tcp_wxyz().map(|v| -v)),
         "{:?}",
-        l.axes_in_tcp_wxyz
+        l.axes_in_tcp_wxyz()
     );
     let across = 0.1 * (0.02f64.powi(2) / 4.0 + 0.06f64.powi(2) / 12.0);
     let along = 0.1 * 0.02f64.powi(2) / 2.0;

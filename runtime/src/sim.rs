@@ -18,7 +18,7 @@ use crate::trace::{Event, Observer, SourceLoc, TcpPose, TraceRecord};
 use robotc_geometry::path::LinearMoveOptions;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::{CollisionWorld, JointPath, PartId, Primitive, RobotModel, ToolModel};
-use robotc_sema::ir::{Motion, PoseRecord, Step, Target, TaskIr, Value};
+use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Step, Target, TaskIr, Value};
 use robotc_sema::lower::{apply, eval, show_cond};
 use robotc_sema::model::{CondExpr, Pred, Program};
 use robotc_sema::world::{FactEntry, World};
@@ -146,13 +146,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
         }
         (Some(r), _) => r,
     };
-    let model_name = setup.robot.unwrap_or(&robot.model);
-    let model = RobotModel::shipped(model_name)
-        .map_err(|e| format!("robot model `{model_name}` cannot be loaded: {e}"))?;
-    let tool = robot
-        .tool
-        .as_ref()
-        .and_then(|t| ToolModel::shipped(&t.model).ok());
+    let (model, tool) = robotc_verify::robot_models(robot, setup.robot)?;
     let tcp = robot
         .tool
         .as_ref()
@@ -240,7 +234,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
                         .find(|r| r.skill == p.skills[*sid].name && &r.args == args)
                 });
                 match reaction {
-                    Some(r) => m.react(r),
+                    Some(r) => m.react(step, r),
                     None => m.safe_stop(&stop),
                 }
                 stopped = Some(reason);
@@ -570,7 +564,11 @@ impl Machine<'_> {
     }
 
     fn motion(&mut self, step: &Step, k: usize) -> Result<(), Stop> {
-        let node = &step.motions[k];
+        self.run_node(step, &step.motions[k], k)
+    }
+
+    /// Makes one motion of `step` (`k`: its index there, or past the end for a reaction's).
+    fn run_node(&mut self, step: &Step, node: &MotionNode, k: usize) -> Result<(), Stop> {
         let text = robotc_sema::print::motion(self.p, &node.motion);
         let need = |what: &str| -> Result<&robotc_sema::ir::Solution, Stop> {
             node.solution.as_ref().ok_or_else(|| {
@@ -1306,7 +1304,7 @@ impl Machine<'_> {
     /// Runs a skill's `on failure` reaction from where the robot stopped: each motion is
     /// checked before it is made (reach, limits, collisions) like every motion; one that
     /// cannot be made ends the reaction there. The program stops after it either way.
-    fn react(&mut self, r: &robotc_sema::ir::Reaction) {
+    fn react(&mut self, step: &Step, r: &robotc_sema::ir::Reaction) {
         let args: Vec<String> = r
             .args
             .iter()
@@ -1319,52 +1317,13 @@ impl Machine<'_> {
         self.reacting = true;
         let mut outcome = Ok(());
         for node in &r.motions {
-            let text = robotc_sema::print::motion(self.p, &node.motion);
-            let done = match &node.motion {
-                Motion::Retract { distance_m } => {
-                    let to =
-                        self.tcp_world() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
-                    self.linear_move(&to, None, None, 0, &text)
-                }
-                Motion::Open => {
-                    self.open();
-                    Ok(())
-                }
-                Motion::Close => {
-                    self.close();
-                    Ok(())
-                }
-                Motion::Detach { object } => {
-                    if self.attached == Some(*object) {
-                        self.attached = None;
-                    }
-                    self.record(vec![Event::Detach {
-                        object: self.name(*object),
-                    }]);
-                    Ok(())
-                }
-                Motion::Rotate {
-                    angle_rad,
-                    torque_nm,
-                } => self.rotate(*angle_rad, *torque_nm),
-                Motion::Wait { duration_s } => {
-                    self.dwell(if duration_s.is_finite() {
-                        duration_s.max(0.0)
-                    } else {
-                        0.0
-                    });
-                    Ok(())
-                }
-                // The language admits no other motion in a reaction.
-                _ => Err(Stop::in_place(format!(
-                    "`{text}` cannot run in a failure reaction"
-                ))),
-            };
-            match done {
-                Ok(()) => {
-                    self.say(format!("    {text}"));
-                    self.record(vec![Event::MotionEnd { motion: text }]);
-                }
+            // The language admits only target-free motions here; one that needs a verified
+            // solution would end the reaction with that reason.
+            match self.run_node(step, node, step.motions.len()) {
+                Ok(()) => self.say(format!(
+                    "    {}",
+                    robotc_sema::print::motion(self.p, &node.motion)
+                )),
                 Err(e) => {
                     outcome = Err(e.message);
                     break;

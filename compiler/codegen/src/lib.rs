@@ -20,14 +20,7 @@ use robotc_sema::model::Program;
 
 /// The object and grasp a motion goes to, if it targets a grasp (directly or above it).
 fn grasp_of(m: &Motion) -> Option<(usize, &str)> {
-    let target = match m {
-        Motion::Approach { target, .. }
-        | Motion::MoveJoint { target, .. }
-        | Motion::MoveLinear { target, .. }
-        | Motion::GuardedMove { target, .. } => target,
-        _ => return None,
-    };
-    let mut t = target;
+    let mut t = m.target()?;
     loop {
         match t {
             robotc_sema::ir::Target::Grasp { object, grasp } => return Some((*object, grasp)),
@@ -134,11 +127,8 @@ pub enum OpKind {
 /// the grasp the plan last moved to for it (else its first grasp).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldLoad {
-    /// The centre of gravity in the TCP frame (m).
-    pub cog_in_tcp_m: [f64; 3],
-    /// The orientation of the object's axes (its principal axes) in the TCP frame,
-    /// w, x, y, z.
-    pub axes_in_tcp_wxyz: [f64; 4],
+    /// The object's centre of gravity with its principal axes, in the TCP frame.
+    pub centre_in_tcp: Pose,
     /// The principal moments of inertia about the centre of gravity (kg·m²).
     pub moments_kgm2: [f64; 3],
 }
@@ -158,13 +148,20 @@ impl HeldLoad {
             .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
             .unwrap_or_else(Pose::identity)
             .inverse();
-        let c = object_in_tcp * centre;
-        let t = c.translation.vector;
         Some(HeldLoad {
-            cog_in_tcp_m: [t.x, t.y, t.z],
-            axes_in_tcp_wxyz: pose::quaternion_wxyz(&c.rotation),
+            centre_in_tcp: object_in_tcp * centre,
             moments_kgm2: shape.principal_inertia(obj.mass()),
         })
+    }
+
+    /// The centre of gravity in the TCP frame (m).
+    pub fn cog_in_tcp_m(&self) -> [f64; 3] {
+        self.centre_in_tcp.translation.vector.into()
+    }
+
+    /// The orientation of the principal axes in the TCP frame, w, x, y, z.
+    pub fn axes_in_tcp_wxyz(&self) -> [f64; 4] {
+        pose::quaternion_wxyz(&self.centre_in_tcp.rotation)
     }
 }
 

@@ -562,8 +562,8 @@ impl<'a> Printer<'a> {
                 comment(w, 1, &format!("Object {}.", comment_text(object)));
                 let (cog, aom, moments) = match load {
                     Some(l) => (
-                        l.cog_in_tcp_m.map(|v| v * 1000.0),
-                        l.axes_in_tcp_wxyz,
+                        l.cog_in_tcp_m().map(|v| v * 1000.0),
+                        l.axes_in_tcp_wxyz(),
                         l.moments_kgm2,
                     ),
                     None => {

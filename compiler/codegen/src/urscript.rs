@@ -644,17 +644,13 @@ impl Payload {
             .iter()
             .map(|(_, m, load)| match load {
                 Some(l) => {
-                    let c = tcp * nalgebra::Point3::from(nalgebra::Vector3::from(l.cog_in_tcp_m));
-                    let [w, x, y, z] = l.axes_in_tcp_wxyz;
-                    let axes = tcp.rotation
-                        * nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                            w, x, y, z,
-                        ));
-                    let r = axes.to_rotation_matrix().into_inner();
+                    // The object's centre and principal axes in the flange frame.
+                    let c = tcp * l.centre_in_tcp;
+                    let r = c.rotation.to_rotation_matrix().into_inner();
                     let inertia = r
                         * nalgebra::Matrix3::from_diagonal(&l.moments_kgm2.into())
                         * r.transpose();
-                    (*m, [c.x, c.y, c.z], inertia)
+                    (*m, c.translation.vector.into(), inertia)
                 }
                 None => {
                     let t = tcp.translation.vector;

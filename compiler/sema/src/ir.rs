@@ -176,6 +176,20 @@ pub enum Motion {
     },
 }
 
+impl Motion {
+    /// The target a motion moves to, if it moves to one (approach, joint, linear and
+    /// guarded moves).
+    pub fn target(&self) -> Option<&Target> {
+        match self {
+            Motion::Approach { target, .. }
+            | Motion::MoveJoint { target, .. }
+            | Motion::MoveLinear { target, .. }
+            | Motion::GuardedMove { target, .. } => Some(target),
+            _ => None,
+        }
+    }
+}
+
 /// A pose as the IR stores it: metres and a unit quaternion, scalar first.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PoseRecord {

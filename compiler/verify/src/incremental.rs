@@ -61,13 +61,7 @@ impl Incremental {
         let Some(robot) = p.robots.first() else {
             return Err("the cell has no robot".into());
         };
-        let name = robot_override.unwrap_or(&robot.model);
-        let model = RobotModel::shipped(name)
-            .map_err(|e| format!("robot model `{name}` cannot be loaded: {e}"))?;
-        let tool = robot
-            .tool
-            .as_ref()
-            .and_then(|t| ToolModel::shipped(&t.model).ok());
+        let (model, tool) = crate::robot_models(robot, robot_override)?;
         Ok(Incremental {
             model,
             tool,

@@ -71,28 +71,37 @@ pub fn verify_with_scenes(
         );
         return (diags, scenes);
     }
-    let model_name = robot_override.unwrap_or(&robot.model);
-    let model = match RobotModel::shipped(model_name) {
+    let (model, tool) = match robot_models(robot, robot_override) {
         Ok(m) => m,
         Err(e) => {
-            diags.push(Diagnostic::error(
-                codes::NO_ROBOT,
-                format!("robot model `{model_name}` cannot be loaded: {e}"),
-                robot.model_span,
-            ));
+            diags.push(Diagnostic::error(codes::NO_ROBOT, e, robot.model_span));
             return (diags, scenes);
         }
     };
-    let tool = robot
-        .tool
-        .as_ref()
-        .and_then(|t| ToolModel::shipped(&t.model).ok());
     for task in &mut ir.tasks {
         let mut v = TaskVerifier::new(p, &model, tool.as_ref(), robot);
         let complete = v.task(task, &mut diags);
         scenes.push(complete.then(|| v.scene.poses().iter().map(pose_record).collect()));
     }
     (diags, scenes)
+}
+
+/// The models a cell robot is verified and simulated with: its robot model (or
+/// `robot_override`, `--robot`) and its tool's shipped model, if the tool has one. The one
+/// loader, for the verifier, the simulator, the REPL and the scene view; `Err` says why the
+/// robot model cannot be loaded.
+pub fn robot_models(
+    robot: &robotc_sema::model::Robot,
+    robot_override: Option<&str>,
+) -> Result<(RobotModel, Option<ToolModel>), String> {
+    let name = robot_override.unwrap_or(&robot.model);
+    let model = RobotModel::shipped(name)
+        .map_err(|e| format!("robot model `{name}` cannot be loaded: {e}"))?;
+    let tool = robot
+        .tool
+        .as_ref()
+        .and_then(|t| ToolModel::shipped(&t.model).ok());
+    Ok((model, tool))
 }
 
 struct TaskVerifier<'a> {
@@ -194,16 +203,13 @@ impl<'a> TaskVerifier<'a> {
 
     fn step(&mut self, step: &mut Step) -> Result<(), Failure> {
         let involved = involved_objects(self.p, step);
-        let region_pose = match step
-            .motions
-            .iter()
-            .find_map(|m| match target_of(&m.motion) {
-                Some(Target::Place {
-                    object,
-                    location: Value::Region(r),
-                }) => Some((*object, *r)),
-                _ => None,
-            }) {
+        let region_pose = match step.motions.iter().find_map(|m| match m.motion.target() {
+            Some(Target::Place {
+                object,
+                location: Value::Region(r),
+            }) => Some((*object, *r)),
+            _ => None,
+        }) {
             Some((o, r)) => {
                 let chosen = self.choose_region_pose(o, r, step)?;
                 step.region_choice = Some(pose_record(&chosen));
@@ -212,7 +218,7 @@ impl<'a> TaskVerifier<'a> {
             None => None,
         };
         for node in &mut step.motions {
-            let describe = match target_of(&node.motion) {
+            let describe = match node.motion.target() {
                 Some(t) => user_target(self.p, t),
                 None => "the retract point".to_string(),
             };
@@ -614,16 +620,6 @@ fn user_target(p: &Program, t: &Target) -> String {
         ),
         Target::Hand { operator } => format!("the hand of {}", p.objects[*operator].name),
         Target::Here => "the current position".into(),
-    }
-}
-
-fn target_of(m: &Motion) -> Option<&Target> {
-    match m {
-        Motion::Approach { target, .. }
-        | Motion::MoveJoint { target, .. }
-        | Motion::MoveLinear { target, .. }
-        | Motion::GuardedMove { target, .. } => Some(target),
-        _ => None,
     }
 }
 

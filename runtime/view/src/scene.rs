@@ -348,13 +348,7 @@ impl RobotSetup {
     /// `--robot`). `Err` says why there is none.
     pub fn of(p: &Program, robot_override: Option<&str>) -> Result<RobotSetup, String> {
         let robot = p.robots.first().ok_or("the cell has no robot")?;
-        let name = robot_override.unwrap_or(&robot.model);
-        let model = RobotModel::shipped(name)
-            .map_err(|e| format!("robot model `{name}` cannot be loaded: {e}"))?;
-        let tool = robot
-            .tool
-            .as_ref()
-            .and_then(|t| ToolModel::shipped(&t.model).ok());
+        let (model, tool) = robotc_verify::robot_models(robot, robot_override)?;
         let tcp = match &robot.tool {
             Some(t) => pose::from_xyz_rpy(t.tcp.xyz, t.tcp.rpy),
             None => Pose::identity(),
@@ -881,7 +875,7 @@ impl<'a> Replay<'a> {
                 Some(p3(&self.tcp_now().translation.vector)),
             )
         } else {
-            match target_of(motion) {
+            match motion.target() {
                 Some(t) => {
                     let rp = region_pose.or_else(|| self.region_centre(step));
                     (
@@ -952,16 +946,6 @@ impl<'a> Replay<'a> {
         self.plan.name = name.to_string();
         self.plan.duration = self.plan.frames.last().map_or(0.0, |f| f.t);
         self.plan
-    }
-}
-
-fn target_of(m: &Motion) -> Option<&Target> {
-    match m {
-        Motion::Approach { target, .. }
-        | Motion::MoveJoint { target, .. }
-        | Motion::MoveLinear { target, .. }
-        | Motion::GuardedMove { target, .. } => Some(target),
-        _ => None,
     }
 }
 

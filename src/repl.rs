@@ -298,16 +298,15 @@ fn line_editor(
     tx: mpsc::Sender<Source>,
 ) {
     use rustyline::error::ReadlineError;
-    let config = rustyline::Config::builder()
-        .auto_add_history(false)
-        .history_ignore_dups(true)
-        .map(|b| b.max_history_size(1000))
-        .and_then(|b| b.map(|b| b.build()));
-    let editor = match config {
-        Ok(c) => rustyline::Editor::<Completion, rustyline::history::FileHistory>::with_config(c),
-        Err(e) => Err(e),
+    let editor = || -> rustyline::Result<_> {
+        let config = rustyline::Config::builder()
+            .auto_add_history(false)
+            .history_ignore_dups(true)?
+            .max_history_size(1000)?
+            .build();
+        rustyline::Editor::<Completion, rustyline::history::FileHistory>::with_config(config)
     };
-    let mut editor = match editor {
+    let mut editor = match editor() {
         Ok(e) => e,
         Err(e) => {
             // No line editor on this terminal: read plain lines.

@@ -1127,9 +1127,9 @@ impl Walker<'_> {
     }
 
     fn declare_local(&mut self, id: &ast::Ident, scope: Span) {
-        let sym = Sym::Local(scope, id.name.clone());
+        let sym = Sym::Local(scope, id.name.to_string());
         if let Some(s) = self.scopes.last_mut() {
-            s.push((id.name.clone(), sym.clone()));
+            s.push((id.name.to_string(), sym.clone()));
         }
         self.push(id, sym, true);
     }
@@ -1142,14 +1142,14 @@ impl Walker<'_> {
                 ast::Item::Kind(k) => self.kind(k),
                 ast::Item::Skill(s) => self.skill(s),
                 ast::Item::Task(t) => {
-                    self.push(&t.name, Sym::Task(t.name.name.clone()), true);
+                    self.push(&t.name, Sym::Task(t.name.name.to_string()), true);
                     for s in t.body.iter() {
                         self.stmt(s);
                     }
                 }
                 ast::Item::Grammar(g) => self.grammar(g),
                 ast::Item::Fact(f) => {
-                    self.push(&f.name, Sym::Fact(f.name.name.clone()), true);
+                    self.push(&f.name, Sym::Fact(f.name.name.to_string()), true);
                     for t in &f.params {
                         self.type_expr(t);
                     }
@@ -1167,23 +1167,23 @@ impl Walker<'_> {
                     "object" => {
                         let owner = cl.decl.as_ref().map(|(n, _)| n.name.clone());
                         if let Some((name, kind)) = &cl.decl {
-                            self.push(name, Sym::Cell(name.name.clone()), true);
-                            self.push(kind, Sym::Kind(kind.name.clone()), false);
+                            self.push(name, Sym::Cell(name.name.to_string()), true);
+                            self.push(kind, Sym::Kind(kind.name.to_string()), false);
                         }
                         self.args(&cl.args);
                         if let Some(owner) = owner {
                             self.props(cl.body.as_deref().unwrap_or(&[]), |s| {
-                                Sym::Slot(owner.clone(), s)
+                                Sym::Slot(owner.to_string(), s)
                             });
                         }
                     }
                     "robot" => {
                         if let Some((name, _model)) = &cl.decl {
-                            self.push(name, Sym::Cell(name.name.clone()), true);
+                            self.push(name, Sym::Cell(name.name.to_string()), true);
                         }
                         for b in cl.body.iter().flatten() {
                             if let ("tool", Some((name, _))) = (b.head.name.as_str(), &b.decl) {
-                                self.push(name, Sym::Cell(name.name.clone()), true);
+                                self.push(name, Sym::Cell(name.name.to_string()), true);
                             }
                         }
                     }
@@ -1195,7 +1195,7 @@ impl Walker<'_> {
                         })) = args.next()
                         {
                             if let [name] = path.as_slice() {
-                                self.push(name, Sym::Cell(name.name.clone()), true);
+                                self.push(name, Sym::Cell(name.name.to_string()), true);
                             }
                         }
                         let rest: Vec<ast::Arg> = args.cloned().collect();
@@ -1208,10 +1208,10 @@ impl Walker<'_> {
     }
 
     fn kind(&mut self, k: &ast::KindDecl) {
-        self.push(&k.name, Sym::Kind(k.name.name.clone()), true);
-        self.push(&k.parent, Sym::Kind(k.parent.name.clone()), false);
+        self.push(&k.name, Sym::Kind(k.name.name.to_string()), true);
+        self.push(&k.parent, Sym::Kind(k.parent.name.to_string()), false);
         let kind = k.name.name.clone();
-        self.props(&k.body, |s| Sym::KindSlot(kind.clone(), s));
+        self.props(&k.body, |s| Sym::KindSlot(kind.to_string(), s));
     }
 
     /// Properties of an object or kind: records the slots declared one by one.
@@ -1224,7 +1224,7 @@ impl Walker<'_> {
                 })) = c.args.first()
                 {
                     if let [name] = path.as_slice() {
-                        self.push(name, slot(name.name.clone()), true);
+                        self.push(name, slot(name.name.to_string()), true);
                     }
                 }
             }
@@ -1234,13 +1234,13 @@ impl Walker<'_> {
     fn type_expr(&mut self, t: &ast::TypeExpr) {
         for alt in &t.alternatives {
             if self.is_kind(&alt.name) {
-                self.push(alt, Sym::Kind(alt.name.clone()), false);
+                self.push(alt, Sym::Kind(alt.name.to_string()), false);
             }
         }
     }
 
     fn skill(&mut self, s: &ast::SkillDecl) {
-        self.push(&s.name, Sym::Skill(s.name.name.clone()), true);
+        self.push(&s.name, Sym::Skill(s.name.name.to_string()), true);
         self.scopes.push(Vec::new());
         for p in &s.params {
             self.declare_local(&p.name, s.span);
@@ -1260,9 +1260,9 @@ impl Walker<'_> {
             ast::Stmt::Call(c) => {
                 let name = &c.name.name;
                 if self.p.skill_named(name).is_some() {
-                    self.push(&c.name, Sym::Skill(name.clone()), false);
+                    self.push(&c.name, Sym::Skill(name.to_string()), false);
                 } else if self.p.task_named(name).is_some() {
-                    self.push(&c.name, Sym::Task(name.clone()), false);
+                    self.push(&c.name, Sym::Task(name.to_string()), false);
                 }
                 self.args(&c.args);
             }
@@ -1289,7 +1289,7 @@ impl Walker<'_> {
                 ast::Arg::In(_) => {}
                 ast::Arg::Typed(_, t) => {
                     if self.is_kind(&t.name) {
-                        self.push(t, Sym::Kind(t.name.clone()), false);
+                        self.push(t, Sym::Kind(t.name.to_string()), false);
                     }
                 }
             }
@@ -1306,7 +1306,7 @@ impl Walker<'_> {
             ast::Cond::Not(c, _) => self.cond(c),
             ast::Cond::Atom(a) => {
                 if self.p.facts.iter().any(|f| f.name == a.name.name) {
-                    self.push(&a.name, Sym::Fact(a.name.name.clone()), false);
+                    self.push(&a.name, Sym::Fact(a.name.name.to_string()), false);
                 }
                 for e in &a.args {
                     self.expr(e);
@@ -1324,7 +1324,7 @@ impl Walker<'_> {
             return Some(sym);
         }
         if self.is_cell_name(&id.name) {
-            let sym = Sym::Cell(id.name.clone());
+            let sym = Sym::Cell(id.name.to_string());
             self.push(id, sym.clone(), false);
             return Some(sym);
         }
@@ -1352,7 +1352,7 @@ impl Walker<'_> {
         let sym = self.name(first);
         match (sym, path.get(1)) {
             (Some(Sym::Cell(owner)), Some(slot)) => {
-                self.push(slot, Sym::Slot(owner.clone(), slot.name.clone()), false);
+                self.push(slot, Sym::Slot(owner.clone(), slot.name.to_string()), false);
                 Some(owner)
             }
             (Some(Sym::Cell(owner)), None) => Some(owner),
@@ -1376,7 +1376,7 @@ impl Walker<'_> {
                 match (owner, a.len(), b.as_slice()) {
                     // `palette.L1..L9`: the end is a slot of the same object.
                     (Some(owner), 2, [slot]) => {
-                        self.push(slot, Sym::Slot(owner, slot.name.clone()), false);
+                        self.push(slot, Sym::Slot(owner, slot.name.to_string()), false);
                     }
                     _ => {
                         self.path(b);
@@ -1385,9 +1385,9 @@ impl Walker<'_> {
             }
             ast::ExprKind::Call(name, args) => {
                 if self.p.facts.iter().any(|f| f.name == name.name) {
-                    self.push(name, Sym::Fact(name.name.clone()), false);
+                    self.push(name, Sym::Fact(name.name.to_string()), false);
                 } else if self.in_grammar && self.p.skill_named(&name.name).is_some() {
-                    self.push(name, Sym::Skill(name.name.clone()), false);
+                    self.push(name, Sym::Skill(name.name.to_string()), false);
                 }
                 for a in args {
                     self.expr(a);
@@ -1395,19 +1395,19 @@ impl Walker<'_> {
             }
             ast::ExprKind::Any(k) => {
                 if self.is_kind(&k.name) {
-                    self.push(k, Sym::Kind(k.name.clone()), false);
+                    self.push(k, Sym::Kind(k.name.to_string()), false);
                 }
             }
         }
     }
 
     fn grammar(&mut self, g: &ast::GrammarDecl) {
-        self.push(&g.name, Sym::Grammar(g.name.name.clone()), true);
-        self.grammar = g.name.name.clone();
+        self.push(&g.name, Sym::Grammar(g.name.name.to_string()), true);
+        self.grammar = g.name.name.to_string();
         for r in &g.rules {
             self.push(
                 &r.name,
-                Sym::Rule(self.grammar.clone(), r.name.name.clone()),
+                Sym::Rule(self.grammar.clone(), r.name.name.to_string()),
                 true,
             );
         }
@@ -1437,9 +1437,9 @@ impl Walker<'_> {
             match action {
                 ast::Action::Call(name, args, _) => {
                     if self.p.skill_named(&name.name).is_some() {
-                        self.push(name, Sym::Skill(name.name.clone()), false);
+                        self.push(name, Sym::Skill(name.name.to_string()), false);
                     } else if self.p.facts.iter().any(|f| f.name == name.name) {
-                        self.push(name, Sym::Fact(name.name.clone()), false);
+                        self.push(name, Sym::Fact(name.name.to_string()), false);
                     }
                     for a in args {
                         self.expr(a);
@@ -1464,7 +1464,7 @@ impl Walker<'_> {
             ast::Term::RuleRef(name, args, _) => {
                 self.push(
                     name,
-                    Sym::Rule(self.grammar.clone(), name.name.clone()),
+                    Sym::Rule(self.grammar.clone(), name.name.to_string()),
                     false,
                 );
                 for a in args {
@@ -2199,7 +2199,7 @@ fn slot_symbols(a: &Analysis, body: &[ast::Clause]) -> Vec<DocumentSymbol> {
             let (label, detail) = if c.head.name == "slots" {
                 (format!("{}…", name.name), "slot grid")
             } else {
-                (name.name.clone(), "slot")
+                (name.name.to_string(), "slot")
             };
             Some(symbol(
                 a,

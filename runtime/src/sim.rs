@@ -374,7 +374,7 @@ impl Machine<'_> {
 
     fn begin_step(&mut self, n: usize, step: &Step, loc: SourceLoc) {
         self.step_no = n;
-        self.skill = step.skill.clone();
+        self.skill = step.skill.to_string();
         self.loc = loc;
         self.involved = robotc_verify::involved_objects(self.p, step);
         self.operator = OperatorState::default();
@@ -571,7 +571,7 @@ impl Machine<'_> {
     fn run_node(&mut self, step: &Step, node: &MotionNode, k: usize) -> Result<(), Stop> {
         let text = robotc_sema::print::motion(self.p, &node.motion);
         let need = |what: &str| -> Result<&robotc_sema::ir::Solution, Stop> {
-            node.solution.as_ref().ok_or_else(|| {
+            node.solution.as_deref().ok_or_else(|| {
                 Stop::in_place(format!(
                     "`{what}` has no verified joint solution (run `robotc check` and fix its errors first)"
                 ))

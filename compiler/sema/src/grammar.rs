@@ -43,9 +43,9 @@ pub fn check(p: &Program) -> Vec<Diagnostic> {
             for alt in &r.alternatives {
                 let mut vars: HashMap<String, (usize, Span)> = HashMap::new();
                 for v in &r.params {
-                    vars.entry(v.name.clone()).or_insert((0, v.span)).0 += 1;
+                    vars.entry(v.name.to_string()).or_insert((0, v.span)).0 += 1;
                 }
-                let mut bound: Vec<String> = r.params.iter().map(|v| v.name.clone()).collect();
+                let mut bound: Vec<String> = r.params.iter().map(|v| v.name.to_string()).collect();
                 terms(&alt.terms, &rules, &mut vars, &mut bound, &mut diags);
                 actions(p, alt, &mut vars, &mut bound, &mut diags);
                 for (name, (count, span)) in vars {
@@ -291,8 +291,8 @@ fn terms(
                     _ => {}
                 }
                 for a in args {
-                    vars.entry(a.name.clone()).or_insert((0, a.span)).0 += 1;
-                    bound.push(a.name.clone());
+                    vars.entry(a.name.to_string()).or_insert((0, a.span)).0 += 1;
+                    bound.push(a.name.to_string());
                 }
             }
             Term::Modality {
@@ -313,8 +313,8 @@ fn terms(
                     );
                 }
                 if let ModalityBinder::Var(v) = binder {
-                    vars.entry(v.name.clone()).or_insert((0, v.span)).0 += 1;
-                    bound.push(v.name.clone());
+                    vars.entry(v.name.to_string()).or_insert((0, v.span)).0 += 1;
+                    bound.push(v.name.to_string());
                 }
             }
         }
@@ -337,20 +337,20 @@ fn actions(
                 for e in args {
                     if let ExprKind::Path(path) = &e.kind {
                         if path.len() == 1 {
-                            bound.push(path[0].name.clone());
+                            bound.push(path[0].name.to_string());
                         }
                     }
                 }
             }
         }
         if let Action::Bind(v, _, _) = a {
-            bound.push(v.name.clone());
+            bound.push(v.name.to_string());
         }
     }
     for a in &alt.actions {
         match a {
             Action::Bind(v, e, _) => {
-                vars.entry(v.name.clone()).or_insert((0, v.span)).0 += 1;
+                vars.entry(v.name.to_string()).or_insert((0, v.span)).0 += 1;
                 use_expr(p, e, vars, bound, diags);
             }
             Action::Call(name, args, span) => {
@@ -411,8 +411,8 @@ fn use_expr(
             if p.object_named(n).is_some() {
                 return;
             }
-            vars.entry(n.clone()).or_insert((0, path[0].span)).0 += 1;
-            if !bound.contains(n) {
+            vars.entry(n.to_string()).or_insert((0, path[0].span)).0 += 1;
+            if !bound.iter().any(|b| b == n) {
                 diags.push(
                     Diagnostic::error(
                         codes::GRAMMAR_ACTION,

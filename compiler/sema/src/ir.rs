@@ -221,9 +221,10 @@ pub struct MotionNode {
     pub span: Span,
     /// The skill that contributed it (for composites such as `move`).
     pub skill: Name,
-    /// Filled in by geometric verification.
+    /// Filled in by geometric verification (boxed: most nodes of a symbolic check have
+    /// none, and every node would otherwise carry its size).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub solution: Option<Solution>,
+    pub solution: Option<Box<Solution>>,
 }
 
 /// What the robot does when a skill of the step fails at run time (`on failure …` in
@@ -242,7 +243,7 @@ pub struct Reaction {
 /// One skill call of a task, expanded.
 #[derive(Clone, Debug, Serialize)]
 pub struct Step {
-    pub skill: String,
+    pub skill: Name,
     pub args: Vec<Value>,
     /// The user's statement.
     #[serde(skip)]

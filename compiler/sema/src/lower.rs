@@ -40,6 +40,64 @@ pub struct Lowerer<'a> {
     world_unknown: bool,
     /// The failure reactions of the skills of the step being lowered.
     reactions: Vec<Reaction>,
+    /// Name lookups of every call, by hash instead of a scan of the program's lists (the
+    /// first declaration wins, as in [`Program::object_named`] and its siblings).
+    index: NameIndex<'a>,
+}
+
+/// The program's objects, slots, skills and tasks by name.
+struct NameIndex<'a> {
+    objects: NameMap<&'a str, ObjectId>,
+    /// Each object's slots.
+    slots: Vec<NameMap<&'a str, SlotId>>,
+    skills: NameMap<&'a str, SkillId>,
+    tasks: NameMap<&'a str, TaskId>,
+}
+
+type NameMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+
+impl<'a> NameIndex<'a> {
+    fn new(p: &'a Program) -> Self {
+        fn build<K: std::hash::Hash + Eq, V>(it: impl Iterator<Item = (K, V)>) -> NameMap<K, V> {
+            let mut m = NameMap::default();
+            for (k, v) in it {
+                m.entry(k).or_insert(v);
+            }
+            m
+        }
+        let mut slots: Vec<NameMap<&str, SlotId>> = Vec::new();
+        slots.resize_with(p.objects.len(), NameMap::default);
+        for (i, s) in p.slots.iter().enumerate() {
+            if let Some(m) = slots.get_mut(s.owner) {
+                m.entry(s.name.as_str()).or_insert(i);
+            }
+        }
+        NameIndex {
+            objects: build(
+                p.objects
+                    .iter()
+                    .enumerate()
+                    .map(|(i, o)| (o.name.as_str(), i)),
+            ),
+            slots,
+            skills: build(
+                p.skills
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| (s.name.as_str(), i)),
+            ),
+            tasks: build(
+                p.tasks
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| (t.name.as_str(), i)),
+            ),
+        }
+    }
+
+    fn object(&self, name: &str) -> Option<ObjectId> {
+        self.objects.get(name).copied()
+    }
 }
 
 /// An argument before type checking.
@@ -74,6 +132,7 @@ impl<'a> Lowerer<'a> {
             args_buf: Vec::new(),
             world_unknown: false,
             reactions: Vec::new(),
+            index: NameIndex::new(p),
         }
     }
 
@@ -106,6 +165,8 @@ impl<'a> Lowerer<'a> {
         world: &mut Arc<World>,
         out: &mut Vec<Step>,
     ) {
+        // A call makes at most one step (a called task's are counted as they come).
+        out.reserve(body.len());
         for s in body {
             match s {
                 ast::Stmt::For(f) => self.for_loop(f, scope, world, out),
@@ -159,7 +220,7 @@ impl<'a> Lowerer<'a> {
         for k in 0..n {
             let mut inner = scope.clone();
             for (v, l) in f.vars.iter().zip(&lists) {
-                inner.insert(v.name.clone(), l[k].clone());
+                inner.insert(v.name.to_string(), l[k].clone());
             }
             let before = self.diags.len();
             self.stmts(&f.body, &mut inner, world, out);
@@ -245,7 +306,10 @@ impl<'a> Lowerer<'a> {
         let mut out = Vec::new();
         for n in n1..=n2 {
             let name = format!("{s1}{n}");
-            let ident = Ident { name, span };
+            let ident = Ident {
+                name: name.into(),
+                span,
+            };
             let v = match prefix {
                 None => Value::Object(crate::resolve::object_ref(self.p, &mut self.diags, &ident)?),
                 Some(o) => {
@@ -266,10 +330,10 @@ impl<'a> Lowerer<'a> {
     fn path_value(&mut self, path: &[Ident], scope: &Scope) -> Option<Value> {
         let first = &path[0];
         if path.len() == 1 {
-            if let Some(v) = scope.get(&first.name) {
+            if let Some(v) = scope.get(first.name.as_str()) {
                 return Some(v.clone());
             }
-            if let Some(o) = self.p.object_named(&first.name) {
+            if let Some(o) = self.index.object(&first.name) {
                 return Some(Value::Object(o));
             }
             if let Some(r) = self.p.regions.iter().position(|r| r.name == first.name) {
@@ -296,10 +360,21 @@ impl<'a> Lowerer<'a> {
             return None;
         }
         if path.len() == 2 {
-            let owner = match scope.get(&first.name) {
+            let owner = match scope.get(first.name.as_str()) {
                 Some(Value::Object(o)) => *o,
-                _ => crate::resolve::object_ref(self.p, &mut self.diags, first)?,
+                _ => match self.index.object(&first.name) {
+                    Some(o) => o,
+                    None => crate::resolve::object_ref(self.p, &mut self.diags, first)?,
+                },
             };
+            if let Some(&s) = self
+                .index
+                .slots
+                .get(owner)
+                .and_then(|m| m.get(path[1].name.as_str()))
+            {
+                return Some(Value::Slot(s));
+            }
             return crate::resolve::slot_ref(self.p, &mut self.diags, owner, &path[1])
                 .map(Value::Slot);
         }
@@ -375,7 +450,7 @@ impl<'a> Lowerer<'a> {
 
     fn call(&mut self, c: &ast::Call, scope: &Scope, world: &mut Arc<World>, out: &mut Vec<Step>) {
         let name = c.name.name.as_str();
-        if let Some(t) = self.p.task_named(name) {
+        if let Some(&t) = self.index.tasks.get(name) {
             if !c.args.is_empty() {
                 self.diags.push(Diagnostic::error(
                     codes::WRONG_ARITY,
@@ -398,7 +473,7 @@ impl<'a> Lowerer<'a> {
             self.stack.pop();
             return;
         }
-        let Some(sid) = self.p.skill_named(name) else {
+        let Some(sid) = self.index.skills.get(name).copied() else {
             if crate::skills::PRIMITIVES.contains(&name) {
                 self.diags.push(
                     Diagnostic::error(codes::UNKNOWN_SKILL, format!("`{name}` is a motion primitive, usable only inside a skill"), c.name.span)
@@ -536,7 +611,8 @@ impl<'a> Lowerer<'a> {
                 args_v[k] = Some(Value::Object(o));
             }
         }
-        let args: Vec<Value> = args_v.drain(..).flatten().collect();
+        let mut args: Vec<Value> = Vec::with_capacity(args_v.len());
+        args.extend(args_v.drain(..).flatten());
         self.args_buf = args_v;
         self.vals_buf = vals;
         let pre = world.clone();
@@ -555,7 +631,7 @@ impl<'a> Lowerer<'a> {
             return;
         }
         out.push(Step {
-            skill: skill.name.clone(),
+            skill: self.skill_names[sid].clone(),
             args,
             span: c.span,
             choices,
@@ -568,7 +644,7 @@ impl<'a> Lowerer<'a> {
     }
 
     fn is_value_name(&self, w: &str, scope: &Scope) -> bool {
-        scope.contains_key(w) || self.p.object_named(w).is_some()
+        scope.contains_key(w) || self.index.object(w).is_some()
     }
 
     /// Stdlib spans are not the user's: keep labels in user files only.

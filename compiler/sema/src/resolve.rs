@@ -118,7 +118,7 @@ impl<'a> Resolver<'a> {
             }
         }
         if let Some(c) = cells.first() {
-            self.p.cell_name = Some(c.name.name.clone());
+            self.p.cell_name = Some(c.name.name.to_string());
             self.cell(c);
         }
         // Skills: names first so bodies can call skills declared later.
@@ -134,7 +134,7 @@ impl<'a> Resolver<'a> {
         let mut prev_std: Vec<String> = Vec::new();
         for (s, std) in &skills {
             self.check_reserved(&s.name, "skill");
-            if let Some(prev) = skill_spans.get(&s.name.name) {
+            if let Some(prev) = skill_spans.get(s.name.name.as_str()) {
                 let prev = *prev;
                 let d = Diagnostic::error(
                     codes::DUPLICATE,
@@ -158,12 +158,12 @@ impl<'a> Resolver<'a> {
                 self.err(d);
                 continue;
             }
-            skill_spans.insert(s.name.name.clone(), s.name.span);
+            skill_spans.insert(s.name.name.to_string(), s.name.span);
             if *std {
-                prev_std.push(s.name.name.clone());
+                prev_std.push(s.name.name.to_string());
             }
             self.p.skills.push(Skill {
-                name: s.name.name.clone(),
+                name: s.name.name.to_string(),
                 params: vec![],
                 requires: vec![],
                 ensures: vec![],
@@ -180,9 +180,9 @@ impl<'a> Resolver<'a> {
                 if let ast::Item::Task(t) = item {
                     self.check_reserved(&t.name, "task");
                     if let Some(prev) = task_spans
-                        .get(&t.name.name)
+                        .get(t.name.name.as_str())
                         .copied()
-                        .or_else(|| skill_spans.get(&t.name.name).copied())
+                        .or_else(|| skill_spans.get(t.name.name.as_str()).copied())
                     {
                         self.err(
                             Diagnostic::error(
@@ -195,9 +195,9 @@ impl<'a> Resolver<'a> {
                         );
                         continue;
                     }
-                    task_spans.insert(t.name.name.clone(), t.name.span);
+                    task_spans.insert(t.name.name.to_string(), t.name.span);
                     self.p.tasks.push(Task {
-                        name: t.name.name.clone(),
+                        name: t.name.name.to_string(),
                         body: t.body.clone(),
                         span: t.span,
                     });
@@ -265,7 +265,7 @@ impl<'a> Resolver<'a> {
             return;
         }
         self.p.facts.push(FactDef {
-            name: f.name.name.clone(),
+            name: f.name.name.to_string(),
             arity: f.params.len(),
             span: f.name.span,
         });
@@ -275,7 +275,7 @@ impl<'a> Resolver<'a> {
         let mut ids = Vec::new();
         for k in kinds {
             self.check_reserved(&k.name, "kind");
-            if let Some(&prev) = self.kind_names.get(&k.name.name) {
+            if let Some(&prev) = self.kind_names.get(k.name.name.as_str()) {
                 let prev_span = self.p.kinds[prev].span;
                 let mut d = Diagnostic::error(
                     codes::DUPLICATE,
@@ -290,9 +290,9 @@ impl<'a> Resolver<'a> {
                 continue;
             }
             let id = self.p.kinds.len();
-            self.kind_names.insert(k.name.name.clone(), id);
+            self.kind_names.insert(k.name.name.to_string(), id);
             self.p.kinds.push(Kind {
-                name: k.name.name.clone(),
+                name: k.name.name.to_string(),
                 category: Category::Misc,
                 parent: None,
                 human: false,
@@ -347,7 +347,7 @@ impl<'a> Resolver<'a> {
     }
 
     fn kind_ref(&mut self, name: &Ident) -> Option<KindId> {
-        match self.kind_names.get(&name.name) {
+        match self.kind_names.get(name.name.as_str()) {
             Some(&k) => Some(k),
             None => {
                 let hint = did_you_mean(&name.name, self.kind_names.keys().map(String::as_str));
@@ -465,7 +465,7 @@ impl<'a> Resolver<'a> {
                 },
                 "stackable" => p.stackable = Some(true),
                 "color" => match c.args.first().and_then(word) {
-                    Some(w) => p.color = Some(w.name.clone()),
+                    Some(w) => p.color = Some(w.name.to_string()),
                     None => self.err(Diagnostic::error(
                         codes::WRONG_SHAPE,
                         "a color is one word, e.g. `color blue`",
@@ -503,7 +503,7 @@ impl<'a> Resolver<'a> {
                         continue;
                     };
                     let pose = self.pose_args(&c.args[1..], c.span);
-                    self.push_slot(&mut p, name.name.clone(), pose, name.span);
+                    self.push_slot(&mut p, name.name.to_string(), pose, name.span);
                 }
                 "slots" => self.grid(c, &mut p),
                 _ => self.unknown_property(&c.head, context, KNOWN),
@@ -606,7 +606,7 @@ impl<'a> Resolver<'a> {
     }
 
     fn grasp(&mut self, c: &Clause) -> Option<Grasp> {
-        let name = c.args.first().and_then(word)?.name.clone();
+        let name = c.args.first().and_then(word)?.name.to_string();
         let mut g = Grasp {
             name,
             pose: LocalPose::default(),
@@ -735,7 +735,7 @@ impl<'a> Resolver<'a> {
 
     fn declare_cell_name(&mut self, name: &Ident, what: &str) -> bool {
         self.check_reserved(name, what);
-        if let Some(prev) = self.cell_names.get(&name.name) {
+        if let Some(prev) = self.cell_names.get(name.name.as_str()) {
             let prev = *prev;
             self.err(
                 Diagnostic::error(
@@ -749,7 +749,7 @@ impl<'a> Resolver<'a> {
             );
             return false;
         }
-        self.cell_names.insert(name.name.clone(), name.span);
+        self.cell_names.insert(name.name.to_string(), name.span);
         true
     }
 
@@ -788,7 +788,7 @@ impl<'a> Resolver<'a> {
                         let id = self.p.objects.len();
                         let kd = &self.p.kinds[k];
                         self.p.objects.push(Object {
-                            name: name.name.clone(),
+                            name: name.name.to_string(),
                             kind: k,
                             category: kd.category,
                             human: kd.human,
@@ -1018,8 +1018,8 @@ impl<'a> Resolver<'a> {
         }
         let base = self.pose_args(&cl.args, cl.span);
         let mut robot = Robot {
-            name: name.name.clone(),
-            model: model.name.clone(),
+            name: name.name.to_string(),
+            model: model.name.to_string(),
             base,
             tool: None,
             speed: None,
@@ -1072,8 +1072,8 @@ impl<'a> Resolver<'a> {
             return None;
         };
         let mut t = ToolDef {
-            name: name.name.clone(),
-            model: model.name.clone(),
+            name: name.name.to_string(),
+            model: model.name.to_string(),
             tcp: base.tcp,
             mass: base.mass,
             cog: base.cog,
@@ -1123,8 +1123,8 @@ impl<'a> Resolver<'a> {
                     };
                     t.signals.retain(|s| s.name != sname.name);
                     t.signals.push(Signal {
-                        name: sname.name.clone(),
-                        direction: dir.name.clone(),
+                        name: sname.name.to_string(),
+                        direction: dir.name.to_string(),
                         index,
                     });
                 }
@@ -1181,7 +1181,7 @@ impl<'a> Resolver<'a> {
         }
         let center = self.pose_args(&cl.args[i.min(cl.args.len())..], cl.span);
         let mut region = Region {
-            name: name.name.clone(),
+            name: name.name.to_string(),
             parent,
             center,
             extent: [0.0; 3],

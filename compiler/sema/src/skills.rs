@@ -250,8 +250,8 @@ impl SkillChecker<'_> {
             }
             let accepts = self.param_type(&prm.ty);
             params.push(ParamDef {
-                label: prm.label.as_ref().map(|l| l.name.clone()),
-                name: prm.name.name.clone(),
+                label: prm.label.as_ref().map(|l| l.name.to_string()),
+                name: prm.name.name.to_string(),
                 accepts,
                 span: prm.name.span,
             });
@@ -774,7 +774,7 @@ impl SkillChecker<'_> {
                     ("grasp", 2) => {
                         let t = r.term(&args[0])?;
                         let g = match &args[1].kind {
-                            ExprKind::Path(p) if p.len() == 1 => p[0].name.clone(),
+                            ExprKind::Path(p) if p.len() == 1 => p[0].name.to_string(),
                             _ => return bad(self, "the second argument of grasp is a grasp name"),
                         };
                         Some(TargetExpr::Grasp(t, Some(g)))

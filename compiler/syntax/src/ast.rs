@@ -9,8 +9,177 @@ use robotc_diagnostics::Span;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ident {
-    pub name: String,
+    pub name: IdentName,
     pub span: Span,
+}
+
+/// An identifier's text as the syntax tree keeps it: names of up to
+/// [`IdentName::INLINE`] bytes (nearly all of them) are stored in place, longer ones on the
+/// heap, so lexing and dropping a name does not allocate. It reads as a `str` (deref,
+/// `as_str`, comparison with strings, `Display`, `Debug` as a string does).
+#[derive(Clone)]
+pub struct IdentName(Repr);
+
+#[derive(Clone)]
+enum Repr {
+    Inline {
+        len: u8,
+        bytes: [u8; IdentName::INLINE],
+    },
+    Heap(std::sync::Arc<str>),
+}
+
+impl IdentName {
+    /// The longest name stored without an allocation.
+    pub const INLINE: usize = 22;
+
+    pub fn new(s: &str) -> Self {
+        if s.len() <= Self::INLINE {
+            let mut bytes = [0u8; Self::INLINE];
+            bytes[..s.len()].copy_from_slice(s.as_bytes());
+            IdentName(Repr::Inline {
+                len: s.len() as u8,
+                bytes,
+            })
+        } else {
+            IdentName(Repr::Heap(s.into()))
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        match &self.0 {
+            Repr::Inline { len, bytes } => {
+                let b = &bytes[..*len as usize];
+                // SAFETY: `bytes[..len]` is only ever written by `new`, from the whole of a
+                // `&str` of `len` bytes, so it is valid UTF-8.
+                unsafe { std::str::from_utf8_unchecked(b) }
+            }
+            Repr::Heap(s) => s,
+        }
+    }
+}
+
+impl Default for IdentName {
+    fn default() -> Self {
+        IdentName::new("")
+    }
+}
+
+impl std::ops::Deref for IdentName {
+    type Target = str;
+    fn deref(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl AsRef<str> for IdentName {
+    fn as_ref(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl std::borrow::Borrow<str> for IdentName {
+    fn borrow(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl std::fmt::Debug for IdentName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+impl std::fmt::Display for IdentName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl PartialEq for IdentName {
+    fn eq(&self, o: &IdentName) -> bool {
+        self.as_str() == o.as_str()
+    }
+}
+
+impl Eq for IdentName {}
+
+impl std::hash::Hash for IdentName {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.as_str().hash(h)
+    }
+}
+
+impl PartialOrd for IdentName {
+    fn partial_cmp(&self, o: &IdentName) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for IdentName {
+    fn cmp(&self, o: &IdentName) -> std::cmp::Ordering {
+        self.as_str().cmp(o.as_str())
+    }
+}
+
+impl From<&str> for IdentName {
+    fn from(s: &str) -> Self {
+        IdentName::new(s)
+    }
+}
+
+impl From<String> for IdentName {
+    fn from(s: String) -> Self {
+        IdentName::new(&s)
+    }
+}
+
+impl From<&IdentName> for String {
+    fn from(n: &IdentName) -> Self {
+        n.as_str().to_string()
+    }
+}
+
+impl From<IdentName> for String {
+    fn from(n: IdentName) -> Self {
+        n.as_str().to_string()
+    }
+}
+
+impl PartialEq<str> for IdentName {
+    fn eq(&self, o: &str) -> bool {
+        self.as_str() == o
+    }
+}
+
+impl PartialEq<&str> for IdentName {
+    fn eq(&self, o: &&str) -> bool {
+        self.as_str() == *o
+    }
+}
+
+impl PartialEq<String> for IdentName {
+    fn eq(&self, o: &String) -> bool {
+        self.as_str() == o.as_str()
+    }
+}
+
+impl PartialEq<IdentName> for str {
+    fn eq(&self, o: &IdentName) -> bool {
+        self == o.as_str()
+    }
+}
+
+impl PartialEq<IdentName> for &str {
+    fn eq(&self, o: &IdentName) -> bool {
+        *self == o.as_str()
+    }
+}
+
+impl PartialEq<IdentName> for String {
+    fn eq(&self, o: &IdentName) -> bool {
+        self.as_str() == o.as_str()
+    }
 }
 
 #[derive(Clone, Debug, Default)]

@@ -6,6 +6,7 @@
 //! `mm` `/` `s` into one unit token, and bounds the nesting depth so no later pass can
 //! overflow the stack.
 
+use crate::ast::IdentName;
 use logos::Logos;
 use robotc_diagnostics::{registry as codes, Diagnostic, FileId, Span};
 
@@ -123,11 +124,11 @@ pub enum Tok {
     True,
     False,
     // Values.
-    Ident(String),
+    Ident(IdentName),
     Number(f64),
     Str(String),
     /// A unit after a number or a vector, e.g. `mm` or `mm/s`.
-    Unit(String),
+    Unit(IdentName),
     // Punctuation.
     LBrace,
     RBrace,
@@ -239,7 +240,9 @@ pub type Spanned = (usize, Tok, usize);
 
 /// Lexes `text`, appending lexical diagnostics to `diags`.
 pub fn lex(text: &str, file: FileId, diags: &mut Vec<Diagnostic>) -> Vec<Spanned> {
-    let mut raw: Vec<(usize, Raw, usize)> = Vec::new();
+    // About one token per five bytes of source in typical programs: sized once instead of
+    // growing (and copying) the whole buffer as it fills.
+    let mut raw: Vec<(usize, Raw, usize)> = Vec::with_capacity(text.len() / 5 + 16);
     let mut lexer = Raw::lexer(text);
     while let Some(result) = lexer.next() {
         let r = lexer.span();
@@ -323,7 +326,7 @@ fn convert(
             );
             Tok::Str(s.trim_matches('\'').to_string())
         }
-        Raw::Ident => keyword(s).unwrap_or_else(|| Tok::Ident(s.to_string())),
+        Raw::Ident => keyword(s).unwrap_or_else(|| Tok::Ident(IdentName::new(s))),
         Raw::Number => match s.parse::<f64>() {
             Ok(v) if v.is_finite() => Tok::Number(v),
             _ => {
@@ -498,7 +501,7 @@ fn separate(
                 if let (Some((_, Raw::Slash, _)), Some((s2, Raw::Ident, e2))) =
                     (raw.get(i), raw.get(i + 1))
                 {
-                    unit = format!("{unit}/{}", &text[*s2..*e2]);
+                    unit = IdentName::new(&format!("{unit}/{}", &text[*s2..*e2]));
                     end = *e2;
                     i += 2;
                 }

@@ -287,7 +287,7 @@ impl<'a> TaskVerifier<'a> {
                 f.note = Some(format!("while `{motion_text}` of `{skill_name}`"));
                 f
             })?;
-            node.solution = sol;
+            node.solution = sol.map(Box::new);
         }
         for (o, l) in step.post.loc.iter().enumerate() {
             self.scene.set_loc(o, *l);

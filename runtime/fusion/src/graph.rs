@@ -208,7 +208,7 @@ pub fn from_native(grammars: &[ast::GrammarDecl]) -> GrammarSrc {
 
 fn named(i: &ast::Ident) -> Named {
     Named {
-        name: i.name.clone(),
+        name: i.name.to_string(),
         span: i.span,
     }
 }
@@ -220,7 +220,7 @@ fn split_words(s: &str) -> Vec<String> {
 fn native_alt(a: &ast::Alternative, params: &[ast::Ident]) -> AltSrc {
     // Variables: the parameters, binders, reference arguments and the targets of bindings
     // and constraints. Any other lower-case name in an action is an atom (an object name).
-    let mut vars: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
+    let mut vars: Vec<String> = params.iter().map(|p| p.name.to_string()).collect();
     fn collect(ts: &[ast::Term], vars: &mut Vec<String>) {
         for t in ts {
             match t {
@@ -230,11 +230,13 @@ fn native_alt(a: &ast::Alternative, params: &[ast::Ident]) -> AltSrc {
                         collect(&a.terms, vars);
                     }
                 }
-                ast::Term::RuleRef(_, args, _) => vars.extend(args.iter().map(|a| a.name.clone())),
+                ast::Term::RuleRef(_, args, _) => {
+                    vars.extend(args.iter().map(|a| a.name.to_string()))
+                }
                 ast::Term::Modality {
                     binder: ast::ModalityBinder::Var(v),
                     ..
-                } => vars.push(v.name.clone()),
+                } => vars.push(v.name.to_string()),
                 _ => {}
             }
         }
@@ -242,12 +244,12 @@ fn native_alt(a: &ast::Alternative, params: &[ast::Ident]) -> AltSrc {
     collect(&a.terms, &mut vars);
     for act in &a.actions {
         match act {
-            ast::Action::Bind(v, _, _) => vars.push(v.name.clone()),
+            ast::Action::Bind(v, _, _) => vars.push(v.name.to_string()),
             ast::Action::Call(n, args, _) if CONSTRAINTS.contains(&n.name.as_str()) => {
                 for e in args {
                     if let ast::ExprKind::Path(p) = &e.kind {
                         if p.len() == 1 {
-                            vars.push(p[0].name.clone());
+                            vars.push(p[0].name.to_string());
                         }
                     }
                 }
@@ -311,7 +313,7 @@ fn native_expr(e: &ast::Expr, vars: &[String]) -> ExprSrc {
     let span = e.span;
     let atom = |s: String| ExprSrc::Atom(Named { name: s, span });
     match &e.kind {
-        ast::ExprKind::Path(p) if p.len() == 1 && vars.contains(&p[0].name) => {
+        ast::ExprKind::Path(p) if p.len() == 1 && vars.iter().any(|v| *v == p[0].name) => {
             ExprSrc::Var(named(&p[0]))
         }
         ast::ExprKind::Path(p) => atom(

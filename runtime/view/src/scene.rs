@@ -704,7 +704,7 @@ impl<'a> Replay<'a> {
             } else {
                 String::new()
             },
-            skill: step.skill.clone(),
+            skill: step.skill.to_string(),
             frame_start,
             frame_end: frame_start,
             failed: false,
@@ -964,7 +964,7 @@ fn thin(samples: Vec<Vec<f64>>, n: usize) -> Vec<Vec<f64>> {
 /// the statement would be written.
 pub fn step_text(p: &Program, s: &Step) -> String {
     let params = p.skill_named(&s.skill).map(|k| &p.skills[k].params);
-    let mut parts = vec![s.skill.clone()];
+    let mut parts = vec![s.skill.to_string()];
     for (i, a) in s.args.iter().enumerate() {
         if let Some(l) = params
             .and_then(|ps| ps.get(i))

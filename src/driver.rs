@@ -301,7 +301,7 @@ pub fn check(l: &Loaded, task: Option<&str>) -> Compilation {
 pub fn check_for_robot(l: &Loaded, task: Option<&str>, robot: Option<&str>) -> Compilation {
     let mut c = check_symbolic(l, task);
     if !c.diagnostics.iter().any(|d| d.is_error()) {
-        let geo = robotc_verify::verify(&c.program, &mut c.ir, robot);
+        let geo = robotc_verify::verify(&c.program, &l.map, &mut c.ir, robot);
         c.diagnostics.extend(geo);
     }
     c

@@ -729,7 +729,7 @@ fn verifier(jobs: mpsc::Receiver<Arc<Analysis>>, events: mpsc::Sender<Event>) {
         for a in latest {
             let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 let mut ir = a.ir.clone();
-                let found = robotc_verify::verify(&a.program, &mut ir, None);
+                let found = robotc_verify::verify(&a.program, &a.loaded.map, &mut ir, None);
                 let diagnostics = found
                     .iter()
                     .map(|d| a.convert_diagnostic(d, &a.origins))

@@ -45,7 +45,7 @@ pub fn build_doc(
     let mut c = driver::check_symbolic(loaded, task);
     let symbolic_ok = !c.diagnostics.iter().any(|d| d.is_error());
     if symbolic_ok {
-        let geo = robotc_verify::verify(&c.program, &mut c.ir, robot);
+        let geo = robotc_verify::verify(&c.program, &loaded.map, &mut c.ir, robot);
         c.diagnostics.extend(geo);
     }
     if let Some(t) = task {

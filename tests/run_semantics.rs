@@ -53,7 +53,8 @@ fn check_on(name: &str, text: &str, robot: Option<&'static str>) -> Checked {
         .collect();
     let mut scenes = Vec::new();
     if errors.is_empty() {
-        let (diags, s) = robotc_verify::verify_with_scenes(&c.program, &mut c.ir, robot);
+        let (diags, s) =
+            robotc_verify::verify_with_scenes(&c.program, &loaded.map, &mut c.ir, robot);
         errors.extend(
             diags
                 .iter()

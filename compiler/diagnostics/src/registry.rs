@@ -180,11 +180,19 @@ codes! {
         "The tool's mass plus the held object's mass exceed the robot's rated payload.";
     NO_PLACEMENT = "E0707", "no reachable placement in the region",
         "A place target given as a goal region was sampled (positions in the box and the \
-         free rotations), and no sample could be reached without collision. The notes say \
-         why for the best candidates.";
+         free rotations, the samples that worked before first), and no sample could be \
+         reached and followed through without a collision. The message names the nearest \
+         miss (where in the region, and why: out of reach, a joint limit, what hits what), \
+         the notes the next ones.";
     NO_ROBOT = "E0708", "no robot to verify with",
         "Tasks are verified geometrically for the cell's robot; the cell has none, or more \
          than one (choose one with `--robot`), or its model could not be loaded.";
+    NO_EXECUTABLE_CANDIDATE = "E0709", "no candidate for `any` can be executed",
+        "`any KIND` lets the compiler choose the object. Every object of the kind whose \
+         conditions hold at that point was tried, those that worked before first, and none \
+         can be executed by the robot: each is out of reach, needs a joint beyond its \
+         limit, or collides on the way. The message says why for the nearest misses; the \
+         notes give the order in which the candidates were tried.";
     KIN_UNKNOWN_ROBOT = "E0801", "unknown robot (kin)",
         "`robotc kin` and `robotc robots` were given a robot name that is not a shipped model \
          nor a URDF file. The help line names the closest shipped model.";

@@ -240,6 +240,40 @@ pub struct Reaction {
     pub motions: Vec<MotionNode>,
 }
 
+/// Where an `any KIND` choice is made: the `any` argument in the source, and how many
+/// choices were made at that argument before in the same lowering (a loop or a task called
+/// twice passes one argument several times). The key by which a choice can be forced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ChoiceSite {
+    pub span: Span,
+    pub occurrence: u32,
+}
+
+/// An `any KIND` argument as lowering resolved it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Choice {
+    /// The parameter it fills.
+    pub param: String,
+    pub kind: KindId,
+    /// The chosen object: the first candidate, unless geometric verification forced
+    /// another (see [`crate::lower::Lowerer::task_with_choices`]).
+    pub object: ObjectId,
+    /// Every object of the kind whose `requires` hold here and whose body lowers, in
+    /// declaration order; `object` is one of them.
+    pub candidates: Vec<ObjectId>,
+    #[serde(skip)]
+    pub site: ChoiceSite,
+}
+
+/// A combination of `any` choices that geometric verification tried for a step and
+/// rejected, with the reason (in the order they were tried).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RejectedChoice {
+    /// One object per entry of [`Step::choices`].
+    pub objects: Vec<ObjectId>,
+    pub reason: String,
+}
+
 /// One skill call of a task, expanded.
 #[derive(Clone, Debug, Serialize)]
 pub struct Step {
@@ -248,8 +282,11 @@ pub struct Step {
     /// The user's statement.
     #[serde(skip)]
     pub span: Span,
-    /// `any` choices made for this call: (parameter, chosen object).
-    pub choices: Vec<(String, ObjectId)>,
+    /// The `any` choices made for this call, one per `any` argument.
+    pub choices: Vec<Choice>,
+    /// Choices geometric verification tried before the one in `choices` and rejected.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<RejectedChoice>,
     pub pre: Arc<World>,
     pub post: Arc<World>,
     pub motions: Vec<MotionNode>,

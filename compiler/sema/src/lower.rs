@@ -40,6 +40,10 @@ pub struct Lowerer<'a> {
     world_unknown: bool,
     /// The failure reactions of the skills of the step being lowered.
     reactions: Vec<Reaction>,
+    /// `any` choices forced by the caller ([`Lowerer::task_with_choices`]).
+    forced: Vec<(ChoiceSite, ObjectId)>,
+    /// How many choices each `any` argument has made in the task being lowered.
+    occurrences: HashMap<Span, u32>,
     /// Name lookups of every call, by hash instead of a scan of the program's lists (the
     /// first declaration wins, as in [`Program::object_named`] and its siblings).
     index: NameIndex<'a>,
@@ -133,6 +137,8 @@ impl<'a> Lowerer<'a> {
             world_unknown: false,
             reactions: Vec::new(),
             index: NameIndex::new(p),
+            forced: Vec::new(),
+            occurrences: HashMap::new(),
         }
     }
 
@@ -143,6 +149,23 @@ impl<'a> Lowerer<'a> {
     /// Lowers a task starting from `initial` instead of the cell's declared state (the REPL
     /// lowers each new command from the world the queue leaves).
     pub fn task_from(&mut self, t: &Task, initial: Arc<World>) -> TaskIr {
+        self.task_with_choices(t, initial, &[])
+    }
+
+    /// Lowers a task from `initial` with some `any` choices forced: at each site in
+    /// `forced` the given object is chosen instead of the first candidate (geometric
+    /// verification does this when the first candidate cannot be executed, so that every
+    /// later step follows from the choice). A forced object that is not a candidate at its
+    /// site is ignored.
+    pub fn task_with_choices(
+        &mut self,
+        t: &Task,
+        initial: Arc<World>,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> TaskIr {
+        self.forced.clear();
+        self.forced.extend_from_slice(forced);
+        self.occurrences.clear();
         let mut ir = TaskIr {
             name: t.name.clone(),
             span: t.span,
@@ -604,11 +627,11 @@ impl<'a> Lowerer<'a> {
         let mut choices = Vec::new();
         for (k, (v, span)) in vals.iter().enumerate() {
             if let ArgVal::Any(kind) = v {
-                let Some(o) = self.choose_any(sid, k, *kind, &args_v, world, *span) else {
+                let Some(choice) = self.choose_any(sid, k, *kind, &args_v, world, *span) else {
                     return;
                 };
-                choices.push((skill.params[k].name.clone(), o));
-                args_v[k] = Some(Value::Object(o));
+                args_v[k] = Some(Value::Object(choice.object));
+                choices.push(choice);
             }
         }
         let mut args: Vec<Value> = Vec::with_capacity(args_v.len());
@@ -635,6 +658,7 @@ impl<'a> Lowerer<'a> {
             args,
             span: c.span,
             choices,
+            rejected: Vec::new(),
             pre,
             post,
             motions,
@@ -748,6 +772,10 @@ impl<'a> Lowerer<'a> {
         false
     }
 
+    /// Resolves `any KIND` for parameter `k`: every object of the kind that the skill
+    /// accepts, that is not already where the call would put it, whose `requires` hold
+    /// and whose body lowers is a candidate; the first is chosen, unless the caller forced
+    /// another at this site.
     fn choose_any(
         &mut self,
         sid: SkillId,
@@ -756,8 +784,15 @@ impl<'a> Lowerer<'a> {
         args: &[Option<Value>],
         world: &World,
         span: Span,
-    ) -> Option<ObjectId> {
+    ) -> Option<Choice> {
         let skill = &self.p.skills[sid];
+        let occurrence = {
+            let n = self.occurrences.entry(span).or_insert(0);
+            *n += 1;
+            *n - 1
+        };
+        let site = ChoiceSite { span, occurrence };
+        let mut feasible = Vec::new();
         let mut reasons = Vec::new();
         let candidates: Vec<ObjectId> = (0..self.p.objects.len())
             .filter(|&o| self.p.kind_is(self.p.objects[o].kind, kind))
@@ -809,13 +844,28 @@ impl<'a> Lowerer<'a> {
             self.stack.pop();
             let why: Vec<String> = self.diags.drain(mark..).map(|d| d.message).collect();
             if ok {
-                return Some(o);
+                feasible.push(o);
+                continue;
             }
             reasons.push(format!(
                 "{}: {}",
                 self.p.objects[o].name,
                 why.first().cloned().unwrap_or_default()
             ));
+        }
+        if let Some(&first) = feasible.first() {
+            let object = self
+                .forced
+                .iter()
+                .find(|(s, o)| *s == site && feasible.contains(o))
+                .map_or(first, |f| f.1);
+            return Some(Choice {
+                param: skill.params[k].name.clone(),
+                kind,
+                object,
+                candidates: feasible,
+                site,
+            });
         }
         let kname = &self.p.kinds[kind].name;
         let mut d = Diagnostic::error(

@@ -230,8 +230,16 @@ pub fn ir_text(p: &Program, ir: &Ir, map: &SourceMap) -> String {
                 args.join(", "),
                 map.location(st.span)
             );
-            for (param, o) in &st.choices {
-                let _ = writeln!(s, "    choice: {param} = {}", p.objects[*o].name);
+            for r in &st.rejected {
+                let names: Vec<&str> = r
+                    .objects
+                    .iter()
+                    .map(|o| p.objects[*o].name.as_str())
+                    .collect();
+                let _ = writeln!(s, "    rejected: {} ({})", names.join(", "), r.reason);
+            }
+            for c in &st.choices {
+                let _ = writeln!(s, "    choice: {} = {}", c.param, p.objects[c.object].name);
             }
             if let Some(r) = &st.region_choice {
                 let _ = writeln!(s, "    region placement: {}", pose(r));

@@ -7,12 +7,13 @@
 //! Verifying a sequence of steps through [`Incremental::verify_steps`] gives the same
 //! solutions as verifying them as one task with [`crate::verify`].
 
+use crate::choice::{Lowering, Priorities};
 use crate::scene::Scene;
 use crate::TaskVerifier;
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::Pose;
 use robotc_geometry::{RobotModel, ToolModel};
-use robotc_sema::ir::{Step, Value};
+use robotc_sema::ir::{Step, TaskIr, Value};
 use robotc_sema::model::{Program, Robot};
 use robotc_sema::world::World;
 
@@ -29,6 +30,8 @@ pub struct VerifyState {
     q: Vec<f64>,
     scene: Scene,
     held: Option<(usize, Pose)>,
+    /// What worked and what failed for `any` choices in the commands so far.
+    priorities: Priorities,
 }
 
 impl VerifyState {
@@ -83,40 +86,54 @@ impl Incremental {
             q: v.q,
             scene,
             held: None,
+            priorities: Priorities::default(),
         }
     }
 
-    /// Verifies `steps` in order from `state`, writing their solutions. On success `state`
-    /// is the state after the last step; on failure it is unchanged and the diagnostic is at
-    /// the failing step's statement.
+    /// Verifies `steps` in order from `state`, writing their solutions, with their `any`
+    /// choices as they are (steps that were executed already). On success `state` is the
+    /// state after the last step; on failure it is unchanged and the diagnostic is at the
+    /// failing step's statement.
     pub fn verify_steps(
         &self,
         p: &Program,
         state: &mut VerifyState,
-        steps: &mut [Step],
+        steps: &mut Vec<Step>,
+    ) -> Result<(), Diagnostic> {
+        let mut task = TaskIr {
+            name: String::new(),
+            span: Default::default(),
+            initial: std::sync::Arc::new(World::initial(p)),
+            steps: std::mem::take(steps),
+        };
+        let r = self.verify_task(p, state, &mut task, None);
+        *steps = task.steps;
+        r
+    }
+
+    /// Verifies a newly lowered command (`task`, lowered by `lowering` from the world
+    /// after the queue) from `state`. A step whose `any` choice cannot be executed is
+    /// tried with other candidates as [`crate::verify`] does, so `task.steps` may come
+    /// back lowered with other choices. On success `state` is the state after the last
+    /// step; on failure it is unchanged.
+    pub fn verify_task(
+        &self,
+        p: &Program,
+        state: &mut VerifyState,
+        task: &mut TaskIr,
+        lowering: Option<&Lowering>,
     ) -> Result<(), Diagnostic> {
         let mut v = TaskVerifier::new(p, &self.model, self.tool.as_ref(), &self.robot);
         v.q = state.q.clone();
         v.scene = state.scene.clone();
         v.held = state.held;
-        for step in steps.iter_mut() {
-            if let Err(f) = v.step(step) {
-                let d = Diagnostic::error(f.code, f.message, step.span)
-                    .with_primary_message(format!(
-                        "this `{}` cannot be executed by {}",
-                        step.skill, v.robot_name
-                    ))
-                    .with_help_opt(f.help);
-                return Err(match f.note {
-                    Some(n) => d.with_note(n),
-                    None => d,
-                });
-            }
-        }
+        v.priorities = state.priorities.clone();
+        v.steps(task, lowering)?;
         *state = VerifyState {
             q: v.q,
             scene: v.scene,
             held: v.held,
+            priorities: v.priorities,
         };
         Ok(())
     }

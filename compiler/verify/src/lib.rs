@@ -12,11 +12,13 @@
 //! and `region_choice` fields; it never changes steps or world states.
 
 mod catalog;
+/// `any KIND` choices resolved by geometric verification.
+pub mod choice;
 /// Step-by-step verification from a saved state (the REPL verifies each new command only).
 pub mod incremental;
 pub mod scene;
 
-use robotc_diagnostics::{registry as codes, Diagnostic};
+use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap};
 use robotc_geometry::ik::{IkOptions, IkOutcome, Unreachable};
 use robotc_geometry::path::{LinearMoveFailure, LinearMoveOptions};
 use robotc_geometry::pose::{self, Pose};
@@ -27,17 +29,27 @@ use scene::Scene;
 use std::rc::Rc;
 
 pub use catalog::ShippedCatalog;
+pub use choice::Lowering;
 pub use scene::pose_record;
 
-/// Verifies every task of `ir` for the cell's robot (or `robot_override`).
-pub fn verify(p: &Program, ir: &mut Ir, robot_override: Option<&str>) -> Vec<Diagnostic> {
-    verify_with_scenes(p, ir, robot_override).0
+/// Verifies every task of `ir` for the cell's robot (or `robot_override`). A step whose
+/// `any` choice cannot be executed is lowered again with another candidate (the task's
+/// later steps with it), so `ir` may come back with other choices than it went in with;
+/// `map` is the source map the program was lowered with.
+pub fn verify(
+    p: &Program,
+    map: &SourceMap,
+    ir: &mut Ir,
+    robot_override: Option<&str>,
+) -> Vec<Diagnostic> {
+    verify_with_scenes(p, map, ir, robot_override).0
 }
 
 /// As [`verify`], also returning, for each task that verified to its end, every object's
 /// pose in the cell after its last step (the prediction the runtime's tests compare with).
 pub fn verify_with_scenes(
     p: &Program,
+    map: &SourceMap,
     ir: &mut Ir,
     robot_override: Option<&str>,
 ) -> (Vec<Diagnostic>, Vec<Option<Vec<PoseRecord>>>) {
@@ -80,7 +92,12 @@ pub fn verify_with_scenes(
     };
     for task in &mut ir.tasks {
         let mut v = TaskVerifier::new(p, &model, tool.as_ref(), robot);
-        let complete = v.task(task, &mut diags);
+        let lowering = p
+            .tasks
+            .iter()
+            .find(|t| t.name == task.name && t.span == task.span)
+            .map(|t| Lowering { map, task: t });
+        let complete = v.task(task, lowering.as_ref(), &mut diags);
         scenes.push(complete.then(|| v.scene.poses().iter().map(pose_record).collect()));
     }
     (diags, scenes)
@@ -122,6 +139,8 @@ struct TaskVerifier<'a> {
     /// step (and consecutive steps) mostly see the same obstacles at the same poses, so
     /// the world (shapes, obstacle tree) is built once per scene state and reused.
     world_cache: std::cell::RefCell<Option<CachedWorld<'a>>>,
+    /// What worked and what failed for `any` choices so far.
+    priorities: choice::Priorities,
 }
 
 /// A collision world and everything it is a function of besides the verifier's constants
@@ -136,11 +155,49 @@ struct CachedWorld<'m> {
 type StepWorld<'m> = (CollisionWorld<'m>, Vec<(PartId, PartId)>);
 
 /// A failure of one motion, turned into a diagnostic by the caller.
+#[derive(Clone)]
 struct Failure {
     code: robotc_diagnostics::Code,
     message: String,
     help: Option<String>,
-    note: Option<String>,
+    notes: Vec<String>,
+}
+
+impl Failure {
+    fn new(code: robotc_diagnostics::Code, message: String, help: Option<String>) -> Self {
+        Failure {
+            code,
+            message,
+            help,
+            notes: Vec::new(),
+        }
+    }
+}
+
+/// A step that failed, and at which of its motions (how far it got).
+struct StepFailure {
+    failure: Failure,
+    motion: usize,
+}
+
+/// The verifier's state between steps: joints, scene, what is held.
+#[derive(Clone)]
+struct Snapshot {
+    q: Vec<f64>,
+    scene: Scene,
+    held: Option<(usize, Pose)>,
+}
+
+/// The object and goal region of a place target into a region (possibly above it).
+fn region_place(t: &Target) -> Option<(usize, usize)> {
+    match t {
+        Target::Place {
+            object,
+            location: Value::Region(r),
+        } => Some((*object, *r)),
+        Target::Above { target, .. } => region_place(target),
+        _ => None,
+    }
 }
 
 impl<'a> TaskVerifier<'a> {
@@ -167,132 +224,195 @@ impl<'a> TaskVerifier<'a> {
             scene: Scene::new(p),
             held: None,
             world_cache: std::cell::RefCell::new(None),
+            priorities: choice::Priorities::default(),
         }
     }
 
-    /// Verifies one task; `false` when a step failed (the task stops there).
-    fn task(&mut self, task: &mut TaskIr, diags: &mut Vec<Diagnostic>) -> bool {
+    /// Verifies one task; `false` when a step failed (the task stops there: later steps
+    /// start from a state the robot never reached).
+    fn task(
+        &mut self,
+        task: &mut TaskIr,
+        lowering: Option<&Lowering>,
+        diags: &mut Vec<Diagnostic>,
+    ) -> bool {
         self.scene.reset(self.p, &task.initial);
-        for step in &mut task.steps {
-            if let Err(f) = self.step(step) {
-                let what = &step.skill;
-                let d = Diagnostic::error(f.code, f.message, step.span)
-                    .with_primary_message(format!(
-                        "this `{what}` cannot be executed by {}",
-                        self.robot_name
-                    ))
-                    .with_help_opt(f.help);
-                let d = match f.note {
-                    Some(n) => d.with_note(n),
-                    None => d,
-                };
+        match self.steps(task, lowering) {
+            Ok(()) => true,
+            Err(d) => {
                 // A task run from another task fails at the same statement: say it once.
                 if !diags.contains(&d) {
                     diags.push(d);
                 }
-                // Later steps start from a state the robot never reached: stop this task.
-                return false;
+                false
             }
         }
-        true
     }
 
     fn tcp_now(&self) -> Pose {
         self.base * self.model.fk(&self.q).unwrap_or_else(|_| Pose::identity()) * self.tcp
     }
 
-    fn step(&mut self, step: &mut Step) -> Result<(), Failure> {
+    /// Verifies one step's motions, choosing its goal-region placement if it has one.
+    fn step(&mut self, step: &mut Step) -> Result<(), StepFailure> {
         let involved = involved_objects(self.p, step);
-        let region_pose = match step.motions.iter().find_map(|m| match m.motion.target() {
-            Some(Target::Place {
-                object,
-                location: Value::Region(r),
-            }) => Some((*object, *r)),
-            _ => None,
-        }) {
-            Some((o, r)) => {
-                let chosen = self.choose_region_pose(o, r, step)?;
+        let region = step.motions.iter().enumerate().find_map(|(i, m)| {
+            m.motion
+                .target()
+                .and_then(region_place)
+                .map(|(o, r)| (i, o, r))
+        });
+        match region {
+            None => self.motions(step, 0, step.motions.len(), &involved, None)?,
+            Some((first, o, r)) => {
+                // The motions before the first one to the region do not depend on the
+                // placement: they are verified once.
+                self.motions(step, 0, first, &involved, None)?;
+                let chosen = self.choose_region_pose(step, first, o, r, &involved)?;
                 step.region_choice = Some(pose_record(&chosen));
-                Some(chosen)
             }
-            None => None,
-        };
-        for node in &mut step.motions {
-            let describe = match node.motion.target() {
-                Some(t) => user_target(self.p, t),
-                None => "the retract point".to_string(),
-            };
-            let motion_text = robotc_sema::print::motion(self.p, &node.motion);
-            let skill_name = node.skill.clone();
-            let sol = (|| -> Result<Option<Solution>, Failure> {
-                Ok(match &node.motion {
-                    Motion::Approach { target, distance_m } => {
-                        let t = self.target(target, region_pose)?
-                            * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
-                        Some(self.joint_move(&t, &describe, &involved)?)
-                    }
-                    Motion::MoveJoint { target, .. } => {
-                        let t = self.target(target, region_pose)?;
-                        Some(self.joint_move(&t, &describe, &involved)?)
-                    }
-                    Motion::MoveLinear { target, .. } | Motion::GuardedMove { target, .. } => {
-                        let t = self.target(target, region_pose)?;
-                        Some(self.linear_move(&t, &describe, &involved)?)
-                    }
-                    Motion::Retract { distance_m } => {
-                        let t =
-                            self.tcp_now() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
-                        Some(self.linear_move(&t, &describe, &involved)?)
-                    }
-                    Motion::Attach { object } => {
-                        let m = self.p.objects[*object].mass();
-                        let rated = self.model.info.rated_payload_kg;
-                        if self.tool_mass + m > rated + 1e-9 {
-                            return Err(Failure {
-                            code: codes::PAYLOAD,
-                            message: format!(
-                                "{} would carry {:.2} kg (tool {:.2} kg + {} {:.2} kg), its rated payload is {:.2} kg",
-                                self.robot_name,
-                                self.tool_mass + m,
-                                self.tool_mass,
-                                self.p.objects[*object].name,
-                                m,
-                                rated
-                            ),
-                            help: Some("use a lighter tool, a robot with a larger payload, or split the load".into()), note: None,
-                        });
-                        }
-                        let rel = self.tcp_now().inverse() * self.scene.pose(*object);
-                        self.held = Some((*object, rel));
-                        self.scene.hold(*object);
-                        None
-                    }
-                    Motion::Detach { object } => {
-                        if let Some((o, rel)) = self.held.take() {
-                            let at = self.tcp_now() * rel;
-                            self.scene.release(o, at);
-                        } else {
-                            self.scene.release(*object, self.scene.pose(*object));
-                        }
-                        None
-                    }
-                    Motion::Open
-                    | Motion::Close
-                    | Motion::Wait { .. }
-                    | Motion::WaitForce { .. }
-                    | Motion::Rotate { .. } => None,
-                })
-            })();
-            let sol = sol.map_err(|mut f| {
-                f.note = Some(format!("while `{motion_text}` of `{skill_name}`"));
-                f
-            })?;
-            node.solution = sol.map(Box::new);
         }
         for (o, l) in step.post.loc.iter().enumerate() {
             self.scene.set_loc(o, *l);
         }
         Ok(())
+    }
+
+    /// Verifies `step.motions[from..to]`, writing their solutions. On failure the failed
+    /// motion and the ones after it have no solution.
+    fn motions(
+        &mut self,
+        step: &mut Step,
+        from: usize,
+        to: usize,
+        involved: &[usize],
+        region_pose: Option<Pose>,
+    ) -> Result<(), StepFailure> {
+        for index in from..to {
+            let node = &step.motions[index];
+            let describe = match node.motion.target() {
+                Some(t) => user_target(self.p, t),
+                None => "the retract point".to_string(),
+            };
+            let sol = self.motion(&node.motion, &describe, involved, region_pose);
+            match sol {
+                Ok(sol) => step.motions[index].solution = sol.map(Box::new),
+                Err(mut f) => {
+                    let node = &step.motions[index];
+                    f.notes.push(format!(
+                        "while `{}` of `{}`",
+                        robotc_sema::print::motion(self.p, &node.motion),
+                        node.skill
+                    ));
+                    for m in &mut step.motions[index..] {
+                        m.solution = None;
+                    }
+                    return Err(StepFailure {
+                        failure: f,
+                        motion: index,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Verifies one motion from the current state and makes it (joints, what is held).
+    fn motion(
+        &mut self,
+        motion: &Motion,
+        describe: &str,
+        involved: &[usize],
+        region_pose: Option<Pose>,
+    ) -> Result<Option<Solution>, Failure> {
+        Ok(match motion {
+            Motion::Approach { target, distance_m } => {
+                let t = self.target(target, region_pose)?
+                    * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
+                Some(self.joint_move(&t, describe, involved)?)
+            }
+            Motion::MoveJoint { target, .. } => {
+                let t = self.target(target, region_pose)?;
+                Some(self.joint_move(&t, describe, involved)?)
+            }
+            Motion::MoveLinear { target, .. } | Motion::GuardedMove { target, .. } => {
+                let t = self.target(target, region_pose)?;
+                Some(self.linear_move(&t, describe, involved)?)
+            }
+            Motion::Retract { distance_m } => {
+                let t = self.tcp_now() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
+                Some(self.linear_move(&t, describe, involved)?)
+            }
+            Motion::Attach { object } => {
+                let m = self.p.objects[*object].mass();
+                let rated = self.model.info.rated_payload_kg;
+                if self.tool_mass + m > rated + 1e-9 {
+                    return Err(Failure::new(
+                        codes::PAYLOAD,
+                        format!(
+                            "{} would carry {:.2} kg (tool {:.2} kg + {} {:.2} kg), its rated payload is {:.2} kg",
+                            self.robot_name,
+                            self.tool_mass + m,
+                            self.tool_mass,
+                            self.p.objects[*object].name,
+                            m,
+                            rated
+                        ),
+                        Some("use a lighter tool, a robot with a larger payload, or split the load".into()),
+                    ));
+                }
+                let rel = self.tcp_now().inverse() * self.scene.pose(*object);
+                self.held = Some((*object, rel));
+                self.scene.hold(*object);
+                None
+            }
+            Motion::Detach { object } => {
+                if let Some((o, rel)) = self.held.take() {
+                    let at = self.tcp_now() * rel;
+                    self.scene.release(o, at);
+                } else {
+                    self.scene.release(*object, self.scene.pose(*object));
+                }
+                None
+            }
+            Motion::Open
+            | Motion::Close
+            | Motion::Wait { .. }
+            | Motion::WaitForce { .. }
+            | Motion::Rotate { .. } => None,
+        })
+    }
+
+    /// Where the robot and the scene are now, to come back to after a rejected try.
+    fn save(&self) -> Snapshot {
+        Snapshot {
+            q: self.q.clone(),
+            scene: self.scene.clone(),
+            held: self.held,
+        }
+    }
+
+    fn restore(&mut self, s: &Snapshot) {
+        self.q.clone_from(&s.q);
+        let samples = std::mem::take(&mut self.scene.good_region_samples);
+        self.scene.clone_from(&s.scene);
+        // What was learnt about the region samples stays learnt.
+        self.scene.good_region_samples = samples;
+        self.held = s.held;
+    }
+
+    /// The diagnostic of a step that cannot be executed, at the user's statement.
+    fn failure_diagnostic(&self, step: &Step, f: Failure) -> Diagnostic {
+        let mut d = Diagnostic::error(f.code, f.message, step.span)
+            .with_primary_message(format!(
+                "this `{}` cannot be executed by {}",
+                step.skill, self.robot_name
+            ))
+            .with_help_opt(f.help);
+        for n in f.notes {
+            d = d.with_note(n);
+        }
+        d
     }
 
     /// The TCP pose (cell frame) a target asks for.
@@ -352,7 +472,7 @@ impl<'a> TaskVerifier<'a> {
             _ => Failure {
                 code: codes::NO_IK_SOLUTION,
                 message: format!("no joint solution found for {describe} on {} (the numeric solver did not converge)", self.robot_name),
-                help: Some("move the target toward the middle of the workspace or use another grasp".into()), note: None,
+                help: Some("move the target toward the middle of the workspace or use another grasp".into()), notes: Vec::new(),
             },
         }
     }
@@ -386,7 +506,7 @@ impl<'a> TaskVerifier<'a> {
                         code: codes::NO_IK_SOLUTION,
                         message: e.to_string(),
                         help: None,
-                        note: None,
+                        notes: Vec::new(),
                     });
                     continue;
                 }
@@ -413,7 +533,7 @@ impl<'a> TaskVerifier<'a> {
                         help: Some(
                             "move the obstacle, or change the order so the path is clear".into(),
                         ),
-                        note: None,
+                        notes: Vec::new(),
                     });
                 }
                 Err(e) => {
@@ -421,7 +541,7 @@ impl<'a> TaskVerifier<'a> {
                         code: codes::NO_IK_SOLUTION,
                         message: e.to_string(),
                         help: None,
-                        note: None,
+                        notes: Vec::new(),
                     })
                 }
             }
@@ -477,31 +597,51 @@ impl<'a> TaskVerifier<'a> {
                     LinearMoveFailure::Collision { contact } => Failure {
                         code: codes::COLLISION,
                         message: format!("the {} hits {} at {pct:.0} % of the move to {describe}", contact.a_name, contact.b_name),
-                        help: Some("move the obstacle, or change the order so the path is clear".into()), note: None,
+                        help: Some("move the obstacle, or change the order so the path is clear".into()), notes: Vec::new(),
                     },
                     LinearMoveFailure::NoSolutionFound => Failure {
                         code: codes::NO_IK_SOLUTION,
                         message: format!("no joint solution found at {pct:.0} % of the move to {describe} on {}", self.robot_name),
-                        help: None, note: None,
+                        help: None, notes: Vec::new(),
                     },
                     other => Failure {
                         code: codes::PATH_BLOCKED,
                         message: format!("the move to {describe} cannot be followed by {}: {}", self.robot_name, robotc_geometry::LinearMoveError { fraction: e.fraction, failure: other }),
-                        help: Some("approach from another direction, or move the target away from the robot's base axis".into()), note: None,
+                        help: Some("approach from another direction, or move the target away from the robot's base axis".into()), notes: Vec::new(),
                     },
                 })
             }
         }
     }
 
-    /// Seed 001: sample the region's positions and free rotations, preferring samples that
-    /// succeeded before; the first whose place and approach poses are reachable wins.
-    fn choose_region_pose(&mut self, o: usize, r: usize, step: &Step) -> Result<Pose, Failure> {
-        let candidates = self.scene.region_candidates(self.p, r, o);
-        let mut reasons: Vec<String> = Vec::new();
-        for c in &candidates {
-            if let Some(other) = self.scene.overlapping_in_region(self.p, r, o, c) {
-                reasons.push(format!("{} is already there", self.p.objects[other].name));
+    /// Seed 001: samples the region's positions and free rotations, those that worked
+    /// before first, and verifies the step's motions from `first` on (the ones that depend
+    /// on the placement) for each until one works. A sample whose footprint is taken, or
+    /// whose place or approach pose has no joint solution, is passed over without moving;
+    /// at most [`MAX_REGION_FOLLOWED`] samples are followed through. When none works, the
+    /// failure names the nearest misses.
+    fn choose_region_pose(
+        &mut self,
+        step: &mut Step,
+        first: usize,
+        o: usize,
+        r: usize,
+        involved: &[usize],
+    ) -> Result<Pose, StepFailure> {
+        let samples = self.scene.region_candidates(self.p, r);
+        let start = self.save();
+        let mut misses: Vec<Miss> = Vec::new();
+        let mut followed = 0;
+        let mut reachable = 0;
+        for c in &samples {
+            if let Some(other) = self.scene.overlapping_in_region(self.p, r, o, &c.pose) {
+                misses.push(Miss {
+                    rank: 4,
+                    excess: 0.0,
+                    text: format!("{} is already there", self.p.objects[other].name),
+                    help: None,
+                    sample: *c,
+                });
                 continue;
             }
             let rel = match self.held {
@@ -513,40 +653,170 @@ impl<'a> TaskVerifier<'a> {
                         .inverse()
                 }
             };
-            let tcp = c * rel.inverse();
-            let flange = self.flange_in_base(&tcp);
-            match self.model.ik(&flange, &self.ik_options()) {
-                IkOutcome::Solved { .. } => {
-                    let above = self
-                        .flange_in_base(&(pose::from_xyz_rpy([0.0, 0.0, 0.05], [0.0; 3]) * tcp));
-                    if matches!(
-                        self.model.ik(&above, &self.ik_options()),
-                        IkOutcome::Solved { .. }
-                    ) {
-                        return Ok(*c);
-                    }
-                    reasons.push("its approach is out of reach".into());
+            let tcp = c.pose * rel.inverse();
+            let place = self
+                .model
+                .ik(&self.flange_in_base(&tcp), &self.ik_options());
+            let above = pose::from_xyz_rpy([0.0, 0.0, 0.05], [0.0; 3]) * tcp;
+            let (outcome, what) = match place {
+                IkOutcome::Solved { .. } => (
+                    self.model
+                        .ik(&self.flange_in_base(&above), &self.ik_options()),
+                    "the point 50 mm above it",
+                ),
+                other => (other, "the place pose"),
+            };
+            if !matches!(outcome, IkOutcome::Solved { .. }) {
+                let (rank, excess) = ik_miss(&outcome);
+                let f = self.ik_fail(&outcome, what);
+                misses.push(Miss {
+                    rank,
+                    excess,
+                    text: f.message,
+                    help: f.help,
+                    sample: *c,
+                });
+                continue;
+            }
+            reachable += 1;
+            if followed == MAX_REGION_FOLLOWED {
+                continue;
+            }
+            followed += 1;
+            let end = step.motions.len();
+            match self.motions(step, first, end, involved, Some(c.pose)) {
+                Ok(()) => {
+                    self.scene.good_region_samples.push((r, *c));
+                    return Ok(c.pose);
                 }
-                other => reasons.push(self.ik_fail(&other, "place").message),
+                Err(sf) => {
+                    misses.push(Miss {
+                        rank: 0,
+                        // Farther along the step is nearer.
+                        excess: -(sf.motion as f64),
+                        text: sf.failure.message,
+                        help: sf.failure.help,
+                        sample: *c,
+                    });
+                    self.restore(&start);
+                }
             }
         }
-        let region = &self.p.regions[r];
-        let mut f = Failure {
-            code: codes::NO_PLACEMENT,
-            message: format!(
-                "no pose in region `{}` can be reached by {} for `{}` ({} samples tried)",
-                region.name,
-                self.robot_name,
-                step.skill,
-                candidates.len()
-            ),
-            help: Some("move the region closer to the robot or enlarge it".into()),
-            note: None,
-        };
-        if let Some(first) = reasons.first() {
-            f.message.push_str(&format!("; e.g. {first}"));
+        let robot = &self.robot_name;
+        for m in &mut misses {
+            m.text = without_robot(&m.text, robot);
         }
-        Err(f)
+        // The best misses: those that got farthest, then the smallest excess; the nearest
+        // of each kind (two different failures along the motions).
+        misses.sort_by(|a, b| a.rank.cmp(&b.rank).then(a.excess.total_cmp(&b.excess)));
+        let mut shown: Vec<&Miss> = Vec::new();
+        for m in &misses {
+            let same_kind = shown.iter().filter(|s| s.rank == m.rank).count();
+            let limit = if m.rank == 0 { 2 } else { 1 };
+            if same_kind < limit && !shown.iter().any(|s| s.text == m.text) && shown.len() < 3 {
+                shown.push(m);
+            }
+        }
+
+        let region = &self.p.regions[r];
+        let tried = match (reachable, followed) {
+            (0, _) => format!("{} samples tried, none reachable", samples.len()),
+            (n, f) if f < n => format!(
+                "{} samples tried, {n} reachable, the first {f} of them followed through",
+                samples.len()
+            ),
+            (n, _) => format!("{} samples tried, {n} reachable", samples.len()),
+        };
+        let mut message = format!(
+            "no pose in region `{}` can be reached by {} for `{}` ({tried})",
+            region.name, self.robot_name, step.skill
+        );
+        if let Some(best) = shown.first() {
+            message.push_str(&format!(
+                "; nearest miss, at {}: {}",
+                best.sample.describe(),
+                best.text
+            ));
+        }
+        let help = match shown.first() {
+            Some(m) if m.rank == 0 && m.help.is_some() => m.help.clone(),
+            Some(m) if m.rank == 2 && m.excess > 0.0 && m.text.contains("out of reach") => {
+                Some(format!(
+                    "move the region at least {:.0} mm closer to the robot",
+                    m.excess * 1000.0 + 1.0
+                ))
+            }
+            _ => Some("move the region closer to the robot or enlarge it".into()),
+        };
+        let mut f = Failure::new(codes::NO_PLACEMENT, message, help);
+        for m in shown.iter().skip(1) {
+            f.notes
+                .push(format!("also at {}: {}", m.sample.describe(), m.text));
+        }
+        Err(StepFailure {
+            failure: f,
+            motion: first,
+        })
+    }
+}
+
+/// A failure's message without " for ROBOT" (and "by", "on"), where a message names the
+/// robot once already.
+fn without_robot(message: &str, robot: &str) -> String {
+    [" for ", " by ", " on "]
+        .iter()
+        .fold(message.to_string(), |m, w| {
+            m.replace(&format!("{w}{robot}"), "")
+        })
+}
+
+/// At most this many reachable samples of a goal region are followed through the step's
+/// motions (collision checks of the whole place) before the region is given up.
+const MAX_REGION_FOLLOWED: usize = 48;
+
+/// Why one goal-region sample was not taken. `rank` orders the kinds of miss, nearest
+/// first: 0 the step's motions failed from it, 1 a joint limit, 2 out of reach, 3 no
+/// solution found, 4 the place is taken; `excess` orders misses of one rank.
+struct Miss {
+    rank: u8,
+    excess: f64,
+    text: String,
+    help: Option<String>,
+    sample: scene::RegionSample,
+}
+
+/// The rank and excess of an IK outcome without a solution (see [`Miss`]): how far beyond
+/// a joint's limit (rad) or beyond the reach (m) the target is.
+fn ik_miss(outcome: &IkOutcome) -> (u8, f64) {
+    match outcome {
+        IkOutcome::Unreachable {
+            reason:
+                Unreachable::JointLimit {
+                    needed_rad,
+                    lower_rad,
+                    upper_rad,
+                    ..
+                },
+        } => (
+            1,
+            (lower_rad - needed_rad)
+                .max(needed_rad - upper_rad)
+                .max(0.0),
+        ),
+        IkOutcome::Unreachable {
+            reason:
+                Unreachable::OutOfReach {
+                    distance_m,
+                    reach_m,
+                    ..
+                },
+        } => (2, distance_m - reach_m),
+        IkOutcome::Unreachable {
+            reason: Unreachable::TooClose {
+                distance_m, min_m, ..
+            },
+        } => (2, min_m - distance_m),
+        _ => (3, 0.0),
     }
 }
 
@@ -624,9 +894,19 @@ fn user_target(p: &Program, t: &Target) -> String {
 }
 
 /// Objects a step touches on purpose: its object arguments, the owners of its slot
-/// arguments, and what they stand on.
+/// arguments, what they stand on, and what stands on its object arguments (a stack moves
+/// together). What else stands on a location's owner (the other blocks of a palette, a
+/// post on the table a region is on) is not touched on purpose, so it is an obstacle.
 pub fn involved_objects(p: &Program, step: &Step) -> Vec<usize> {
     let mut out = Vec::new();
+    let moved: Vec<usize> = step
+        .args
+        .iter()
+        .filter_map(|a| match a {
+            Value::Object(o) => Some(*o),
+            _ => None,
+        })
+        .collect();
     for a in &step.args {
         match a {
             Value::Object(o) => out.push(*o),
@@ -648,7 +928,10 @@ pub fn involved_objects(p: &Program, step: &Step) -> Vec<usize> {
                 _ => {}
             }
         }
-        // Objects standing on a touched object are touched too (a stack moves together).
+        if !moved.contains(&o) {
+            continue;
+        }
+        // Objects standing on a moved object are touched too (a stack moves together).
         for (i, l) in step.pre.loc.iter().enumerate() {
             if matches!(l, robotc_sema::world::Loc::Slot(s) if p.slots[*s].owner == o)
                 || *l == robotc_sema::world::Loc::On(o)
@@ -671,7 +954,7 @@ fn unreachable_failure(reason: &Unreachable, describe: &str, robot: &str) -> Fai
                 distance_m * 1000.0,
                 reach_m * 1000.0
             ),
-            help: Some(format!("move it at least {:.0} mm closer to the robot", (distance_m - reach_m) * 1000.0 + 1.0)), note: None,
+            help: Some(format!("move it at least {:.0} mm closer to the robot", (distance_m - reach_m) * 1000.0 + 1.0)), notes: Vec::new(),
         },
         Unreachable::TooClose { measured_from, distance_m, min_m } => Failure {
             code: codes::OUT_OF_REACH,
@@ -680,7 +963,7 @@ fn unreachable_failure(reason: &Unreachable, describe: &str, robot: &str) -> Fai
                 distance_m * 1000.0,
                 min_m * 1000.0
             ),
-            help: Some("move it farther from the robot's base".into()), note: None,
+            help: Some("move it farther from the robot's base".into()), notes: Vec::new(),
         },
         Unreachable::JointLimit { joint, needed_rad, lower_rad, upper_rad, .. } => Failure {
             code: codes::JOINT_LIMIT,
@@ -689,7 +972,7 @@ fn unreachable_failure(reason: &Unreachable, describe: &str, robot: &str) -> Fai
                 needed_rad.to_degrees(),
                 robotc_geometry::ik::format_limits(*lower_rad, *upper_rad)
             ),
-            help: Some("rotate the object, or give its kind another grasp".into()), note: None,
+            help: Some("rotate the object, or give its kind another grasp".into()), notes: Vec::new(),
         },
     }
 }

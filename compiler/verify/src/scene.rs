@@ -68,6 +68,36 @@ pub fn shape_of(o: &Object) -> Option<(Primitive, Pose)> {
     })
 }
 
+/// One sample of a goal region: the object's pose in the cell, and where that is in the
+/// region's frame (offset from its centre, rotation about z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RegionSample {
+    pub pose: Pose,
+    pub offset: [f64; 3],
+    pub yaw: f64,
+}
+
+impl RegionSample {
+    /// The sample as a diagnostic names it: "[+50, -50, 0] mm, yaw 45°" from the centre.
+    pub fn describe(&self) -> String {
+        let mm = |v: f64| {
+            let r = (v * 1000.0).round();
+            if r == 0.0 {
+                "0".to_string()
+            } else {
+                format!("{r:+}")
+            }
+        };
+        format!(
+            "[{}, {}, {}] mm from its centre, yaw {:.0}°",
+            mm(self.offset[0]),
+            mm(self.offset[1]),
+            mm(self.offset[2]),
+            self.yaw.to_degrees()
+        )
+    }
+}
+
 #[derive(Clone)]
 pub struct Scene {
     /// Current pose of each object in the cell frame; `None` until computed.
@@ -76,8 +106,9 @@ pub struct Scene {
     held: Option<usize>,
     loc: Vec<Loc>,
     gone: Vec<bool>,
-    /// Region samples that worked before, tried first (seed 001's prioritisation).
-    good_region_samples: Vec<(usize, Pose)>,
+    /// Region samples that worked before, the latest first (seed 001's prioritisation):
+    /// the verifier records each placement it chooses.
+    pub(crate) good_region_samples: Vec<(usize, RegionSample)>,
 }
 
 impl Scene {
@@ -198,7 +229,7 @@ impl Scene {
 
     /// Samples of a goal region: a grid over its box of positions, times the free or bounded
     /// rotations about z; ones that succeeded before come first.
-    pub fn region_candidates(&self, p: &Program, r: usize, _o: usize) -> Vec<Pose> {
+    pub fn region_candidates(&self, p: &Program, r: usize) -> Vec<RegionSample> {
         let region = &p.regions[r];
         let parent = match region.parent {
             Parent::World => Pose::identity(),
@@ -222,12 +253,20 @@ impl Scene {
             Some(robotc_sema::model::Freedom::Within(b)) => vec![0.0, b, -b],
             None => vec![0.0],
         };
-        let mut out: Vec<Pose> = self
+        let sample = |xyz: [f64; 3], yaw: f64| RegionSample {
+            pose: frame * pose::from_xyz_rpy(xyz, [0.0, 0.0, yaw]),
+            offset: xyz,
+            yaw,
+        };
+        // Where the region is now (its parent may have moved since).
+        let good: Vec<([f64; 3], f64)> = self
             .good_region_samples
             .iter()
+            .rev()
             .filter(|(rr, _)| *rr == r)
-            .map(|(_, p)| *p)
+            .map(|(_, s)| (s.offset, s.yaw))
             .collect();
+        let mut out: Vec<RegionSample> = good.iter().map(|(xyz, yaw)| sample(*xyz, *yaw)).collect();
         // Centre first, then outwards, so the chosen pose is the most central that works.
         let mut grid = Vec::new();
         for x in steps(region.extent[0]) {
@@ -242,7 +281,9 @@ impl Scene {
         });
         for xyz in grid {
             for yaw in &yaws {
-                out.push(frame * pose::from_xyz_rpy(xyz, [0.0, 0.0, *yaw]));
+                if !good.contains(&(xyz, *yaw)) {
+                    out.push(sample(xyz, *yaw));
+                }
             }
         }
         out

@@ -50,7 +50,7 @@ fn main() {
     );
     for _ in 0..n {
         let mut ir = c.ir.clone();
-        let diags = robotc_verify::verify(&c.program, &mut ir, None);
+        let diags = robotc_verify::verify(&c.program, &map, &mut ir, None);
         assert!(diags.is_empty(), "{diags:?}");
         black_box(ir);
     }

@@ -651,22 +651,26 @@ impl Session {
         };
         let before = self.predicted_world().clone();
         let mut lw = robotc_sema::lower::Lowerer::new(&self.program, &self.map);
-        let ir = lw.task_from(&task, Arc::new(before));
+        let mut ir = lw.task_from(&task, Arc::new(before));
         let errs: Vec<Diagnostic> = lw.diags.into_iter().filter(|d| d.is_error()).collect();
         if !errs.is_empty() {
             return self.rejection(text, &errs);
         }
-        let mut steps = ir.steps;
-        if steps.is_empty() {
+        if ir.steps.is_empty() {
             return vec![format!("nothing to do: `{text}` has no steps")];
         }
         let mut state = self.predicted_state().clone();
-        if let Err(d) = self
-            .verifier
-            .verify_steps(&self.program, &mut state, &mut steps)
+        let lowering = robotc_verify::Lowering {
+            map: &self.map,
+            task: &task,
+        };
+        if let Err(d) =
+            self.verifier
+                .verify_task(&self.program, &mut state, &mut ir, Some(&lowering))
         {
             return self.rejection(text, &[d]);
         }
+        let steps = ir.steps;
         let world = steps
             .last()
             .map(|s| s.post.clone())

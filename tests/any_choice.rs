@@ -1,0 +1,191 @@
+//! `any KIND` choices resolved by geometric verification (issue 3, item 7): a candidate
+//! that cannot be executed is passed over for one that can, what worked before is tried
+//! first, and every consumer of the IR (check, ir, build, run, the REPL) sees the choice.
+
+use robotc::driver;
+use robotc_sema::world::Loc;
+
+const FAR_FIRST: &str = "tests/any/far_first.robo";
+
+fn checked(task: &str) -> (driver::Loaded, robotc_sema::Compilation) {
+    let loaded = driver::load(&[FAR_FIRST.into()]).expect("readable");
+    let c = driver::check(&loaded, Some(task));
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    (loaded, c)
+}
+
+fn name(c: &robotc_sema::Compilation, o: usize) -> &str {
+    &c.program.objects[o].name
+}
+
+#[test]
+fn a_first_candidate_out_of_reach_is_passed_over_for_one_that_works() {
+    let (_, c) = checked("one");
+    let step = &c.ir.tasks[0].steps[0];
+    // Lowering's first candidate is far_can; verification chose can1 and says why not
+    // far_can.
+    let choice = &step.choices[0];
+    assert_eq!(name(&c, choice.candidates[0]), "far_can");
+    assert_eq!(name(&c, choice.object), "can1");
+    assert_eq!(step.args[0], robotc_sema::ir::Value::Object(choice.object));
+    assert_eq!(step.rejected.len(), 1, "{:?}", step.rejected);
+    assert_eq!(name(&c, step.rejected[0].objects[0]), "far_can");
+    assert!(
+        step.rejected[0].reason.contains("out of reach")
+            && step.rejected[0].reason.contains("reach is 817 mm"),
+        "{}",
+        step.rejected[0].reason
+    );
+    // The symbolic world follows the choice: can1 is in the goal region, far_can stays.
+    let post = &step.post;
+    assert!(matches!(post.loc[choice.object], Loc::Region(_)));
+    assert!(matches!(post.loc[choice.candidates[0]], Loc::Slot(_)));
+    // And every motion is verified for can1.
+    assert!(step
+        .motions
+        .iter()
+        .all(|m| m.motion.target().is_none() || m.solution.is_some()));
+}
+
+#[test]
+fn check_ir_and_build_agree_on_the_choice() {
+    let bin = env!("CARGO_BIN_EXE_robotc");
+    let check = std::process::Command::new(bin)
+        .args(["check", FAR_FIRST])
+        .output()
+        .unwrap();
+    assert_eq!(
+        check.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let ir = std::process::Command::new(bin)
+        .args(["ir", FAR_FIRST, "--task", "one"])
+        .output()
+        .unwrap();
+    let ir = String::from_utf8_lossy(&ir.stdout);
+    assert!(ir.contains("step 1 move(can1, goal)"), "{ir}");
+    assert!(
+        ir.contains("    rejected: far_can (far_can is out of reach"),
+        "{ir}"
+    );
+    assert!(ir.contains("    choice: o = can1"), "{ir}");
+    let out = std::env::temp_dir().join(format!("robotc-any-build-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let build = std::process::Command::new(bin)
+        .args(["build", FAR_FIRST, "--task", "one", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        build.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&build.stderr)
+    );
+    let script = std::fs::read_to_string(out.join("region_lab.script")).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(script.contains("attach can1"), "{script}");
+    assert!(!script.contains("far_can"), "{script}");
+}
+
+#[test]
+fn what_worked_before_is_tried_first() {
+    // Three iterations of one `any` argument. The first tries far_can (lowering's first
+    // candidate), which fails, then can1. With the priorities, the later iterations start
+    // from what worked — a cylinder from the shelf — instead of far_can again, and instead
+    // of can1 again from the tray, where the first iteration put it.
+    let (_, c) = checked("three");
+    let steps = &c.ir.tasks[0].steps;
+    let chosen: Vec<&str> = steps
+        .iter()
+        .map(|s| name(&c, s.choices[0].object))
+        .collect();
+    assert_eq!(chosen, ["can1", "can2", "can3"]);
+    let rejected: Vec<usize> = steps.iter().map(|s| s.rejected.len()).collect();
+    assert_eq!(
+        rejected,
+        [1, 0, 0],
+        "{:#?}",
+        steps.iter().map(|s| &s.rejected).collect::<Vec<_>>()
+    );
+    // Lowering alone would have chosen far_can each time, and can1 (already on the tray)
+    // in the second iteration before can2.
+    for s in &steps[1..] {
+        assert_eq!(name(&c, s.choices[0].candidates[0]), "far_can");
+    }
+    assert!(steps[1].choices[0]
+        .candidates
+        .iter()
+        .any(|o| name(&c, *o) == "can1"));
+}
+
+#[test]
+fn the_simulator_runs_the_chosen_candidate() {
+    let (loaded, c) = checked("one");
+    let task = &c.ir.tasks[0];
+    let (report, world) = robotc_runtime::run(&c.program, task, &|s| loaded.map.location(s.span));
+    assert!(report.stopped.is_none(), "{:?}", report.stopped);
+    let can1 = c.program.object_named("can1").unwrap();
+    let far = c.program.object_named("far_can").unwrap();
+    assert!(
+        matches!(world.loc[can1], Loc::Region(_)),
+        "{:?}",
+        world.loc[can1]
+    );
+    assert!(
+        matches!(world.loc[far], Loc::Slot(_)),
+        "{:?}",
+        world.loc[far]
+    );
+}
+
+#[test]
+fn the_repl_queues_the_same_choice() {
+    let loaded = driver::load(&[FAR_FIRST.into()]).expect("readable");
+    let c = driver::check_symbolic(&loaded, None);
+    let mut s = robotc_fusion::session::Session::new(c.program, loaded.map, None).unwrap();
+    let out = s.input(
+        0.0,
+        robotc_fusion::session::Input::Line("move any cylinder to goal".into()),
+    );
+    assert!(
+        out.iter()
+            .any(|l| l == "queued 1: move any cylinder to goal"),
+        "{out:?}"
+    );
+    let world = s.input(0.1, robotc_fusion::session::Input::Line("world".into()));
+    assert!(
+        world
+            .iter()
+            .any(|l| l.contains("can1") && l.contains("goal")),
+        "{world:?}"
+    );
+    assert!(
+        !world
+            .iter()
+            .any(|l| l.contains("far_can") && l.contains("goal")),
+        "{world:?}"
+    );
+}
+
+#[test]
+fn a_region_sample_that_collides_is_passed_over_for_another() {
+    // A post stands in the middle of the goal region: the centre sample is reachable, but
+    // the held can would hit the post there. Another sample of the region is chosen.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/regions/main.robo");
+    let text = std::fs::read_to_string(path).unwrap().replace(
+        "    object base_plate:",
+        "    object post: misc on table at [0, 0, 200] mm { size [40, 40, 60] mm }\n    object base_plate:",
+    );
+    let loaded = driver::load_str("main.robo", &text);
+    let c = driver::check(&loaded, Some("to_region"));
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    for step in &c.ir.tasks[0].steps {
+        let r = step.region_choice.as_ref().expect("a placement");
+        let [x, y, _] = r.position_m;
+        // Not within the post's footprint plus the can's radius around the centre.
+        assert!((x - 0.45).hypot(y) > 0.05, "{:?}", r.position_m);
+    }
+}

@@ -78,12 +78,32 @@ fn bench(c: &mut Criterion) {
             c.ir.tasks[0].steps.len()
         })
     });
+    // `any cylinder` three times where lowering's first candidate is out of reach: one
+    // rejected try, one re-lowering, then the priorities pick right at once.
+    let far_first = far_first();
+    g.bench_function("any_far_first_three", |b| {
+        b.iter(|| {
+            let loaded = robotc::driver::load_str("far_first.robo", &far_first);
+            let c = robotc::driver::check(&loaded, Some("three"));
+            assert!(c.diagnostics.is_empty());
+            c.ir.tasks[0].steps.len()
+        })
+    });
     g.finish();
+}
+
+fn far_first() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/any/far_first.robo"
+    ))
+    .unwrap()
 }
 
 /// `ROBOTC_CHECK_PROFILE=lex|parse|check` runs that stage once on the same program and
 /// exits, for instruction counts (`valgrind --tool=callgrind`); `none` builds the program
-/// only, to subtract.
+/// only, to subtract. `palette` and `any` check (symbolic and geometric) the palette sort
+/// and `tests/any/far_first.robo`'s task `three` once.
 fn profile(stage: &str) {
     let text = program(LINES);
     let n = match stage {
@@ -99,7 +119,24 @@ fn profile(stage: &str) {
             assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
             c.ir.tasks[0].steps.len()
         }
-        other => panic!("unknown stage `{other}` (lex, parse, check or none)"),
+        "palette" => {
+            let palette = std::fs::read_to_string(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/examples/palette/main.robo"
+            ))
+            .unwrap();
+            let loaded = robotc::driver::load_str("main.robo", &palette);
+            let c = robotc::driver::check(&loaded, Some("sort"));
+            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
+            c.ir.tasks[0].steps.len()
+        }
+        "any" => {
+            let loaded = robotc::driver::load_str("far_first.robo", &far_first());
+            let c = robotc::driver::check(&loaded, Some("three"));
+            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
+            c.ir.tasks[0].steps.len()
+        }
+        other => panic!("unknown stage `{other}` (lex, parse, check, palette, any or none)"),
     };
     println!("{stage}: {n}");
 }

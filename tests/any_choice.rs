@@ -150,9 +150,9 @@ fn the_repl_queues_the_same_choice() {
         0.0,
         robotc_fusion::session::Input::Line("move any cylinder to goal".into()),
     );
+    assert_eq!(out[0], "queued 1: move any cylinder to goal", "{out:?}");
     assert!(
-        out.iter()
-            .any(|l| l == "queued 1: move any cylinder to goal"),
+        out[1].starts_with("  any cylinder: can1 (passed over: far_can is out of reach"),
         "{out:?}"
     );
     let world = s.input(0.1, robotc_fusion::session::Input::Line("world".into()));

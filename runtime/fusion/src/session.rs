@@ -676,6 +676,7 @@ impl Session {
             .map(|s| s.post.clone())
             .unwrap_or_else(|| self.world.clone());
         let shown = text.replace('\n', "; ");
+        let chosen = self.choice_lines(&steps);
         self.queue.push(Queued {
             text: shown.clone(),
             steps,
@@ -683,7 +684,30 @@ impl Session {
             world,
         });
         self.scene = None;
-        vec![format!("queued {}: {shown}", self.queue.len())]
+        let mut out = vec![format!("queued {}: {shown}", self.queue.len())];
+        out.extend(chosen);
+        out
+    }
+
+    /// What each `any KIND` of a queued command chose, and the candidates verification
+    /// passed over: `  any cylinder: can1 (passed over: far_can is out of reach: …)`.
+    fn choice_lines(&self, steps: &[Step]) -> Vec<String> {
+        let p = &self.program;
+        let mut out = Vec::new();
+        for st in steps {
+            let over: Vec<String> = st.rejected.iter().map(|r| r.reason.clone()).collect();
+            for (k, c) in st.choices.iter().enumerate() {
+                let mut line = format!(
+                    "  any {}: {}",
+                    p.kinds[c.kind].name, p.objects[c.object].name
+                );
+                if k + 1 == st.choices.len() && !over.is_empty() {
+                    line.push_str(&format!(" (passed over: {})", over.join("; ")));
+                }
+                out.push(line);
+            }
+        }
+        out
     }
 
     fn rejection(&self, text: &str, diags: &[Diagnostic]) -> Vec<String> {

@@ -160,8 +160,9 @@ fn palette_cell() -> String {
 }
 
 /// A random valid program: a symbolic model of the palette (which block is where, what is
-/// stacked on what) chooses only statements whose `requires` hold.
-fn random_task(rng: &mut SplitMix64, len: usize) -> String {
+/// stacked on what) chooses only statements whose `requires` hold. With `any_last`, a
+/// last statement `move any block to palette.L<free>` lets the compiler choose.
+fn random_task(rng: &mut SplitMix64, len: usize, any_last: bool) -> String {
     // Where each block is: Some(slot 1..=10) or on another block.
     #[derive(Clone, Copy, PartialEq)]
     enum At {
@@ -213,6 +214,11 @@ fn random_task(rng: &mut SplitMix64, len: usize) -> String {
             at[b] = At::Slot(s);
         }
     }
+    let slots: Vec<usize> = (1..=10).filter(|&s| free(&at, s)).collect();
+    if any_last && !slots.is_empty() {
+        let s = pick(rng, &slots);
+        out.push_str(&format!("    move any block to palette.L{s}\n"));
+    }
     out.push_str("}\n");
     out
 }
@@ -224,20 +230,30 @@ fn random_palette_programs_end_where_the_compiler_predicted() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(RANDOM_PROGRAMS);
     let cell = palette_cell();
+    let far_cell = cell.replace(
+        "    // A scrambled start",
+        "    object far: bench at [1500, 0, 0] mm { size [200, 200, 20] mm }\n    object block0: block on far at [0, 0, 20] mm\n    // A scrambled start",
+    );
+    assert_ne!(far_cell, cell);
     let workers = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1)
         .clamp(1, 4);
-    let results: Vec<(usize, usize, Vec<String>)> = std::thread::scope(|s| {
+    let results: Vec<(usize, usize, usize, Vec<String>)> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..workers)
             .map(|w| {
-                let cell = &cell;
+                let (cell, far_cell) = (&cell, &far_cell);
                 s.spawn(move || {
-                    let (mut accepted, mut refused, mut bad) = (0, 0, Vec::new());
+                    let (mut accepted, mut refused, mut revised, mut bad) = (0, 0, 0, Vec::new());
                     for i in (w..count).step_by(workers) {
                         let mut rng = SplitMix64::new(0x5eed_0000 + i as u64);
                         let len = 1 + (rng.next_u64() % 4) as usize;
-                        let text = format!("{cell}\n{}", random_task(&mut rng, len));
+                        // Every fourth program ends with an `any` choice whose first
+                        // candidate, block0, is out of reach: geometric verification revises
+                        // it, and the simulator must run the revision.
+                        let any = i % 4 == 1;
+                        let cell = if any { far_cell } else { cell };
+                        let text = format!("{cell}\n{}", random_task(&mut rng, len, any));
                         // The cell's IRB 140, and the same cell retargeted to the UR5e and
                         // the iiwa (as `--robot` does), in turn.
                         let robot = [None, Some("ur5e"), Some("kuka_iiwa14")][i % 3];
@@ -248,11 +264,19 @@ fn random_palette_programs_end_where_the_compiler_predicted() {
                             continue;
                         }
                         accepted += 1;
+                        if c.ir
+                            .tasks
+                            .iter()
+                            .flat_map(|t| &t.steps)
+                            .any(|s| !s.rejected.is_empty())
+                        {
+                            revised += 1;
+                        }
                         for b in compare(&name, &c) {
                             bad.push(format!("{b}\n--- program:\n{text}"));
                         }
                     }
-                    (accepted, refused, bad)
+                    (accepted, refused, revised, bad)
                 })
             })
             .collect();
@@ -260,9 +284,11 @@ fn random_palette_programs_end_where_the_compiler_predicted() {
     });
     let accepted: usize = results.iter().map(|r| r.0).sum();
     let refused: usize = results.iter().map(|r| r.1).sum();
-    let bad: Vec<&String> = results.iter().flat_map(|r| &r.2).collect();
+    let revised: usize = results.iter().map(|r| r.2).sum();
+    let bad: Vec<&String> = results.iter().flat_map(|r| &r.3).collect();
     eprintln!(
-        "{count} random programs: {accepted} accepted and run, {refused} refused by the compiler"
+        "{count} random programs: {accepted} accepted and run ({revised} with an `any` choice \
+         verification revised), {refused} refused by the compiler"
     );
     assert!(
         bad.is_empty(),
@@ -277,5 +303,10 @@ fn random_palette_programs_end_where_the_compiler_predicted() {
     assert!(
         accepted * 4 >= count * 3,
         "only {accepted} of {count} accepted"
+    );
+    // And every fourth exercises a revised `any` choice.
+    assert!(
+        revised * 5 >= count,
+        "only {revised} of {count} revised an `any` choice"
     );
 }

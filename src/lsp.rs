@@ -1194,7 +1194,7 @@ impl Walker<'_> {
                             ..
                         })) = args.next()
                         {
-                            if let [name] = path.as_slice() {
+                            if let [name] = &path[..] {
                                 self.push(name, Sym::Cell(name.name.to_string()), true);
                             }
                         }
@@ -1223,7 +1223,7 @@ impl Walker<'_> {
                     ..
                 })) = c.args.first()
                 {
-                    if let [name] = path.as_slice() {
+                    if let [name] = &path[..] {
                         self.push(name, slot(name.name.to_string()), true);
                     }
                 }

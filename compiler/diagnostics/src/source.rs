@@ -16,6 +16,8 @@ pub struct Span {
 }
 
 impl Span {
+    // (Inline across crates: the lexer and the parser make several per token.)
+    #[inline]
     pub fn new(file: FileId, start: usize, end: usize) -> Self {
         Span {
             file,
@@ -25,6 +27,7 @@ impl Span {
     }
 
     /// The smallest span covering both (they must be in the same file).
+    #[inline]
     pub fn to(self, other: Span) -> Span {
         Span {
             file: self.file,

@@ -46,6 +46,7 @@ impl IdentName {
         }
     }
 
+    #[inline]
     pub fn as_str(&self) -> &str {
         match &self.0 {
             Repr::Inline { len, bytes } => {
@@ -67,6 +68,7 @@ impl Default for IdentName {
 
 impl std::ops::Deref for IdentName {
     type Target = str;
+    #[inline]
     fn deref(&self) -> &str {
         self.as_str()
     }
@@ -374,7 +376,7 @@ pub enum ExprKind {
         unit: Option<Ident>,
     },
     /// `palette.L10`, `o`, `top`.
-    Path(Vec<Ident>),
+    Path(Path),
     /// `block1..block9`, `palette.L1..L9`.
     Range(Vec<Ident>, Vec<Ident>),
     /// `grasp(o)`, `above(o, 50 mm)`.
@@ -383,6 +385,71 @@ pub enum ExprKind {
     /// `any block`.
     Any(Ident),
     Bool(bool),
+}
+
+/// A dotted name as written: `o`, `palette.L10`. It reads as a slice of its names. A
+/// single name, the usual case, is kept in place; longer paths in a `Vec`.
+#[derive(Clone, PartialEq)]
+pub struct Path(PathRepr);
+
+#[derive(Clone, PartialEq)]
+enum PathRepr {
+    One(Ident),
+    Many(Vec<Ident>),
+}
+
+impl Path {
+    pub fn one(name: Ident) -> Self {
+        Path(PathRepr::One(name))
+    }
+
+    /// Appends a name (`palette` + `L10`).
+    pub fn push(&mut self, name: Ident) {
+        let mut v = match std::mem::replace(&mut self.0, PathRepr::Many(Vec::new())) {
+            PathRepr::One(first) => {
+                let mut v = Vec::with_capacity(2);
+                v.push(first);
+                v
+            }
+            PathRepr::Many(v) => v,
+        };
+        v.push(name);
+        self.0 = PathRepr::Many(v);
+    }
+
+    pub fn into_vec(self) -> Vec<Ident> {
+        match self.0 {
+            PathRepr::One(i) => vec![i],
+            PathRepr::Many(v) => v,
+        }
+    }
+}
+
+impl From<Vec<Ident>> for Path {
+    fn from(mut v: Vec<Ident>) -> Self {
+        if v.len() == 1 {
+            Path::one(v.pop().expect("one name"))
+        } else {
+            Path(PathRepr::Many(v))
+        }
+    }
+}
+
+impl std::ops::Deref for Path {
+    type Target = [Ident];
+    #[inline]
+    fn deref(&self) -> &[Ident] {
+        match &self.0 {
+            PathRepr::One(i) => std::slice::from_ref(i),
+            PathRepr::Many(v) => v,
+        }
+    }
+}
+
+impl std::fmt::Debug for Path {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
 }
 
 /// A condition of `requires`, `ensures`, `initially` and grammar constraints, flattened so

@@ -14,8 +14,12 @@ struct Run {
 fn robotc_run(program: &str, extra: &[&str], faults: Option<&str>) -> Run {
     let dir = std::env::temp_dir().join(format!("robotc-run-faults-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // One file per call: tests run in parallel threads of this one process, and several
+    // run the same faults on different programs.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let world_path = dir.join(format!(
-        "{}-{}.json",
+        "{}-{}-{call}.json",
         faults.unwrap_or("none"),
         extra.join("_")
     ));

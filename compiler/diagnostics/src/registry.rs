@@ -180,10 +180,10 @@ codes! {
         "The tool's mass plus the held object's mass exceed the robot's rated payload.";
     NO_PLACEMENT = "E0707", "no reachable placement in the region",
         "A place target given as a goal region was sampled (positions in the box and the \
-         free rotations, the samples that worked before first), and no sample could be \
-         reached and followed through without a collision. The message names the nearest \
-         miss (where in the region, and why: out of reach, a joint limit, what hits what), \
-         the notes the next ones.";
+         free rotations, by priority: those that worked before first, those that failed \
+         last), and no sample could be reached and followed through without a collision. \
+         The message names the nearest miss (where in the region, and why: out of reach, a \
+         joint limit, what hits what), the notes the next ones.";
     NO_ROBOT = "E0708", "no robot to verify with",
         "Tasks are verified geometrically for the cell's robot; the cell has none, or more \
          than one (choose one with `--robot`), or its model could not be loaded.";

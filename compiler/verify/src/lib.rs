@@ -394,10 +394,10 @@ impl<'a> TaskVerifier<'a> {
 
     fn restore(&mut self, s: &Snapshot) {
         self.q.clone_from(&s.q);
-        let samples = std::mem::take(&mut self.scene.good_region_samples);
+        let learnt = self.scene.take_region_priorities();
         self.scene.clone_from(&s.scene);
         // What was learnt about the region samples stays learnt.
-        self.scene.good_region_samples = samples;
+        self.scene.set_region_priorities(learnt);
         self.held = s.held;
     }
 
@@ -614,8 +614,8 @@ impl<'a> TaskVerifier<'a> {
         }
     }
 
-    /// Seed 001: samples the region's positions and free rotations, those that worked
-    /// before first, and verifies the step's motions from `first` on (the ones that depend
+    /// Seed 001: samples the region's positions and free rotations in the order of their
+    /// priority (raised by each success, lowered by each failure), and verifies the step's motions from `first` on (the ones that depend
     /// on the placement) for each until one works. A sample whose footprint is taken, or
     /// whose place or approach pose has no joint solution, is passed over without moving;
     /// at most [`MAX_REGION_FOLLOWED`] samples are followed through. When none works, the
@@ -667,6 +667,7 @@ impl<'a> TaskVerifier<'a> {
                 other => (other, "the place pose"),
             };
             if !matches!(outcome, IkOutcome::Solved { .. }) {
+                self.scene.record_region_sample(r, c, false);
                 let (rank, excess) = ik_miss(&outcome);
                 let f = self.ik_fail(&outcome, what);
                 misses.push(Miss {
@@ -686,7 +687,7 @@ impl<'a> TaskVerifier<'a> {
             let end = step.motions.len();
             match self.motions(step, first, end, involved, Some(c.pose)) {
                 Ok(()) => {
-                    self.scene.good_region_samples.push((r, *c));
+                    self.scene.record_region_sample(r, c, true);
                     return Ok(c.pose);
                 }
                 Err(sf) => {
@@ -699,6 +700,7 @@ impl<'a> TaskVerifier<'a> {
                         sample: *c,
                     });
                     self.restore(&start);
+                    self.scene.record_region_sample(r, c, false);
                 }
             }
         }

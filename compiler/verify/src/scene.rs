@@ -6,6 +6,7 @@ use robotc_geometry::Primitive;
 use robotc_sema::ir::{PoseRecord, Value};
 use robotc_sema::model::{Object, Parent, Program, Region, Shape};
 use robotc_sema::world::{Loc, World};
+use std::collections::HashMap;
 
 // The frames of the cell, each relative to its parent. They are the one definition of where
 // things are: the verifier's scene below and the runtime's scene graph both compose them.
@@ -75,6 +76,8 @@ pub struct RegionSample {
     pub pose: Pose,
     pub offset: [f64; 3],
     pub yaw: f64,
+    /// Its place in the region's sampling order (centre first), the key of its priority.
+    pub index: usize,
 }
 
 impl RegionSample {
@@ -106,9 +109,9 @@ pub struct Scene {
     held: Option<usize>,
     loc: Vec<Loc>,
     gone: Vec<bool>,
-    /// Region samples that worked before, the latest first (seed 001's prioritisation):
-    /// the verifier records each placement it chooses.
-    pub(crate) good_region_samples: Vec<(usize, RegionSample)>,
+    /// The priority of each goal-region sample, by region and sample index (seed 001's
+    /// prioritisation): raised each time the sample worked, lowered each time it failed.
+    region_priority: HashMap<(usize, usize), i64>,
 }
 
 impl Scene {
@@ -119,7 +122,7 @@ impl Scene {
             held: None,
             loc: vec![Loc::Fixed; n],
             gone: vec![false; n],
-            good_region_samples: Vec::new(),
+            region_priority: HashMap::new(),
         }
     }
 
@@ -227,8 +230,25 @@ impl Scene {
         })
     }
 
-    /// Samples of a goal region: a grid over its box of positions, times the free or bounded
-    /// rotations about z; ones that succeeded before come first.
+    /// Records that a goal-region sample worked (`true`) or failed (out of reach, a joint
+    /// limit, a collision on the way; not a place that was taken).
+    pub(crate) fn record_region_sample(&mut self, r: usize, s: &RegionSample, worked: bool) {
+        *self.region_priority.entry((r, s.index)).or_insert(0) += if worked { 1 } else { -1 };
+    }
+
+    /// What was learnt about region samples, kept when the scene itself is set back to
+    /// an earlier state (a rejected try).
+    pub(crate) fn take_region_priorities(&mut self) -> HashMap<(usize, usize), i64> {
+        std::mem::take(&mut self.region_priority)
+    }
+
+    pub(crate) fn set_region_priorities(&mut self, m: HashMap<(usize, usize), i64>) {
+        self.region_priority = m;
+    }
+
+    /// Samples of a goal region: a grid over its box of positions (5 points per extent,
+    /// centre first, then outwards), times the free (45° steps) or bounded rotations about
+    /// z; in the order of their priority, ties centre first.
     pub fn region_candidates(&self, p: &Program, r: usize) -> Vec<RegionSample> {
         let region = &p.regions[r];
         let parent = match region.parent {
@@ -253,20 +273,6 @@ impl Scene {
             Some(robotc_sema::model::Freedom::Within(b)) => vec![0.0, b, -b],
             None => vec![0.0],
         };
-        let sample = |xyz: [f64; 3], yaw: f64| RegionSample {
-            pose: frame * pose::from_xyz_rpy(xyz, [0.0, 0.0, yaw]),
-            offset: xyz,
-            yaw,
-        };
-        // Where the region is now (its parent may have moved since).
-        let good: Vec<([f64; 3], f64)> = self
-            .good_region_samples
-            .iter()
-            .rev()
-            .filter(|(rr, _)| *rr == r)
-            .map(|(_, s)| (s.offset, s.yaw))
-            .collect();
-        let mut out: Vec<RegionSample> = good.iter().map(|(xyz, yaw)| sample(*xyz, *yaw)).collect();
         // Centre first, then outwards, so the chosen pose is the most central that works.
         let mut grid = Vec::new();
         for x in steps(region.extent[0]) {
@@ -279,12 +285,26 @@ impl Scene {
         grid.sort_by(|a, b| {
             (a[0].hypot(a[1]) + a[2].abs()).total_cmp(&(b[0].hypot(b[1]) + b[2].abs()))
         });
+        let mut out = Vec::with_capacity(grid.len() * yaws.len());
         for xyz in grid {
             for yaw in &yaws {
-                if !good.contains(&(xyz, *yaw)) {
-                    out.push(sample(xyz, *yaw));
-                }
+                out.push(RegionSample {
+                    // Where the region is now (its parent may have moved).
+                    pose: frame * pose::from_xyz_rpy(xyz, [0.0, 0.0, *yaw]),
+                    offset: xyz,
+                    yaw: *yaw,
+                    index: out.len(),
+                });
             }
+        }
+        if !self.region_priority.is_empty() {
+            out.sort_by_key(|s| {
+                -self
+                    .region_priority
+                    .get(&(r, s.index))
+                    .copied()
+                    .unwrap_or(0)
+            });
         }
         out
     }
@@ -301,4 +321,46 @@ pub fn supports_robot(p: &Program, o: usize, at: &Pose, base: &Pose) -> bool {
         && local.y.abs() <= s[1] / 2.0 + 0.05
         && local.z >= -0.01
         && local.z <= s[2] + 0.05
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robotc_sema::model::{Freedom, LocalPose, Region};
+
+    fn program() -> Program {
+        let mut p = Program::default();
+        p.regions.push(Region {
+            name: "goal".into(),
+            parent: Parent::World,
+            center: LocalPose::default(),
+            extent: [0.2, 0.2, 0.0],
+            rotation: [None, None, Some(Freedom::Free)],
+            span: Default::default(),
+        });
+        p
+    }
+
+    #[test]
+    fn region_samples_are_tried_by_priority_centre_first_on_ties() {
+        let p = program();
+        let mut scene = Scene::new(&p);
+        let fresh = scene.region_candidates(&p, 0);
+        assert_eq!(fresh.len(), 25 * 8);
+        assert_eq!(fresh[0].offset, [0.0, 0.0, 0.0]);
+        assert!(fresh.windows(2).all(|w| w[0].index < w[1].index));
+        // The centre failed (twice), a sample at a corner worked: the corner comes first,
+        // the centre's yaw-0 sample last, the rest in their order.
+        let corner = *fresh.iter().find(|s| s.offset == [0.1, 0.1, 0.0]).unwrap();
+        scene.record_region_sample(0, &fresh[0], false);
+        scene.record_region_sample(0, &fresh[0], false);
+        scene.record_region_sample(0, &corner, true);
+        let now = scene.region_candidates(&p, 0);
+        assert_eq!(now[0].index, corner.index);
+        assert_eq!(now.last().unwrap().index, fresh[0].index);
+        assert_eq!(now[1].index, fresh[1].index);
+        // One success does not make up for two failures.
+        scene.record_region_sample(0, &fresh[0], true);
+        assert_eq!(scene.region_candidates(&p, 0).last().unwrap().index, 0);
+    }
 }

@@ -98,3 +98,79 @@ fn keyword_match_agrees_with_the_table() {
         assert_eq!(crate::lexer::keyword(w), None, "{w}");
     }
 }
+
+#[test]
+fn identifier_names_read_as_the_text_in_place_or_on_the_heap() {
+    use ast::IdentName;
+    // Both sides of the in-place limit, the empty name and a non-ASCII one.
+    let limit = "a".repeat(IdentName::INLINE);
+    let longer = "b".repeat(IdentName::INLINE + 1);
+    for s in ["", "block1", "größe", limit.as_str(), longer.as_str()] {
+        let n = IdentName::new(s);
+        assert_eq!(n.as_str(), s);
+        assert_eq!(&*n, s);
+        assert_eq!(n.len(), s.len());
+        assert!(n == s && s == n && n == s.to_string());
+        assert_eq!(format!("{n}"), s);
+        assert_eq!(format!("{n:?}"), format!("{s:?}"));
+        assert_eq!(String::from(n.clone()), s);
+        assert_eq!(n, IdentName::from(s.to_string()));
+    }
+    assert!(IdentName::new("block1") < IdentName::new("block2"));
+    assert_ne!(IdentName::new(&limit), IdentName::new(&longer));
+    // The parser hands the lexer's text through unchanged.
+    let f = parse_ok(&format!(
+        "task t {{\n  pick {longer}\n  place {limit} at p.L1\n}}\n"
+    ));
+    let ast::Item::Task(t) = &f.items[0] else {
+        panic!()
+    };
+    let ast::Stmt::Call(c) = &t.body[1] else {
+        panic!()
+    };
+    assert_eq!(c.name.name, "place");
+    let ast::Arg::Expr(e) = &c.args[0] else {
+        panic!()
+    };
+    let ast::ExprKind::Path(p) = &e.kind else {
+        panic!()
+    };
+    assert_eq!(p.len(), 1);
+    assert_eq!(p[0].name, limit);
+}
+
+#[test]
+fn a_path_reads_as_its_names() {
+    let f = parse_ok("task t {\n  move a.b.c to x\n}\n");
+    let ast::Item::Task(t) = &f.items[0] else {
+        panic!()
+    };
+    let ast::Stmt::Call(c) = &t.body[0] else {
+        panic!()
+    };
+    let names = |a: &ast::Arg| -> Vec<String> {
+        let ast::Arg::Expr(ast::Expr {
+            kind: ast::ExprKind::Path(p),
+            ..
+        }) = a
+        else {
+            panic!("not a path: {a:?}")
+        };
+        p.iter().map(|i| i.name.to_string()).collect()
+    };
+    assert_eq!(names(&c.args[0]), ["a", "b", "c"]);
+    assert_eq!(names(&c.args[1]), ["to"]);
+    assert_eq!(names(&c.args[2]), ["x"]);
+    // Debug prints a list, as the `Vec` it replaces did.
+    let ast::Arg::Expr(e) = &c.args[2] else {
+        panic!()
+    };
+    let ast::ExprKind::Path(p) = &e.kind else {
+        panic!()
+    };
+    assert_eq!(format!("{p:?}"), format!("{:?}", p.to_vec()));
+    let mut grown = p.clone();
+    grown.push(p[0].clone());
+    assert_eq!(grown.len(), 2);
+    assert_eq!(grown.into_vec().len(), 2);
+}

@@ -110,7 +110,11 @@ fn identifier_names_read_as_the_text_in_place_or_on_the_heap() {
         assert_eq!(n.as_str(), s);
         assert_eq!(&*n, s);
         assert_eq!(n.len(), s.len());
-        assert!(n == s && s == n && n == s.to_string());
+        let owned = s.to_string();
+        assert_eq!(n, s);
+        assert_eq!(s, n);
+        assert_eq!(n, owned);
+        assert_eq!(owned, n);
         assert_eq!(format!("{n}"), s);
         assert_eq!(format!("{n:?}"), format!("{s:?}"));
         assert_eq!(String::from(n.clone()), s);

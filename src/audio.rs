@@ -217,8 +217,8 @@ impl Speech {
                 path.display(),
                 match &decoded.best {
                     Some(b) => format!(
-                        " (the closest sentence, \"{b}\", scores {:.0} per frame below free speech)",
-                        -decoded.margin_per_frame
+                        " (the closest sentence, \"{b}\", fits the sounds {:.0} per frame worse than free speech and leaves {:.2} s of speech unexplained)",
+                        -decoded.margin_per_frame, decoded.unexplained_s
                     ),
                     None => String::new(),
                 }

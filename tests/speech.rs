@@ -477,17 +477,17 @@ fn recogniser_for(f: &Fixture) -> Recogniser {
     Recogniser::new(&ModelPaths::locate(&dict_path(None)), &jsgf).expect("recogniser")
 }
 
-// Measured 65/90 = 72 % exact (docs/speech.md "Status"): most misses hear
-// the optional `the` for `to` ("move block two the palette l two"). Below the issue's
-// 95 %: not run by default so CI reports the rest; `cargo test --features speech --test
-// speech -- --ignored` runs it and fails until recognition is better.
+// Measured 86/90 = 95.6 % exact (docs/speech.md, "Status", with the figures per voice
+// and speed); the decoder's settings were chosen on other sentences and speeds.
 #[test]
-#[ignore = "known failure: 72 % exact of the required 95 % (docs/speech.md, Status)"]
 fn synthetic_speech_of_the_examples_is_recognised_exactly() {
     let dir = tmpdir("synth");
     let mut n = 0;
     let mut exact = 0;
     let mut misses = Vec::new();
+    // Exact / all, per voice and per speed.
+    let mut by_voice = vec![(0, 0); VOICES.len()];
+    let mut by_speed = vec![(0, 0); SPEEDS.len()];
     for (file, sentences) in [
         ("examples/palette/main.robo", PALETTE),
         ("examples/handover/main.robo", HANDOVER),
@@ -501,9 +501,11 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
                 "\"{s}\" is not in the grammar"
             );
             assert!(f.parser_takes(s), "\"{s}\"");
-            for voice in VOICES {
-                for speed in SPEEDS {
+            for (vi, voice) in VOICES.iter().enumerate() {
+                for (si, speed) in SPEEDS.iter().enumerate() {
                     n += 1;
+                    by_voice[vi].1 += 1;
+                    by_speed[si].1 += 1;
                     let wav = synthesise(&dir, &format!("u{n}"), s, voice, *speed);
                     let audio = robotc_speech::wav::read(&wav).unwrap();
                     let d = rec.decode(&audio.samples, audio.rate).unwrap();
@@ -530,11 +532,13 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
                         assert!(d.words.iter().all(|w| w.start < w.end));
                     }
                     eprintln!(
-                        "margin {:7.0}  {s} [{voice} {speed}] -> {:?}",
-                        d.margin_per_frame, d.best
+                        "margin {:5.1} unexplained {:.2} s  {s} [{voice} {speed}] -> {:?}",
+                        d.margin_per_frame, d.unexplained_s, d.best
                     );
                     if d.text.as_deref() == Some(*s) {
                         exact += 1;
+                        by_voice[vi].0 += 1;
+                        by_speed[si].0 += 1;
                     } else {
                         misses.push(format!(
                             "{s} [{voice} {speed}]: {:?} ({:.0})",
@@ -547,6 +551,12 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
     }
     let rate = exact as f64 / n as f64;
     eprintln!("recognised exactly: {exact}/{n} = {:.1} %", rate * 100.0);
+    for (voice, (e, k)) in VOICES.iter().zip(&by_voice) {
+        eprintln!("  voice {voice}: {e}/{k}");
+    }
+    for (speed, (e, k)) in SPEEDS.iter().zip(&by_speed) {
+        eprintln!("  {speed} words per minute: {e}/{k}");
+    }
     for m in &misses {
         eprintln!("  miss: {m}");
     }
@@ -556,11 +566,9 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
     );
 }
 
-// Measured: the recogniser rejects 14 of 18 out-of-grammar utterances, and one of the
-// others ("how are you doing" heard as "undo") is a command. Not run by default (see
-// above); `-- --ignored` runs it.
+// Measured: 14 of 18 rejected, none of the others a command (docs/speech.md, "Status");
+// the rejection thresholds come from other in-grammar speech than this test's.
 #[test]
-#[ignore = "known failure: 1 of 18 out-of-grammar utterances heard as a command (docs/speech.md, Status)"]
 fn out_of_grammar_speech_is_rejected_not_misheard() {
     let dir = tmpdir("reject");
     let mut f = fixture("examples/palette/main.robo");
@@ -585,8 +593,8 @@ fn out_of_grammar_speech_is_rejected_not_misheard() {
             let audio = robotc_speech::wav::read(&wav).unwrap();
             let d = rec.decode(&audio.samples, audio.rate).unwrap();
             eprintln!(
-                "margin {:7.0}  (outside) {s} [{voice}] -> {:?}",
-                d.margin_per_frame, d.best
+                "margin {:5.1} unexplained {:.2} s  (outside) {s} [{voice}] -> {:?}",
+                d.margin_per_frame, d.unexplained_s, d.best
             );
             let Some(t) = &d.text else {
                 rejected += 1;

@@ -33,6 +33,33 @@ struct PsSeg {
 struct PsNbest {
     _p: [u8; 0],
 }
+#[repr(C)]
+struct Cmn {
+    _p: [u8; 0],
+}
+
+/// The leading fields of sphinxbase's `feat_t` (`sphinxbase/feat.h` of Debian's
+/// 0.8+5prealpha), up to the cepstral-mean state, which no function returns: the
+/// layout is the header's, field for field.
+#[repr(C)]
+struct FeatHead {
+    refcount: c_int,
+    name: *mut c_char,
+    cepsize: i32,
+    n_stream: i32,
+    stream_len: *mut u32,
+    window_size: i32,
+    n_sv: i32,
+    sv_len: *mut u32,
+    subvecs: *mut *mut i32,
+    sv_buf: *mut f32,
+    sv_dim: i32,
+    cmn: c_int,
+    varnorm: i32,
+    agc: c_int,
+    compute_feat: *mut c_void,
+    cmn_struct: *mut Cmn,
+}
 
 extern "C" {
     fn ps_args() -> *const ArgT;
@@ -66,10 +93,14 @@ extern "C" {
     fn ps_seg_next(seg: *mut PsSeg) -> *mut PsSeg;
     fn ps_seg_word(seg: *mut PsSeg) -> *const c_char;
     fn ps_seg_frames(seg: *mut PsSeg, sf: *mut c_int, ef: *mut c_int);
+    fn ps_seg_prob(seg: *mut PsSeg, ascr: *mut i32, lscr: *mut i32, lback: *mut i32) -> i32;
     fn ps_nbest(ps: *mut PsDecoder) -> *mut PsNbest;
     fn ps_nbest_next(nb: *mut PsNbest) -> *mut PsNbest;
     fn ps_nbest_hyp(nb: *mut PsNbest, out_score: *mut i32) -> *const c_char;
     fn ps_nbest_free(nb: *mut PsNbest);
+    fn ps_get_feat(ps: *mut PsDecoder) -> *mut FeatHead;
+    fn cmn_live_get(cmn: *mut Cmn, vec: *mut f32);
+    fn cmn_live_set(cmn: *mut Cmn, vec: *const f32);
 }
 
 /// Where Debian's `pocketsphinx-en-us` puts the US-English model.
@@ -80,14 +111,49 @@ pub const MODEL_ENV: &str = "ROBOTC_SPEECH_MODEL";
 /// Frames per second of the model's front end (`-frate`, default 100).
 const FRAME_RATE: f64 = 100.0;
 
-/// Per-frame score margin (log base 1.0001) of the grammar path below the phone loop
-/// beyond which an utterance is rejected as outside the grammar. Measured on the
-/// synthetic test speech (docs/speech.md, "Rejection").
-pub const DEFAULT_REJECT_MARGIN: f64 = 12.0;
+/// Per-frame acoustic margin (log base 1.0001) of the grammar path below the phone loop
+/// beyond which an utterance is rejected as outside the grammar: the 1st percentile of
+/// in-grammar synthetic speech kept apart from the tests (docs/speech.md, "Rejection").
+pub const DEFAULT_REJECT_MARGIN: f64 = 26.0;
 
-/// The grammar decoder's word insertion penalty (`-wip`), measured on the synthetic
-/// test speech (docs/speech.md).
-pub const GRAMMAR_WIP: &str = "1e-4";
+/// Seconds of speech (by frame energy) the grammar path may put into silence or noise
+/// before the utterance is rejected: above the most (0.15 s) of in-grammar synthetic
+/// speech kept apart from the tests (docs/speech.md, "Rejection").
+pub const MAX_UNEXPLAINED_S: f64 = 0.2;
+
+/// A frame (25 ms window every 10 ms, as the model's front end) is speech when its
+/// energy is this many dB above the utterance's quietest tenth.
+const SPEECH_ABOVE_FLOOR_DB: f64 = 12.0;
+
+/// Which 10 ms frames of `samples` carry speech, by energy against the utterance's own
+/// floor (the 10th percentile of frame energies).
+fn speech_frames(samples: &[i16], rate: u32) -> Vec<bool> {
+    let step = (rate as usize / FRAME_RATE as usize).max(1);
+    let win = step * 5 / 2;
+    if samples.len() < win {
+        return Vec::new();
+    }
+    let db: Vec<f64> = (0..=(samples.len() - win) / step)
+        .map(|i| {
+            let w = &samples[i * step..i * step + win];
+            let e = w.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>() / win as f64;
+            10.0 * (e + 1.0).log10()
+        })
+        .collect();
+    let mut sorted = db.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor = sorted[sorted.len() / 10];
+    db.iter()
+        .map(|&e| e > floor + SPEECH_ABOVE_FLOOR_DB)
+        .collect()
+}
+
+/// The grammar decoder's word insertion penalty (`-wip`): a probability that multiplies
+/// the path's score at every word, scaled by the language weight (6.5). Chosen on
+/// synthetic speech separate from the tests (docs/speech.md, "Status"): the earlier
+/// 1e-4 cost e^-60 per word and deleted the grammar's short words ("grab block one"
+/// for "grab the block one", "screw into" for "screw it into").
+pub const GRAMMAR_WIP: &str = "0.1";
 
 pub struct ModelPaths {
     pub hmm: PathBuf,
@@ -131,6 +197,10 @@ impl ModelPaths {
 struct Decoder {
     ps: *mut PsDecoder,
     config: *mut CmdLn,
+    /// Where the live cepstral mean lives, and its value after loading (the model's
+    /// `-cmninit` of `feat.params`).
+    cmn: *mut Cmn,
+    cmn_init: Vec<f32>,
 }
 
 impl Drop for Decoder {
@@ -182,7 +252,39 @@ impl Decoder {
             unsafe { cmd_ln_free_r(config) };
             return Err("pocketsphinx could not load the model".into());
         }
-        Ok(Decoder { ps, config })
+        // SAFETY: ps is valid; its feat_t outlives the decoder's use of it, and the
+        // head mirrors the header's layout.
+        let (cmn, cepsize) = unsafe {
+            let feat = ps_get_feat(ps);
+            if feat.is_null() {
+                (ptr::null_mut(), 0)
+            } else {
+                ((*feat).cmn_struct, (*feat).cepsize)
+            }
+        };
+        let mut decoder = Decoder {
+            ps,
+            config,
+            cmn,
+            cmn_init: Vec::new(),
+        };
+        if cmn.is_null() || !(1..=64).contains(&cepsize) {
+            return Err("pocketsphinx's feature computation is not the expected one".into());
+        }
+        decoder.cmn_init = vec![0f32; cepsize as usize];
+        // SAFETY: cmn is the decoder's; the vector holds cepsize values.
+        unsafe { cmn_live_get(cmn, decoder.cmn_init.as_mut_ptr()) };
+        Ok(decoder)
+    }
+
+    /// Puts the live cepstral mean back to the model's initial one. Debian's decoder
+    /// carries it from utterance to utterance (and `ps_start_stream` does not reset
+    /// it): estimated over the speech frames the voice-activity detector keeps, it
+    /// drifts away from the whole-utterance mean the model was trained with, and every
+    /// utterance after the first was decoded worse (docs/speech.md, "Status").
+    fn reset_cmn(&self) {
+        // SAFETY: cmn is the decoder's; cmn_init has the feature's cepsize values.
+        unsafe { cmn_live_set(self.cmn, self.cmn_init.as_ptr()) };
     }
 
     fn hyp(&self) -> (Option<String>, i32) {
@@ -206,6 +308,8 @@ pub use crate::events::{Decoded, Partial, WordTiming};
 struct Stream {
     rate: u32,
     samples: usize,
+    /// The audio decoded so far (for the energy check of rejection).
+    audio: Vec<i16>,
     partials: Vec<Partial>,
     /// The voice-activity detector heard speech, and then heard it stop: the utterance
     /// is over (as `pocketsphinx_continuous` ends it); later audio is not decoded.
@@ -223,7 +327,10 @@ pub struct Recogniser {
     pub endpoint: bool,
     /// Samples per chunk fed to the decoders (default 0.1 s).
     pub chunk: usize,
+    /// [`DEFAULT_REJECT_MARGIN`] unless changed.
     pub reject_margin: f64,
+    /// [`MAX_UNEXPLAINED_S`] unless changed.
+    pub max_unexplained_s: f64,
 }
 
 impl Recogniser {
@@ -268,12 +375,15 @@ impl Recogniser {
             endpoint: true,
             chunk: 1600,
             reject_margin: DEFAULT_REJECT_MARGIN,
+            max_unexplained_s: MAX_UNEXPLAINED_S,
         })
     }
 
-    /// Starts an utterance: a stream of its own (the frame counter of word timings and
-    /// the noise estimates start again).
+    /// Starts an utterance: a stream of its own (the frame counter of word timings, the
+    /// noise estimates and the cepstral mean start again).
     pub fn begin(&mut self, rate: u32) -> Result<(), String> {
+        self.grammar.reset_cmn();
+        self.phones.reset_cmn();
         // SAFETY: valid decoders.
         unsafe {
             if ps_start_stream(self.grammar.ps) < 0
@@ -287,6 +397,7 @@ impl Recogniser {
         self.stream = Some(Stream {
             rate,
             samples: 0,
+            audio: Vec::new(),
             partials: Vec::new(),
             heard: false,
             ended: false,
@@ -304,6 +415,7 @@ impl Recogniser {
         if st.ended {
             return Ok(None);
         }
+        st.audio.extend_from_slice(chunk);
         // SAFETY: chunk is a valid slice of i16 of the given length.
         unsafe {
             if ps_process_raw(g, chunk.as_ptr(), chunk.len(), 0, 0) < 0
@@ -342,40 +454,68 @@ impl Recogniser {
             ps_end_utt(g);
             ps_end_utt(ph);
         }
-        let (best, gscore) = self.grammar.hyp();
-        let (_, pscore) = self.phones.hyp();
+        let (best, _) = self.grammar.hyp();
         // SAFETY: valid decoder.
         let frames = unsafe { ps_get_n_frames(g) }.max(1);
-        let margin = (gscore as f64 - pscore as f64) / frames as f64;
         let mut words = Vec::new();
         let mut nbest = Vec::new();
+        // The rejection measures: the grammar path's acoustic score against the phone
+        // loop's, and the speech frames it leaves to silence and noise.
+        let mut margin = 0.0;
+        let mut unexplained = 0usize;
         if best.is_some() {
             // SAFETY: each iterator is walked to its end (where pocketsphinx frees it) or
             // freed explicitly; strings are copied before the next call.
             unsafe {
                 let mut raw: Vec<(String, i32, i32)> = Vec::new();
+                // Silence and noise segments of the grammar path.
+                let mut fillers: Vec<(i32, i32)> = Vec::new();
                 // Debian's decoder numbers segment frames from the decoder's first
                 // utterance: the first segment (silence included) starts this one.
                 let mut first_frame: Option<i32> = None;
+                let mut last_frame = 0;
+                let mut g_ascr = 0i64;
                 let mut seg = ps_seg_iter(g);
                 while !seg.is_null() {
                     let w = ps_seg_word(seg);
                     let (mut sf, mut ef) = (0, 0);
                     ps_seg_frames(seg, &mut sf, &mut ef);
+                    let (mut ascr, mut lscr, mut lback) = (0, 0, 0);
+                    ps_seg_prob(seg, &mut ascr, &mut lscr, &mut lback);
+                    g_ascr += i64::from(ascr);
                     first_frame.get_or_insert(sf);
+                    last_frame = last_frame.max(ef);
                     if !w.is_null() {
                         let mut w = CStr::from_ptr(w).to_string_lossy().to_string();
                         // Pronunciation variants are `to(3)`: the word is `to`.
                         if let Some(i) = w.find('(').filter(|&i| i > 0 && w.ends_with(')')) {
                             w.truncate(i);
                         }
-                        if !w.is_empty() && !w.starts_with(['<', '(', '[']) {
+                        if w.starts_with(['<', '[']) {
+                            fillers.push((sf, ef));
+                        } else if !w.is_empty() && !w.starts_with('(') {
                             raw.push((w, sf, ef));
                         }
                     }
                     seg = ps_seg_next(seg);
                 }
                 let base = first_frame.unwrap_or(0);
+                let mut p_ascr = 0i64;
+                let mut seg = ps_seg_iter(ph);
+                while !seg.is_null() {
+                    let (mut ascr, mut lscr, mut lback) = (0, 0, 0);
+                    ps_seg_prob(seg, &mut ascr, &mut lscr, &mut lback);
+                    p_ascr += i64::from(ascr);
+                    seg = ps_seg_next(seg);
+                }
+                let span = (last_frame - base + 1).max(1);
+                margin = (g_ascr - p_ascr) as f64 / f64::from(span);
+                let speech = speech_frames(&st.audio, st.rate);
+                for (sf, ef) in fillers {
+                    unexplained += (sf - base..=ef - base)
+                        .filter(|&t| t >= 0 && speech.get(t as usize) == Some(&true))
+                        .count();
+                }
                 for (w, sf, ef) in raw {
                     words.push(WordTiming {
                         word: w,
@@ -404,7 +544,10 @@ impl Recogniser {
                 }
             }
         }
-        let accepted = best.is_some() && margin >= -self.reject_margin;
+        let unexplained_s = unexplained as f64 / FRAME_RATE;
+        let accepted = best.is_some()
+            && margin >= -self.reject_margin
+            && unexplained_s <= self.max_unexplained_s;
         Ok(Decoded {
             partials: st.partials,
             text: if accepted { best.clone() } else { None },
@@ -412,6 +555,7 @@ impl Recogniser {
             words,
             nbest,
             margin_per_frame: margin,
+            unexplained_s,
             frames,
             audio_s: st.samples as f64 / st.rate as f64,
         })

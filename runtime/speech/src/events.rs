@@ -34,8 +34,11 @@ pub struct Decoded {
     pub words: Vec<WordTiming>,
     /// Distinct N-best strings, best first (grammar mode repeats strings).
     pub nbest: Vec<String>,
-    /// Grammar path score minus phone-loop score, per frame (log base 1.0001).
+    /// The grammar path's acoustic score minus the phone loop's, per frame (log base
+    /// 1.0001): how much worse the grammar's words fit the sounds than free phones.
     pub margin_per_frame: f64,
+    /// Seconds of speech (by frame energy) the grammar path put into silence or noise.
+    pub unexplained_s: f64,
     pub frames: i32,
     pub audio_s: f64,
 }

@@ -125,27 +125,57 @@ pub const MAX_UNEXPLAINED_S: f64 = 0.2;
 /// energy is this many dB above the utterance's quietest tenth.
 const SPEECH_ABOVE_FLOOR_DB: f64 = 12.0;
 
-/// Which 10 ms frames of `samples` carry speech, by energy against the utterance's own
-/// floor (the 10th percentile of frame energies).
-fn speech_frames(samples: &[i16], rate: u32) -> Vec<bool> {
-    let step = (rate as usize / FRAME_RATE as usize).max(1);
-    let win = step * 5 / 2;
-    if samples.len() < win {
-        return Vec::new();
+/// Frame energies (dB) of the audio as it comes: a 25 ms window every 10 ms, as the
+/// model's front end frames it, computed while the audio is fed so that the end of the
+/// utterance only compares them.
+struct Energies {
+    step: usize,
+    win: usize,
+    /// Samples not yet dropped (the last window's worth and what follows).
+    pending: Vec<i16>,
+    db: Vec<f64>,
+}
+
+impl Energies {
+    fn new(rate: u32) -> Energies {
+        let step = (rate as usize / FRAME_RATE as usize).max(1);
+        Energies {
+            step,
+            win: step * 5 / 2,
+            pending: Vec::new(),
+            db: Vec::new(),
+        }
     }
-    let db: Vec<f64> = (0..=(samples.len() - win) / step)
-        .map(|i| {
-            let w = &samples[i * step..i * step + win];
-            let e = w.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>() / win as f64;
-            10.0 * (e + 1.0).log10()
-        })
-        .collect();
-    let mut sorted = db.clone();
-    sorted.sort_by(f64::total_cmp);
-    let floor = sorted[sorted.len() / 10];
-    db.iter()
-        .map(|&e| e > floor + SPEECH_ABOVE_FLOOR_DB)
-        .collect()
+
+    fn feed(&mut self, chunk: &[i16]) {
+        self.pending.extend_from_slice(chunk);
+        let mut start = 0;
+        while start + self.win <= self.pending.len() {
+            let w = &self.pending[start..start + self.win];
+            let mut e = 0.0;
+            for &x in w {
+                e += f64::from(x) * f64::from(x);
+            }
+            self.db.push(10.0 * (e / self.win as f64 + 1.0).log10());
+            start += self.step;
+        }
+        self.pending.drain(..start);
+    }
+
+    /// Which frames carry speech: this many dB above the utterance's own floor (the
+    /// 10th percentile of its frame energies).
+    fn speech(&self) -> Vec<bool> {
+        if self.db.is_empty() {
+            return Vec::new();
+        }
+        let mut sorted = self.db.clone();
+        sorted.sort_by(f64::total_cmp);
+        let floor = sorted[sorted.len() / 10];
+        self.db
+            .iter()
+            .map(|&e| e > floor + SPEECH_ABOVE_FLOOR_DB)
+            .collect()
+    }
 }
 
 /// The grammar decoder's word insertion penalty (`-wip`): a probability that multiplies
@@ -308,8 +338,8 @@ pub use crate::events::{Decoded, Partial, WordTiming};
 struct Stream {
     rate: u32,
     samples: usize,
-    /// The audio decoded so far (for the energy check of rejection).
-    audio: Vec<i16>,
+    /// Frame energies of the audio decoded so far (for the rejection's speech check).
+    energies: Energies,
     partials: Vec<Partial>,
     /// The voice-activity detector heard speech, and then heard it stop: the utterance
     /// is over (as `pocketsphinx_continuous` ends it); later audio is not decoded.
@@ -321,7 +351,9 @@ pub struct Recogniser {
     grammar: Decoder,
     phones: Decoder,
     stream: Option<Stream>,
-    /// How many N-best entries to read at the end of an utterance (0: none).
+    /// How many N-best entries to read at the end of an utterance (0, the default:
+    /// none; the A* search over the grammar's lattice costs tens of milliseconds of
+    /// latency, docs/speech.md).
     pub nbest: usize,
     /// End the utterance where the voice-activity detector hears speech stop.
     pub endpoint: bool,
@@ -371,7 +403,7 @@ impl Recogniser {
             grammar,
             phones,
             stream: None,
-            nbest: 10,
+            nbest: 0,
             endpoint: true,
             chunk: 1600,
             reject_margin: DEFAULT_REJECT_MARGIN,
@@ -397,7 +429,7 @@ impl Recogniser {
         self.stream = Some(Stream {
             rate,
             samples: 0,
-            audio: Vec::new(),
+            energies: Energies::new(rate),
             partials: Vec::new(),
             heard: false,
             ended: false,
@@ -415,7 +447,7 @@ impl Recogniser {
         if st.ended {
             return Ok(None);
         }
-        st.audio.extend_from_slice(chunk);
+        st.energies.feed(chunk);
         // SAFETY: chunk is a valid slice of i16 of the given length.
         unsafe {
             if ps_process_raw(g, chunk.as_ptr(), chunk.len(), 0, 0) < 0
@@ -510,7 +542,7 @@ impl Recogniser {
                 }
                 let span = (last_frame - base + 1).max(1);
                 margin = (g_ascr - p_ascr) as f64 / f64::from(span);
-                let speech = speech_frames(&st.audio, st.rate);
+                let speech = st.energies.speech();
                 for (sf, ef) in fillers {
                     unexplained += (sf - base..=ef - base)
                         .filter(|&t| t >= 0 && speech.get(t as usize) == Some(&true))
@@ -571,5 +603,41 @@ impl Recogniser {
             }
         }
         self.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Energies;
+
+    /// A quiet floor, half a second of a loud tone, the floor again: the tone's frames
+    /// are speech, the floor's are not, whichever chunk sizes the audio comes in.
+    #[test]
+    fn speech_frames_are_the_loud_ones_against_the_utterance_floor() {
+        let rate = 16_000;
+        let mut audio: Vec<i16> = Vec::new();
+        let floor = |i: usize| ((i * 7919 % 201) as i16) - 100;
+        audio.extend((0..8000).map(floor));
+        audio.extend((0..8000).map(|i| {
+            (8000.0 * (i as f64 * 2.0 * std::f64::consts::PI * 440.0 / 16000.0).sin()) as i16
+        }));
+        audio.extend((0..8000).map(floor));
+        for chunk in [160, 1600, 1234] {
+            let mut e = Energies::new(rate);
+            for c in audio.chunks(chunk) {
+                e.feed(c);
+            }
+            let sp = e.speech();
+            // (24 000 - 400) / 160 + 1 frames of 25 ms every 10 ms.
+            assert_eq!(sp.len(), 148, "chunk {chunk}");
+            let speech: Vec<usize> = (0..sp.len()).filter(|&t| sp[t]).collect();
+            // Frames wholly inside the tone are speech; those wholly in the floor not.
+            assert!((50..98).all(|t| sp[t]), "chunk {chunk}: {speech:?}");
+            assert!(
+                speech.iter().all(|&t| (48..=100).contains(&t)),
+                "chunk {chunk}: {speech:?}"
+            );
+        }
+        assert!(Energies::new(rate).speech().is_empty());
     }
 }

@@ -613,6 +613,120 @@ fn out_of_grammar_speech_is_rejected_not_misheard() {
     assert!(rejected * 3 >= n * 2, "only {rejected}/{n} rejected");
 }
 
+/// The development speech of docs/speech.md ("Rejection"): other commands and other
+/// speeds than the tests', from which `-wip` and the rejection thresholds were chosen.
+const DEV_PALETTE: &[&str] = &[
+    "move block seven to palette l three",
+    "stack block two on block five",
+    "pick up brown block eight",
+    "put it in palette l four",
+    "take block five",
+    "grab the block one",
+    "move block eight to palette l six",
+    "put it on block seven",
+    "screw it into block two",
+    "cancel that",
+    "hand it over",
+    "give me block nine",
+    "move it to palette l eight",
+    "stack it on block one",
+    "pick up that",
+];
+const DEV_HANDOVER: &[&str] = &[
+    "give me box three",
+    "hand me object one",
+    "move box five to counter p two",
+    "move object six to shelf s three",
+    "pick up box one",
+    "put it on counter p four",
+    "take object five",
+    "hand over box two",
+    "move it to shelf s two",
+    "give me that",
+];
+const DEV_OUTSIDE: &[&str] = &[
+    "turn on the lights",
+    "where is the nearest station",
+    "i would like some tea",
+    "can you hear me",
+    "good morning everyone",
+    "tell me a joke",
+    "what is your name",
+    "close the door behind you",
+    "it is raining again",
+    "send an email to my boss",
+];
+
+// Reproduces the development figures of docs/speech.md (345 utterances, about 90 s in
+// a debug build): the settings were chosen on this speech, the figures it prints are
+// the documented ones, and the assertions keep them from drifting unnoticed.
+#[test]
+fn development_speech_from_which_the_settings_were_chosen() {
+    let dir = tmpdir("dev");
+    let mut n = 0;
+    let (mut exact, mut inside, mut inside_rejected) = (0, 0, 0);
+    let (mut outside, mut outside_rejected) = (0, 0);
+    let mut margins = Vec::new();
+    for (file, commands) in [
+        ("examples/palette/main.robo", DEV_PALETTE),
+        ("examples/handover/main.robo", DEV_HANDOVER),
+    ] {
+        let f = fixture(file);
+        let mut rec = recogniser_for(&f);
+        for s in commands {
+            let ws: Vec<&str> = s.split_whitespace().collect();
+            assert!(sentences::accepts(&f.sg, &ws), "\"{s}\"");
+            assert!(
+                !PALETTE.contains(s) && !HANDOVER.contains(s),
+                "\"{s}\" is a test's"
+            );
+            for voice in VOICES {
+                for speed in [130, 160, 190] {
+                    n += 1;
+                    let wav = synthesise(&dir, &format!("d{n}"), s, voice, speed);
+                    let audio = robotc_speech::wav::read(&wav).unwrap();
+                    let d = rec.decode(&audio.samples, audio.rate).unwrap();
+                    inside += 1;
+                    inside_rejected += usize::from(d.text.is_none() && d.best.is_some());
+                    exact += usize::from(d.text.as_deref() == Some(*s));
+                    margins.push(d.margin_per_frame);
+                }
+            }
+        }
+        for s in DEV_OUTSIDE {
+            for voice in VOICES {
+                for speed in [130, 190] {
+                    n += 1;
+                    let wav = synthesise(&dir, &format!("d{n}"), s, voice, speed);
+                    let audio = robotc_speech::wav::read(&wav).unwrap();
+                    let d = rec.decode(&audio.samples, audio.rate).unwrap();
+                    outside += 1;
+                    outside_rejected += usize::from(d.text.is_none());
+                }
+            }
+        }
+    }
+    margins.sort_by(f64::total_cmp);
+    eprintln!(
+        "development speech: {exact}/{inside} exact, {inside_rejected} in-grammar rejected, \
+         {outside_rejected}/{outside} outside rejected; acoustic margin min {:.1}, \
+         1st percentile {:.1}, median {:.1}",
+        margins[0],
+        margins[margins.len() / 100],
+        margins[margins.len() / 2]
+    );
+    assert_eq!((inside, outside), (225, 120));
+    assert!(exact >= 175, "{exact}/225 exact");
+    assert!(
+        inside_rejected <= 5,
+        "{inside_rejected} in-grammar rejected"
+    );
+    assert!(
+        outside_rejected >= 96,
+        "{outside_rejected}/120 outside rejected"
+    );
+}
+
 fn repl(args: &[&str], stdin: &str) -> (i32, String, String) {
     let o = tool_stdin(BIN, args, stdin, "");
     (

@@ -76,12 +76,16 @@ impl Frame {
     }
 }
 
-/// The partial products of the last query of [`RobotModel::fk_frame_shared`]:
-/// `frames[k]` is the frame after joints `1..=k` of `q`, valid for `k ≤ valid`.
+/// The partial products of the last query of [`RobotModel::fk_recheck`]:
+/// `frames[k]` is the frame after joints `1..=k` of `q`, valid for `k ≤ valid`; and per
+/// joint the sine and cosine of the last value it was evaluated at (the branches of one
+/// closed-form query share many joint values, and the configuration flags read them too).
 pub(crate) struct SharedFk {
     q: [f64; 6],
     frames: [Frame; 7],
     valid: usize,
+    sc_bits: [u64; 6],
+    sc: [(f64, f64); 6],
 }
 
 impl SharedFk {
@@ -94,7 +98,339 @@ impl SharedFk {
             q: [0.0; 6],
             frames: [id; 7],
             valid: 0,
+            sc_bits: [0.0f64.to_bits(); 6],
+            sc: [crate::trig::sin_cos(0.0); 6],
         }
+    }
+
+    /// Tells the memory of joint `k` that `sc` is `trig::sin_cos(v)` (the caller computed it).
+    #[inline]
+    pub(crate) fn know(&mut self, k: usize, v: f64, sc: (f64, f64)) {
+        self.sc[k] = sc;
+        self.sc_bits[k] = v.to_bits();
+    }
+
+    /// `trig::sin_cos(v)` for joint `k`, remembered for the next call with the same value.
+    #[inline]
+    pub(crate) fn sin_cos(&mut self, k: usize, v: f64) -> (f64, f64) {
+        if self.sc_bits[k] != v.to_bits() {
+            self.sc[k] = crate::trig::sin_cos(v);
+            self.sc_bits[k] = v.to_bits();
+        }
+        self.sc[k]
+    }
+}
+
+/// What an IK solution's flange may differ from the target by, in the form
+/// [`Frame::within`] tests cheaply: the squared distance and the squared tangent of the
+/// angle (computed once per query).
+pub(crate) struct FrameTolerance {
+    dp2: f64,
+    da: f64,
+    tan2: f64,
+}
+
+impl FrameTolerance {
+    pub(crate) fn new(position_m: f64, angle_rad: f64) -> FrameTolerance {
+        FrameTolerance {
+            dp2: position_m * position_m,
+            da: angle_rad,
+            // Below a quarter turn tan is increasing and finite; above, `within` falls back
+            // to the angle itself.
+            tan2: if (0.0..std::f64::consts::FRAC_PI_4).contains(&angle_rad) {
+                angle_rad.tan().powi(2)
+            } else {
+                f64::NAN
+            },
+        }
+    }
+}
+
+impl Frame {
+    /// Whether `other` is within `tol` of `self`: the criterion of [`Frame::distance`]
+    /// (`|Δp| ≤ dp` and `atan2(|vee(M − Mᵀ)|, tr M − 1) ≤ da`, `M = Rᵀ·R_other`) without its
+    /// square root and arc tangent. For `da < π/4` the angle test is exactly
+    /// `tr M − 1 ≥ 0 ∧ |vee|² ≤ (tr M − 1)²·tan² da`; only `tr M` and the three differences
+    /// of `vee` are formed, not all of `M`.
+    #[inline]
+    pub(crate) fn within(&self, other: &Frame, tol: &FrameTolerance) -> bool {
+        let d = other.p - self.p;
+        // One comparison, which NaN fails too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(d.norm_squared() <= tol.dp2) {
+            return false;
+        }
+        let (a, b) = (&self.r.data.0, &other.r.data.0);
+        let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        // M[i][j] = (column i of R)·(column j of R_other).
+        let x = dot(&a[0], &b[0]) + dot(&a[1], &b[1]) + dot(&a[2], &b[2]) - 1.0;
+        let v0 = dot(&a[2], &b[1]) - dot(&a[1], &b[2]);
+        let v1 = dot(&a[0], &b[2]) - dot(&a[2], &b[0]);
+        let v2 = dot(&a[1], &b[0]) - dot(&a[0], &b[1]);
+        let vv = v0 * v0 + v1 * v1 + v2 * v2;
+        if tol.tan2.is_nan() {
+            return vv.sqrt().atan2(x) <= tol.da;
+        }
+        x >= 0.0 && vv <= x * x * tol.tan2
+    }
+}
+
+/// A rotation that maps each coordinate axis onto a coordinate axis: `R·e_m = sign[m]·e_to[m]`.
+/// Multiplying by it moves and negates columns, exactly.
+#[derive(Debug, Clone, Copy)]
+struct SignedPermutation {
+    to: [usize; 3],
+    sign: [f64; 3],
+}
+
+/// Entries of a joint origin's rotation within this of 0 or ±1 are taken as exactly 0 or ±1
+/// ([`SignedPermutation::of`]). The shipped URDFs write quarter turns as
+/// `rpy="1.5707963267948966 …"`, the double nearest π/2, and the quaternion and matrix built
+/// from it carry its cosine 6.1e-17 and products of such as their zeros (|residue| ≤ 2.3e-16
+/// in the shipped models). 1e-14 rad of rotation moves a point at 1 m by 1e-14 m, five
+/// orders of magnitude below the 1e-9 every IK solution is re-checked to.
+pub(crate) const STRUCTURAL_ZERO: f64 = 1e-14;
+
+impl SignedPermutation {
+    /// `r` as a signed permutation, if it is one up to [`STRUCTURAL_ZERO`], with the largest
+    /// residue (distance of an entry from its exact 0 or ±1).
+    fn of(r: &Matrix3<f64>) -> Option<(SignedPermutation, f64)> {
+        let mut to = [0; 3];
+        let mut sign = [0.0; 3];
+        let mut residue: f64 = 0.0;
+        let mut used = [false; 3];
+        for m in 0..3 {
+            let col = r.column(m);
+            let row = (0..3).max_by(|&a, &b| col[a].abs().total_cmp(&col[b].abs()))?;
+            if used[row] {
+                return None;
+            }
+            used[row] = true;
+            to[m] = row;
+            sign[m] = col[row].signum();
+            for (i, v) in col.iter().enumerate() {
+                let exact = if i == row { sign[m] } else { 0.0 };
+                residue = residue.max((v - exact).abs());
+            }
+        }
+        (residue <= STRUCTURAL_ZERO).then_some((SignedPermutation { to, sign }, residue))
+    }
+
+    /// `t·R`.
+    #[inline]
+    fn right_of(&self, t: &Matrix3<f64>) -> Matrix3<f64> {
+        let m = &t.data.0;
+        let col = |k: usize| {
+            let (c, s) = (&m[self.to[k]], self.sign[k]);
+            [c[0] * s, c[1] * s, c[2] * s]
+        };
+        Matrix3::from_data(nalgebra::ArrayStorage([col(0), col(1), col(2)]))
+    }
+}
+
+/// A revolute joint of the [`ExactChain`], acting on the chain's stored frame `S = T·Q`
+/// (`T` the true frame, `Q` a signed permutation fixed per joint at load time): the joint
+/// moves the frame's origin by `offset` (the joint origin's translation in `S`'s columns,
+/// usually along one of them) and turns two of `S`'s columns in place,
+/// `col_i ← cos θ·col_i + sign·sin θ·col_j`, `col_j ← cos θ·col_j − sign·sin θ·col_i`.
+///
+/// Why the permuted frame: the joint's local rotation is `R_o·Rot(e_a, ±θ)` with `R_o` a
+/// signed permutation `P`; with `Q_k = Pᵀ·Q_{k−1}`, `S_k = S_{k−1}·Rot(e_a′, ±θ)` where
+/// `e_a′ = ±Q_{k−1}ᵀ·P·e_a`, so the permutations are applied once, at load time, and a joint
+/// costs 12 multiplications and 6 additions of its rotation plus 3 of each per nonzero
+/// offset component — instead of a dense 3×3 product. Moving and negating columns is exact,
+/// so `S` is the true frame computed with the structural zeros exact, its columns permuted
+/// and negated; the flange offset is taken into `S`'s columns the same way (`Q_nᵀ·F`).
+#[derive(Debug, Clone, Copy)]
+struct PlaneJoint {
+    offset: Offset,
+    plane: Plane,
+    sign: f64,
+}
+
+/// The two columns `(i, j)` a [`PlaneJoint`] turns: (x, y), (y, z) or (z, x).
+#[derive(Debug, Clone, Copy)]
+enum Plane {
+    Xy,
+    Yz,
+    Zx,
+}
+
+/// A joint origin's translation in the stored frame's columns: none, along one of them
+/// (the usual case), or general.
+#[derive(Debug, Clone, Copy)]
+enum Offset {
+    Zero,
+    Column0(f64),
+    Column1(f64),
+    Column2(f64),
+    General(Vector3<f64>),
+}
+
+impl PlaneJoint {
+    /// Moves `t` (the stored frame of the parent body) through this joint at the angle
+    /// whose sine and cosine are given.
+    #[inline(always)]
+    fn advance(&self, t: &mut Frame, (s, c): (f64, f64)) {
+        let m = &mut t.r.data.0;
+        // The offset's nonzero components only (the others would add exact zeros).
+        match self.offset {
+            Offset::Zero => {}
+            Offset::Column0(v) => t.p += Vector3::new(m[0][0] * v, m[0][1] * v, m[0][2] * v),
+            Offset::Column1(v) => t.p += Vector3::new(m[1][0] * v, m[1][1] * v, m[1][2] * v),
+            Offset::Column2(v) => t.p += Vector3::new(m[2][0] * v, m[2][1] * v, m[2][2] * v),
+            Offset::General(o) => {
+                let r = Matrix3::from_data(nalgebra::ArrayStorage(*m));
+                t.p += mul3v(&r, &o);
+            }
+        }
+        let s = s * self.sign;
+        match self.plane {
+            Plane::Xy => turn::<0, 1>(m, s, c),
+            Plane::Yz => turn::<1, 2>(m, s, c),
+            Plane::Zx => turn::<2, 0>(m, s, c),
+        }
+    }
+}
+
+/// `col_i ← c·col_i + s·col_j`, `col_j ← c·col_j − s·col_i` (the columns fixed at compile
+/// time, so no bounds checks and no stores beyond the six entries).
+#[inline(always)]
+fn turn<const I: usize, const J: usize>(m: &mut [[f64; 3]; 3], s: f64, c: f64) {
+    let (u, w) = (m[I], m[J]);
+    m[I] = [
+        u[0] * c + w[0] * s,
+        u[1] * c + w[1] * s,
+        u[2] * c + w[2] * s,
+    ];
+    m[J] = [
+        w[0] * c - u[0] * s,
+        w[1] * c - u[1] * s,
+        w[2] * c - u[2] * s,
+    ];
+}
+
+/// A signed permutation as an exact matrix (entries 0 and ±1), if `r` is one up to
+/// [`STRUCTURAL_ZERO`], and the largest residue.
+fn exact_permutation(r: &Matrix3<f64>) -> Option<(Matrix3<f64>, f64)> {
+    let (p, residue) = SignedPermutation::of(r)?;
+    let mut m = Matrix3::zeros();
+    for k in 0..3 {
+        m[(p.to[k], k)] = p.sign[k];
+    }
+    Some((m, residue))
+}
+
+/// The index and sign of `v`'s one nonzero entry, if it is a signed unit axis up to
+/// [`STRUCTURAL_ZERO`], and the largest residue.
+fn exact_axis(v: &Vector3<f64>) -> Option<(usize, f64, f64)> {
+    let k = (0..3).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))?;
+    let sign = v[k].signum();
+    let residue = (0..3)
+        .map(|i| (v[i] - if i == k { sign } else { 0.0 }).abs())
+        .fold(0.0, f64::max);
+    (residue <= STRUCTURAL_ZERO).then_some((k, sign, residue))
+}
+
+/// The chain with the structural zeros of its joint origins made exact: what the closed-form
+/// IK re-checks its branches with ([`RobotModel::fk_recheck`]). Derived from the URDF joints
+/// at load time, used only when every joint is revolute about a coordinate axis of its
+/// frame with an origin rotation that is a signed permutation (up to [`STRUCTURAL_ZERO`]),
+/// and only if it agrees with the URDF's forward kinematics ([`RobotModel::fk`]) on probe
+/// configurations ([`RobotModel::check_exact_chain`]).
+#[derive(Debug, Clone)]
+pub(crate) struct ExactChain {
+    joints: Vec<PlaneJoint>,
+    /// The flange offset in the last stored frame (`Q_nᵀ·F`), its rotation as a signed
+    /// permutation when it is one.
+    flange_perm: Option<SignedPermutation>,
+    flange: Frame,
+    /// The largest structural residue set to zero (≤ [`STRUCTURAL_ZERO`]).
+    pub(crate) residue: f64,
+}
+
+impl ExactChain {
+    fn new(joints: &[crate::model::Joint], flange_offset: &Pose) -> Option<ExactChain> {
+        let mut residue: f64 = 0.0;
+        let mut q = Matrix3::<f64>::identity();
+        let mut out = Vec::with_capacity(joints.len());
+        for j in joints {
+            if j.kind != JointKind::Revolute {
+                return None;
+            }
+            let o = Frame::from_pose(&j.origin);
+            let (p, r1) = exact_permutation(&o.r)?;
+            let (a, sigma, r2) = exact_axis(&j.axis.into_inner())?;
+            residue = residue.max(r1).max(r2);
+            // Products and transposes of exact signed permutations are exact.
+            let qt = q.transpose();
+            let g = qt * p;
+            let axis = g.column(a) * sigma;
+            let (a2, sign, _) = exact_axis(&axis.into_owned())?;
+            let o2 = qt * o.p;
+            let nonzero: Vec<usize> = (0..3).filter(|&k| o2[k] != 0.0).collect();
+            let offset = match nonzero.as_slice() {
+                [] => Offset::Zero,
+                [0] => Offset::Column0(o2[0]),
+                [1] => Offset::Column1(o2[1]),
+                [2] => Offset::Column2(o2[2]),
+                _ => Offset::General(o2),
+            };
+            out.push(PlaneJoint {
+                offset,
+                // The plane normal to the (permuted) axis a2, in cyclic order.
+                plane: match a2 {
+                    0 => Plane::Yz,
+                    1 => Plane::Zx,
+                    _ => Plane::Xy,
+                },
+                sign,
+            });
+            q = p.transpose() * q;
+        }
+        let f = Frame::from_pose(flange_offset);
+        let qt = q.transpose();
+        let (flange_r, flange_perm) = match exact_permutation(&f.r) {
+            Some((p, r)) => {
+                residue = residue.max(r);
+                let fr = qt * p;
+                (fr, SignedPermutation::of(&fr).map(|(p, _)| p))
+            }
+            None => (qt * f.r, None),
+        };
+        Some(ExactChain {
+            joints: out,
+            flange_perm,
+            flange: Frame {
+                r: flange_r,
+                p: qt * f.p,
+            },
+            residue,
+        })
+    }
+
+    /// The flange frame from the last stored frame.
+    #[inline]
+    fn flange_of(&self, t: &Frame) -> Frame {
+        Frame {
+            r: match &self.flange_perm {
+                Some(p) => p.right_of(&t.r),
+                None => mul3(&t.r, &self.flange.r),
+            },
+            p: t.p + mul3v(&t.r, &self.flange.p),
+        }
+    }
+
+    /// Flange frame at `q` (`q.len()` = the joint count).
+    fn fk(&self, q: &[f64]) -> Frame {
+        let mut t = Frame {
+            r: Matrix3::identity(),
+            p: Vector3::zeros(),
+        };
+        for (j, &v) in self.joints.iter().zip(q) {
+            j.advance(&mut t, crate::trig::sin_cos(v));
+        }
+        self.flange_of(&t)
     }
 }
 
@@ -113,16 +449,18 @@ pub(crate) struct FoldedJoint {
     prismatic: bool,
 }
 
-/// The chain folded once at load time (see [`FoldedJoint`]), and the flange offset.
+/// The chain folded once at load time (see [`FoldedJoint`]), and the flange offset; and the
+/// same chain with its structural zeros exact, when it has that form ([`ExactChain`]).
 #[derive(Debug, Clone)]
 pub(crate) struct FoldedChain {
     joints: Vec<FoldedJoint>,
     flange: Frame,
+    pub(crate) exact: Option<ExactChain>,
 }
 
 impl FoldedChain {
-    pub(crate) fn new(joints: &[crate::model::Joint], flange_offset: &Pose) -> FoldedChain {
-        let joints = joints
+    pub(crate) fn new(joints_in: &[crate::model::Joint], flange_offset: &Pose) -> FoldedChain {
+        let joints = joints_in
             .iter()
             .map(|j| {
                 let o = Frame::from_pose(&j.origin);
@@ -140,6 +478,7 @@ impl FoldedChain {
         FoldedChain {
             joints,
             flange: Frame::from_pose(flange_offset),
+            exact: ExactChain::new(joints_in, flange_offset),
         }
     }
 }
@@ -160,7 +499,7 @@ impl FoldedJoint {
         } else {
             // From the half angle, like the quaternion chain: 1 − cos θ = 2·sin²(θ/2) keeps
             // full relative precision for small angles.
-            let (sh, ch) = sin_cos(0.5 * v);
+            let (sh, ch) = crate::trig::sin_cos(0.5 * v);
             let s = 2.0 * sh * ch;
             let omc = 2.0 * sh * sh;
             let (a, b, c) = (&self.a, &self.b, &self.c);
@@ -192,7 +531,7 @@ impl FoldedJoint {
             t.p += mul3v(&r, &(self.axis * v));
             t.r = r;
         } else {
-            let (sh, ch) = sin_cos(0.5 * v);
+            let (sh, ch) = crate::trig::sin_cos(0.5 * v);
             let s = 2.0 * sh * ch;
             let omc = 2.0 * sh * sh;
             let (a, b, c) = (&self.a, &self.b, &self.c);
@@ -257,12 +596,14 @@ impl RobotModel {
         }
     }
 
-    /// [`RobotModel::fk_frame`] of a 6-joint chain for a sequence of queries that share
-    /// leading joint values (the branches of a closed-form solution share joint 1, the two
-    /// wrist solutions of a spherical wrist joints 1–3): the partial products of the
-    /// longest prefix equal (bit for bit) to the previous query's are reused. Exactly the
-    /// same operations on the same inputs as `fk_frame`, so the result is bit-identical.
-    pub(crate) fn fk_frame_shared(&self, q: &[f64; 6], cache: &mut SharedFk) -> Frame {
+    /// The flange frame for the closed-form IK re-check of a 6-joint chain, for a sequence
+    /// of queries that share leading joint values (the branches of a closed-form solution
+    /// share joint 1, the two wrist solutions of a spherical wrist joints 1–3): the partial
+    /// products of the longest prefix equal (bit for bit) to the previous query's are
+    /// reused, and each joint's sine and cosine are remembered ([`SharedFk::sin_cos`]).
+    /// The chain is the [`ExactChain`] when the model has one (always for the shipped
+    /// models), else the folded chain of [`RobotModel::fk_frame`].
+    pub(crate) fn fk_recheck(&self, q: &[f64; 6], cache: &mut SharedFk) -> Frame {
         if self.folded.joints.len() != 6 {
             return self.fk_frame(q);
         }
@@ -271,16 +612,58 @@ impl RobotModel {
             l += 1;
         }
         let mut t = cache.frames[l];
-        for (k, (joint, &v)) in self.folded.joints.iter().zip(q).enumerate().skip(l) {
-            joint.advance(&mut t, v);
-            cache.frames[k + 1] = t;
-            cache.q[k] = v;
+        match &self.folded.exact {
+            Some(ex) => {
+                // Only the first three frames are kept: consecutive branches share at most
+                // their arm joints (1, or 1–3), and storing more costs more than it saves.
+                #[allow(clippy::needless_range_loop)] // k indexes four arrays
+                for k in l..6 {
+                    let sc = cache.sin_cos(k, q[k]);
+                    ex.joints[k].advance(&mut t, sc);
+                    if k < 3 {
+                        cache.frames[k + 1] = t;
+                        cache.q[k] = q[k];
+                    }
+                }
+                cache.valid = 3;
+                ex.flange_of(&t)
+            }
+            None => {
+                for (k, (joint, &v)) in self.folded.joints.iter().zip(q).enumerate().skip(l) {
+                    joint.advance(&mut t, v);
+                    cache.frames[k + 1] = t;
+                    cache.q[k] = v;
+                }
+                cache.valid = 6;
+                let f = &self.folded.flange;
+                Frame {
+                    r: mul3(&t.r, &f.r),
+                    p: t.p + mul3v(&t.r, &f.p),
+                }
+            }
         }
-        cache.valid = 6;
-        let f = &self.folded.flange;
-        Frame {
-            r: mul3(&t.r, &f.r),
-            p: t.p + mul3v(&t.r, &f.p),
+    }
+
+    /// Keeps the [`ExactChain`] only if it agrees with [`RobotModel::fk`] within 1e-12 m and
+    /// 1e-12 rad on a fixed set of configurations (called once at load). The residues it
+    /// sets to zero bound the difference far below that (see [`STRUCTURAL_ZERO`]); this is
+    /// the check that the code computes the chain it is derived from.
+    pub(crate) fn check_exact_chain(&mut self) {
+        let Some(ex) = &self.folded.exact else {
+            return;
+        };
+        let mut rng = crate::rng::SplitMix64::new(0xe8ac7);
+        let agrees = (0..16).all(|i| {
+            let q: Vec<f64> = (0..self.dof())
+                .map(|_| if i == 0 { 0.0 } else { rng.range(-7.0, 7.0) })
+                .collect();
+            let (dp, da) = ex
+                .fk(&q)
+                .distance(&Frame::from_pose(&self.fk_unchecked(&q)));
+            dp <= 1e-12 && da <= 1e-12
+        });
+        if !agrees || ex.residue > STRUCTURAL_ZERO {
+            self.folded.exact = None;
         }
     }
 
@@ -411,101 +794,52 @@ fn apply_joint(t: &mut Pose, kind: JointKind, axis: &nalgebra::Unit<Vector3<f64>
     }
 }
 
-/// `x.sin_cos()` for the folded chain: the kernels of musl's `__sin`/`__cos` (FreeBSD msun,
-/// Sun Microsystems 1993, freely usable) after a Cody–Waite reduction by π/2 — about a
-/// quarter of the instructions of glibc's `sincos`, within 2 ulp of 1 (the absolute error
-/// is what forward kinematics sees). Beyond `|x| < 2¹⁰` it defers to the standard library.
-// The constants are musl's, digit for digit (they round to the intended f64).
-#[allow(clippy::excessive_precision)]
-#[inline]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    // π/2 = PIO2_1 + PIO2_1T: PIO2_1 has 33 significant bits, so n·PIO2_1 is exact for
-    // |n| < 2²⁰.
-    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
-    const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
-    if x.is_nan() || x.abs() >= 1024.0 {
-        return x.sin_cos();
-    }
-    let n = (x * std::f64::consts::FRAC_2_PI).round();
-    let r = x - n * PIO2_1;
-    let w = n * PIO2_1T;
-    let y0 = r - w;
-    let y1 = (r - y0) - w;
-    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
-    match (n as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
-}
-
-/// sin(x + y) for |x| ≤ π/4, y the tail of x (musl `__sin`).
-// The constants are musl's, digit for digit (they round to the intended f64).
-#[allow(clippy::excessive_precision)]
-#[inline]
-fn kernel_sin(x: f64, y: f64) -> f64 {
-    const S1: f64 = -1.666_666_666_666_663_243_48e-01;
-    const S2: f64 = 8.333_333_333_322_489_461_24e-03;
-    const S3: f64 = -1.984_126_982_985_794_931_34e-04;
-    const S4: f64 = 2.755_731_370_707_006_767_89e-06;
-    const S5: f64 = -2.505_076_025_340_686_341_95e-08;
-    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-    let z = x * x;
-    let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
-}
-
-/// cos(x + y) for |x| ≤ π/4, y the tail of x (musl `__cos`).
-// The constants are musl's, digit for digit (they round to the intended f64).
-#[allow(clippy::excessive_precision)]
-#[inline]
-fn kernel_cos(x: f64, y: f64) -> f64 {
-    const C1: f64 = 4.166_666_666_666_660_190_37e-02;
-    const C2: f64 = -1.388_888_888_887_410_957_49e-03;
-    const C3: f64 = 2.480_158_728_947_672_941_78e-05;
-    const C4: f64 = -2.755_731_435_139_066_330_35e-07;
-    const C5: f64 = 2.087_572_321_298_174_827_90e-09;
-    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
-    let z = x * x;
-    let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
-}
-
 #[cfg(test)]
 mod tests {
+    use crate::model::RobotModel;
+
+    /// The shipped models' joint origins are quarter turns written as the double nearest
+    /// π/2: every one has an exact-structure chain, whose residues are rounding noise, and
+    /// which agrees with the URDF forward kinematics to rounding.
     #[test]
-    fn fast_sin_cos_matches_the_standard_library() {
-        let mut worst: f64 = 0.0;
-        let n = 2_000_000;
-        for i in 0..=n {
-            let x = -40.0 + 80.0 * i as f64 / n as f64;
-            let (s, c) = super::sin_cos(x);
-            let (s0, c0) = x.sin_cos();
-            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+    fn shipped_models_have_an_exact_chain_that_agrees_with_the_urdf() {
+        for name in crate::model::shipped_robot_names() {
+            let m = RobotModel::shipped(name).unwrap();
+            let ex = m.folded.exact.as_ref().unwrap_or_else(|| panic!("{name}"));
+            assert!(ex.residue <= 4e-16, "{name}: residue {:e}", ex.residue);
+            let mut rng = crate::rng::SplitMix64::new(31);
+            let mut worst: (f64, f64) = (0.0, 0.0);
+            for _ in 0..20_000 {
+                let q: Vec<f64> = (0..m.dof()).map(|_| rng.range(-7.0, 7.0)).collect();
+                let (dp, da) = ex
+                    .fk(&q)
+                    .distance(&super::Frame::from_pose(&m.fk(&q).unwrap()));
+                worst = (worst.0.max(dp), worst.1.max(da));
+            }
+            assert!(worst.0 < 1e-14 && worst.1 < 1e-14, "{name}: {worst:?}");
         }
-        for x in [
-            0.0,
-            -0.0,
-            1e-300,
-            std::f64::consts::FRAC_PI_4,
-            1023.9,
-            1e6,
-            f64::NAN,
-        ] {
-            let (s, c) = super::sin_cos(x);
-            let (s0, c0) = x.sin_cos();
-            assert!(
-                (s - s0).abs() <= 4.5e-16 && (c - c0).abs() <= 4.5e-16
-                    || (s0.is_nan() && s.is_nan()),
-                "{x}"
-            );
-        }
-        assert!(worst <= 4.5e-16, "worst sin/cos difference {worst:e}");
+    }
+
+    /// A joint origin that is not a quarter turn has no exact-structure chain: the re-check
+    /// then uses the folded chain, as before.
+    #[test]
+    fn a_general_joint_origin_keeps_the_folded_chain() {
+        let urdf = r#"<robot name="tilted">
+          <link name="a"/><link name="b"/><link name="c"/>
+          <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+            <origin xyz="0 0 0.3" rpy="0.3 0 0"/><axis xyz="0 0 1"/>
+            <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+          <joint name="j2" type="revolute"><parent link="b"/><child link="c"/>
+            <origin xyz="0.4 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+            <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+        </robot>"#;
+        let m = RobotModel::from_urdf_str(urdf).unwrap();
+        assert!(m.folded.exact.is_none());
+        // A quarter turn about a tilted axis is not a signed permutation either.
+        let urdf = urdf
+            .replace(r#"rpy="0.3 0 0""#, r#"rpy="0 0 0""#)
+            .replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0.6 0.8"/>"#);
+        let m = RobotModel::from_urdf_str(&urdf).unwrap();
+        assert!(m.folded.exact.is_none());
     }
 }

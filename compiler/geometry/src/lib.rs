@@ -15,6 +15,8 @@
 //! * [`collision`] — [`CollisionWorld`]: links, tool and held object against obstacles and
 //!   the robot itself, with parry3d.
 //! * [`tool`] — tool models (TCP, mass, centre of gravity, shapes, I/O names).
+//! * `trig` — sine, cosine, arc tangent and arc cosine for the kinematics hot paths, checked
+//!   against the standard library.
 //!
 //! # Why nalgebra 0.34 with parry3d 0.25
 //! parry3d releases from 0.26 on are built on glam; 0.25 is the last one built on nalgebra,
@@ -40,11 +42,12 @@ pub mod path;
 pub mod pose;
 pub mod rng;
 pub mod tool;
+pub(crate) mod trig;
 
 pub use collision::{Attached, CollisionWorld, Contact, PartId, PathContact, Primitive};
 pub use ik::{
     nearest_solution, turn_variants, Configuration, IkOptions, IkOutcome, JointSolution,
-    Unreachable,
+    JointValues, Unreachable,
 };
 pub use kinematics::KinError;
 pub use model::{shipped_robot_names, ModelError, RobotModel};

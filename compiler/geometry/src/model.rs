@@ -552,6 +552,7 @@ impl RobotModel {
             reach_centre,
             reach_bound,
         };
+        model.check_exact_chain();
         model.check_solver()?;
         Ok(model)
     }

@@ -189,7 +189,7 @@ pub fn check_linear_move(
                         .filter(|s| same_branch(&s.config, &start_config))
                         .min_by(|a, b| a.travel_from(&prev).total_cmp(&b.travel_from(&prev)));
                     match same {
-                        Some(s) => s.joints.clone(),
+                        Some(s) => s.joints.to_vec(),
                         None => {
                             let to = solutions[0].config.clone();
                             return fail(
@@ -202,7 +202,7 @@ pub fn check_linear_move(
                         }
                     }
                 } else {
-                    solutions[0].joints.clone()
+                    solutions[0].joints.to_vec()
                 }
             }
             IkOutcome::Unreachable { reason } => {

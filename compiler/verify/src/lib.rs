@@ -513,11 +513,11 @@ impl<'a> TaskVerifier<'a> {
             };
             match world.first_collision_along(&path.samples, held.as_ref(), ignore) {
                 Ok(None) => {
-                    self.q = s.joints.clone();
+                    self.q = s.joints.to_vec();
                     return Ok(Solution {
                         tcp_world: pose_record(tcp_world),
                         flange_in_base: pose_record(&flange),
-                        joints_rad: s.joints.clone(),
+                        joints_rad: s.joints.to_vec(),
                         config: s.config.clone(),
                         samples_checked: path.samples.len(),
                     });

@@ -1,10 +1,12 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
-use super::{wrap, IkOptions, IkOutcome, JointSolution, Unreachable};
-use crate::kinematics::{mul3, mul3v, Frame};
+use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
+use crate::kinematics::{mul3, mul3v, Frame, FrameTolerance, SharedFk};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::trig::{self, floor};
 use nalgebra::{Matrix3, Translation3, UnitQuaternion, Vector3};
+use smallvec::SmallVec;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Below this |sin θ5| the wrist is treated as singular: the two wrist axes that θ5
@@ -19,10 +21,11 @@ pub(super) fn solve(
     target: &Pose,
     opts: &IkOptions,
 ) -> IkOutcome {
-    let seed = model.seed_of(opts);
+    let seed = seed6(model, opts);
     // The target in matrix form, once: the branches and every FK re-check use it.
     let frame = Frame::from_pose(target);
-    let branches = match spec {
+    let mut branches = Branches::new();
+    let found = match spec {
         SolverSpec::Ur {
             d1,
             a2,
@@ -30,7 +33,7 @@ pub(super) fn solve(
             d4,
             d5,
             d6,
-        } => ur_branches([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed),
+        } => ur_branches([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed, &mut branches),
         SolverSpec::SphericalWrist {
             a1,
             a2,
@@ -53,35 +56,42 @@ pub(super) fn solve(
             },
             &frame,
             &seed,
+            &mut branches,
         ),
         SolverSpec::Numeric => return model.ik_numeric(target, opts),
     };
-    let branches = match branches {
-        Ok(b) => b,
-        Err(reason) => return IkOutcome::Unreachable { reason },
-    };
+    if let Err(reason) = found {
+        return IkOutcome::Unreachable { reason };
+    }
 
-    let mut solutions: Vec<JointSolution> = Vec::with_capacity(8);
+    // Each solution with its joint travel from the seed (the same sum as `travel_from`),
+    // inline up to the 8 branches.
+    let mut solutions: SmallVec<[Found; 8]> = SmallVec::new();
     // The branch that misses the limits least, for the proof when nothing is in limits.
     let mut best_miss: Option<(f64, usize, f64)> = None;
     let mut geometric = 0usize;
-    let mut shared = crate::kinematics::SharedFk::new();
+    let mut shared = SharedFk::new();
+    // Closed-form solutions are exact up to rounding; allow the tolerance or 1e-9,
+    // whichever is larger, so a tight numeric tolerance does not reject them.
+    let tol = FrameTolerance::new(
+        opts.position_tolerance_m.max(1e-9),
+        opts.orientation_tolerance_rad.max(1e-9),
+    );
     // The flags' per-target quantities, once per query.
     let flags = super::config::FlagContext::new(model, target);
-    for b in branches.as_slice() {
-        let principal: Branch = b.map(wrap);
+    let mut reps = Representatives::new();
+    for n in 0..branches.len() {
+        let b = &branches.q[n];
         // Per joint, the in-limit representative nearest the seed (no allocation: this is
-        // the hot path of path checking).
+        // the hot path of path checking; consecutive branches share many joint values).
         let mut first = [0.0; 6];
         let mut miss: Option<(f64, usize, f64)> = None;
         let mut total_miss = 0.0;
         for (i, j) in model.joints.iter().enumerate() {
-            match nearest_representative(principal[i], j.limits.lower, j.limits.upper, seed[i]) {
-                Some(v) => first[i] = v,
-                None => {
+            match reps.get(i, b[i], j.limits.lower, j.limits.upper, seed[i]) {
+                Ok(v) => first[i] = v,
+                Err((needed, out)) => {
                     // The representative nearest the allowed interval, and how far out it is.
-                    let (needed, out) =
-                        nearest_to_interval(principal[i], j.limits.lower, j.limits.upper);
                     total_miss += out;
                     if miss.is_none_or(|(o, _, _)| out > o) {
                         miss = Some((out, i, needed));
@@ -96,34 +106,51 @@ pub(super) fn solve(
             }
             continue;
         }
+        // The sines and cosines the solver computed are those of the joint values where the
+        // representative is the branch value itself.
+        for k in 0..6 {
+            if branches.known[n] & (1 << k) != 0 && first[k].to_bits() == b[k].to_bits() {
+                shared.know(k, first[k], branches.sc[n][k]);
+            }
+        }
         // Re-check the branch once with the URDF chain (representatives share the FK; so
         // do the leading joints of consecutive branches).
-        let first = if model.verify_frame_shared(&first, &frame, opts, &mut shared) {
-            first.to_vec()
+        if model.verify_frame_shared(&first, &frame, &tol, &mut shared) {
+            // The sines and cosines the re-check used, for the flags.
+            let mut sc = [(0.0, 1.0); 6];
+            for (k, v) in sc.iter_mut().enumerate() {
+                *v = shared.sin_cos(k, first[k]);
+            }
+            if opts.all_turns {
+                for q in super::turn_variants(model, &first) {
+                    push_unique(model, &flags, &seed, &mut solutions, &q, None);
+                }
+            } else {
+                push_unique(model, &flags, &seed, &mut solutions, &first, Some(&sc));
+            }
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off: polish
             // it numerically from where it is; drop it if that fails.
-            let first = first.to_vec();
             let polish = IkOptions {
-                seed: Some(first.clone()),
+                seed: Some(first.to_vec()),
                 max_attempts: 1,
                 max_iterations: 20,
                 null_space_gain: 0.0,
                 ..opts.clone()
             };
-            match model.ik_numeric(target, &polish) {
+            let polished = match model.ik_numeric(target, &polish) {
                 IkOutcome::Solved { solutions } if solutions[0].travel_from(&first) < 1e-3 => {
                     solutions[0].joints.clone()
                 }
                 _ => continue,
+            };
+            if opts.all_turns {
+                for q in super::turn_variants(model, &polished) {
+                    push_unique(model, &flags, &seed, &mut solutions, &q, None);
+                }
+            } else {
+                push_unique(model, &flags, &seed, &mut solutions, &polished, None);
             }
-        };
-        if opts.all_turns {
-            for q in super::turn_variants(model, &first) {
-                push_unique(model, &flags, &mut solutions, q);
-            }
-        } else {
-            push_unique(model, &flags, &mut solutions, first);
         }
     }
 
@@ -151,39 +178,137 @@ pub(super) fn solve(
             timed_out: false,
         };
     }
-    // Nearest the seed first: each solution's travel computed once (the same sum as
-    // `travel_from`), then a stable sort on it.
-    let mut keyed: Vec<(f64, JointSolution)> = solutions
-        .into_iter()
-        .map(|s| (s.travel_from(&seed), s))
-        .collect();
-    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Nearest the seed first: a stable sort on the travel computed once per solution.
+    solutions.sort_by(|a, b| a.travel.total_cmp(&b.travel));
     IkOutcome::Solved {
-        solutions: keyed.into_iter().map(|(_, s)| s).collect(),
+        solutions: solutions
+            .into_iter()
+            .map(|f| {
+                let mut buf = [0.0; 8];
+                buf[..6].copy_from_slice(&f.q);
+                JointSolution {
+                    joints: JointValues::from_buf_and_len(buf, 6),
+                    config: f.config,
+                }
+            })
+            .collect(),
     }
+}
+
+/// The seed of a query as [`RobotModel::seed_of`] gives it, for a 6-joint arm, without
+/// allocating.
+fn seed6(model: &RobotModel, opts: &IkOptions) -> [f64; 6] {
+    match &opts.seed {
+        Some(s) if s.len() == 6 && s.iter().all(|v| v.is_finite()) => std::array::from_fn(|i| s[i]),
+        _ => std::array::from_fn(|i| model.info.home_deg[i].to_radians()),
+    }
+}
+
+/// Per joint, the nearest-seed representative (or the miss) of the last branch value seen:
+/// consecutive branches share joint 1 (and the UR its wrist, the spherical wrist its arm),
+/// and the answer depends on the value, the limits and the seed only.
+struct Representatives {
+    bits: [u64; 6],
+    known: [bool; 6],
+    answer: [Result<f64, (f64, f64)>; 6],
+}
+
+impl Representatives {
+    fn new() -> Representatives {
+        Representatives {
+            bits: [0; 6],
+            known: [false; 6],
+            answer: [Ok(0.0); 6],
+        }
+    }
+
+    /// For joint `i` at branch value `v`: `Ok(representative)`, or `Err((needed, out))`, the
+    /// representative nearest `[lo, hi]` and how far outside it is.
+    fn get(&mut self, i: usize, v: f64, lo: f64, hi: f64, seed: f64) -> Result<f64, (f64, f64)> {
+        if !self.known[i] || self.bits[i] != v.to_bits() {
+            let principal = wrap(v);
+            self.answer[i] = match nearest_representative(principal, lo, hi, seed) {
+                Some(r) => Ok(r),
+                None => Err(nearest_to_interval(principal, lo, hi)),
+            };
+            self.bits[i] = v.to_bits();
+            self.known[i] = true;
+        }
+        self.answer[i]
+    }
+}
+
+/// A solution while the query runs: its joints, their travel from the seed (the same sum as
+/// [`JointSolution::travel_from`]) and its flags.
+struct Found {
+    travel: f64,
+    q: [f64; 6],
+    config: super::Configuration,
 }
 
 fn push_unique(
     model: &RobotModel,
     flags: &super::config::FlagContext,
-    out: &mut Vec<JointSolution>,
-    q: Vec<f64>,
+    seed: &[f64; 6],
+    out: &mut SmallVec<[Found; 8]>,
+    q: &[f64],
+    sin_cos: Option<&[(f64, f64); 6]>,
 ) {
+    let Ok(q) = <[f64; 6]>::try_from(q) else {
+        return;
+    };
     // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
     if out
         .iter()
-        .any(|s| s.joints.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9))
+        .any(|f| (0..6).all(|k| (f.q[k] - q[k]).abs() < 1e-9))
     {
         return;
     }
     // The solution's flange is the target (just verified), so the flags need no FK.
-    let config = flags.flags(model, &q);
-    out.push(JointSolution { joints: q, config });
+    let config = flags.flags_with(model, &q, sin_cos);
+    let mut travel = 0.0;
+    for k in 0..6 {
+        travel += (q[k] - seed[k]).abs();
+    }
+    out.push(Found { travel, q, config });
 }
 
 /// Of `v + 2πk` within `[lo, hi]`, the one nearest `to`; ties (a seed exactly between two
 /// representatives) go to the smaller magnitude. `None` if no representative is in limits.
+///
+/// The usual case, a seed within the limits, takes one division and one rounding: the two
+/// representatives around the seed, `x₀ = v + k₀τ` and `x₀ + τ` (`k₀ = ⌊(to − v)/τ⌋`), are
+/// the only candidates (every other one is farther from the seed and, if these are out of
+/// limits, out of limits too). When both are out, or the seed is outside the limits, the
+/// general search ([`nearest_representative_bounded`]) decides.
 fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
+    use std::f64::consts::TAU;
+    if to >= lo && to <= hi {
+        let k0 = floor((to - v) / TAU);
+        let x0 = v + k0 * TAU;
+        let x1 = v + (k0 + 1.0) * TAU;
+        let in0 = x0 >= lo && x0 <= hi;
+        let in1 = x1 >= lo && x1 <= hi;
+        match (in0, in1) {
+            (true, true) => {
+                let (d0, d1) = ((x0 - to).abs(), (x1 - to).abs());
+                return Some(if d1 < d0 || (d1 == d0 && x1.abs() < x0.abs()) {
+                    x1
+                } else {
+                    x0
+                });
+            }
+            (true, false) => return Some(x0),
+            (false, true) => return Some(x1),
+            (false, false) => {}
+        }
+    }
+    nearest_representative_bounded(v, lo, hi, to)
+}
+
+/// [`nearest_representative`] for any seed: the in-limit range of `k` first, then the
+/// representatives around the seed clamped into it.
+fn nearest_representative_bounded(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     use std::f64::consts::TAU;
     let k_lo = if lo.is_finite() {
         ceil((lo - v) / TAU)
@@ -200,8 +325,9 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
         return None;
     }
     let ideal = (to - v) / TAU;
+    let below = floor(ideal);
     let mut best: Option<f64> = None;
-    for k in [floor(ideal), ceil(ideal)] {
+    for k in [below, ceil_from_floor(ideal, below)] {
         let x = v + k.clamp(k_lo, k_hi) * TAU;
         // Rounding of v + kτ can step just outside a limit; such a representative is out.
         if x < lo || x > hi {
@@ -226,30 +352,20 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     })
 }
 
-/// `x.floor()` without the library call (the default x86-64 target has no rounding
-/// instruction, and the representatives take four roundings per joint and branch): the
-/// truncation through `i64` is exact below 2⁵² in magnitude, where every `f64` with a
-/// fraction lies; larger values, infinities and NaN are returned as `floor` returns them
-/// (unchanged). Equal to `x.floor()` for every input except that `−0.0` gives `+0.0`, the
-/// same integer.
-#[inline]
-fn floor(x: f64) -> f64 {
-    if x.abs() < 4_503_599_627_370_496.0 {
-        let t = x as i64 as f64;
-        if t > x {
-            t - 1.0
-        } else {
-            t
-        }
-    } else {
-        x
-    }
-}
-
 /// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
 #[inline]
 fn ceil(x: f64) -> f64 {
     -floor(-x) + 0.0
+}
+
+/// `ceil(x)` given `f = floor(x)`: the same value, without a second rounding.
+#[inline]
+fn ceil_from_floor(x: f64, f: f64) -> f64 {
+    if f == x {
+        f
+    } else {
+        f + 1.0
+    }
 }
 
 /// Of the representatives `v + 2πk`, the one nearest `[lo, hi]`, and its distance outside.
@@ -346,16 +462,24 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// lateral offset `d4`; then θ5 and θ6 follow from the orientation, and joints 2–4 are a
 /// planar two-link problem.
 ///
-/// Written in scalar trigonometry and 3×3 products (the DH rotations have `α = 0, ±90°`,
-/// whose sines and cosines are exact), with `R₁ᵀ·R` shared by both wrist branches and
-/// θ4 = θ234 − θ2 − θ3 from the rotation about the parallel axes 2–4.
-fn ur_branches(p: [f64; 6], t: &Frame, seed: &[f64]) -> Result<Branches, Unreachable> {
+/// Written in scalar trigonometry ([`trig`]) and 3×3 products (the DH rotations have
+/// `α = 0, ±90°`, whose sines and cosines are exact), with `R₁ᵀ·R` shared by both wrist
+/// branches and θ4 = θ234 − θ2 − θ3 from the rotation about the parallel axes 2–4. What the
+/// two branches of a pair share is computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
+/// cosine and opposite sines (`trig::sin_cos` is odd in its argument bit for bit), and
+/// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`).
+fn ur_branches(
+    p: [f64; 6],
+    t: &Frame,
+    seed: &[f64; 6],
+    out: &mut Branches,
+) -> Result<(), Unreachable> {
     let [d1, a2, a3, d4, d5, d6] = p;
     let m = &t.r;
     let pos = t.p;
     let z6 = m.column(2).into_owned();
     let p05 = pos - z6 * d6;
-    let rxy = p05.x.hypot(p05.y);
+    let rxy = (p05.x * p05.x + p05.y * p05.y).sqrt();
     if rxy < d4.abs() {
         return Err(Unreachable::TooClose {
             measured_from: "the axis of joint 1 (wrist point)".to_string(),
@@ -363,34 +487,37 @@ fn ur_branches(p: [f64; 6], t: &Frame, seed: &[f64]) -> Result<Branches, Unreach
             min_m: d4.abs(),
         });
     }
-    let phi = p05.y.atan2(p05.x);
-    let psi = (d4 / rxy).clamp(-1.0, 1.0).acos();
-    let mut out = Branches::new();
+    let phi = trig::atan2(p05.y, p05.x);
+    let psi = trig::acos((d4 / rxy).clamp(-1.0, 1.0));
     let mut nearest_span = f64::INFINITY;
     let mut farthest_span: f64 = 0.0;
     let p0 = Vector3::new(pos.x, pos.y, pos.z - d1);
+    // x and y axes of the base expressed in frame 6 are the rows of R.
+    let (x0y, y0y) = (m[(0, 1)], m[(1, 1)]);
+    let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
     for s1 in [1.0, -1.0] {
         let t1 = phi + s1 * psi + FRAC_PI_2;
-        let (sn1, cs1) = t1.sin_cos();
+        let (sn1, cs1) = trig::sin_cos(t1);
         // R₁ = Rz(θ1)·Rx(90°); its transpose takes the target into frame 1.
         let r1t = Matrix3::new(cs1, sn1, 0.0, 0.0, 0.0, 1.0, sn1, -cs1, 0.0);
         let m1 = mul3(&r1t, m);
         let v1 = mul3v(&r1t, &p0);
         let c5 = (z6.x * sn1 - z6.y * cs1).clamp(-1.0, 1.0);
-        let acos5 = c5.acos();
+        let acos5 = trig::acos(c5);
+        let (sin_acos5, cs5) = trig::sin_cos(acos5);
+        // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
+        // (acos5 is in [0, π], so that sign is s5's).
+        let (y6, x6) = (-x0y * sn1 + y0y * cs1, x0x * sn1 - y0x * cs1);
         for s5 in [1.0, -1.0] {
             let t5 = s5 * acos5;
-            let (sn5, cs5) = t5.sin_cos();
+            let sn5 = s5 * sin_acos5;
             let t6 = if sn5.abs() < WRIST_SINGULAR {
                 // Axes 4 and 6 are parallel: keep joint 6 where the seed has it.
                 seed[5]
             } else {
-                // x and y axes of the base expressed in frame 6 are the rows of R.
-                let (x0y, y0y) = (m[(0, 1)], m[(1, 1)]);
-                let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
-                ((-x0y * sn1 + y0y * cs1) / sn5).atan2((x0x * sn1 - y0x * cs1) / sn5)
+                trig::atan2(s5 * y6, s5 * x6)
             };
-            let (sn6, cs6) = t6.sin_cos();
+            let (sn6, cs6) = trig::sin_cos(t6);
             // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed; p₄₆ = (0, 0, d5) + d6·(R₅ z).
             let r46t = Matrix3::new(
                 cs5 * cs6,
@@ -407,20 +534,35 @@ fn ur_branches(p: [f64; 6], t: &Frame, seed: &[f64]) -> Result<Branches, Unreach
             let r14 = mul3(&m1, &r46t);
             let p14 = v1 - mul3v(&r14, &p46);
             let p13 = p14 - r14.column(1) * d4;
-            let t234 = r14[(1, 0)].atan2(r14[(0, 0)]);
-            let span = p13.x.hypot(p13.y);
+            let t234 = trig::atan2(r14[(1, 0)], r14[(0, 0)]);
+            let span = (p13.x * p13.x + p13.y * p13.y).sqrt();
             nearest_span = nearest_span.min(span);
             farthest_span = farthest_span.max(span);
             let c3 = (span * span - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
             if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&c3) {
                 continue;
             }
-            let acos3 = c3.clamp(-1.0, 1.0).acos();
+            let acos3 = trig::acos(c3.clamp(-1.0, 1.0));
+            let (sin_acos3, cs3) = trig::sin_cos(acos3);
+            let shoulder = trig::atan2(p13.y, p13.x);
+            let elbow = trig::atan2(a3 * sin_acos3, a2 + a3 * cs3);
             for s3 in [1.0, -1.0] {
                 let t3 = s3 * acos3;
-                let (sn3, cs3) = t3.sin_cos();
-                let t2 = p13.y.atan2(p13.x) - (a3 * sn3).atan2(a2 + a3 * cs3);
-                out.push([t1, t2, t3, t234 - t2 - t3, t5, t6]);
+                let t2 = shoulder - s3 * elbow;
+                // sin_cos(±x) = (±sin x, cos x) bit for bit, so these are sin_cos(θ3), sin_cos(θ5).
+                let sc3 = (s3 * sin_acos3, cs3);
+                out.push_known(
+                    [t1, t2, t3, t234 - t2 - t3, t5, t6],
+                    [
+                        (sn1, cs1),
+                        (0.0, 1.0),
+                        sc3,
+                        (0.0, 1.0),
+                        (sn5, cs5),
+                        (sn6, cs6),
+                    ],
+                    0b11_0101,
+                );
             }
         }
     }
@@ -441,12 +583,15 @@ fn ur_branches(p: [f64; 6], t: &Frame, seed: &[f64]) -> Result<Branches, Unreach
             }
         });
     }
-    Ok(out)
+    Ok(())
 }
 
-/// Up to 8 branches, without allocation.
+/// Up to 8 branches, without allocation; with each branch, the `trig::sin_cos` of those
+/// of its joint values the solver computed them for (bit `k` of `known`), for the re-check.
 struct Branches {
     q: [Branch; 8],
+    sc: [[(f64, f64); 6]; 8],
+    known: [u8; 8],
     n: usize,
 }
 
@@ -454,13 +599,22 @@ impl Branches {
     fn new() -> Branches {
         Branches {
             q: [[0.0; 6]; 8],
+            sc: [[(0.0, 1.0); 6]; 8],
+            known: [0; 8],
             n: 0,
         }
     }
 
     fn push(&mut self, b: Branch) {
+        self.push_known(b, [(0.0, 1.0); 6], 0);
+    }
+
+    /// `b` with `sc[k] == trig::sin_cos(b[k])` bit for bit for every bit `k` of `known`.
+    fn push_known(&mut self, b: Branch, sc: [(f64, f64); 6], known: u8) {
         if self.n < 8 {
             self.q[self.n] = b;
+            self.sc[self.n] = sc;
+            self.known[self.n] = known;
             self.n += 1;
         }
     }
@@ -469,8 +623,8 @@ impl Branches {
         self.n == 0
     }
 
-    fn as_slice(&self) -> &[Branch] {
-        &self.q[..self.n]
+    fn len(&self) -> usize {
+        self.n
     }
 }
 
@@ -512,28 +666,34 @@ impl SwParams {
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
 /// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
 /// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`.
-fn sw_branches(p: &SwParams, t: &Frame, seed: &[f64]) -> Result<Branches, Unreachable> {
+fn sw_branches(
+    p: &SwParams,
+    t: &Frame,
+    seed: &[f64; 6],
+    out: &mut Branches,
+) -> Result<(), Unreachable> {
     let rot = &t.r;
     let c = t.p - rot.column(2) * p.c4;
     let rho2 = c.x * c.x + c.y * c.y - p.b * p.b;
     if rho2 < 0.0 {
         return Err(Unreachable::TooClose {
             measured_from: "the axis of joint 1 (wrist centre)".to_string(),
-            distance_m: c.x.hypot(c.y),
+            distance_m: (c.x * c.x + c.y * c.y).sqrt(),
             min_m: p.b.abs(),
         });
     }
     let rho = rho2.sqrt();
-    let k = p.a2.hypot(p.c3);
-    let psi = p.a2.atan2(p.c3);
+    let k = (p.a2 * p.a2 + p.c3 * p.c3).sqrt();
+    let psi = trig::atan2(p.a2, p.c3);
     let zz = c.z - p.c1;
     let (smax, smin) = (p.c2 + k, (p.c2 - k).abs());
-    let mut out = Branches::new();
     let mut spans = [f64::NAN; 2];
-    let azimuth = c.y.atan2(c.x);
+    let azimuth = trig::atan2(c.y, c.x);
+    let seed_t4 = seed[3] + p.offsets[3];
+    let seed_t6 = seed[5] + p.offsets[5];
     for (ri, r) in [rho, -rho].into_iter().enumerate() {
-        let t1 = azimuth - p.b.atan2(r);
-        let (sn1, cs1) = t1.sin_cos();
+        let t1 = azimuth - trig::atan2(p.b, r);
+        let (sn1, cs1) = trig::sin_cos(t1);
         let rr = r - p.a1;
         let s2 = rr * rr + zz * zz;
         spans[ri] = s2.sqrt();
@@ -541,15 +701,16 @@ fn sw_branches(p: &SwParams, t: &Frame, seed: &[f64]) -> Result<Branches, Unreac
         if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&cos3) {
             continue;
         }
-        let acos3 = cos3.clamp(-1.0, 1.0).acos();
+        let acos3 = trig::acos(cos3.clamp(-1.0, 1.0));
+        let towards = trig::atan2(rr, zz);
         for s3 in [1.0, -1.0] {
             let t3 = s3 * acos3 - psi;
-            let (sn3, cs3) = t3.sin_cos();
+            let (sn3, cs3) = trig::sin_cos(t3);
             let wx = p.a2 * cs3 + p.c3 * sn3;
             let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
-            let t2 = rr.atan2(zz) - wx.atan2(wz);
+            let t2 = towards - trig::atan2(wx, wz);
             // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
-            let (sa, ca) = (t2 + t3).sin_cos();
+            let (sa, ca) = trig::sin_cos(t2 + t3);
             // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ.
             let r03t = Matrix3::new(
                 ca * cs1,
@@ -563,25 +724,23 @@ fn sw_branches(p: &SwParams, t: &Frame, seed: &[f64]) -> Result<Branches, Unreac
                 ca,
             );
             let m = mul3(&r03t, rot);
-            let sb = m[(0, 2)].hypot(m[(1, 2)]);
-            let seed_t4 = seed[3] + p.offsets[3];
-            let seed_t6 = seed[5] + p.offsets[5];
+            let sb = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
             if sb < WRIST_SINGULAR {
                 let (t4, t5, t6) = if m[(2, 2)] > 0.0 {
                     // θ5 = 0: only θ4 + θ6 is determined.
-                    let sum = m[(1, 0)].atan2(m[(0, 0)]);
+                    let sum = trig::atan2(m[(1, 0)], m[(0, 0)]);
                     (seed_t4, 0.0, sum - seed_t4)
                 } else {
                     // θ5 = π: only θ4 − θ6 is determined.
-                    let diff = (-m[(0, 1)]).atan2(m[(1, 1)]);
+                    let diff = trig::atan2(-m[(0, 1)], m[(1, 1)]);
                     (diff + seed_t6, PI, seed_t6)
                 };
                 out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
                 continue;
             }
-            let t5 = sb.atan2(m[(2, 2)]);
-            let t4 = m[(1, 2)].atan2(m[(0, 2)]);
-            let t6 = m[(2, 1)].atan2(-m[(2, 0)]);
+            let t5 = trig::atan2(sb, m[(2, 2)]);
+            let t4 = trig::atan2(m[(1, 2)], m[(0, 2)]);
+            let t6 = trig::atan2(m[(2, 1)], -m[(2, 0)]);
             out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
             out.push(to_vendor(p, [t1, t2, t3, t4 + PI, -t5, t6 + PI]));
         }
@@ -603,7 +762,7 @@ fn sw_branches(p: &SwParams, t: &Frame, seed: &[f64]) -> Result<Branches, Unreac
             }
         });
     }
-    Ok(out)
+    Ok(())
 }
 
 fn to_vendor(p: &SwParams, t: Branch) -> Branch {
@@ -643,8 +802,38 @@ mod tests {
         for x in special.into_iter().chain(random).chain(small) {
             assert_eq!(floor(x), x.floor(), "floor {x}");
             assert_eq!(ceil(x), x.ceil(), "ceil {x}");
+            assert_eq!(ceil_from_floor(x, floor(x)), ceil(x), "ceil from floor {x}");
         }
         assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
         assert_eq!(nearest_representative(f64::NAN, -3.0, 3.0, 0.0), None);
+    }
+
+    #[test]
+    fn the_two_representatives_around_the_seed_are_the_nearest() {
+        use std::f64::consts::{PI, TAU};
+        let mut rng = crate::rng::SplitMix64::new(21);
+        // The shipped robots' ranges, and narrow and one-sided ones.
+        let limits = [
+            (-TAU, TAU),
+            (-PI, PI),
+            (-std::f64::consts::FRAC_PI_2, 1.9198621771937625),
+            (-4.014257279586958, 0.8726646259971648),
+            (-6.981317007977318, 6.981317007977318),
+            (-0.3, 0.2),
+            (0.0, 12.0),
+        ];
+        for _ in 0..1_000_000 {
+            let (lo, hi) = limits[(rng.range(0.0, limits.len() as f64) as usize).min(6)];
+            let v = rng.range(-PI, PI);
+            // Seeds mostly within the limits, some outside.
+            let to = rng.range(lo - 1.0, hi + 1.0);
+            let fast = nearest_representative(v, lo, hi, to);
+            let bounded = nearest_representative_bounded(v, lo, hi, to);
+            assert_eq!(
+                fast.map(f64::to_bits),
+                bounded.map(f64::to_bits),
+                "v {v}, limits [{lo}, {hi}], seed {to}"
+            );
+        }
     }
 }

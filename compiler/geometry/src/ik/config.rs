@@ -4,6 +4,7 @@
 
 use crate::model::{ConfigurationKind, RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::trig;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -108,11 +109,11 @@ fn snap(v: f64) -> f64 {
 /// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
     let x = a / FRAC_PI_2;
-    let n = x.round();
+    let n = trig::round(x);
     if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
         n as i32
     } else {
-        x.floor() as i32
+        trig::floor(x) as i32
     }
 }
 
@@ -174,7 +175,7 @@ impl FlagContext {
                 let z6 = t.rotation * nalgebra::Vector3::z();
                 let p05 = t.translation.vector - z6 * *d6;
                 FlagContext::Ur {
-                    phi: p05.y.atan2(p05.x),
+                    phi: trig::atan2(p05.y, p05.x),
                 }
             }
             (
@@ -197,14 +198,38 @@ impl FlagContext {
     }
 
     pub(super) fn flags(&self, model: &RobotModel, q: &[f64]) -> Configuration {
+        self.flags_with(model, q, None)
+    }
+
+    /// [`FlagContext::flags`] given `trig::sin_cos` of each of the six joint values when the
+    /// caller has them already (the closed-form re-check computed them): the same values
+    /// the flags would compute, so the same flags.
+    pub(super) fn flags_with(
+        &self,
+        model: &RobotModel,
+        q: &[f64],
+        sin_cos: Option<&[(f64, f64); 6]>,
+    ) -> Configuration {
+        let sc = |k: usize| match sin_cos {
+            Some(sc) => sc[k],
+            None => trig::sin_cos(q[k]),
+        };
         match self {
-            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q),
+            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, sc(2).0, sc(4).0),
             FlagContext::Abb {
                 wc,
                 a1,
                 c1,
                 offsets,
-            } if q.len() == 6 => abb(wc, q, *a1, *c1, offsets),
+            } if q.len() == 6 => {
+                let t2 = q[1] + offsets[1];
+                let sc2 = if offsets[1] == 0.0 {
+                    sc(1)
+                } else {
+                    trig::sin_cos(t2)
+                };
+                abb(wc, q, sc(0), sc2, *a1, *c1, offsets)
+            }
             _ => match model.info.configuration {
                 ConfigurationKind::KukaLbr if q.len() == 7 => {
                     let bit = |v: f64, b: u8| if negative(v) { 1u8 << b } else { 0 };
@@ -220,7 +245,8 @@ impl FlagContext {
     }
 }
 
-fn ur(phi: f64, q: &[f64]) -> Configuration {
+/// UR flags from the joints, `sin θ3` and `sin θ5`.
+fn ur(phi: f64, q: &[f64], sin3: f64, sin5: f64) -> Configuration {
     // The shoulder angle of the branch, ±ψ in (−π, π]: ψ = 0 is the wrist point on the
     // shoulder cylinder (both branches meet), ±π the same seen across the wrap.
     let branch = super::wrap(q[0] - phi - FRAC_PI_2);
@@ -231,7 +257,7 @@ fn ur(phi: f64, q: &[f64]) -> Configuration {
         UrShoulder::Righty
     };
     // sin θ near 0 means θ near 0 or π, where sin has slope ±1: snapping sin is snapping θ.
-    let s3 = snap(q[2].sin());
+    let s3 = snap(sin3);
     let up = if shoulder == UrShoulder::Lefty {
         s3 > 0.0
     } else {
@@ -240,7 +266,7 @@ fn ur(phi: f64, q: &[f64]) -> Configuration {
     Configuration::Ur {
         shoulder,
         elbow: if up { UrElbow::Up } else { UrElbow::Down },
-        wrist: if snap(q[4].sin()) >= 0.0 {
+        wrist: if snap(sin5) >= 0.0 {
             UrWrist::Positive
         } else {
             UrWrist::Negative
@@ -248,14 +274,17 @@ fn ur(phi: f64, q: &[f64]) -> Configuration {
     }
 }
 
+/// ABB flags from the joints and the sines and cosines of θ1 and of the solver's θ2
+/// (`q[1] + offsets[1]`).
 fn abb(
     wc: &nalgebra::Vector3<f64>,
     q: &[f64],
+    (s1, c1a): (f64, f64),
+    (st2, ct2): (f64, f64),
     a1: f64,
     c1: f64,
     offsets: &[f64; 6],
 ) -> Configuration {
-    let (s1, c1a) = q[0].sin_cos();
     // Wrist centre in the arm plane: r forward along the direction joint 1 faces.
     let r = wc.x * c1a + wc.y * s1;
     // Distances (m) in the arm plane: within FLAG_SNAP (1 nm) of a boundary, the wrist
@@ -263,9 +292,8 @@ fn abb(
     let behind_axis1 = negative(r);
     // Relative to the lower arm (the line through axes 2 and 3): the forward normal of the
     // lower arm, in the (r, z) plane, is (cos θ2, −sin θ2) with θ2 measured from vertical.
-    let t2 = q[1] + offsets[1];
     let (rr, zz) = (r - a1, wc.z - c1);
-    let behind_lower_arm = negative(rr * t2.cos() - zz * t2.sin());
+    let behind_lower_arm = negative(rr * ct2 - zz * st2);
     let axis5_negative = negative(q[4] + offsets[4]);
     Configuration::Abb {
         cf1: quarter(q[0]),

@@ -23,11 +23,16 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::time::Duration;
 
+/// The joint values of a solution: inline up to eight joints (every shipped arm), so an IK
+/// query does not allocate per solution; longer chains spill to the heap. Reads as a slice;
+/// serialises as a sequence, like a `Vec`.
+pub type JointValues = smallvec::SmallVec<[f64; 8]>;
+
 /// One joint-space solution of an IK query.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointSolution {
     /// Joint values (rad, or m for prismatic joints), within limits.
-    pub joints: Vec<f64>,
+    pub joints: JointValues,
     /// The vendor configuration flags of this solution.
     pub config: Configuration,
 }
@@ -272,22 +277,21 @@ impl RobotModel {
         dp <= opts.position_tolerance_m.max(1e-9) && da <= opts.orientation_tolerance_rad.max(1e-9)
     }
 
-    /// [`RobotModel::verify_frame`] for the 6-joint closed-form branches, with the FK's
-    /// partial products shared between consecutive calls ([`RobotModel::fk_frame_shared`]:
-    /// bit-identical to `fk_frame`).
+    /// [`RobotModel::verify_frame`] for the 6-joint closed-form branches: within limits, and
+    /// the flange by [`RobotModel::fk_recheck`] (the URDF chain with its structural zeros
+    /// exact, partial products and sines shared between consecutive calls) within `tol` of
+    /// the target.
     pub(crate) fn verify_frame_shared(
         &self,
         q: &[f64; 6],
         target: &Frame,
-        opts: &IkOptions,
+        tol: &crate::kinematics::FrameTolerance,
         cache: &mut crate::kinematics::SharedFk,
     ) -> bool {
         if q.len() != self.dof() || !self.within_limits(q, 1e-12) {
             return false;
         }
-        let got = self.fk_frame_shared(q, cache);
-        let (dp, da) = got.distance(target);
-        dp <= opts.position_tolerance_m.max(1e-9) && da <= opts.orientation_tolerance_rad.max(1e-9)
+        self.fk_recheck(q, cache).within(target, tol)
     }
 
     /// The seed of a query: the given one if it has the right length, else home.
@@ -375,6 +379,21 @@ pub(crate) fn wrap(a: f64) -> f64 {
         // Already there: `a % τ` would return `a` unchanged.
         return a;
     }
+    // Within two turns either side, one or two exact steps of τ: for π ≤ |a| ≤ 2τ,
+    // `a ∓ τ` is exact (Sterbenz), and so is the second step, so this is `a − kτ` exactly,
+    // the value the remainder below computes (it is exact too), without the library call.
+    if a.abs() <= 2.0 * TAU {
+        let x = if a > 0.0 { a - TAU } else { a + TAU };
+        let x = if x > PI {
+            x - TAU
+        } else if x <= -PI {
+            x + TAU
+        } else {
+            x
+        };
+        // An exact multiple of τ: the remainder's zero has the sign of `a`.
+        return if x == 0.0 { 0.0f64.copysign(a) } else { x };
+    }
     let mut x = a % TAU;
     if x > PI {
         x -= TAU;
@@ -382,4 +401,45 @@ pub(crate) fn wrap(a: f64) -> f64 {
         x += TAU;
     }
     x
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn wrap_steps_equal_the_remainder() {
+        use std::f64::consts::{PI, TAU};
+        let by_remainder = |a: f64| {
+            let mut x = a % TAU;
+            if x > PI {
+                x -= TAU;
+            } else if x <= -PI {
+                x += TAU;
+            }
+            x
+        };
+        let mut rng = crate::rng::SplitMix64::new(9);
+        let edges = [
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            3.0 * PI,
+            -3.0 * PI,
+            2.0 * TAU,
+            -2.0 * TAU,
+        ];
+        let near = edges.iter().flat_map(|&e| {
+            [
+                e,
+                f64::from_bits(e.to_bits() + 1),
+                f64::from_bits(e.to_bits() - 1),
+            ]
+        });
+        for a in (0..2_000_000).map(|_| rng.range(-13.0, 13.0)).chain(near) {
+            if a > -PI && a <= PI {
+                continue;
+            }
+            assert_eq!(super::wrap(a).to_bits(), by_remainder(a).to_bits(), "{a}");
+        }
+    }
 }

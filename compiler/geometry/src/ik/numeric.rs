@@ -55,7 +55,10 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
             if model.verify_frame(&q, &target.frame, opts) {
                 let config = model.configuration(&q);
                 return IkOutcome::Solved {
-                    solutions: vec![JointSolution { joints: q, config }],
+                    solutions: vec![JointSolution {
+                        joints: q.into(),
+                        config,
+                    }],
                 };
             }
         }

@@ -1,0 +1,428 @@
+//! Sine, cosine, arc tangent and arc cosine for the kinematics hot paths (the closed-form
+//! IK branches, their forward-kinematics re-check, the folded chain of the numeric solver).
+//!
+//! Why not the standard library: on the default x86-64 target, glibc's `atan2` costs about
+//! 170 instructions a call and `sincos` about 90, and one closed-form query of a 6-axis arm
+//! makes some 20 arc tangents and 50 sines and cosines. These are about a quarter of
+//! that, in plain IEEE arithmetic (no fused multiply-add), so they give the same bits on
+//! every x86-64 machine whatever its libm picks at run time. Each is checked against the
+//! standard library by a unit test over millions of arguments (below). Arguments the fast
+//! paths do not cover (NaN, infinities, huge angles, both atan2 arguments zero) go to the
+//! standard library, so the conventions at those points are its conventions.
+
+/// `x.sin_cos()`: the kernels of musl's `__sin`/`__cos` (FreeBSD msun,
+/// Sun Microsystems 1993, freely usable) after a Cody–Waite reduction by π/2. Odd in `x`
+/// bit for bit: `sin_cos(−x) = (−s, c)` (the closed-form solvers rely on it) — about a
+/// quarter of the instructions of glibc's `sincos`, within 2 ulp of 1 (the absolute error
+/// is what forward kinematics sees). Beyond `|x| < 2¹⁰` it defers to the standard library.
+// The constants are musl's, digit for digit (they round to the intended f64).
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    // π/2 = PIO2_1 + PIO2_1T: PIO2_1 has 33 significant bits, so n·PIO2_1 is exact for
+    // |n| < 2²⁰.
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
+    const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+    // One comparison, which NaN fails too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(x.abs() < 1024.0) {
+        return x.sin_cos();
+    }
+    let (n, quadrant) = round_quadrant(x * std::f64::consts::FRAC_2_PI);
+    let r = x - n * PIO2_1;
+    let w = n * PIO2_1T;
+    let y0 = r - w;
+    let y1 = (r - y0) - w;
+    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
+    let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, -s) };
+    if quadrant & 2 == 0 {
+        (s, c)
+    } else {
+        (-s, -c)
+    }
+}
+
+/// `x.floor()` without the library call (the default x86-64 target has no rounding
+/// instruction, and the IK's representatives and configuration flags round several times per solution): adding and
+/// subtracting 2⁵² rounds `|x| < 2⁵²` to the nearest integer, exactly (the sum's spacing is
+/// 1), and one step down gives the floor; larger values, infinities and NaN are returned as
+/// `floor` returns them (unchanged). Equal to `x.floor()` for every input except that
+/// `−0.0` gives `+0.0`, the same integer.
+#[inline]
+pub(crate) fn floor(x: f64) -> f64 {
+    const TWO52: f64 = 4_503_599_627_370_496.0;
+    if x.abs() < TWO52 {
+        // ±2⁵² on the side of x (−0.0 takes −2⁵² and gives +0.0).
+        let m = TWO52.copysign(x);
+        let r = (x + m) - m;
+        if r > x {
+            r - 1.0
+        } else {
+            r
+        }
+    } else {
+        x
+    }
+}
+
+/// `t.round()`, bit for bit, without the library call ([`round_quadrant`] below 2⁵¹).
+#[inline]
+pub(crate) fn round(t: f64) -> f64 {
+    if t.abs() < 2_251_799_813_685_248.0 {
+        round_quadrant(t).0
+    } else {
+        t.round()
+    }
+}
+
+/// `(t.round(), t.round() as i64 & 3)` for |t| < 2⁵¹, bit for bit, without the library's
+/// `round` (a call on the default x86-64 target) or the saturating conversion: adding and
+/// subtracting 1.5·2⁵² rounds to the nearest integer with ties to even, and the sum's low
+/// mantissa bits are that integer modulo 4; a zero takes the sign of `t` and a tie goes away
+/// from zero, as `round` does.
+#[inline(always)]
+fn round_quadrant(t: f64) -> (f64, u64) {
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let shifted = t + ROUND;
+    let n = (shifted - ROUND).copysign(t);
+    if (t - n).abs() == 0.5 {
+        let n = t + 0.5f64.copysign(t);
+        return (n, (n + ROUND).to_bits() & 3);
+    }
+    (n, shifted.to_bits() & 3)
+}
+
+/// sin(x + y) for |x| ≤ π/4, y the tail of x (musl `__sin`).
+// The constants are musl's, digit for digit (they round to the intended f64).
+#[allow(clippy::excessive_precision)]
+#[inline]
+fn kernel_sin(x: f64, y: f64) -> f64 {
+    const S1: f64 = -1.666_666_666_666_663_243_48e-01;
+    const S2: f64 = 8.333_333_333_322_489_461_24e-03;
+    const S3: f64 = -1.984_126_982_985_794_931_34e-04;
+    const S4: f64 = 2.755_731_370_707_006_767_89e-06;
+    const S5: f64 = -2.505_076_025_340_686_341_95e-08;
+    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos(x + y) for |x| ≤ π/4, y the tail of x (musl `__cos`).
+// The constants are musl's, digit for digit (they round to the intended f64).
+#[allow(clippy::excessive_precision)]
+#[inline]
+fn kernel_cos(x: f64, y: f64) -> f64 {
+    const C1: f64 = 4.166_666_666_666_660_190_37e-02;
+    const C2: f64 = -1.388_888_888_887_410_957_49e-03;
+    const C3: f64 = 2.480_158_728_947_672_941_78e-05;
+    const C4: f64 = -2.755_731_435_139_066_330_35e-07;
+    const C5: f64 = 2.087_572_321_298_174_827_90e-09;
+    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+// atan(u) = u + u·z·P(z), z = u², for |u| ≤ tan(π/8): the coefficients of P (c0 … c10)
+// are a Chebyshev fit of (atan(√z) − √z)/(z·√z) on [0, tan²(π/8)] in 50-digit arithmetic
+// (mpmath's `chebyfit`, 11 terms; fit error 3.2e-17 on P, 2.3e-18 on atan), rounded to f64.
+const ATAN_P: [f64; 11] = [
+    -0.3333333333333333,
+    0.1999999999999552,
+    -0.14285714284666542,
+    0.11111111015256361,
+    -0.09090904578123903,
+    0.07692183190826087,
+    -0.06664511447381948,
+    0.0585814891280221,
+    -0.0508544973794026,
+    0.03923165829558719,
+    -0.01917688711906226,
+];
+/// tan(π/8): above it, atan(t) = π/4 + atan((t − 1)/(t + 1)).
+const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+/// π/4, π/2 and π as a double and the rounding remainder (value − double).
+const PI_4_HI: f64 = std::f64::consts::FRAC_PI_4;
+const PI_4_LO: f64 = 3.061_616_997_868_383e-17;
+const PI_2_HI: f64 = std::f64::consts::FRAC_PI_2;
+const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
+const PI_HI: f64 = std::f64::consts::PI;
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// `y.atan2(x)`: the angle is reduced to atan(t), t = min/max of |x| and |y| in [0, 1], with
+/// one division (t itself below tan(π/8), else (t − 1)/(t + 1) and π/4 added), then the
+/// octant is restored with the two-part constants above. Within 2 ulp of the standard
+/// library (test below); odd in `y` exactly (`atan2(−y, x) = −atan2(y, x)` bit for bit).
+#[inline]
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    // NaN fails `<`, so NaN, infinities and magnitudes where `num + den` below could
+    // overflow go to the library (two comparisons), as does (±0, ±0).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(ax < 1e300 && ay < 1e300) || (ax == 0.0 && ay == 0.0) {
+        return y.atan2(x);
+    }
+    let swapped = ay > ax;
+    let (num, den) = if swapped { (ax, ay) } else { (ay, ax) };
+    // a = atan(num / den) in [0, π/4].
+    let a = if num > TAN_PI_8 * den {
+        let u = (num - den) / (num + den);
+        PI_4_HI + (atan_tail(u) + PI_4_LO + u)
+    } else {
+        let u = num / den;
+        atan_tail(u) + u
+    };
+    let a = if swapped { (PI_2_HI - a) + PI_2_LO } else { a };
+    let a = if x < 0.0 { (PI_HI - a) + PI_LO } else { a };
+    if y.is_sign_negative() {
+        -a
+    } else {
+        a
+    }
+}
+
+/// atan(u) − u for |u| ≤ tan(π/8) (slightly beyond is fine: the fit degrades slowly).
+#[inline(always)]
+fn atan_tail(u: f64) -> f64 {
+    let z = u * u;
+    let w = z * z;
+    let p = &ATAN_P;
+    // Even and odd coefficients as two polynomials in z², for instruction-level parallelism.
+    let even = p[0] + w * (p[2] + w * (p[4] + w * (p[6] + w * (p[8] + w * p[10]))));
+    let odd = z * (p[1] + w * (p[3] + w * (p[5] + w * (p[7] + w * p[9]))));
+    u * z * (even + odd)
+}
+
+/// `x.acos()` for `x` in [−1, 1] as `atan2(√((1 − x)(1 + x)), x)`: the factored form keeps
+/// full relative precision of the sine near ±1, where `1 − x²` would cancel. Within 3 ulp
+/// of the standard library (test below). Outside
+/// [−1, 1] and for NaN it returns NaN, as the library does.
+#[inline]
+pub(crate) fn acos(x: f64) -> f64 {
+    if !(-1.0..=1.0).contains(&x) {
+        return f64::NAN;
+    }
+    atan2(((1.0 - x) * (1.0 + x)).sqrt(), x)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn fast_sin_cos_matches_the_standard_library() {
+        let mut worst: f64 = 0.0;
+        let n = 2_000_000;
+        for i in 0..=n {
+            let x = -40.0 + 80.0 * i as f64 / n as f64;
+            let (s, c) = super::sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        }
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            std::f64::consts::FRAC_PI_4,
+            1023.9,
+            1e6,
+            f64::NAN,
+        ] {
+            let (s, c) = super::sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                (s - s0).abs() <= 4.5e-16 && (c - c0).abs() <= 4.5e-16
+                    || (s0.is_nan() && s.is_nan()),
+                "{x}"
+            );
+        }
+        assert!(worst <= 4.5e-16, "worst sin/cos difference {worst:e}");
+    }
+
+    #[test]
+    fn floor_and_round_equal_the_library() {
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            2_251_799_813_685_247.5,
+            -2_251_799_813_685_247.5,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let random: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
+        let small: Vec<f64> = (0..100_000).map(|_| rng.range(-3.0, 3.0)).collect();
+        for x in special.into_iter().chain(random).chain(small) {
+            assert_eq!(super::floor(x), x.floor(), "floor {x}");
+            assert_eq!(super::round(x).to_bits(), x.round().to_bits(), "round {x}");
+        }
+        assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn rounding_and_quadrant_equal_the_library_round() {
+        let mut rng = crate::rng::SplitMix64::new(6);
+        let halves = (-2000..2000).map(|k| k as f64 + 0.5);
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1e-300,
+            -1e-300,
+            0.49999999999999994,
+            -0.49999999999999994,
+        ];
+        let random = (0..2_000_000).map(|_| rng.range(-700.0, 700.0));
+        for t in halves.chain(special).chain(random) {
+            let (n, q) = super::round_quadrant(t);
+            assert_eq!(n.to_bits(), t.round().to_bits(), "round {t}");
+            assert_eq!(q, (t.round() as i64 & 3) as u64, "quadrant {t}");
+        }
+    }
+
+    #[test]
+    fn fast_sin_cos_is_odd_bit_for_bit() {
+        let mut rng = crate::rng::SplitMix64::new(5);
+        for _ in 0..2_000_000 {
+            let x = rng.range(-1100.0, 1100.0);
+            let (s, c) = super::sin_cos(x);
+            let (sm, cm) = super::sin_cos(-x);
+            assert_eq!(
+                (sm.to_bits(), cm.to_bits()),
+                ((-s).to_bits(), c.to_bits()),
+                "{x}"
+            );
+        }
+    }
+
+    /// |a − b| in units in the last place of `b` (the library's value).
+    fn ulps(a: f64, b: f64) -> f64 {
+        if a == b || (a.is_nan() && b.is_nan()) {
+            return 0.0;
+        }
+        let m = b.abs();
+        let ulp = if m == 0.0 {
+            f64::from_bits(1)
+        } else {
+            f64::from_bits(m.to_bits() + 1) - m
+        };
+        (a - b).abs() / ulp
+    }
+
+    #[test]
+    fn fast_atan2_is_within_two_ulp_of_the_standard_library() {
+        let mut rng = crate::rng::SplitMix64::new(17);
+        let mut worst: (f64, f64, f64) = (0.0, 0.0, 0.0);
+        let mut check = |y: f64, x: f64| {
+            let (a, b) = (super::atan2(y, x), y.atan2(x));
+            let d = ulps(a, b);
+            assert!(
+                d <= 2.0,
+                "atan2({y:e}, {x:e}) = {a:e}, library {b:e}: {d} ulp"
+            );
+            // Odd in y, bit for bit (the UR solver relies on it for the elbow pair).
+            assert_eq!(
+                super::atan2(-y, x).to_bits(),
+                (-a).to_bits(),
+                "odd at ({y:e}, {x:e})"
+            );
+            if d > worst.0 {
+                worst = (d, y, x);
+            }
+        };
+        // Uniform in the square, the solvers' usual arguments.
+        for _ in 0..2_000_000 {
+            check(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+        }
+        // Magnitudes over the whole exponent range, both signs.
+        for _ in 0..1_000_000 {
+            let y = rng.range(-1.0, 1.0) * 10f64.powf(rng.range(-300.0, 300.0));
+            let x = rng.range(-1.0, 1.0) * 10f64.powf(rng.range(-300.0, 300.0));
+            check(y, x);
+        }
+        // Near the reduction's seams: |y/x| around tan(π/8) and 1, and near the axes.
+        for _ in 0..1_000_000 {
+            let x = rng.range(0.1, 10.0)
+                * if rng.range(-1.0, 1.0) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+            let seam = [super::TAN_PI_8, 1.0, 1.0 / super::TAN_PI_8, 1e-9, 1e9];
+            let k = (rng.range(0.0, 5.0) as usize).min(4);
+            let y = x.abs() * seam[k] * (1.0 + rng.range(-1e-6, 1e-6));
+            check(y, x);
+            check(x, y);
+        }
+        let special = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            1.0,
+            -1.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for y in special {
+            for x in special {
+                let (a, b) = (super::atan2(y, x), y.atan2(x));
+                assert!(
+                    ulps(a, b) <= 2.0,
+                    "atan2({y:e}, {x:e}) = {a:e}, library {b:e}"
+                );
+                assert_eq!(
+                    a.is_sign_negative(),
+                    b.is_sign_negative(),
+                    "sign of atan2({y}, {x})"
+                );
+            }
+        }
+        assert!(worst.0 <= 2.0, "worst atan2 {worst:?}");
+    }
+
+    #[test]
+    fn fast_acos_is_within_three_ulp_of_the_standard_library() {
+        let n = 2_000_000;
+        let mut worst: f64 = 0.0;
+        for i in 0..=n {
+            let x = -1.0 + 2.0 * i as f64 / n as f64;
+            worst = worst.max(ulps(super::acos(x), x.acos()));
+        }
+        // Near ±1, where the arc cosine is steep and the factored sine matters.
+        for k in 1..=52 {
+            let e = 2f64.powi(-k);
+            for x in [1.0 - e, -1.0 + e, 1.0 - 3.0 * e, -1.0 + 3.0 * e] {
+                worst = worst.max(ulps(super::acos(x), x.acos()));
+            }
+        }
+        for x in [1.0, -1.0, 0.0, -0.0] {
+            assert_eq!(super::acos(x), x.acos(), "acos({x})");
+        }
+        for x in [1.0 + f64::EPSILON, -2.0, f64::INFINITY, f64::NAN] {
+            assert!(super::acos(x).is_nan() && x.acos().is_nan(), "acos({x})");
+        }
+        // One ulp more than atan2: the rounding of the sine √((1 − x)(1 + x)) (the worst
+        // case seen, 3 ulp, is one argument near 0.9175 of the 2 million).
+        assert!(worst <= 3.0, "worst acos difference {worst} ulp");
+    }
+}

@@ -709,8 +709,15 @@ impl<'a> TaskVerifier<'a> {
             m.text = without_robot(&m.text, robot);
         }
         // The best misses: those that got farthest, then the smallest excess; the nearest
-        // of each kind (two different failures along the motions).
-        misses.sort_by(|a, b| a.rank.cmp(&b.rank).then(a.excess.total_cmp(&b.excess)));
+        // of each kind (two different failures along the motions). Excesses are compared
+        // in steps of FLAG_SNAP (1e-9 m or rad, what every IK solution is held to): samples
+        // that miss by the same amount (a yaw about a symmetric tool, say) keep their
+        // sampling order instead of being ordered by the IK's rounding noise.
+        let snap = robotc_geometry::ik::FLAG_SNAP;
+        misses.sort_by(|a, b| {
+            let (ea, eb) = ((a.excess / snap).round(), (b.excess / snap).round());
+            a.rank.cmp(&b.rank).then(ea.total_cmp(&eb))
+        });
         let mut shown: Vec<&Miss> = Vec::new();
         for m in &misses {
             let same_kind = shown.iter().filter(|s| s.rank == m.rank).count();

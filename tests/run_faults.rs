@@ -312,16 +312,10 @@ fn reactions_are_in_the_ir_and_refused_by_the_backends() {
             !dir.exists() || std::fs::read_dir(&dir).unwrap().next().is_none(),
             "{robot}: files written"
         );
-        if robot == "abb_irb140" {
-            // Retargeted to the IRB 140 the cell does not verify (the wrist hits the flange
-            // above the nut): refused before code generation.
-            assert!(err.contains("E0705"), "{robot}: {err}");
-        } else {
-            assert!(
-                err.contains("E0901")
-                    && err.contains("cannot express the failure reaction of `careful_screw`"),
-                "{robot}: {err}"
-            );
-        }
+        assert!(
+            err.contains("E0901")
+                && err.contains("cannot express the failure reaction of `careful_screw`"),
+            "{robot}: {err}"
+        );
     }
 }

@@ -55,9 +55,13 @@
     </collision>
   </link>
   <link name="wrist_link">
+    <!-- The tube ends where the axis-5 fork begins: its rounded end stops 65 mm short of
+         axis 5 (the tilt housing covers the fork), so the flange can swing through the
+         +-120 deg of axis 5 without touching it, as on the robot; it starts where it did,
+         clear of the lower arm when the elbow folds. -->
     <collision name="upper_arm_tube">
-      <origin xyz="0.265 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.055" length="0.13"/></geometry>
+      <origin xyz="0.23 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><capsule radius="0.055" length="0.06"/></geometry>
     </collision>
   </link>
   <link name="tilthouse_link">

@@ -208,6 +208,53 @@ fn self_collision_is_found_and_neighbours_are_skipped() {
 }
 
 #[test]
+fn the_irb140_wrist_bends_through_axis_5_without_touching_itself() {
+    // The robot's own wrist: the flange swings through the whole +-120 deg of axis 5 with
+    // the upper arm straight out, in any turn of axes 4 and 6. The forearm envelope once
+    // reached past axis 5 and made the flange "hit" it from 75 deg on.
+    let m = model("abb_irb140");
+    let world = CollisionWorld::new(&m);
+    for a4 in [-90.0f64, 0.0, 45.0, 180.0] {
+        for k in 0..=48 {
+            let a5 = -120.0 + 5.0 * k as f64;
+            for a6 in [0.0f64, 90.0] {
+                let q = [
+                    0.0,
+                    0.0,
+                    0.0,
+                    a4.to_radians(),
+                    a5.to_radians(),
+                    a6.to_radians(),
+                ];
+                assert_eq!(
+                    world.first_collision(&q, None, &[]).unwrap(),
+                    None,
+                    "axis 4 {a4} deg, axis 5 {a5} deg, axis 6 {a6} deg"
+                );
+            }
+        }
+    }
+    // Still a real envelope: over random configurations within the limits, the arm folds
+    // onto itself in some.
+    let lim: Vec<(f64, f64)> = m
+        .joints
+        .iter()
+        .map(|j| (j.limits.lower, j.limits.upper))
+        .collect();
+    let mut rng = robotc_geometry::rng::SplitMix64::new(7);
+    let contacts = (0..2000)
+        .filter(|_| {
+            let q: Vec<f64> = lim.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect();
+            world.first_collision(&q, None, &[]).unwrap().is_some()
+        })
+        .count();
+    assert!(
+        contacts > 20,
+        "{contacts} self-contacts in 2000 configurations"
+    );
+}
+
+#[test]
 fn tool_and_held_object_collide_too() {
     let m = model("abb_irb140");
     let tool = ToolModel::shipped("pneumatic_gripper").unwrap();

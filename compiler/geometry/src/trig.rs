@@ -65,6 +65,22 @@ pub(crate) fn floor(x: f64) -> f64 {
     }
 }
 
+/// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
+#[inline]
+pub(crate) fn ceil(x: f64) -> f64 {
+    -floor(-x) + 0.0
+}
+
+/// `ceil(x)` given `f = floor(x)`: the same value, without a second rounding.
+#[inline]
+pub(crate) fn ceil_from_floor(x: f64, f: f64) -> f64 {
+    if f == x {
+        f
+    } else {
+        f + 1.0
+    }
+}
+
 /// `t.round()`, bit for bit, without the library call ([`round_quadrant`] below 2⁵¹).
 #[inline]
 pub(crate) fn round(t: f64) -> f64 {
@@ -244,7 +260,7 @@ mod tests {
     }
 
     #[test]
-    fn floor_and_round_equal_the_library() {
+    fn floor_ceil_and_round_equal_the_library() {
         let mut rng = crate::rng::SplitMix64::new(3);
         let special = [
             0.0,
@@ -270,8 +286,16 @@ mod tests {
         for x in special.into_iter().chain(random).chain(small) {
             assert_eq!(super::floor(x), x.floor(), "floor {x}");
             assert_eq!(super::round(x).to_bits(), x.round().to_bits(), "round {x}");
+            assert_eq!(super::ceil(x), x.ceil(), "ceil {x}");
+            let f = super::floor(x);
+            assert_eq!(
+                super::ceil_from_floor(x, f),
+                super::ceil(x),
+                "ceil from floor {x}"
+            );
         }
         assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
+        assert!(super::ceil(f64::NAN).is_nan());
     }
 
     #[test]

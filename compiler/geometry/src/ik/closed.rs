@@ -4,7 +4,7 @@ use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable}
 use crate::kinematics::{mul3, mul3v, Frame, FrameTolerance, SharedFk};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
-use crate::trig::{self, floor};
+use crate::trig::{self, ceil, ceil_from_floor, floor};
 use nalgebra::{Matrix3, Translation3, UnitQuaternion, Vector3};
 use smallvec::SmallVec;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -350,22 +350,6 @@ fn nearest_representative_bounded(v: f64, lo: f64, hi: f64, to: f64) -> Option<f
             .into_iter()
             .min_by(|a, b| (a - to).abs().total_cmp(&(b - to).abs()))
     })
-}
-
-/// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
-#[inline]
-fn ceil(x: f64) -> f64 {
-    -floor(-x) + 0.0
-}
-
-/// `ceil(x)` given `f = floor(x)`: the same value, without a second rounding.
-#[inline]
-fn ceil_from_floor(x: f64, f: f64) -> f64 {
-    if f == x {
-        f
-    } else {
-        f + 1.0
-    }
 }
 
 /// Of the representatives `v + 2πk`, the one nearest `[lo, hi]`, and its distance outside.
@@ -778,33 +762,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn floor_and_ceil_match_the_library() {
-        let mut rng = crate::rng::SplitMix64::new(3);
-        let special = [
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.0,
-            -1.0,
-            1.0 - f64::EPSILON,
-            -1.0 + f64::EPSILON,
-            4_503_599_627_370_495.5,
-            -4_503_599_627_370_495.5,
-            4_503_599_627_370_496.0,
-            1e300,
-            -1e300,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        let random: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
-        let small: Vec<f64> = (0..100_000).map(|_| rng.range(-3.0, 3.0)).collect();
-        for x in special.into_iter().chain(random).chain(small) {
-            assert_eq!(floor(x), x.floor(), "floor {x}");
-            assert_eq!(ceil(x), x.ceil(), "ceil {x}");
-            assert_eq!(ceil_from_floor(x, floor(x)), ceil(x), "ceil from floor {x}");
-        }
-        assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
+    fn a_nan_value_has_no_representative() {
         assert_eq!(nearest_representative(f64::NAN, -3.0, 3.0, 0.0), None);
     }
 

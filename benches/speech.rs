@@ -13,77 +13,11 @@ use robotc::driver;
 use robotc_fusion::session::{Input, Session};
 use robotc_speech::decoder::{ModelPaths, Recogniser};
 use robotc_speech::dict::{dict_path, Dictionary};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 use std::time::Instant;
 
-fn run(cmd: &str, args: &[&str]) {
-    // sox in repeatable mode (`-R`): the same noise floor on every run, as in the tests.
-    let repeatable: &[&str] = if cmd == "sox" { &["-R"] } else { &[] };
-    let o = Command::new(cmd)
-        .args(repeatable)
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("`{cmd}` cannot run ({e}): apt-get install espeak-ng sox"));
-    assert!(
-        o.status.success(),
-        "{cmd}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-/// As tests/speech.rs: espeak-ng, 16 kHz mono, a faint noise floor under the speech and
-/// 0.4 s of it on both sides.
-fn synthesise(dir: &Path, name: &str, text: &str, voice: &str) -> PathBuf {
-    let p = |s: &str| dir.join(format!("{name}.{s}.wav")).display().to_string();
-    let (raw, speech, floor, mixed, pad, out) = (
-        p("raw"),
-        p("16k"),
-        p("floor"),
-        p("mixed"),
-        p("pad"),
-        p("out"),
-    );
-    run(
-        "espeak-ng",
-        &["-v", voice, "-s", "160", "-g", "2", "-w", &raw, text],
-    );
-    run(
-        "sox",
-        &[&raw, "-r", "16000", "-c", "1", "-b", "16", &speech],
-    );
-    let secs = format!(
-        "{:.3}",
-        robotc_speech::wav::read(Path::new(&speech))
-            .unwrap()
-            .seconds()
-    );
-    let noise = |path: &str, len: &str| {
-        run(
-            "sox",
-            &[
-                "-n",
-                "-r",
-                "16000",
-                "-c",
-                "1",
-                "-b",
-                "16",
-                path,
-                "synth",
-                len,
-                "whitenoise",
-                "vol",
-                "0.02",
-            ],
-        )
-    };
-    noise(&floor, &secs);
-    run("sox", &["-m", &speech, &floor, &mixed]);
-    noise(&pad, "0.4");
-    run("sox", &[&pad, &mixed, &pad, &out]);
-    PathBuf::from(out)
-}
+#[path = "../tests/speech/synth.rs"]
+mod synth;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -144,7 +78,7 @@ fn main() {
         for (k, s) in sentences.iter().enumerate() {
             let voice = voices[(k + round) % voices.len()];
             n += 1;
-            let wav = synthesise(&dir, &format!("b{n}"), s, voice);
+            let wav = synth::synthesise(&dir, &format!("b{n}"), s, voice, 160);
             let audio = robotc_speech::wav::read(&wav).unwrap();
             audio_total += audio.seconds();
             let id = format!("bench-{n}");

@@ -18,6 +18,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+#[path = "speech/synth.rs"]
+mod synth;
+use synth::synthesise;
+
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
 
 /// A test's scratch directory, removed when the test ends (passed or failed), unless
@@ -77,7 +81,6 @@ fn tool_stdin(cmd: &str, args: &[&str], input: &str, hint: &str) -> std::process
 
 const PYJSGF: &str = "pip install pyjsgf==1.9.0";
 const XMLLINT: &str = "apt-get install libxml2-utils";
-const SYNTH: &str = "apt-get install espeak-ng sox";
 
 /// Every shipped example and the REPL's test palette, and a `.3mg` grammar.
 fn programs() -> Vec<(PathBuf, Option<PathBuf>)> {
@@ -225,32 +228,11 @@ impl Fixture {
     /// anything but "not understood" (a command, a question, a refusal by the world, or
     /// waiting for a click).
     fn parser_takes(&mut self, sentence: &str) -> bool {
-        let scene = robotc_speech::scene_words(&self.program);
-        let world = World::initial(&self.program);
-        let cx = Context {
-            program: &self.program,
-            world: &world,
-            scene: &scene,
-            lexicon: &self.lexicon,
-        };
-        let ws: Vec<String> = sentence.split_whitespace().map(String::from).collect();
-        let text = sentences::to_parser_words(&self.sg, &ws).join(" ");
-        self.parser.reset();
-        let p = Perceived {
-            modality: "speech".into(),
-            readings: vec![Reading {
-                tokens: words(&text),
-                confidence: 1.0,
-            }],
-            utterance: None,
-        };
-        let o = self.parser.feed(0.0, &p, &cx);
-        self.parser.reset();
-        !matches!(o, Outcome::NotUnderstood(_))
+        !matches!(self.parser_outcome(sentence), Outcome::NotUnderstood(_))
     }
 
     /// What the parser makes of recognised words, from a fresh state.
-    fn parser_outcome(&mut self, sentence: &str) -> Option<Outcome> {
+    fn parser_outcome(&mut self, sentence: &str) -> Outcome {
         let scene = robotc_speech::scene_words(&self.program);
         let world = World::initial(&self.program);
         let cx = Context {
@@ -272,7 +254,7 @@ impl Fixture {
         };
         let o = self.parser.feed(0.0, &p, &cx);
         self.parser.reset();
-        Some(o)
+        o
     }
 
     fn jsgf_file(&self, dir: &Path) -> PathBuf {
@@ -402,68 +384,6 @@ fn sentence_sets_of_the_3mg_grammar_and_the_exported_jsgf_are_equal_on_samples()
 
 // --- synthetic speech ------------------------------------------------------------------
 
-/// espeak-ng at `speed` words per minute (20 ms between words), as 16 kHz mono 16-bit,
-/// with a faint noise floor (white noise at 2 % of full scale) under the speech and as
-/// 0.4 s of padding on both sides. Plain silence does worse: the model's cepstral mean
-/// and noise estimates need some signal.
-fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -> PathBuf {
-    let p = |s: &str| dir.join(format!("{name}.{s}.wav")).display().to_string();
-    let (raw, speech, floor, mixed, pad) = (p("raw"), p("16k"), p("floor"), p("mixed"), p("pad"));
-    let out = dir.join(format!("{name}.wav"));
-    // `-R`: sox's repeatable mode seeds its noise generator and dither with a fixed
-    // value, so the same sentence gives the same audio on every run (and the recogniser,
-    // being deterministic, the same words): without it the noise floor differs per run
-    // and a marginal utterance passes or fails by chance.
-    let sox = |args: &[&str]| {
-        let args: Vec<&str> = std::iter::once("-R").chain(args.iter().copied()).collect();
-        let args = args.as_slice();
-        let o = tool("sox", args, SYNTH);
-        assert!(
-            o.status.success(),
-            "sox {args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    };
-    let s = speed.to_string();
-    let o = tool(
-        "espeak-ng",
-        &["-v", voice, "-s", &s, "-g", "2", "-w", &raw, text],
-        SYNTH,
-    );
-    assert!(
-        o.status.success(),
-        "espeak-ng: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    sox(&[&raw, "-r", "16000", "-c", "1", "-b", "16", &speech]);
-    let secs = robotc_speech::wav::read(Path::new(&speech))
-        .unwrap()
-        .seconds();
-    let secs = format!("{secs:.3}");
-    let noise = |path: &str, len: &str| {
-        sox(&[
-            "-n",
-            "-r",
-            "16000",
-            "-c",
-            "1",
-            "-b",
-            "16",
-            path,
-            "synth",
-            len,
-            "whitenoise",
-            "vol",
-            "0.02",
-        ])
-    };
-    noise(&floor, &secs);
-    sox(&["-m", &speech, &floor, &mixed]);
-    noise(&pad, "0.4");
-    sox(&[&pad, &mixed, &pad, out.to_str().unwrap()]);
-    out
-}
-
 /// espeak-ng voices the 2015 US-English model hears well (docs/speech.md: its female
 /// variants come out at 35–75 % exact on the same sentences, and are not used).
 const VOICES: &[&str] = &["en-us", "en-us+m2", "en-us+m4"];
@@ -496,6 +416,20 @@ fn recogniser_for(f: &Fixture) -> Recogniser {
     Recogniser::new(&ModelPaths::locate(&dict_path(None)), &jsgf).expect("recogniser")
 }
 
+/// Synthesises `text` and decodes it as one file.
+fn hear(
+    rec: &mut Recogniser,
+    dir: &Path,
+    name: &str,
+    text: &str,
+    voice: &str,
+    speed: u32,
+) -> robotc_speech::decoder::Decoded {
+    let wav = synthesise(dir, name, text, voice, speed);
+    let audio = robotc_speech::wav::read(&wav).unwrap();
+    rec.decode(&audio.samples, audio.rate).unwrap()
+}
+
 // Measured 86/90 = 95.6 % exact (docs/speech.md, "Status", with the figures per voice
 // and speed); the decoder's settings were chosen on other sentences and speeds.
 #[test]
@@ -525,9 +459,7 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
                     n += 1;
                     by_voice[vi].1 += 1;
                     by_speed[si].1 += 1;
-                    let wav = synthesise(&dir, &format!("u{n}"), s, voice, *speed);
-                    let audio = robotc_speech::wav::read(&wav).unwrap();
-                    let d = rec.decode(&audio.samples, audio.rate).unwrap();
+                    let d = hear(&mut rec, &dir, &format!("u{n}"), s, voice, *speed);
                     // Partial results grow and end with the final one; words are timed.
                     if let Some(t) = &d.text {
                         assert_eq!(d.partials.last().map(|p| &p.text), Some(t));
@@ -608,9 +540,7 @@ fn out_of_grammar_speech_is_rejected_not_misheard() {
         assert!(!sentences::accepts(&f.sg, &ws));
         for voice in VOICES {
             n += 1;
-            let wav = synthesise(&dir, &format!("o{n}"), s, voice, 160);
-            let audio = robotc_speech::wav::read(&wav).unwrap();
-            let d = rec.decode(&audio.samples, audio.rate).unwrap();
+            let d = hear(&mut rec, &dir, &format!("o{n}"), s, voice, 160);
             eprintln!(
                 "margin {:5.1} unexplained {:.2} s  (outside) {s} [{voice}] -> {:?}",
                 d.margin_per_frame, d.unexplained_s, d.best
@@ -620,10 +550,9 @@ fn out_of_grammar_speech_is_rejected_not_misheard() {
                 continue;
             };
             // What the recogniser let through must not make a command.
-            if let Some(o) = f.parser_outcome(t) {
-                if matches!(o, Outcome::Command(_)) {
-                    commands.push(format!("\"{s}\" [{voice}] heard as \"{t}\": {o:?}"));
-                }
+            let o = f.parser_outcome(t);
+            if matches!(o, Outcome::Command(_)) {
+                commands.push(format!("\"{s}\" [{voice}] heard as \"{t}\": {o:?}"));
             }
         }
     }
@@ -702,9 +631,7 @@ fn development_speech_from_which_the_settings_were_chosen() {
             for voice in VOICES {
                 for speed in [130, 160, 190] {
                     n += 1;
-                    let wav = synthesise(&dir, &format!("d{n}"), s, voice, speed);
-                    let audio = robotc_speech::wav::read(&wav).unwrap();
-                    let d = rec.decode(&audio.samples, audio.rate).unwrap();
+                    let d = hear(&mut rec, &dir, &format!("d{n}"), s, voice, speed);
                     inside += 1;
                     inside_rejected += usize::from(d.text.is_none() && d.best.is_some());
                     exact += usize::from(d.text.as_deref() == Some(*s));
@@ -716,9 +643,7 @@ fn development_speech_from_which_the_settings_were_chosen() {
             for voice in VOICES {
                 for speed in [130, 190] {
                     n += 1;
-                    let wav = synthesise(&dir, &format!("d{n}"), s, voice, speed);
-                    let audio = robotc_speech::wav::read(&wav).unwrap();
-                    let d = rec.decode(&audio.samples, audio.rate).unwrap();
+                    let d = hear(&mut rec, &dir, &format!("d{n}"), s, voice, speed);
                     outside += 1;
                     outside_rejected += usize::from(d.text.is_none());
                 }

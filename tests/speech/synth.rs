@@ -1,0 +1,76 @@
+//! Synthetic speech for the speech tests and the speech benchmark (one recipe, so the
+//! benchmark decodes the same kind of audio the tests check). Included by both with
+//! `#[path]`; panics with the install hint when espeak-ng or sox is missing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SYNTH: &str = "apt-get install espeak-ng sox";
+
+fn tool(cmd: &str, args: &[&str]) -> std::process::Output {
+    match Command::new(cmd).args(args).output() {
+        Ok(o) => o,
+        Err(e) => panic!("`{cmd}` cannot run ({e}): {SYNTH}"),
+    }
+}
+
+/// espeak-ng at `speed` words per minute (20 ms between words), as 16 kHz mono 16-bit,
+/// with a faint noise floor (white noise at 2 % of full scale) under the speech and as
+/// 0.4 s of padding on both sides. Plain silence does worse: the model's cepstral mean
+/// and noise estimates need some signal.
+pub fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -> PathBuf {
+    let p = |s: &str| dir.join(format!("{name}.{s}.wav")).display().to_string();
+    let (raw, speech, floor, mixed, pad) = (p("raw"), p("16k"), p("floor"), p("mixed"), p("pad"));
+    let out = dir.join(format!("{name}.wav"));
+    // `-R`: sox's repeatable mode seeds its noise generator and dither with a fixed
+    // value, so the same sentence gives the same audio on every run (and the recogniser,
+    // being deterministic, the same words): without it the noise floor differs per run
+    // and a marginal utterance passes or fails by chance.
+    let sox = |args: &[&str]| {
+        let args: Vec<&str> = std::iter::once("-R").chain(args.iter().copied()).collect();
+        let args = args.as_slice();
+        let o = tool("sox", args);
+        assert!(
+            o.status.success(),
+            "sox {args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let s = speed.to_string();
+    let o = tool(
+        "espeak-ng",
+        &["-v", voice, "-s", &s, "-g", "2", "-w", &raw, text],
+    );
+    assert!(
+        o.status.success(),
+        "espeak-ng: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    sox(&[&raw, "-r", "16000", "-c", "1", "-b", "16", &speech]);
+    let secs = robotc_speech::wav::read(Path::new(&speech))
+        .unwrap()
+        .seconds();
+    let secs = format!("{secs:.3}");
+    let noise = |path: &str, len: &str| {
+        sox(&[
+            "-n",
+            "-r",
+            "16000",
+            "-c",
+            "1",
+            "-b",
+            "16",
+            path,
+            "synth",
+            len,
+            "whitenoise",
+            "vol",
+            "0.02",
+        ])
+    };
+    noise(&floor, &secs);
+    sox(&["-m", &speech, &floor, &mixed]);
+    noise(&pad, "0.4");
+    sox(&[&pad, &mixed, &pad, out.to_str().unwrap()]);
+    out
+}

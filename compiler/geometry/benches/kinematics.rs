@@ -18,14 +18,7 @@ fn random_targets(m: &RobotModel, n: usize, seed: u64) -> Vec<(Vec<f64>, Pose)> 
     let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
-            let q: Vec<f64> = m
-                .joints
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = j.limits.sampling_range();
-                    rng.range(lo, hi)
-                })
-                .collect();
+            let q = m.random_joints(&mut rng);
             let p = m.fk(&q).unwrap();
             (q, p)
         })

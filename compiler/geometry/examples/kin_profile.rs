@@ -17,14 +17,7 @@ fn random_targets(m: &RobotModel, n: usize, seed: u64) -> Vec<Pose> {
     let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
-            let q: Vec<f64> = m
-                .joints
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = j.limits.sampling_range();
-                    rng.range(lo, hi)
-                })
-                .collect();
+            let q = m.random_joints(&mut rng);
             m.fk(&q).unwrap()
         })
         .collect()

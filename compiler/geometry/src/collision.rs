@@ -863,14 +863,7 @@ mod tests {
             ];
             let (mut hits, mut clear) = (0, 0);
             for _ in 0..2000 {
-                let q: Vec<f64> = m
-                    .joints
-                    .iter()
-                    .map(|j| {
-                        let (lo, hi) = j.limits.sampling_range();
-                        rng.range(lo, hi)
-                    })
-                    .collect();
+                let q = m.random_joints(&mut rng);
                 let mut poses = Vec::new();
                 m.body_poses_into(&q, &mut poses);
                 let flange = poses[poses.len() - 1];

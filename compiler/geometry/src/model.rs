@@ -572,6 +572,18 @@ impl RobotModel {
         self.info.home_deg.iter().map(|d| d.to_radians()).collect()
     }
 
+    /// A uniform random configuration within the joints' sampling ranges
+    /// ([`JointLimits::sampling_range`]), deterministic for a given generator state.
+    pub fn random_joints(&self, rng: &mut crate::rng::SplitMix64) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = j.limits.sampling_range();
+                rng.range(lo, hi)
+            })
+            .collect()
+    }
+
     /// Whether every joint is within its limits (with `tol` of rounding).
     pub fn within_limits(&self, q: &[f64], tol: f64) -> bool {
         q.len() == self.dof()

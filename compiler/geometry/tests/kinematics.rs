@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{pose_error, random_config, reference, sample_count};
+use common::{pose_error, reference, sample_count};
 use robotc_geometry::ik::{format_limits, IkOptions, IkOutcome, Unreachable};
 use robotc_geometry::rng::SplitMix64;
 use robotc_geometry::{pose, Configuration, RobotModel};
@@ -58,7 +58,7 @@ fn forward_kinematics_agrees_with_independent_dh_models() {
         let mut rng = SplitMix64::new(11);
         let mut worst = (0.0f64, 0.0f64);
         for _ in 0..1000 {
-            let q = random_config(&m, &mut rng);
+            let q = m.random_joints(&mut rng);
             let (dp, da) = pose_error(&m.fk(&q).unwrap(), &dh.fk(&q));
             worst = (worst.0.max(dp), worst.1.max(da));
         }
@@ -83,7 +83,7 @@ fn closed_form_recovers_generator(name: &str, samples: usize) {
     let (mut recovered, mut tested) = (0, 0);
     let mut failures = Vec::new();
     while tested < samples {
-        let q = random_config(&m, &mut rng);
+        let q = m.random_joints(&mut rng);
         // At |sin θ5| → 0 the wrist axes 4 and 6 align and only their sum is defined: no
         // solver can recover the generator's split. Such poses are excluded (and rare).
         if q[4].sin().abs() < 1e-6 {
@@ -142,7 +142,7 @@ fn all_turns_lists_the_exact_generator_of_a_360_degree_robot() {
         ..IkOptions::default()
     };
     for _ in 0..50 {
-        let q = random_config(&m, &mut rng);
+        let q = m.random_joints(&mut rng);
         let out = m.ik(&m.fk(&q).unwrap(), &opts);
         assert!(
             out.solutions().iter().any(|s| s
@@ -222,7 +222,7 @@ fn numeric_solver_solves_the_iiwa() {
     };
     let mut solved = 0;
     for _ in 0..samples {
-        let q = random_config(&m, &mut rng);
+        let q = m.random_joints(&mut rng);
         let target = m.fk(&q).unwrap();
         if let IkOutcome::Solved { solutions } = m.ik(&target, &opts) {
             let s = &solutions[0];
@@ -246,7 +246,7 @@ fn numeric_solver_agrees_with_closed_form_on_the_ur5e() {
     let m = model("ur5e");
     let mut rng = SplitMix64::new(3);
     for _ in 0..100 {
-        let q = random_config(&m, &mut rng);
+        let q = m.random_joints(&mut rng);
         let target = m.fk(&q).unwrap();
         let numeric = m.ik_numeric(&target, &IkOptions::default());
         let s = numeric.best().expect("numeric solution");
@@ -451,7 +451,7 @@ fn jacobian_matches_finite_differences() {
         let m = model(name);
         let mut rng = SplitMix64::new(8);
         for _ in 0..20 {
-            let q = random_config(&m, &mut rng);
+            let q = m.random_joints(&mut rng);
             let j = m.jacobian(&q).unwrap();
             let p0 = m.fk(&q).unwrap();
             let h = 1e-6;
@@ -503,7 +503,7 @@ fn manipulability_thresholds_are_sane() {
         let m = model(name);
         let mut rng = SplitMix64::new(4);
         let mut v: Vec<f64> = (0..2000)
-            .map(|_| m.manipulability(&random_config(&m, &mut rng)).unwrap())
+            .map(|_| m.manipulability(&m.random_joints(&mut rng)).unwrap())
             .collect();
         v.sort_by(f64::total_cmp);
         let median = v[v.len() / 2];

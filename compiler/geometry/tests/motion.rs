@@ -236,15 +236,10 @@ fn the_irb140_wrist_bends_through_axis_5_without_touching_itself() {
     }
     // Still a real envelope: over random configurations within the limits, the arm folds
     // onto itself in some.
-    let lim: Vec<(f64, f64)> = m
-        .joints
-        .iter()
-        .map(|j| (j.limits.lower, j.limits.upper))
-        .collect();
     let mut rng = robotc_geometry::rng::SplitMix64::new(7);
     let contacts = (0..2000)
         .filter(|_| {
-            let q: Vec<f64> = lim.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect();
+            let q = m.random_joints(&mut rng);
             world.first_collision(&q, None, &[]).unwrap().is_some()
         })
         .count();

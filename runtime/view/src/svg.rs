@@ -628,15 +628,7 @@ mod tests {
             let view = robot_view(&setup);
             let mut rng = robotc_geometry::rng::SplitMix64::new(7);
             for _ in 0..20 {
-                let q: Vec<f64> = setup
-                    .model
-                    .joints
-                    .iter()
-                    .map(|j| {
-                        let (lo, hi) = j.limits.sampling_range();
-                        rng.range(lo, hi)
-                    })
-                    .collect();
+                let q = setup.model.random_joints(&mut rng);
                 let ours = body_poses(&view, &q);
                 let theirs = setup.model.body_poses(&q).unwrap();
                 assert_eq!(ours.len(), theirs.len());

@@ -37,14 +37,7 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
         let start: Vec<f64> = if attempt == 0 {
             clamp(model, &seed)
         } else {
-            model
-                .joints
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = j.limits.sampling_range();
-                    lo + (hi - lo) * rng.next_f64()
-                })
-                .collect()
+            model.random_joints(&mut rng)
         };
         let (q, its, err) = descend(model, &target, &start, &seed, opts, &mut ws, started);
         iterations += its;

@@ -143,21 +143,6 @@ pub fn pose_error(p: &robotc_geometry::Pose, m: &M4) -> (f64, f64) {
     (dp, s.atan2(c))
 }
 
-/// Deterministic uniform joint samples within the model's limits.
-pub fn random_config(
-    model: &robotc_geometry::RobotModel,
-    rng: &mut robotc_geometry::rng::SplitMix64,
-) -> Vec<f64> {
-    model
-        .joints
-        .iter()
-        .map(|j| {
-            let (lo, hi) = j.limits.sampling_range();
-            rng.range(lo, hi)
-        })
-        .collect()
-}
-
 /// How many samples a statistical test uses: `default` in a normal (debug) run, or the
 /// value of `ROBOTC_IK_SAMPLES` (the full 10 000-pose runs in release).
 pub fn sample_count(default: usize) -> usize {

@@ -22,12 +22,9 @@ fn emit(diags: &[Diagnostic], map: &robotc_diagnostics::SourceMap, color: bool) 
 }
 
 pub fn build_main(a: &BuildArgs) -> i32 {
-    let loaded = match driver::load(&[a.file.to_path_buf()]) {
+    let loaded = match driver::load_or_exit(&[a.file.to_path_buf()]) {
         Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: cannot read `{}`: {}", e.path.display(), e.message);
-            return 2;
-        }
+        Err(code) => return code,
     };
     let c = driver::check_for_robot(&loaded, a.task, a.robot);
     if let Some(t) = a.task {

@@ -21,6 +21,35 @@ pub struct IoError {
     pub message: String,
 }
 
+impl IoError {
+    /// The exit status of a command whose input cannot be read.
+    pub const EXIT: i32 = 2;
+
+    /// Says so on standard error (`error: cannot read …`) and gives the exit status.
+    pub fn report(&self) -> i32 {
+        eprintln!("error: {self}");
+        Self::EXIT
+    }
+}
+
+impl std::fmt::Display for IoError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cannot read `{}`: {}", self.path.display(), self.message)
+    }
+}
+
+/// [`load`] for a command: an unreadable root is reported on standard error, and the
+/// error is the exit status (2).
+pub fn load_or_exit(paths: &[PathBuf]) -> Result<Loaded, i32> {
+    load(paths).map_err(|e| e.report())
+}
+
+/// Colour in human diagnostics: only on a terminal, and never when `NO_COLOR` is set.
+pub fn use_color() -> bool {
+    use std::io::IsTerminal;
+    std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()) && std::io::stderr().is_terminal()
+}
+
 /// Turns bytes into text, reporting invalid UTF-8 at the first bad byte.
 pub fn decode(bytes: &[u8]) -> (String, Option<usize>) {
     match std::str::from_utf8(bytes) {

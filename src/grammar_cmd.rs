@@ -73,12 +73,9 @@ pub fn load_dictionary(flag: Option<&Path>) -> Result<robotc_speech::dict::Dicti
 }
 
 pub fn export_main(a: &ExportArgs) -> i32 {
-    let loaded = match driver::load(&[a.file.to_path_buf()]) {
+    let loaded = match driver::load_or_exit(&[a.file.to_path_buf()]) {
         Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: cannot read `{}`: {}", e.path.display(), e.message);
-            return 2;
-        }
+        Err(code) => return code,
     };
     let c = driver::check_symbolic(&loaded, None);
     let mut map = loaded.map;

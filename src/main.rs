@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use robotc::driver;
 use robotc_diagnostics::{render_human, to_json};
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 mod audio;
@@ -295,16 +295,7 @@ fn main() {
     std::process::exit(code);
 }
 
-fn use_color() -> bool {
-    std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()) && std::io::stderr().is_terminal()
-}
-
-fn load(files: &[PathBuf]) -> Result<driver::Loaded, i32> {
-    driver::load(files).map_err(|e| {
-        eprintln!("error: cannot read `{}`: {}", e.path.display(), e.message);
-        2
-    })
-}
+use driver::{load_or_exit as load, use_color};
 
 fn check(files: &[PathBuf], format: DiagFormat, robot: Option<&str>) -> i32 {
     let loaded = match load(files) {

@@ -117,8 +117,7 @@ pub fn build_doc(
 
 /// Builds the preview of a file.
 pub fn build(a: &PreviewArgs) -> Result<Built, String> {
-    let loaded = driver::load(&[a.file.to_path_buf()])
-        .map_err(|e| format!("cannot read `{}`: {}", e.path.display(), e.message))?;
+    let loaded = driver::load(&[a.file.to_path_buf()]).map_err(|e| e.to_string())?;
     let title = a.file.display().to_string();
     let (doc, diags) = build_doc(&loaded, &title, a.task, a.robot)?;
     let text = match a.format {

@@ -27,15 +27,11 @@ pub fn repl_main(
     world_out: Option<&Path>,
     speech: crate::audio::Options,
 ) -> i32 {
-    let loaded = match driver::load(&[file.to_path_buf()]) {
+    let loaded = match driver::load_or_exit(&[file.to_path_buf()]) {
         Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: cannot read `{}`: {}", e.path.display(), e.message);
-            return 2;
-        }
+        Err(code) => return code,
     };
-    let color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
-        && std::io::stderr().is_terminal();
+    let color = driver::use_color();
     let c = driver::check_symbolic(&loaded, None);
     if !c.diagnostics.is_empty() {
         let _ = anstream::stderr()

@@ -720,12 +720,9 @@ fn connection(mut stream: TcpStream, guard: &Guard, tx: &mpsc::Sender<Msg>) {
 }
 
 pub fn serve_main(a: &ServeArgs) -> i32 {
-    let loaded = match driver::load(&[a.file.to_path_buf()]) {
+    let loaded = match driver::load_or_exit(&[a.file.to_path_buf()]) {
         Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: cannot read `{}`: {}", e.path.display(), e.message);
-            return 2;
-        }
+        Err(code) => return code,
     };
     let c = driver::check_symbolic(&loaded, None);
     if !c.diagnostics.is_empty() {

@@ -2,16 +2,9 @@
 //! errors, and that nothing partial is ever written.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn robotc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::robotc;
 
 fn fresh_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("robotc-build-{}-{name}", std::process::id()));

@@ -1,15 +1,7 @@
 //! End-to-end behaviour of the binary: exit codes, formats, colour.
 
-use std::process::Command;
-
-fn robotc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::robotc;
 
 fn write(name: &str, text: &[u8]) -> String {
     let dir = std::env::temp_dir().join(format!("robotc-cli-{}", std::process::id()));

@@ -6,16 +6,9 @@
 use robotc_codegen::HeldLoad;
 use robotc_geometry::rng::SplitMix64;
 use robotc_geometry::Primitive;
-use std::process::Command;
 
-fn robotc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::robotc;
 
 fn built(robot: &str, suffix: &str) -> String {
     let dir = std::env::temp_dir().join(format!("robotc-payload-{}-{robot}", std::process::id()));

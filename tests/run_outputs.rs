@@ -3,16 +3,9 @@
 //! compiler; `--realtime` on a tiny program.
 
 use robotc_runtime::{simulate, Collect, Faults, Setup, SourceLoc};
-use std::process::Command;
 
-fn robotc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::robotc;
 
 fn temp(name: &str) -> String {
     let dir = std::env::temp_dir().join(format!("robotc-run-outputs-{}", std::process::id()));

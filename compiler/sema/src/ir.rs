@@ -227,6 +227,73 @@ pub struct MotionNode {
     pub solution: Option<Box<Solution>>,
 }
 
+/// A step's motion nodes, shared between steps: the nodes a skill call expands to depend
+/// only on the skill and its arguments, so the lowerer gives every step that calls the same
+/// skill with the same arguments one list (a long program repeats a few calls many times).
+/// It reads as a slice and serializes as one; geometric verification, which writes each
+/// node's solution, first takes the step's own copy with [`Motions::make_mut`].
+#[derive(Clone, Default)]
+pub struct Motions(Arc<[MotionNode]>);
+
+impl Motions {
+    /// The nodes to write, unshared from other steps first (copied if another step has
+    /// them too).
+    pub fn make_mut(&mut self) -> &mut [MotionNode] {
+        Arc::make_mut(&mut self.0)
+    }
+
+    /// Keeps the first `n` nodes.
+    pub fn truncate(&mut self, n: usize) {
+        if n < self.0.len() {
+            self.0 = self.0[..n].iter().cloned().collect();
+        }
+    }
+
+    /// Whether `self` and `other` are the same list (not a copy of it).
+    pub fn shares(&self, other: &Motions) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl std::ops::Deref for Motions {
+    type Target = [MotionNode];
+    fn deref(&self) -> &[MotionNode] {
+        &self.0
+    }
+}
+
+impl<'a> IntoIterator for &'a Motions {
+    type Item = &'a MotionNode;
+    type IntoIter = std::slice::Iter<'a, MotionNode>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl FromIterator<MotionNode> for Motions {
+    fn from_iter<I: IntoIterator<Item = MotionNode>>(it: I) -> Self {
+        Motions(it.into_iter().collect())
+    }
+}
+
+impl From<Vec<MotionNode>> for Motions {
+    fn from(v: Vec<MotionNode>) -> Self {
+        Motions(v.into())
+    }
+}
+
+impl std::fmt::Debug for Motions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.0.iter()).finish()
+    }
+}
+
+impl Serialize for Motions {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
 /// What the robot does when a skill of the step fails at run time (`on failure …` in
 /// the skill): motions without targets, run from wherever the failure left it, before the
 /// program stops. Not verified in advance (the state is not known); the interpreter checks
@@ -289,7 +356,7 @@ pub struct Step {
     pub rejected: Vec<RejectedChoice>,
     pub pre: Arc<World>,
     pub post: Arc<World>,
-    pub motions: Vec<MotionNode>,
+    pub motions: Motions,
     /// A goal-region placement chosen by geometric verification: the object's pose there.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub region_choice: Option<PoseRecord>,

@@ -27,8 +27,13 @@ pub struct Lowerer<'a> {
     skill_names: Vec<Name>,
     /// Each object's default grasp (its first, or `top`).
     default_grasps: Vec<Name>,
-    /// How many motions the last call of each skill produced: the next step's capacity.
-    motion_hint: Vec<usize>,
+    /// The motion list of every skill call made so far, by [`motion_key`] (skill and
+    /// arguments, which are all a call's motions depend on): a repeated call shares it
+    /// and does not expand its motions again.
+    motion_lists: HashMap<Box<[u64]>, Motions, foldhash::fast::FixedState>,
+    /// The key of the call being lowered, and the nodes of a call not seen before.
+    key_buf: Vec<u64>,
+    motion_buf: Vec<MotionNode>,
     /// Argument lists of nested skill calls, reused so expanding a call does not allocate.
     value_pool: Vec<Vec<Value>>,
     /// The argument buffers of [`Lowerer::call`], reused from call to call.
@@ -104,6 +109,23 @@ impl<'a> NameIndex<'a> {
     }
 }
 
+/// The key of a skill call's motion list: the skill and each argument's value, bit for
+/// bit (a quantity's dimension and the bits of its SI value).
+fn motion_key(sid: SkillId, args: &[Value], key: &mut Vec<u64>) {
+    key.clear();
+    key.push(sid as u64);
+    for a in args {
+        let (tag, payload) = match a {
+            Value::Object(o) => (0, *o as u64),
+            Value::Slot(s) => (1, *s as u64),
+            Value::Region(r) => (2, *r as u64),
+            Value::Quantity(x, d) => (3 + *d as u64, x.to_bits()),
+        };
+        key.push(tag);
+        key.push(payload);
+    }
+}
+
 /// An argument before type checking.
 #[derive(Clone, Debug)]
 enum ArgVal {
@@ -130,7 +152,9 @@ impl<'a> Lowerer<'a> {
                 .iter()
                 .map(|o| Name::from(o.props.grasps.first().map_or("top", |g| g.name.as_str())))
                 .collect(),
-            motion_hint: vec![0; p.skills.len()],
+            motion_lists: HashMap::default(),
+            key_buf: Vec::new(),
+            motion_buf: Vec::new(),
             value_pool: Vec::new(),
             vals_buf: Vec::new(),
             args_buf: Vec::new(),
@@ -639,17 +663,39 @@ impl<'a> Lowerer<'a> {
         self.args_buf = args_v;
         self.vals_buf = vals;
         let pre = world.clone();
-        let mut motions = Vec::with_capacity(self.motion_hint[sid]);
+        let mut key = std::mem::take(&mut self.key_buf);
+        motion_key(sid, &args, &mut key);
+        let known = self.motion_lists.get(&key[..]).cloned();
+        let mut buf = std::mem::take(&mut self.motion_buf);
+        buf.clear();
         let mut w = (**world).clone();
         let p = self.p;
         self.stack.push(Cow::Borrowed(&p.skills[sid].name));
         self.reactions.clear();
-        let done = self.run_skill(sid, &args, c.span, &mut w, &mut motions);
+        // A known call's conditions and effects are still run (they depend on the
+        // world); only its motions are not built again.
+        let done = self.run_skill(
+            sid,
+            &args,
+            c.span,
+            &mut w,
+            known.is_none().then_some(&mut buf),
+        );
         self.stack.pop();
-        self.motion_hint[sid] = motions.len();
         let reactions = std::mem::take(&mut self.reactions);
         let post = Arc::new(w);
         *world = post.clone();
+        let motions = match known {
+            Some(m) => m,
+            None if done => {
+                let m: Motions = buf.drain(..).collect();
+                self.motion_lists.insert(key.as_slice().into(), m.clone());
+                m
+            }
+            None => Motions::default(),
+        };
+        self.key_buf = key;
+        self.motion_buf = buf;
         if !done {
             return;
         }
@@ -838,9 +884,8 @@ impl<'a> Lowerer<'a> {
             // Composite skills: the candidate must get through the whole body.
             let mut w = world.clone();
             let mark = self.diags.len();
-            let mut sink = Vec::new();
             self.stack.push(Cow::Borrowed(&skill.name));
-            let ok = self.run_skill(sid, &trial, span, &mut w, &mut sink);
+            let ok = self.run_skill(sid, &trial, span, &mut w, None);
             self.stack.pop();
             let why: Vec<String> = self.diags.drain(mark..).map(|d| d.message).collect();
             if ok {
@@ -896,7 +941,7 @@ impl<'a> Lowerer<'a> {
         args: &[Value],
         call: Span,
         w: &mut World,
-        motions: &mut Vec<MotionNode>,
+        mut motions: Option<&mut Vec<MotionNode>>,
     ) -> bool {
         let skill = &self.p.skills[sid];
         for c in &skill.requires {
@@ -940,6 +985,9 @@ impl<'a> Lowerer<'a> {
         for st in &skill.body {
             match st {
                 SkillStmt::Primitive(p, span) => {
+                    let Some(motions) = motions.as_deref_mut() else {
+                        continue;
+                    };
                     if let Some(m) = self.motion(p, args) {
                         motions.push(MotionNode {
                             motion: m,
@@ -972,7 +1020,7 @@ impl<'a> Lowerer<'a> {
                         return false;
                     }
                     self.stack.push(Cow::Borrowed(&self.p.skills[*callee].name));
-                    let ok = self.run_skill(*callee, &sub, call, w, motions);
+                    let ok = self.run_skill(*callee, &sub, call, w, motions.as_deref_mut());
                     self.stack.pop();
                     self.value_pool.push(sub);
                     if !ok {

@@ -296,7 +296,7 @@ impl<'a> TaskVerifier<'a> {
             };
             let sol = self.motion(&node.motion, &describe, involved, region_pose);
             match sol {
-                Ok(sol) => step.motions[index].solution = sol.map(Box::new),
+                Ok(sol) => step.motions.make_mut()[index].solution = sol.map(Box::new),
                 Err(mut f) => {
                     let node = &step.motions[index];
                     f.notes.push(format!(
@@ -304,7 +304,7 @@ impl<'a> TaskVerifier<'a> {
                         robotc_sema::print::motion(self.p, &node.motion),
                         node.skill
                     ));
-                    for m in &mut step.motions[index..] {
+                    for m in &mut step.motions.make_mut()[index..] {
                         m.solution = None;
                     }
                     return Err(StepFailure {

@@ -9,6 +9,7 @@
 use crate::ast::IdentName;
 use logos::Logos;
 use robotc_diagnostics::{registry as codes, Diagnostic, FileId, Span};
+use std::collections::VecDeque;
 
 /// Deepest nesting of brackets, parentheses and braces the compiler accepts.
 pub const MAX_DEPTH: usize = 64;
@@ -240,55 +241,236 @@ pub type Spanned = (usize, Tok, usize);
 
 /// Lexes `text`, appending lexical diagnostics to `diags`.
 pub fn lex(text: &str, file: FileId, diags: &mut Vec<Diagnostic>) -> Vec<Spanned> {
-    // About one token per five bytes of source in typical programs: sized once instead of
-    // growing (and copying) the whole buffer as it fills.
-    let mut raw: Vec<(usize, Raw, usize)> = Vec::with_capacity(text.len() / 5 + 16);
-    let mut lexer = Raw::lexer(text);
-    while let Some(result) = lexer.next() {
-        let r = lexer.span();
-        let span = Span::new(file, r.start, r.end);
-        match result {
-            Ok(tok) => raw.push((r.start, tok, r.end)),
-            Err(LexError::UnterminatedComment) => diags.push(
-                Diagnostic::error(
-                    codes::UNTERMINATED_COMMENT,
-                    "block comment is never closed",
-                    Span::new(file, r.start, r.start + 2),
-                )
-                .with_primary_message("this `/*` has no matching `*/`")
-                .with_help("close the comment with `*/`"),
-            ),
-            Err(LexError::UnknownCharacter) => {
-                let ch = text[r.start..].chars().next().unwrap_or('?');
-                let shown = if ch.is_control() || ch == '\u{FFFD}' {
-                    format!("U+{:04X}", ch as u32)
-                } else {
-                    format!("`{ch}`")
-                };
-                // Merge a run of bad characters into one diagnostic.
-                if let Some(last) = diags.last_mut() {
-                    let prev = last.primary_span();
-                    if last.code == codes::UNKNOWN_CHARACTER
-                        && prev.file == file
-                        && prev.end as usize == r.start
-                    {
-                        last.labels[0].span.end = r.end as u32;
-                        continue;
-                    }
-                }
-                diags.push(
+    let mut tokens = Tokens::new(text, file);
+    let out = tokens.by_ref().collect();
+    tokens.finish(diags);
+    out
+}
+
+/// The token stream of a text, made as it is read (the parser pulls it, so no buffer of
+/// the whole file's tokens is built): logos' raw tokens, then the separator pass, with
+/// the few raw tokens it looks ahead at kept in a queue. Its diagnostics come out of
+/// [`Tokens::finish`], the raw pass's first, as if the two passes ran one after the other.
+pub struct Tokens<'t> {
+    text: &'t str,
+    file: FileId,
+    raw: logos::Lexer<'t, Raw>,
+    /// Raw tokens read but not yet used: a line end looks at the next line's first token,
+    /// a unit word at a following `/ word`.
+    ahead: VecDeque<(usize, Raw, usize)>,
+    /// Open brackets and parentheses suppress statement ends; braces do not.
+    stack: Vec<Raw>,
+    /// > 0 while dropping tokens nested too deep.
+    skip_depth: usize,
+    reported_depth: bool,
+    /// The last token produced: whether a line end after it ends a statement, whether it
+    /// is a number or a `]` (a unit word may follow), and where it ends.
+    last: Option<(bool, bool, usize)>,
+    /// A token to produce next: the `}` after the `;` it implies.
+    queued: Option<Spanned>,
+    raw_diags: Vec<Diagnostic>,
+    diags: Vec<Diagnostic>,
+}
+
+impl<'t> Tokens<'t> {
+    pub fn new(text: &'t str, file: FileId) -> Self {
+        Tokens {
+            text,
+            file,
+            raw: Raw::lexer(text),
+            ahead: VecDeque::new(),
+            stack: Vec::new(),
+            skip_depth: 0,
+            reported_depth: false,
+            last: None,
+            queued: None,
+            raw_diags: Vec::new(),
+            diags: Vec::new(),
+        }
+    }
+
+    /// Reads the rest of the text (a parser may stop early) and appends the lexical
+    /// diagnostics to `diags`.
+    pub fn finish(mut self, diags: &mut Vec<Diagnostic>) {
+        for _ in self.by_ref() {}
+        diags.append(&mut self.raw_diags);
+        diags.append(&mut self.diags);
+    }
+
+    /// The next raw token from logos; characters that start no token and unclosed
+    /// comments become diagnostics.
+    fn pull(&mut self) -> Option<(usize, Raw, usize)> {
+        loop {
+            let result = self.raw.next()?;
+            let r = self.raw.span();
+            let file = self.file;
+            match result {
+                Ok(tok) => return Some((r.start, tok, r.end)),
+                Err(LexError::UnterminatedComment) => self.raw_diags.push(
                     Diagnostic::error(
-                        codes::UNKNOWN_CHARACTER,
-                        format!("unexpected character {shown}"),
-                        span,
+                        codes::UNTERMINATED_COMMENT,
+                        "block comment is never closed",
+                        Span::new(file, r.start, r.start + 2),
                     )
-                    .with_primary_message("no token starts with this")
-                    .with_help("remove it, or put it inside a string"),
-                );
+                    .with_primary_message("this `/*` has no matching `*/`")
+                    .with_help("close the comment with `*/`"),
+                ),
+                Err(LexError::UnknownCharacter) => {
+                    let ch = self.text[r.start..].chars().next().unwrap_or('?');
+                    let shown = if ch.is_control() || ch == '\u{FFFD}' {
+                        format!("U+{:04X}", ch as u32)
+                    } else {
+                        format!("`{ch}`")
+                    };
+                    // Merge a run of bad characters into one diagnostic.
+                    if let Some(last) = self.raw_diags.last_mut() {
+                        let prev = last.primary_span();
+                        if last.code == codes::UNKNOWN_CHARACTER
+                            && prev.file == file
+                            && prev.end as usize == r.start
+                        {
+                            last.labels[0].span.end = r.end as u32;
+                            continue;
+                        }
+                    }
+                    self.raw_diags.push(
+                        Diagnostic::error(
+                            codes::UNKNOWN_CHARACTER,
+                            format!("unexpected character {shown}"),
+                            Span::new(file, r.start, r.end),
+                        )
+                        .with_primary_message("no token starts with this")
+                        .with_help("remove it, or put it inside a string"),
+                    );
+                }
             }
         }
     }
-    separate(text, file, raw, diags)
+
+    fn next_raw(&mut self) -> Option<(usize, Raw, usize)> {
+        self.ahead.pop_front().or_else(|| self.pull())
+    }
+
+    /// The `k`-th raw token after the ones used so far.
+    fn peek_raw(&mut self, k: usize) -> Option<&(usize, Raw, usize)> {
+        while self.ahead.len() <= k {
+            let t = self.pull()?;
+            self.ahead.push_back(t);
+        }
+        self.ahead.get(k)
+    }
+
+    /// The first raw token ahead that is not a line end.
+    fn peek_past_newlines(&mut self) -> Option<&(usize, Raw, usize)> {
+        let mut k = 0;
+        loop {
+            if self.peek_raw(k)?.1 != Raw::Newline {
+                return self.ahead.get(k);
+            }
+            k += 1;
+        }
+    }
+
+    fn emit(&mut self, t: Spanned) -> Option<Spanned> {
+        self.last = Some((
+            ends_statement(&t.1),
+            matches!(t.1, Tok::Number(_) | Tok::RBracket),
+            t.2,
+        ));
+        Some(t)
+    }
+}
+
+impl Iterator for Tokens<'_> {
+    type Item = Spanned;
+
+    fn next(&mut self) -> Option<Spanned> {
+        if let Some(t) = self.queued.take() {
+            return self.emit(t);
+        }
+        loop {
+            let (start, r, end) = self.next_raw()?;
+            if self.skip_depth > 0 {
+                match r {
+                    Raw::LBrace | Raw::LParen | Raw::LBracket => self.skip_depth += 1,
+                    Raw::RBrace | Raw::RParen | Raw::RBracket => self.skip_depth -= 1,
+                    _ => {}
+                }
+                continue;
+            }
+            let last_ends = self.last.is_some_and(|l| l.0);
+            let mut semi_first = false;
+            match r {
+                Raw::Newline => {
+                    let in_parens = matches!(self.stack.last(), Some(Raw::LParen | Raw::LBracket));
+                    if in_parens || !last_ends {
+                        continue;
+                    }
+                    let text = self.text;
+                    let next_continues = self.peek_past_newlines().is_some_and(|(s, t, e)| {
+                        continues_line(t)
+                            || (*t == Raw::Ident && matches!(&text[*s..*e], "and" | "or"))
+                    });
+                    if next_continues {
+                        continue;
+                    }
+                    return self.emit((start, Tok::Semi, start));
+                }
+                Raw::LBrace | Raw::LParen | Raw::LBracket => {
+                    if self.stack.len() >= MAX_DEPTH {
+                        if !self.reported_depth {
+                            self.diags.push(
+                                Diagnostic::error(
+                                    codes::TOO_DEEP,
+                                    format!("nesting is deeper than {MAX_DEPTH} levels"),
+                                    Span::new(self.file, start, end),
+                                )
+                                .with_primary_message("too deep from here on")
+                                .with_help("check that every bracket is closed"),
+                            );
+                            self.reported_depth = true;
+                        }
+                        self.skip_depth = 1;
+                        continue;
+                    }
+                    self.stack.push(r.clone());
+                }
+                Raw::RBrace | Raw::RParen | Raw::RBracket => {
+                    self.stack.pop();
+                    // `{ mass 60 g }` on one line: the last statement ends at the brace.
+                    semi_first = r == Raw::RBrace && last_ends;
+                }
+                _ => {}
+            }
+            let Some(tok) = convert(self.text, self.file, start, &r, end, &mut self.diags) else {
+                continue;
+            };
+            if semi_first {
+                self.queued = Some((start, tok, end));
+                return self.emit((start, Tok::Semi, start));
+            }
+            // A known unit word right after a number or a vector is a unit; `mm / s` joins.
+            if let Tok::Ident(word) = &tok {
+                if let Some((_, true, prev_end)) = self.last {
+                    if is_unit_position(word, self.text, prev_end, start) {
+                        let mut unit = word.clone();
+                        let mut end = end;
+                        let slash = matches!(self.peek_raw(0), Some((_, Raw::Slash, _)));
+                        if slash {
+                            if let Some(&(s2, Raw::Ident, e2)) = self.peek_raw(1) {
+                                unit = IdentName::new(&format!("{unit}/{}", &self.text[s2..e2]));
+                                end = e2;
+                                self.ahead.pop_front();
+                                self.ahead.pop_front();
+                            }
+                        }
+                        return self.emit((start, Tok::Unit(unit), end));
+                    }
+                }
+            }
+            return self.emit((start, tok, end));
+        }
+    }
 }
 
 fn convert(
@@ -414,105 +596,6 @@ fn ends_statement(t: &Tok) -> bool {
 /// Whether a line starting with this token continues the previous one.
 fn continues_line(t: &Raw) -> bool {
     matches!(t, Raw::Pipe | Raw::FatArrow | Raw::Dot | Raw::DotDot)
-}
-
-fn separate(
-    text: &str,
-    file: FileId,
-    raw: Vec<(usize, Raw, usize)>,
-    diags: &mut Vec<Diagnostic>,
-) -> Vec<Spanned> {
-    let mut out: Vec<Spanned> = Vec::with_capacity(raw.len());
-    // Open brackets and parentheses suppress statement ends; braces do not.
-    let mut stack: Vec<Raw> = Vec::new();
-    let mut skip_depth: usize = 0; // > 0 while dropping tokens nested too deep
-    let mut reported_depth = false;
-    let mut i = 0;
-    while i < raw.len() {
-        let (start, ref r, end) = raw[i];
-        i += 1;
-        if skip_depth > 0 {
-            match r {
-                Raw::LBrace | Raw::LParen | Raw::LBracket => skip_depth += 1,
-                Raw::RBrace | Raw::RParen | Raw::RBracket => skip_depth -= 1,
-                _ => {}
-            }
-            continue;
-        }
-        match r {
-            Raw::Newline => {
-                let in_parens = matches!(stack.last(), Some(Raw::LParen | Raw::LBracket));
-                let last_ends = out.last().is_some_and(|(_, t, _)| ends_statement(t));
-                let next = raw[i..].iter().find(|(_, t, _)| *t != Raw::Newline);
-                let next_continues = next.is_some_and(|(s, t, e)| {
-                    continues_line(t) || (*t == Raw::Ident && matches!(&text[*s..*e], "and" | "or"))
-                });
-                if !in_parens && last_ends && !next_continues {
-                    out.push((start, Tok::Semi, start));
-                }
-                continue;
-            }
-            Raw::LBrace | Raw::LParen | Raw::LBracket => {
-                if stack.len() >= MAX_DEPTH {
-                    if !reported_depth {
-                        diags.push(
-                            Diagnostic::error(
-                                codes::TOO_DEEP,
-                                format!("nesting is deeper than {MAX_DEPTH} levels"),
-                                Span::new(file, start, end),
-                            )
-                            .with_primary_message("too deep from here on")
-                            .with_help("check that every bracket is closed"),
-                        );
-                        reported_depth = true;
-                    }
-                    skip_depth = 1;
-                    continue;
-                }
-                stack.push(r.clone());
-            }
-            Raw::RBrace | Raw::RParen | Raw::RBracket => {
-                stack.pop();
-                // `{ mass 60 g }` on one line: the last statement ends at the brace.
-                if *r == Raw::RBrace && out.last().is_some_and(|(_, t, _)| ends_statement(t)) {
-                    out.push((start, Tok::Semi, start));
-                }
-            }
-            _ => {}
-        }
-        let Some(tok) = convert(text, file, start, r, end, diags) else {
-            continue;
-        };
-        // A known unit word right after a number or a vector is a unit; `mm / s` joins.
-        let tok = match tok {
-            Tok::Ident(word)
-                if out
-                    .last()
-                    .is_some_and(|(_, t, _)| matches!(t, Tok::Number(_) | Tok::RBracket))
-                    && is_unit_position(
-                        &word,
-                        text,
-                        out.last().map(|l| l.2).unwrap_or(0),
-                        start,
-                    ) =>
-            {
-                let mut unit = word;
-                let mut end = end;
-                if let (Some((_, Raw::Slash, _)), Some((s2, Raw::Ident, e2))) =
-                    (raw.get(i), raw.get(i + 1))
-                {
-                    unit = IdentName::new(&format!("{unit}/{}", &text[*s2..*e2]));
-                    end = *e2;
-                    i += 2;
-                }
-                out.push((start, Tok::Unit(unit), end));
-                continue;
-            }
-            other => other,
-        };
-        out.push((start, tok, end));
-    }
-    out
 }
 
 /// Whether `word` after a number is meant as a unit: a known unit, or a likely misspelling

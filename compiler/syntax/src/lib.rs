@@ -30,13 +30,15 @@ pub enum Mistake {
 /// error is reported per line, since the ones after it on that line are usually echoes.
 pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
     let mut diags = Vec::new();
-    let tokens = lexer::lex(text, file, &mut diags);
+    // The parser pulls the tokens as the lexer makes them.
+    let mut tokens = lexer::Tokens::new(text, file);
     let mut recovered: Vec<ErrorRecovery<usize, Tok, Mistake>> = Vec::new();
     let result = grammar::FileParser::new().parse(
         file,
         &mut recovered,
-        tokens.into_iter().map(Ok::<_, Mistake>),
+        tokens.by_ref().map(Ok::<_, Mistake>),
     );
+    tokens.finish(&mut diags);
     let mut syntax: Vec<Diagnostic> = Vec::new();
     let mut brackets = None;
     for r in recovered {

@@ -108,3 +108,60 @@ task t {{
         c.diagnostics[0].message
     );
 }
+
+#[test]
+fn repeated_calls_share_one_motion_list_until_verification_writes_it() {
+    let text = format!(
+        "{CELL}
+skill lift(o: part, by h: length) {{
+    requires holding(o)
+    retract h
+}}
+task t {{
+    move block1 to palette.L2
+    move block1 to palette.L1
+    move block1 to palette.L2
+    pick block1
+    lift block1 by 120 mm
+    lift block1 by 100 mm
+    lift block1 by 120 mm
+}}
+"
+    );
+    let loaded = robotc::driver::load_str("main.robo", &text);
+    let c = robotc::driver::check_symbolic(&loaded, None);
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    let steps = &c.ir.tasks[0].steps;
+    let shared = |a: usize, b: usize| steps[a].motions.shares(&steps[b].motions);
+    // The same skill with the same arguments: one list.
+    assert!(shared(0, 2) && shared(4, 6));
+    // Another slot, another length: lists of their own, with their own targets.
+    assert!(!shared(0, 1) && !shared(4, 5) && !shared(1, 2));
+    let place_target = |s: usize| {
+        steps[s]
+            .motions
+            .iter()
+            .find_map(|m| match &m.motion {
+                robotc_sema::ir::Motion::MoveLinear {
+                    target: robotc_sema::ir::Target::Place { location, .. },
+                    ..
+                } => Some(location.clone()),
+                _ => None,
+            })
+            .unwrap()
+    };
+    assert_ne!(place_target(0), place_target(1));
+    let retract = |s: usize| match steps[s].motions[0].motion {
+        robotc_sema::ir::Motion::Retract { distance_m } => distance_m,
+        ref m => panic!("{m:?}"),
+    };
+    assert_eq!((retract(4), retract(5), retract(6)), (0.12, 0.1, 0.12));
+    // Verification gives each step its own solutions.
+    let c = check(&text);
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    let steps = &c.ir.tasks[0].steps;
+    assert!(!steps[0].motions.shares(&steps[2].motions));
+    for s in [0, 2, 4, 6] {
+        assert!(steps[s].motions.iter().any(|m| m.solution.is_some()), "step {s}");
+    }
+}

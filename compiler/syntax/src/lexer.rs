@@ -242,7 +242,10 @@ pub type Spanned = (usize, Tok, usize);
 /// Lexes `text`, appending lexical diagnostics to `diags`.
 pub fn lex(text: &str, file: FileId, diags: &mut Vec<Diagnostic>) -> Vec<Spanned> {
     let mut tokens = Tokens::new(text, file);
-    let out = tokens.by_ref().collect();
+    // About one token per five bytes of source in typical programs: sized once instead of
+    // growing (and copying) the whole buffer as it fills.
+    let mut out = Vec::with_capacity(text.len() / 5 + 16);
+    out.extend(tokens.by_ref());
     tokens.finish(diags);
     out
 }

@@ -33,6 +33,7 @@ impl IdentName {
     /// The longest name stored without an allocation.
     pub const INLINE: usize = 22;
 
+    #[inline]
     pub fn new(s: &str) -> Self {
         if s.len() <= Self::INLINE {
             let mut bytes = [0u8; Self::INLINE];

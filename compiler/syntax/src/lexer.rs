@@ -302,6 +302,7 @@ impl<'t> Tokens<'t> {
 
     /// The next raw token from logos; characters that start no token and unclosed
     /// comments become diagnostics.
+    #[inline(always)]
     fn pull(&mut self) -> Option<(usize, Raw, usize)> {
         loop {
             let result = self.raw.next()?;
@@ -350,6 +351,7 @@ impl<'t> Tokens<'t> {
         }
     }
 
+    #[inline(always)]
     fn next_raw(&mut self) -> Option<(usize, Raw, usize)> {
         self.ahead.pop_front().or_else(|| self.pull())
     }
@@ -374,6 +376,7 @@ impl<'t> Tokens<'t> {
         }
     }
 
+    #[inline(always)]
     fn emit(&mut self, t: Spanned) -> Option<Spanned> {
         self.last = Some((
             ends_statement(&t.1),
@@ -476,6 +479,7 @@ impl Iterator for Tokens<'_> {
     }
 }
 
+#[inline(always)]
 fn convert(
     text: &str,
     file: FileId,

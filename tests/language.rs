@@ -162,6 +162,9 @@ task t {{
     let steps = &c.ir.tasks[0].steps;
     assert!(!steps[0].motions.shares(&steps[2].motions));
     for s in [0, 2, 4, 6] {
-        assert!(steps[s].motions.iter().any(|m| m.solution.is_some()), "step {s}");
+        assert!(
+            steps[s].motions.iter().any(|m| m.solution.is_some()),
+            "step {s}"
+        );
     }
 }

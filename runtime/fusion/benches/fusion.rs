@@ -10,6 +10,9 @@
 //! Criterion reports the mean of batches; the per-call p50/p99 are printed too (the
 //! issue's goal is on p99).
 
+#[path = "common/scene.rs"]
+mod scene;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use robotc_diagnostics::SourceMap;
 use robotc_fusion::lexicon::Lexicon;
@@ -22,22 +25,11 @@ use robotc_sema::model::Program;
 use robotc_sema::world::World;
 use std::time::Instant;
 
-/// 100 blocks on a 10 x 11 palette (plus table and palette: 102 objects) and a grammar of
-/// 200 rules: 100 "move WORD_i" rules that all stay alive after "move", and 99 others.
+/// The shared scene (100 blocks on a 10 x 11 palette: 102 objects) and a grammar of 200
+/// rules: 100 "move WORD_i" rules that all stay alive after "move", and 99 others.
 fn source() -> String {
-    let mut s = String::from(
-        "cell bench {\n\
-         robot arm: abb_irb140 at [0, 0, 0] mm {\n\
-         tool gripper: pneumatic_gripper { tcp [0, 0, 130] mm }\n}\n\
-         object table: bench at [500, 0, 0] mm { size [600, 800, 20] mm }\n\
-         kind block: part { size [30, 30, 30] mm\n mass 50 g\n stackable }\n\
-         object palette: misc on table at [0, 0, 20] mm {\n size [500, 500, 10] mm\n\
-         slots L grid 10 x 11 pitch 40 mm at [0, 0, 10] mm\n}\n",
-    );
-    for i in 1..=100 {
-        s.push_str(&format!("object b{i}: block in palette.L{i}\n"));
-    }
-    s.push_str("}\n\ngrammar big {\n    rule command = <m1>");
+    let mut s = scene::cell();
+    s.push_str("\ngrammar big {\n    rule command = <m1>");
     for i in 2..=100 {
         s.push_str(&format!(" | <m{i}>"));
     }
@@ -60,21 +52,7 @@ fn source() -> String {
 }
 
 fn program() -> (Program, SourceMap) {
-    let mut map = SourceMap::new();
-    let mut files = Vec::new();
-    for (name, text) in robotc_sema::STDLIB {
-        let id = map.add(*name, *text);
-        files.push((id, robotc_syntax::parse(text, id).0, true));
-    }
-    let text = source();
-    let id = map.add("bench.robo", text.clone());
-    let (f, d) = robotc_syntax::parse(&text, id);
-    assert!(d.is_empty(), "{d:?}");
-    files.push((id, f, false));
-    let refs: Vec<_> = files.iter().map(|(i, f, s)| (*i, f, *s)).collect();
-    let c = robotc_sema::check(&refs, &map, &robotc_verify::ShippedCatalog, None);
-    let errors: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
-    assert!(errors.is_empty(), "{errors:?}");
+    let (c, map) = scene::compile(&source());
     (c.program, map)
 }
 

@@ -21,15 +21,18 @@ const CELL: &str = "cell lab {
 }
 ";
 
+/// A skill with a quantity parameter.
+const LIFT: &str = "
+skill lift(o: part, by h: length) {
+    requires holding(o)
+    retract h
+}
+";
+
 #[test]
 fn quantity_parameters_reach_the_motions() {
     let text = format!(
-        "{CELL}
-skill lift(o: part, by h: length) {{
-    requires holding(o)
-    retract h
-}}
-task t {{
+        "{CELL}{LIFT}task t {{
     pick block1
     lift block1 by 120 mm
 }}
@@ -70,12 +73,7 @@ task t {{
 #[test]
 fn a_quantity_of_the_wrong_dimension_is_rejected_at_the_call() {
     let text = format!(
-        "{CELL}
-skill lift(o: part, by h: length) {{
-    requires holding(o)
-    retract h
-}}
-task t {{
+        "{CELL}{LIFT}task t {{
     pick block1
     lift block1 by 2 kg
 }}
@@ -112,12 +110,7 @@ task t {{
 #[test]
 fn repeated_calls_share_one_motion_list_until_verification_writes_it() {
     let text = format!(
-        "{CELL}
-skill lift(o: part, by h: length) {{
-    requires holding(o)
-    retract h
-}}
-task t {{
+        "{CELL}{LIFT}task t {{
     move block1 to palette.L2
     move block1 to palette.L1
     move block1 to palette.L2

@@ -1,6 +1,7 @@
 //! Forward kinematics, the geometric Jacobian and Yoshikawa's manipulability of any serial
 //! chain read from URDF.
 
+use crate::lanes::{F64x2, Real};
 use crate::model::{JointKind, RobotModel};
 use crate::pose::{axis_rotation, Pose};
 use nalgebra::{Matrix3, Matrix6, Matrix6xX, Translation3, Vector3};
@@ -103,13 +104,6 @@ impl SharedFk {
         }
     }
 
-    /// Tells the memory of joint `k` that `sc` is `trig::sin_cos(v)` (the caller computed it).
-    #[inline]
-    pub(crate) fn know(&mut self, k: usize, v: f64, sc: (f64, f64)) {
-        self.sc[k] = sc;
-        self.sc_bits[k] = v.to_bits();
-    }
-
     /// `trig::sin_cos(v)` for joint `k`, remembered for the next call with the same value.
     #[inline]
     pub(crate) fn sin_cos(&mut self, k: usize, v: f64) -> (f64, f64) {
@@ -121,9 +115,33 @@ impl SharedFk {
     }
 }
 
+/// The partial product of the last pair of [`RobotModel::fk_recheck2`]: the pair's frame
+/// after joint 1, with the lanes' joint-1 values (as bits) that produced it. (Consecutive
+/// pairs of one query share at most joint 1 in both lanes: the UR's elbow pairs of one
+/// shoulder branch, the spherical wrist's wrist pairs of one joint-1 branch.)
+pub(crate) struct PairFk {
+    q1: [u64; 2],
+    frame1: Frame2,
+    valid: bool,
+}
+
+impl PairFk {
+    pub(crate) fn new() -> PairFk {
+        PairFk {
+            q1: [0; 2],
+            frame1: Frame2::splat(&Frame {
+                r: Matrix3::identity(),
+                p: Vector3::zeros(),
+            }),
+            valid: false,
+        }
+    }
+}
+
 /// What an IK solution's flange may differ from the target by, in the form
 /// [`Frame::within`] tests cheaply: the squared distance and the squared tangent of the
 /// angle (computed once per query).
+#[derive(Clone)]
 pub(crate) struct FrameTolerance {
     dp2: f64,
     da: f64,
@@ -172,6 +190,60 @@ impl Frame {
             return vv.sqrt().atan2(x) <= tol.da;
         }
         x >= 0.0 && vv <= x * x * tol.tan2
+    }
+}
+
+/// Two frames computed together, one per lane ([`F64x2`]): the forward kinematics of a
+/// pair of closed-form branches. The layout is [`Frame`]'s: `r[col][row]`, `p[row]`.
+#[derive(Clone, Copy)]
+pub(crate) struct Frame2 {
+    r: [[F64x2; 3]; 3],
+    p: [F64x2; 3],
+}
+
+impl Frame2 {
+    /// `f` in both lanes.
+    pub(crate) fn splat(f: &Frame) -> Frame2 {
+        let m = &f.r.data.0;
+        Frame2 {
+            r: m.map(|col| col.map(F64x2::splat)),
+            p: [f.p.x, f.p.y, f.p.z].map(F64x2::splat),
+        }
+    }
+
+    /// Per lane, [`Frame::within`]`(lane, other, tol)` (`other` in both lanes): the same
+    /// operations in the same order, so the same answer.
+    #[inline(always)]
+    pub(crate) fn within(&self, other: &Frame2, tol: &FrameTolerance) -> [bool; 2] {
+        if tol.tan2.is_nan() {
+            return [0, 1].map(|i| self.lane_frame(i).within(&other.lane_frame(i), tol));
+        }
+        let d = [
+            other.p[0] - self.p[0],
+            other.p[1] - self.p[1],
+            other.p[2] - self.p[2],
+        ];
+        let (a, b) = (&self.r, &other.r);
+        let dot = |u: &[F64x2; 3], v: &[F64x2; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let x = dot(&a[0], &b[0]) + dot(&a[1], &b[1]) + dot(&a[2], &b[2]) - 1.0;
+        let v0 = dot(&a[2], &b[1]) - dot(&a[1], &b[2]);
+        let v1 = dot(&a[0], &b[2]) - dot(&a[2], &b[0]);
+        let v2 = dot(&a[1], &b[0]) - dot(&a[0], &b[1]);
+        let vv = v0 * v0 + v1 * v1 + v2 * v2;
+        let near = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).le(F64x2::splat(tol.dp2));
+        let ok = near
+            .and(x.ge(F64x2::splat(0.0)))
+            .and(vv.le(x * x * tol.tan2));
+        [ok.lane(0), ok.lane(1)]
+    }
+
+    /// The frame of lane `i`.
+    pub(crate) fn lane_frame(&self, i: usize) -> Frame {
+        let r = self.r.map(|col| col.map(|v| v.lane(i)));
+        Frame {
+            r: Matrix3::from_data(nalgebra::ArrayStorage(r)),
+            p: Vector3::new(self.p[0].lane(i), self.p[1].lane(i), self.p[2].lane(i)),
+        }
     }
 }
 
@@ -286,9 +358,37 @@ impl PlaneJoint {
         }
         let s = s * self.sign;
         match self.plane {
-            Plane::Xy => turn::<0, 1>(m, s, c),
-            Plane::Yz => turn::<1, 2>(m, s, c),
-            Plane::Zx => turn::<2, 0>(m, s, c),
+            Plane::Xy => turn::<0, 1, f64>(m, s, c),
+            Plane::Yz => turn::<1, 2, f64>(m, s, c),
+            Plane::Zx => turn::<2, 0, f64>(m, s, c),
+        }
+    }
+
+    /// [`PlaneJoint::advance`] on two frames at once (lane by lane the same operations).
+    #[inline(always)]
+    fn advance2(&self, t: &mut Frame2, s: F64x2, c: F64x2) {
+        let (m, p) = (&mut t.r, &mut t.p);
+        let along = |p: &mut [F64x2; 3], col: &[F64x2; 3], v: f64| {
+            for i in 0..3 {
+                p[i] = p[i] + col[i] * v;
+            }
+        };
+        match self.offset {
+            Offset::Zero => {}
+            Offset::Column0(v) => along(p, &m[0], v),
+            Offset::Column1(v) => along(p, &m[1], v),
+            Offset::Column2(v) => along(p, &m[2], v),
+            Offset::General(o) => {
+                for i in 0..3 {
+                    p[i] = p[i] + (m[0][i] * o.x + m[1][i] * o.y + m[2][i] * o.z);
+                }
+            }
+        }
+        let s = s * self.sign;
+        match self.plane {
+            Plane::Xy => turn::<0, 1, F64x2>(m, s, c),
+            Plane::Yz => turn::<1, 2, F64x2>(m, s, c),
+            Plane::Zx => turn::<2, 0, F64x2>(m, s, c),
         }
     }
 }
@@ -296,7 +396,7 @@ impl PlaneJoint {
 /// `col_i ← c·col_i + s·col_j`, `col_j ← c·col_j − s·col_i` (the columns fixed at compile
 /// time, so no bounds checks and no stores beyond the six entries).
 #[inline(always)]
-fn turn<const I: usize, const J: usize>(m: &mut [[f64; 3]; 3], s: f64, c: f64) {
+fn turn<const I: usize, const J: usize, T: Real>(m: &mut [[T; 3]; 3], s: T, c: T) {
     let (u, w) = (m[I], m[J]);
     m[I] = [
         u[0] * c + w[0] * s,
@@ -418,6 +518,42 @@ impl ExactChain {
                 None => mul3(&t.r, &self.flange.r),
             },
             p: t.p + mul3v(&t.r, &self.flange.p),
+        }
+    }
+
+    /// [`ExactChain::flange_of`] on two frames at once.
+    #[inline(always)]
+    fn flange_of2(&self, t: &Frame2) -> Frame2 {
+        // Written out (no array `map`, which is not always inlined).
+        let m = &t.r;
+        let r = match &self.flange_perm {
+            Some(p) => {
+                // The column by a match, not an index.
+                let pick = |k: usize| {
+                    let c = match p.to[k] {
+                        0 => &m[0],
+                        1 => &m[1],
+                        _ => &m[2],
+                    };
+                    let s = p.sign[k];
+                    [c[0] * s, c[1] * s, c[2] * s]
+                };
+                [pick(0), pick(1), pick(2)]
+            }
+            None => {
+                let b = &self.flange.r.data.0;
+                let col = |j: usize| {
+                    let e = |i: usize| m[0][i] * b[j][0] + m[1][i] * b[j][1] + m[2][i] * b[j][2];
+                    [e(0), e(1), e(2)]
+                };
+                [col(0), col(1), col(2)]
+            }
+        };
+        let fp = &self.flange.p;
+        let e = |i: usize| t.p[i] + (m[0][i] * fp.x + m[1][i] * fp.y + m[2][i] * fp.z);
+        Frame2 {
+            r,
+            p: [e(0), e(1), e(2)],
         }
     }
 
@@ -644,6 +780,57 @@ impl RobotModel {
         }
     }
 
+    /// [`RobotModel::fk_recheck`] of two 6-joint configurations at once (the two lanes of a
+    /// closed-form branch pair), by the [`ExactChain`], tested against `target` as
+    /// [`Frame::within`] does; `None` when the model has no exact chain (the caller then
+    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, and
+    /// `target2` is `target` in both lanes. Each lane's flange frame is bit for bit the one
+    /// [`RobotModel::fk_recheck`] computes: the same joints in the same order, the same
+    /// operations per lane. The frame after joint 1 of the previous pair is reused when both
+    /// lanes' joint-1 values equal its.
+    #[inline(always)]
+    pub(crate) fn fk_recheck2(
+        &self,
+        q: &[[f64; 6]; 2],
+        sc: &[(F64x2, F64x2); 6],
+        cache: &mut PairFk,
+        target2: &Frame2,
+        tol: &FrameTolerance,
+    ) -> Option<[bool; 2]> {
+        Some(self.fk_pair(q, sc, cache)?.within(target2, tol))
+    }
+
+    /// The two flange frames of [`RobotModel::fk_recheck2`].
+    #[inline(always)]
+    pub(crate) fn fk_pair(
+        &self,
+        q: &[[f64; 6]; 2],
+        sc: &[(F64x2, F64x2); 6],
+        cache: &mut PairFk,
+    ) -> Option<Frame2> {
+        let ex = self.folded.exact.as_ref()?;
+        if ex.joints.len() != 6 {
+            return None;
+        }
+        let q1 = [q[0][0].to_bits(), q[1][0].to_bits()];
+        if !cache.valid || cache.q1 != q1 {
+            let mut t = Frame2::splat(&Frame {
+                r: Matrix3::identity(),
+                p: Vector3::zeros(),
+            });
+            ex.joints[0].advance2(&mut t, sc[0].0, sc[0].1);
+            cache.frame1 = t;
+            cache.q1 = q1;
+            cache.valid = true;
+        }
+        let mut t = cache.frame1;
+        #[allow(clippy::needless_range_loop)] // k indexes the joints and their sines
+        for k in 1..6 {
+            ex.joints[k].advance2(&mut t, sc[k].0, sc[k].1);
+        }
+        Some(ex.flange_of2(&t))
+    }
+
     /// Keeps the [`ExactChain`] only if it agrees with [`RobotModel::fk`] within 1e-12 m and
     /// 1e-12 rad on a fixed set of configurations (called once at load). The residues it
     /// sets to zero bound the difference far below that (see [`STRUCTURAL_ZERO`]); this is
@@ -817,6 +1004,63 @@ mod tests {
                 worst = (worst.0.max(dp), worst.1.max(da));
             }
             assert!(worst.0 < 1e-14 && worst.1 < 1e-14, "{name}: {worst:?}");
+        }
+    }
+
+    /// The two-lane re-check gives, per lane, the bits of the scalar one (the same frame, so
+    /// the same answer to the tolerance test), whether the pair shares joint 1 with the
+    /// previous pair or not, and whatever the tolerance.
+    #[test]
+    fn the_two_lane_recheck_is_the_scalar_one_lane_by_lane() {
+        use super::{Frame, Frame2, FrameTolerance, PairFk, SharedFk};
+        use crate::lanes::F64x2;
+        for name in ["ur5e", "abb_irb140"] {
+            let m = RobotModel::shipped(name).unwrap();
+            let mut rng = crate::rng::SplitMix64::new(77);
+            let mut pairs = PairFk::new();
+            let mut q1 = 0.0;
+            let mut agree = [0usize; 2];
+            for i in 0..20_000 {
+                let mut q: [[f64; 6]; 2] =
+                    std::array::from_fn(|_| std::array::from_fn(|_| rng.range(-7.0, 7.0)));
+                // Joint 1 shared with the previous pair now and then, and within the pair.
+                if i % 3 == 0 {
+                    q[0][0] = q1;
+                }
+                if i % 2 == 0 {
+                    q[1][0] = q[0][0];
+                }
+                q1 = q[0][0];
+                let target = Frame::from_pose(&m.fk(&q[i % 2]).unwrap());
+                let tol = [
+                    FrameTolerance::new(1e-9, 1e-9),
+                    FrameTolerance::new(0.3, 0.5),
+                    // Beyond a quarter turn the test takes the angle itself.
+                    FrameTolerance::new(0.5, 1.0),
+                ][i % 3]
+                    .clone();
+                let sc = std::array::from_fn(|k| {
+                    let ((sa, ca), (sb, cb)) =
+                        (crate::trig::sin_cos(q[0][k]), crate::trig::sin_cos(q[1][k]));
+                    (F64x2::new(sa, sb), F64x2::new(ca, cb))
+                });
+                let frames = m.fk_pair(&q, &sc, &mut pairs).unwrap();
+                let two = frames.within(&Frame2::splat(&target), &tol);
+                for l in 0..2 {
+                    let one = m.fk_recheck(&q[l], &mut SharedFk::new());
+                    let lane = frames.lane_frame(l);
+                    let bits = |f: &Frame| {
+                        let mut v: Vec<u64> = f.r.iter().map(|x| x.to_bits()).collect();
+                        v.extend(f.p.iter().map(|x| x.to_bits()));
+                        v
+                    };
+                    assert_eq!(bits(&lane), bits(&one), "{name} {i} lane {l}");
+                    assert_eq!(two[l], one.within(&target, &tol), "{name} {i} lane {l}");
+                    agree[two[l] as usize] += 1;
+                }
+            }
+            // Both answers occur.
+            assert!(agree[0] > 1000 && agree[1] > 1000, "{name}: {agree:?}");
         }
     }
 

@@ -10,6 +10,8 @@
 //! paths do not cover (NaN, infinities, huge angles, both atan2 arguments zero) go to the
 //! standard library, so the conventions at those points are its conventions.
 
+use crate::lanes::{F64x2, Real};
+
 /// `x.sin_cos()`: the kernels of musl's `__sin`/`__cos` (FreeBSD msun,
 /// Sun Microsystems 1993, freely usable) after a Cody–Waite reduction by π/2. Odd in `x`
 /// bit for bit: `sin_cos(−x) = (−s, c)` (the closed-form solvers rely on it) — about a
@@ -40,6 +42,43 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     } else {
         (-s, -c)
     }
+}
+
+/// [`sin_cos`] of two angles at once: per lane the same bits (the same reduction and
+/// kernels on [`F64x2`]; the quadrant's swap and signs by masks instead of branches). A
+/// lane outside the fast path's range, or a reduction tie, sends both lanes to the scalar
+/// code.
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(crate) fn sin_cos2(x: F64x2) -> (F64x2, F64x2) {
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
+    const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let scalar = |x: F64x2| {
+        let [a, b] = x.to_array();
+        let ((sa, ca), (sb, cb)) = (sin_cos(a), sin_cos(b));
+        (F64x2::new(sa, sb), F64x2::new(ca, cb))
+    };
+    if !x.abs().lt(F64x2::splat(1024.0)).all() {
+        return scalar(x);
+    }
+    // round_quadrant, lane by lane.
+    let t = x * std::f64::consts::FRAC_2_PI;
+    let shifted = t + ROUND;
+    let n = (shifted - ROUND).copysign(t);
+    if (t - n).abs().eq(F64x2::splat(0.5)).any() {
+        return scalar(x);
+    }
+    let r = x - n * PIO2_1;
+    let w = n * PIO2_1T;
+    let y0 = r - w;
+    let y1 = (r - y0) - w;
+    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
+    // Quadrant bit 0: (c, −s); bit 1: both negated (the sign bit flipped, as `-x` does).
+    let odd = shifted.bit0();
+    let (s, c) = (odd.select(c, s), odd.select(-s, c));
+    let flip = shifted.bit1_as_sign();
+    (s.flip_sign_of(flip), c.flip_sign_of(flip))
 }
 
 /// `x.floor()` without the library call (the default x86-64 target has no rounding
@@ -111,38 +150,40 @@ fn round_quadrant(t: f64) -> (f64, u64) {
 /// sin(x + y) for |x| ≤ π/4, y the tail of x (musl `__sin`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline]
-fn kernel_sin(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_sin<T: Real>(x: T, y: T) -> T {
     const S1: f64 = -1.666_666_666_666_663_243_48e-01;
     const S2: f64 = 8.333_333_333_322_489_461_24e-03;
     const S3: f64 = -1.984_126_982_985_794_931_34e-04;
     const S4: f64 = 2.755_731_370_707_006_767_89e-06;
     const S5: f64 = -2.505_076_025_340_686_341_95e-08;
     const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+    let k = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = k(S2) + z * (k(S3) + z * S4) + z * w * (k(S5) + z * S6);
     let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+    x - ((z * (k(0.5) * y - v * r) - y) - v * S1)
 }
 
 /// cos(x + y) for |x| ≤ π/4, y the tail of x (musl `__cos`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline]
-fn kernel_cos(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_cos<T: Real>(x: T, y: T) -> T {
     const C1: f64 = 4.166_666_666_666_660_190_37e-02;
     const C2: f64 = -1.388_888_888_887_410_957_49e-03;
     const C3: f64 = 2.480_158_728_947_672_941_78e-05;
     const C4: f64 = -2.755_731_435_139_066_330_35e-07;
     const C5: f64 = 2.087_572_321_298_174_827_90e-09;
     const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    let k = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    let r = z * (k(C1) + z * (k(C2) + z * C3)) + w * w * (k(C4) + z * (k(C5) + z * C6));
+    let hz = k(0.5) * z;
+    let w = k(1.0) - hz;
+    w + (((k(1.0) - w) - hz) + (z * r - x * y))
 }
 
 // atan(u) = u + u·z·P(z), z = u², for |u| ≤ tan(π/8): the coefficients of P (c0 … c10)
@@ -203,12 +244,37 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// [`atan2`] of two argument pairs at once: per lane the same bits (both reductions
+/// selected by masks, one division). A lane the fast path does not cover sends both lanes
+/// to the scalar code.
+#[inline(always)]
+pub(crate) fn atan2_2(y: F64x2, x: F64x2) -> F64x2 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let big = F64x2::splat(1e300);
+    let zero = F64x2::splat(0.0);
+    let fast = ax.lt(big).and(ay.lt(big));
+    let both_zero = ax.eq(zero).and(ay.eq(zero));
+    if !fast.all() || both_zero.any() {
+        let ([ya, yb], [xa, xb]) = (y.to_array(), x.to_array());
+        return F64x2::new(atan2(ya, xa), atan2(yb, xb));
+    }
+    let swapped = ay.gt(ax);
+    let (num, den) = (swapped.select(ax, ay), swapped.select(ay, ax));
+    let reduced = num.gt(den * TAN_PI_8);
+    let u = reduced.select(num - den, num) / reduced.select(num + den, den);
+    let tail = atan_tail(u);
+    let a = reduced.select(F64x2::splat(PI_4_HI) + (tail + PI_4_LO + u), tail + u);
+    let a = swapped.select((F64x2::splat(PI_2_HI) - a) + PI_2_LO, a);
+    let a = x.lt(zero).select((F64x2::splat(PI_HI) - a) + PI_LO, a);
+    a.flip_sign_of(y)
+}
+
 /// atan(u) − u for |u| ≤ tan(π/8) (slightly beyond is fine: the fit degrades slowly).
 #[inline(always)]
-fn atan_tail(u: f64) -> f64 {
+fn atan_tail<T: Real>(u: T) -> T {
     let z = u * u;
     let w = z * z;
-    let p = &ATAN_P;
+    let p = ATAN_P.map(T::splat);
     // Even and odd coefficients as two polynomials in z², for instruction-level parallelism.
     let even = p[0] + w * (p[2] + w * (p[4] + w * (p[6] + w * (p[8] + w * p[10]))));
     let odd = z * (p[1] + w * (p[3] + w * (p[5] + w * (p[7] + w * p[9]))));
@@ -227,8 +293,106 @@ pub(crate) fn acos(x: f64) -> f64 {
     atan2(((1.0 - x) * (1.0 + x)).sqrt(), x)
 }
 
+/// [`acos`] of two arguments at once, per lane the same bits.
+#[inline(always)]
+pub(crate) fn acos2(x: F64x2) -> F64x2 {
+    let one = F64x2::splat(1.0);
+    let inside = x.ge(-one).and(x.le(one));
+    if !inside.all() {
+        return x.each(acos);
+    }
+    atan2_2(((one - x) * (one + x)).sqrt(), x)
+}
+
 #[cfg(test)]
 mod tests {
+    use crate::lanes::F64x2;
+
+    fn same_bits(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    /// Arguments for the two-lane kernels: ordinary ones over the solvers' ranges, every
+    /// magnitude, the special values, and the points where the fast paths hand over.
+    fn lane_arguments(seed: u64, n: usize, range: f64) -> Vec<f64> {
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut v: Vec<f64> = (0..n).map(|_| rng.range(-range, range)).collect();
+        v.extend((0..n / 8).map(|_| rng.range(-1.0, 1.0) * 10f64.powf(rng.range(-300.0, 300.0))));
+        v.extend((-40..=40).map(|k| k as f64 * std::f64::consts::FRAC_PI_4));
+        v.extend((-8..=8).map(|k| (k as f64 + 0.5) * std::f64::consts::PI));
+        v.extend([
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1023.999,
+            -1024.0,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::from_bits(1),
+        ]);
+        v
+    }
+
+    #[test]
+    fn two_lane_sin_cos_is_the_scalar_one_bit_for_bit() {
+        let v = lane_arguments(51, 2_000_000, 40.0);
+        for w in v.windows(2) {
+            let (s, c) = super::sin_cos2(F64x2::new(w[0], w[1]));
+            for i in 0..2 {
+                let (s0, c0) = super::sin_cos(w[i]);
+                assert!(
+                    same_bits(s.lane(i), s0) && same_bits(c.lane(i), c0),
+                    "sin_cos2 lane {i} of {:?}",
+                    w
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn two_lane_atan2_and_acos_are_the_scalar_ones_bit_for_bit() {
+        let y = lane_arguments(52, 1_000_000, 2.0);
+        let x = lane_arguments(53, 1_000_000, 2.0);
+        for (wy, wx) in y.windows(2).zip(x.windows(2).rev()) {
+            let a = super::atan2_2(F64x2::new(wy[0], wy[1]), F64x2::new(wx[0], wx[1]));
+            let c = super::acos2(F64x2::new(wx[0] * 0.5, wy[1] * 0.5));
+            for i in 0..2 {
+                assert!(
+                    same_bits(a.lane(i), super::atan2(wy[i], wx[i])),
+                    "atan2_2 {wy:?} {wx:?}"
+                );
+            }
+            assert!(
+                same_bits(c.lane(0), super::acos(wx[0] * 0.5)),
+                "acos2 {}",
+                wx[0]
+            );
+            assert!(
+                same_bits(c.lane(1), super::acos(wy[1] * 0.5)),
+                "acos2 {}",
+                wy[1]
+            );
+        }
+        // The seams of the reduction, and zeros of either sign in one lane.
+        for (ya, xa) in [
+            (1.0, 1.0),
+            (super::TAN_PI_8, 1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (0.0, 0.0),
+        ] {
+            for (yb, xb) in [(0.3, -0.7), (-0.0, 0.0), (1e-310, 1.0)] {
+                let a = super::atan2_2(F64x2::new(ya, yb), F64x2::new(xa, xb));
+                assert!(same_bits(a.lane(0), super::atan2(ya, xa)), "({ya}, {xa})");
+                assert!(same_bits(a.lane(1), super::atan2(yb, xb)), "({yb}, {xb})");
+            }
+        }
+    }
+
     #[test]
     fn fast_sin_cos_matches_the_standard_library() {
         let mut worst: f64 = 0.0;

@@ -1,7 +1,8 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
-use crate::kinematics::{mul3, mul3v, Frame, FrameTolerance, SharedFk};
+use crate::kinematics::{mul3, mul3v, Frame, Frame2, FrameTolerance, PairFk, SharedFk};
+use crate::lanes::F64x2;
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
 use crate::trig::{self, ceil, ceil_from_floor, floor};
@@ -69,8 +70,7 @@ pub(super) fn solve(
     let mut solutions: SmallVec<[Found; 8]> = SmallVec::new();
     // The branch that misses the limits least, for the proof when nothing is in limits.
     let mut best_miss: Option<(f64, usize, f64)> = None;
-    let mut geometric = 0usize;
-    let mut shared = SharedFk::new();
+    let geometric = branches.len();
     // Closed-form solutions are exact up to rounding; allow the tolerance or 1e-9,
     // whichever is larger, so a tight numeric tolerance does not reject them.
     let tol = FrameTolerance::new(
@@ -79,17 +79,26 @@ pub(super) fn solve(
     );
     // The flags' per-target quantities, once per query.
     let flags = super::config::FlagContext::new(model, target);
+
+    // Per branch and joint, the in-limit representative nearest the seed (no allocation:
+    // this is the hot path of path checking; consecutive branches share many joint values).
     let mut reps = Representatives::new();
-    for n in 0..branches.len() {
-        let b = &branches.q[n];
-        // Per joint, the in-limit representative nearest the seed (no allocation: this is
-        // the hot path of path checking; consecutive branches share many joint values).
-        let mut first = [0.0; 6];
+    let mut first = [[0.0; 6]; 8];
+    // Per branch, the joints whose representative is the branch value itself, and whose
+    // sine and cosine the solver computed: those the re-check takes from the solver.
+    let mut known = branches.known;
+    let mut in_limits: SmallVec<[usize; 8]> = SmallVec::new();
+    for (n, b) in branches.q[..geometric].iter().enumerate() {
         let mut miss: Option<(f64, usize, f64)> = None;
         let mut total_miss = 0.0;
         for (i, j) in model.joints.iter().enumerate() {
             match reps.get(i, b[i], j.limits.lower, j.limits.upper, seed[i]) {
-                Ok(v) => first[i] = v,
+                Ok(v) => {
+                    first[n][i] = v;
+                    if v.to_bits() != b[i].to_bits() {
+                        known[n] &= !(1 << i);
+                    }
+                }
                 Err((needed, out)) => {
                     // The representative nearest the allowed interval, and how far out it is.
                     total_miss += out;
@@ -99,34 +108,56 @@ pub(super) fn solve(
                 }
             }
         }
-        geometric += 1;
-        if let Some((_, joint, needed)) = miss {
-            if best_miss.is_none_or(|(t, _, _)| total_miss < t) {
-                best_miss = Some((total_miss, joint, needed));
+        match miss {
+            Some((_, joint, needed)) => {
+                if best_miss.is_none_or(|(t, _, _)| total_miss < t) {
+                    best_miss = Some((total_miss, joint, needed));
+                }
             }
-            continue;
+            None => in_limits.push(n),
         }
-        // The sines and cosines the solver computed are those of the joint values where the
-        // representative is the branch value itself.
-        for k in 0..6 {
-            if branches.known[n] & (1 << k) != 0 && first[k].to_bits() == b[k].to_bits() {
-                shared.know(k, first[k], branches.sc[n][k]);
-            }
-        }
-        // Re-check the branch once with the URDF chain (representatives share the FK; so
-        // do the leading joints of consecutive branches).
-        if model.verify_frame_shared(&first, &frame, &tol, &mut shared) {
-            // The sines and cosines the re-check used, for the flags.
-            let mut sc = [(0.0, 1.0); 6];
-            for (k, v) in sc.iter_mut().enumerate() {
-                *v = shared.sin_cos(k, first[k]);
-            }
+    }
+
+    // Re-check the in-limit branches with the URDF chain, two at a time (representatives
+    // share the FK; so do the leading joints of consecutive pairs), keeping the sines and
+    // cosines each used, for the flags.
+    let mut verified = [false; 8];
+    let mut used_sc = [[(0.0, 1.0); 6]; 8];
+    let mut recheck = Recheck::new(model, &frame);
+    for pair in in_limits.chunks(2) {
+        // An odd one out takes both lanes.
+        let (a, b) = (pair[0], pair[pair.len() - 1]);
+        let ok = recheck.pair(
+            model,
+            &branches,
+            &first,
+            &known,
+            [a, b],
+            &frame,
+            &tol,
+            &mut used_sc,
+        );
+        verified[a] = ok[0];
+        verified[b] = ok[1];
+    }
+
+    // The solutions in branch order.
+    for &n in &in_limits {
+        let first = &first[n];
+        if verified[n] {
             if opts.all_turns {
-                for q in super::turn_variants(model, &first) {
+                for q in super::turn_variants(model, first) {
                     push_unique(model, &flags, &seed, &mut solutions, &q, None);
                 }
             } else {
-                push_unique(model, &flags, &seed, &mut solutions, &first, Some(&sc));
+                push_unique(
+                    model,
+                    &flags,
+                    &seed,
+                    &mut solutions,
+                    first,
+                    Some(&used_sc[n]),
+                );
             }
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off: polish
@@ -139,7 +170,7 @@ pub(super) fn solve(
                 ..opts.clone()
             };
             let polished = match model.ik_numeric(target, &polish) {
-                IkOutcome::Solved { solutions } if solutions[0].travel_from(&first) < 1e-3 => {
+                IkOutcome::Solved { solutions } if solutions[0].travel_from(first) < 1e-3 => {
                     solutions[0].joints.clone()
                 }
                 _ => continue,
@@ -178,20 +209,129 @@ pub(super) fn solve(
             timed_out: false,
         };
     }
-    // Nearest the seed first: a stable sort on the travel computed once per solution.
-    solutions.sort_by(|a, b| a.travel.total_cmp(&b.travel));
+    // Nearest the seed first: a stable sort on the travel computed once per solution (of
+    // the indices, which is the same order as sorting the solutions themselves).
+    let mut order: SmallVec<[(f64, usize); 8]> = solutions
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.travel, i))
+        .collect();
+    insertion_sort(&mut order);
     IkOutcome::Solved {
-        solutions: solutions
-            .into_iter()
-            .map(|f| {
+        solutions: order
+            .iter()
+            .map(|&(_, i)| {
+                let f = &solutions[i];
                 let mut buf = [0.0; 8];
                 buf[..6].copy_from_slice(&f.q);
                 JointSolution {
                     joints: JointValues::from_buf_and_len(buf, 6),
-                    config: f.config,
+                    config: f.config.clone(),
                 }
             })
             .collect(),
+    }
+}
+
+/// Sorts `(travel, index)` pairs by travel (`total_cmp`), keeping the order of equal ones:
+/// the permutation a stable sort of the solutions by travel gives, for the few solutions of
+/// a query without moving them.
+fn insertion_sort(v: &mut [(f64, usize)]) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && v[j - 1].0.total_cmp(&x.0).is_gt() {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
+}
+
+/// The FK re-check of closed-form branches two at a time ([`RobotModel::fk_recheck2`]):
+/// the target and the limits in both lanes, the per-joint sines and cosines, and the
+/// partial product shared between pairs.
+struct Recheck {
+    /// Per joint, the scalar sine and cosine of the last value seen in both lanes.
+    shared: SharedFk,
+    pairs: PairFk,
+    target: Frame2,
+    /// Per joint, the limits widened by 1e-12 as [`RobotModel::within_limits`] widens them.
+    lower: [F64x2; 6],
+    upper: [F64x2; 6],
+}
+
+impl Recheck {
+    fn new(model: &RobotModel, target: &Frame) -> Recheck {
+        let limit = |f: &dyn Fn(&crate::model::JointLimits) -> f64| {
+            std::array::from_fn(|k| F64x2::splat(f(&model.joints[k].limits)))
+        };
+        Recheck {
+            shared: SharedFk::new(),
+            pairs: PairFk::new(),
+            target: Frame2::splat(target),
+            lower: limit(&|l| l.lower - 1e-12),
+            upper: limit(&|l| l.upper + 1e-12),
+        }
+    }
+
+    /// Whether branches `n[0]` and `n[1]` (their representatives `first`) are within limits
+    /// and within `tol` of `target` by the URDF chain; fills `used_sc` with the sines and
+    /// cosines the chain was evaluated with. Bit `k` of `known[n]` says that the solver's
+    /// `branches.sc[n][k]` is the sine and cosine of the representative itself.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn pair(
+        &mut self,
+        model: &RobotModel,
+        branches: &Branches,
+        first: &[[f64; 6]; 8],
+        known: &[u8; 8],
+        n: [usize; 2],
+        target: &Frame,
+        tol: &FrameTolerance,
+        used_sc: &mut [[(f64, f64); 6]; 8],
+    ) -> [bool; 2] {
+        let q = [first[n[0]], first[n[1]]];
+        let known =
+            |l: usize, k: usize| (known[n[l]] & (1 << k) != 0).then(|| branches.sc[n[l]][k]);
+        let mut sc = [(F64x2::splat(0.0), F64x2::splat(1.0)); 6];
+        // The representatives are in limits by construction; the re-check says so too, as
+        // `RobotModel::verify_frame` does (here a comparison per joint and lane).
+        let mut in_limits = F64x2::splat(0.0).eq(F64x2::splat(0.0));
+        for k in 0..6 {
+            let (va, vb) = (q[0][k], q[1][k]);
+            let v = F64x2::new(va, vb);
+            in_limits = in_limits.and(v.ge(self.lower[k])).and(v.le(self.upper[k]));
+            let (sa, sb) = if va.to_bits() == vb.to_bits() {
+                let one = match known(0, k).or_else(|| known(1, k)) {
+                    Some(v) => v,
+                    None => self.shared.sin_cos(k, va),
+                };
+                (one, one)
+            } else if let (Some(x), Some(y)) = (known(0, k), known(1, k)) {
+                (x, y)
+            } else {
+                let (s, c) = trig::sin_cos2(v);
+                ((s.lane(0), c.lane(0)), (s.lane(1), c.lane(1)))
+            };
+            used_sc[n[0]][k] = sa;
+            used_sc[n[1]][k] = sb;
+            sc[k] = (F64x2::new(sa.0, sb.0), F64x2::new(sa.1, sb.1));
+        }
+        let within = match model.fk_recheck2(&q, &sc, &mut self.pairs, &self.target, tol) {
+            Some(ok) => ok,
+            // No exact chain: lane by lane, by the folded chain.
+            None => [0, 1].map(|l| {
+                model
+                    .fk_recheck(&q[l], &mut self.shared)
+                    .within(target, tol)
+            }),
+        };
+        [
+            in_limits.lane(0) && within[0],
+            in_limits.lane(1) && within[1],
+        ]
     }
 }
 
@@ -246,6 +386,7 @@ struct Found {
     config: super::Configuration,
 }
 
+#[inline(never)]
 fn push_unique(
     model: &RobotModel,
     flags: &super::config::FlagContext,
@@ -257,19 +398,22 @@ fn push_unique(
     let Ok(q) = <[f64; 6]>::try_from(q) else {
         return;
     };
-    // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
+    let mut travel = 0.0;
+    for k in 0..6 {
+        travel += (q[k] - seed[k]).abs();
+    }
+    // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one. Two
+    // solutions within 1e-9 per joint have travels within 6e-9 of each other (plus the
+    // sums' rounding, below 1e-13 here), so a larger travel difference proves them
+    // distinct without comparing the joints.
     if out
         .iter()
-        .any(|f| (0..6).all(|k| (f.q[k] - q[k]).abs() < 1e-9))
+        .any(|f| (f.travel - travel).abs() <= 1e-8 && (0..6).all(|k| (f.q[k] - q[k]).abs() < 1e-9))
     {
         return;
     }
     // The solution's flange is the target (just verified), so the flags need no FK.
     let config = flags.flags_with(model, &q, sin_cos);
-    let mut travel = 0.0;
-    for k in 0..6 {
-        travel += (q[k] - seed[k]).abs();
-    }
     out.push(Found { travel, q, config });
 }
 
@@ -452,6 +596,7 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// two branches of a pair share is computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
 /// cosine and opposite sines (`trig::sin_cos` is odd in its argument bit for bit), and
 /// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`).
+#[inline(never)]
 fn ur_branches(
     p: [f64; 6],
     t: &Frame,
@@ -492,44 +637,60 @@ fn ur_branches(
         // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
         // (acos5 is in [0, π], so that sign is s5's).
         let (y6, x6) = (-x0y * sn1 + y0y * cs1, x0x * sn1 - y0x * cs1);
-        for s5 in [1.0, -1.0] {
-            let t5 = s5 * acos5;
-            let sn5 = s5 * sin_acos5;
-            let t6 = if sn5.abs() < WRIST_SINGULAR {
-                // Axes 4 and 6 are parallel: keep joint 6 where the seed has it.
-                seed[5]
-            } else {
-                trig::atan2(s5 * y6, s5 * x6)
-            };
-            let (sn6, cs6) = trig::sin_cos(t6);
-            // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed; p₄₆ = (0, 0, d5) + d6·(R₅ z).
-            let r46t = Matrix3::new(
-                cs5 * cs6,
-                sn5 * cs6,
-                -sn6,
-                -cs5 * sn6,
-                -sn5 * sn6,
-                -cs6,
-                -sn5,
-                cs5,
-                0.0,
-            );
-            let p46 = Vector3::new(-d6 * sn5, d6 * cs5, d5);
-            let r14 = mul3(&m1, &r46t);
-            let p14 = v1 - mul3v(&r14, &p46);
-            let p13 = p14 - r14.column(1) * d4;
-            let t234 = trig::atan2(r14[(1, 0)], r14[(0, 0)]);
-            let span = (p13.x * p13.x + p13.y * p13.y).sqrt();
-            nearest_span = nearest_span.min(span);
-            farthest_span = farthest_span.max(span);
-            let c3 = (span * span - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-            if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&c3) {
-                continue;
-            }
-            let acos3 = trig::acos(c3.clamp(-1.0, 1.0));
-            let (sin_acos3, cs3) = trig::sin_cos(acos3);
-            let shoulder = trig::atan2(p13.y, p13.x);
-            let elbow = trig::atan2(a3 * sin_acos3, a2 + a3 * cs3);
+        // The two wrist branches (s5 = +1, −1) in the two lanes: the same operations as
+        // one branch at a time, so the same bits.
+        let s5 = F64x2::new(1.0, -1.0);
+        let t5 = s5 * acos5;
+        let sn5 = s5 * sin_acos5;
+        // Axes 4 and 6 parallel (|sin θ5| tiny): keep joint 6 where the seed has it.
+        let singular = sn5.abs().lt(F64x2::splat(WRIST_SINGULAR));
+        let t6 = singular.select(F64x2::splat(seed[5]), trig::atan2_2(s5 * y6, s5 * x6));
+        let (sn6, cs6) = trig::sin_cos2(t6);
+        let cs5v = F64x2::splat(cs5);
+        // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed (row by row); p₄₆ = (0, 0, d5) + d6·(R₅ z).
+        let zero = F64x2::splat(0.0);
+        let r46t = [
+            [cs5v * cs6, sn5 * cs6, -sn6],
+            [-cs5v * sn6, -sn5 * sn6, -cs6],
+            [-sn5, cs5v, zero],
+        ];
+        let p46 = [
+            F64x2::splat(-d6) * sn5,
+            F64x2::splat(d6 * cs5),
+            F64x2::splat(d5),
+        ];
+        // r14 = m1·r46t (row i, column j), written as `mul3` writes it.
+        let r14 = |i: usize, j: usize| {
+            m1[(i, 0)] * r46t[0][j] + m1[(i, 1)] * r46t[1][j] + m1[(i, 2)] * r46t[2][j]
+        };
+        let r14m = [0, 1, 2].map(|i| [r14(i, 0), r14(i, 1), r14(i, 2)]);
+        let p14 = [0, 1, 2]
+            .map(|i| v1[i] - (r14m[i][0] * p46[0] + r14m[i][1] * p46[1] + r14m[i][2] * p46[2]));
+        let p13 = [0, 1, 2].map(|i| p14[i] - r14m[i][1] * d4);
+        let t234 = trig::atan2_2(r14m[1][0], r14m[0][0]);
+        let span = (p13[0] * p13[0] + p13[1] * p13[1]).sqrt();
+        for l in 0..2 {
+            nearest_span = nearest_span.min(span.lane(l));
+            farthest_span = farthest_span.max(span.lane(l));
+        }
+        let c3 = (span * span - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+        let reach = c3
+            .ge(F64x2::splat(-1.0 - 1e-12))
+            .and(c3.le(F64x2::splat(1.0 + 1e-12)));
+        if !reach.any() {
+            continue;
+        }
+        let one = F64x2::splat(1.0);
+        let c3 = c3.lt(-one).select(-one, c3.gt(one).select(one, c3));
+        let acos3 = trig::acos2(c3);
+        let (sin_acos3, cs3) = trig::sin_cos2(acos3);
+        let shoulder = trig::atan2_2(p13[1], p13[0]);
+        let elbow = trig::atan2_2(a3 * sin_acos3, a2 + a3 * cs3);
+        for l in (0..2).filter(|&l| reach.lane(l)) {
+            let (acos3, sin_acos3, cs3) = (acos3.lane(l), sin_acos3.lane(l), cs3.lane(l));
+            let (t5, sn5, t6) = (t5.lane(l), sn5.lane(l), t6.lane(l));
+            let sc6 = (sn6.lane(l), cs6.lane(l));
+            let (shoulder, elbow, t234) = (shoulder.lane(l), elbow.lane(l), t234.lane(l));
             for s3 in [1.0, -1.0] {
                 let t3 = s3 * acos3;
                 let t2 = shoulder - s3 * elbow;
@@ -537,14 +698,7 @@ fn ur_branches(
                 let sc3 = (s3 * sin_acos3, cs3);
                 out.push_known(
                     [t1, t2, t3, t234 - t2 - t3, t5, t6],
-                    [
-                        (sn1, cs1),
-                        (0.0, 1.0),
-                        sc3,
-                        (0.0, 1.0),
-                        (sn5, cs5),
-                        (sn6, cs6),
-                    ],
+                    [(sn1, cs1), (0.0, 1.0), sc3, (0.0, 1.0), (sn5, cs5), sc6],
                     0b11_0101,
                 );
             }
@@ -650,6 +804,7 @@ impl SwParams {
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
 /// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
 /// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`.
+#[inline(never)]
 fn sw_branches(
     p: &SwParams,
     t: &Frame,

@@ -277,23 +277,6 @@ impl RobotModel {
         dp <= opts.position_tolerance_m.max(1e-9) && da <= opts.orientation_tolerance_rad.max(1e-9)
     }
 
-    /// [`RobotModel::verify_frame`] for the 6-joint closed-form branches: within limits, and
-    /// the flange by [`RobotModel::fk_recheck`] (the URDF chain with its structural zeros
-    /// exact, partial products and sines shared between consecutive calls) within `tol` of
-    /// the target.
-    pub(crate) fn verify_frame_shared(
-        &self,
-        q: &[f64; 6],
-        target: &Frame,
-        tol: &crate::kinematics::FrameTolerance,
-        cache: &mut crate::kinematics::SharedFk,
-    ) -> bool {
-        if q.len() != self.dof() || !self.within_limits(q, 1e-12) {
-            return false;
-        }
-        self.fk_recheck(q, cache).within(target, tol)
-    }
-
     /// The seed of a query: the given one if it has the right length, else home.
     pub(crate) fn seed_of(&self, opts: &IkOptions) -> Vec<f64> {
         match &opts.seed {

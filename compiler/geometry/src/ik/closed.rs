@@ -280,7 +280,7 @@ impl Recheck {
     /// cosines the chain was evaluated with. Bit `k` of `known[n]` says that the solver's
     /// `branches.sc[n][k]` is the sine and cosine of the representative itself.
     #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
+    #[inline(always)]
     fn pair(
         &mut self,
         model: &RobotModel,
@@ -386,7 +386,6 @@ struct Found {
     config: super::Configuration,
 }
 
-#[inline(never)]
 fn push_unique(
     model: &RobotModel,
     flags: &super::config::FlagContext,
@@ -595,8 +594,9 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// branches and θ4 = θ234 − θ2 − θ3 from the rotation about the parallel axes 2–4. What the
 /// two branches of a pair share is computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
 /// cosine and opposite sines (`trig::sin_cos` is odd in its argument bit for bit), and
-/// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`).
-#[inline(never)]
+/// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`). The two
+/// wrist branches (s5 = ±1) go through the same formulas in the two lanes of [`F64x2`],
+/// each lane the scalar operations in the scalar order.
 fn ur_branches(
     p: [f64; 6],
     t: &Frame,
@@ -663,10 +663,19 @@ fn ur_branches(
         let r14 = |i: usize, j: usize| {
             m1[(i, 0)] * r46t[0][j] + m1[(i, 1)] * r46t[1][j] + m1[(i, 2)] * r46t[2][j]
         };
-        let r14m = [0, 1, 2].map(|i| [r14(i, 0), r14(i, 1), r14(i, 2)]);
-        let p14 = [0, 1, 2]
-            .map(|i| v1[i] - (r14m[i][0] * p46[0] + r14m[i][1] * p46[1] + r14m[i][2] * p46[2]));
-        let p13 = [0, 1, 2].map(|i| p14[i] - r14m[i][1] * d4);
+        // Written out: an array `map` is not always inlined.
+        let r14m = [
+            [r14(0, 0), r14(0, 1), r14(0, 2)],
+            [r14(1, 0), r14(1, 1), r14(1, 2)],
+            [r14(2, 0), r14(2, 1), r14(2, 2)],
+        ];
+        let p14 =
+            |i: usize| v1[i] - (r14m[i][0] * p46[0] + r14m[i][1] * p46[1] + r14m[i][2] * p46[2]);
+        let p13 = [
+            p14(0) - r14m[0][1] * d4,
+            p14(1) - r14m[1][1] * d4,
+            p14(2) - r14m[2][1] * d4,
+        ];
         let t234 = trig::atan2_2(r14m[1][0], r14m[0][0]);
         let span = (p13[0] * p13[0] + p13[1] * p13[1]).sqrt();
         for l in 0..2 {
@@ -743,10 +752,6 @@ impl Branches {
         }
     }
 
-    fn push(&mut self, b: Branch) {
-        self.push_known(b, [(0.0, 1.0); 6], 0);
-    }
-
     /// `b` with `sc[k] == trig::sin_cos(b[k])` bit for bit for every bit `k` of `known`.
     fn push_known(&mut self, b: Branch, sc: [(f64, f64); 6], known: u8) {
         if self.n < 8 {
@@ -803,8 +808,8 @@ impl SwParams {
 
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
 /// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
-/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`.
-#[inline(never)]
+/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two elbow branches
+/// (s3 = ±1) go through the same formulas in the two lanes of [`F64x2`].
 fn sw_branches(
     p: &SwParams,
     t: &Frame,
@@ -842,29 +847,52 @@ fn sw_branches(
         }
         let acos3 = trig::acos(cos3.clamp(-1.0, 1.0));
         let towards = trig::atan2(rr, zz);
-        for s3 in [1.0, -1.0] {
-            let t3 = s3 * acos3 - psi;
-            let (sn3, cs3) = trig::sin_cos(t3);
-            let wx = p.a2 * cs3 + p.c3 * sn3;
-            let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
-            let t2 = towards - trig::atan2(wx, wz);
-            // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
-            let (sa, ca) = trig::sin_cos(t2 + t3);
-            // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ.
-            let r03t = Matrix3::new(
-                ca * cs1,
-                ca * sn1,
-                -sa,
-                -sn1,
-                cs1,
-                0.0,
-                sa * cs1,
-                sa * sn1,
-                ca,
-            );
-            let m = mul3(&r03t, rot);
-            let sb = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
-            if sb < WRIST_SINGULAR {
+        // θ1's sine and cosine, for the re-check, when the vendor's θ1 is the solver's.
+        let (sc1, known1) = ((sn1, cs1), u8::from(p.offsets[0] == 0.0));
+        let mut sc = [(0.0, 1.0); 6];
+        sc[0] = sc1;
+        // The two elbow branches (s3 = +1, −1) in the two lanes: the same operations as one
+        // branch at a time, so the same bits.
+        let s3 = F64x2::new(1.0, -1.0);
+        let t3 = s3 * acos3 - psi;
+        let (sn3, cs3) = trig::sin_cos2(t3);
+        let wx = p.a2 * cs3 + p.c3 * sn3;
+        let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
+        let t2 = towards - trig::atan2_2(wx, wz);
+        // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
+        let (sa, ca) = trig::sin_cos2(t2 + t3);
+        // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ (rows ca·cs1, ca·sn1, −sa; −sn1, cs1, 0; sa·cs1, sa·sn1,
+        // ca), times R as `mul3` writes it: rows 0 and 2 of M (row 1 is the same in both
+        // lanes and only its last entry is needed).
+        let r0 = [ca * cs1, ca * sn1, -sa];
+        let r2 = [sa * cs1, sa * sn1, ca];
+        let row =
+            |r: &[F64x2; 3], j: usize| r[0] * rot[(0, j)] + r[1] * rot[(1, j)] + r[2] * rot[(2, j)];
+        let m02 = row(&r0, 2);
+        let (m20, m21, m22) = (row(&r2, 0), row(&r2, 1), row(&r2, 2));
+        let m12 = -sn1 * rot[(0, 2)] + cs1 * rot[(1, 2)] + 0.0 * rot[(2, 2)];
+        let sb = (m02 * m02 + m12 * m12).sqrt();
+        let singular = sb.lt(F64x2::splat(WRIST_SINGULAR));
+        let t5 = trig::atan2_2(sb, m22);
+        let t4 = trig::atan2_2(F64x2::splat(m12), m02);
+        let t6 = trig::atan2_2(m21, -m20);
+        for l in 0..2 {
+            let (t2, t3) = (t2.lane(l), t3.lane(l));
+            if singular.lane(l) {
+                // The lane's M in full, as the one-branch code computes it.
+                let (sa, ca) = (sa.lane(l), ca.lane(l));
+                let r03t = Matrix3::new(
+                    ca * cs1,
+                    ca * sn1,
+                    -sa,
+                    -sn1,
+                    cs1,
+                    0.0,
+                    sa * cs1,
+                    sa * sn1,
+                    ca,
+                );
+                let m = mul3(&r03t, rot);
                 let (t4, t5, t6) = if m[(2, 2)] > 0.0 {
                     // θ5 = 0: only θ4 + θ6 is determined.
                     let sum = trig::atan2(m[(1, 0)], m[(0, 0)]);
@@ -874,14 +902,16 @@ fn sw_branches(
                     let diff = trig::atan2(-m[(0, 1)], m[(1, 1)]);
                     (diff + seed_t6, PI, seed_t6)
                 };
-                out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
+                out.push_known(to_vendor(p, [t1, t2, t3, t4, t5, t6]), sc, known1);
                 continue;
             }
-            let t5 = trig::atan2(sb, m[(2, 2)]);
-            let t4 = trig::atan2(m[(1, 2)], m[(0, 2)]);
-            let t6 = trig::atan2(m[(2, 1)], -m[(2, 0)]);
-            out.push(to_vendor(p, [t1, t2, t3, t4, t5, t6]));
-            out.push(to_vendor(p, [t1, t2, t3, t4 + PI, -t5, t6 + PI]));
+            let (t4, t5, t6) = (t4.lane(l), t5.lane(l), t6.lane(l));
+            out.push_known(to_vendor(p, [t1, t2, t3, t4, t5, t6]), sc, known1);
+            out.push_known(
+                to_vendor(p, [t1, t2, t3, t4 + PI, -t5, t6 + PI]),
+                sc,
+                known1,
+            );
         }
     }
     if out.is_empty() {

@@ -783,7 +783,8 @@ impl RobotModel {
     /// [`RobotModel::fk_recheck`] of two 6-joint configurations at once (the two lanes of a
     /// closed-form branch pair), by the [`ExactChain`], tested against `target` as
     /// [`Frame::within`] does; `None` when the model has no exact chain (the caller then
-    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, and
+    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, `q1`
+    /// the lanes' joint-1 values, and
     /// `target2` is `target` in both lanes. Each lane's flange frame is bit for bit the one
     /// [`RobotModel::fk_recheck`] computes: the same joints in the same order, the same
     /// operations per lane. The frame after joint 1 of the previous pair is reused when both
@@ -791,20 +792,20 @@ impl RobotModel {
     #[inline(always)]
     pub(crate) fn fk_recheck2(
         &self,
-        q: &[[f64; 6]; 2],
+        q1: [f64; 2],
         sc: &[(F64x2, F64x2); 6],
         cache: &mut PairFk,
         target2: &Frame2,
         tol: &FrameTolerance,
     ) -> Option<[bool; 2]> {
-        Some(self.fk_pair(q, sc, cache)?.within(target2, tol))
+        Some(self.fk_pair(q1, sc, cache)?.within(target2, tol))
     }
 
     /// The two flange frames of [`RobotModel::fk_recheck2`].
     #[inline(always)]
     pub(crate) fn fk_pair(
         &self,
-        q: &[[f64; 6]; 2],
+        q1: [f64; 2],
         sc: &[(F64x2, F64x2); 6],
         cache: &mut PairFk,
     ) -> Option<Frame2> {
@@ -812,7 +813,7 @@ impl RobotModel {
         if ex.joints.len() != 6 {
             return None;
         }
-        let q1 = [q[0][0].to_bits(), q[1][0].to_bits()];
+        let q1 = [q1[0].to_bits(), q1[1].to_bits()];
         if !cache.valid || cache.q1 != q1 {
             let mut t = Frame2::splat(&Frame {
                 r: Matrix3::identity(),
@@ -1044,7 +1045,7 @@ mod tests {
                         (crate::trig::sin_cos(q[0][k]), crate::trig::sin_cos(q[1][k]));
                     (F64x2::new(sa, sb), F64x2::new(ca, cb))
                 });
-                let frames = m.fk_pair(&q, &sc, &mut pairs).unwrap();
+                let frames = m.fk_pair([q[0][0], q[1][0]], &sc, &mut pairs).unwrap();
                 let two = frames.within(&Frame2::splat(&target), &tol);
                 for l in 0..2 {
                     let one = m.fk_recheck(&q[l], &mut SharedFk::new());

@@ -68,8 +68,6 @@ pub(super) fn solve(
     // Each solution with its joint travel from the seed (the same sum as `travel_from`),
     // inline up to the 8 branches.
     let mut solutions: SmallVec<[Found; 8]> = SmallVec::new();
-    // The branch that misses the limits least, for the proof when nothing is in limits.
-    let mut best_miss: Option<(f64, usize, f64)> = None;
     let geometric = branches.len();
     // Closed-form solutions are exact up to rounding; allow the tolerance or 1e-9,
     // whichever is larger, so a tight numeric tolerance does not reject them.
@@ -88,34 +86,23 @@ pub(super) fn solve(
     // sine and cosine the solver computed: those the re-check takes from the solver.
     let mut known = branches.known;
     let mut in_limits: SmallVec<[usize; 8]> = SmallVec::new();
-    for (n, b) in branches.q[..geometric].iter().enumerate() {
-        let mut miss: Option<(f64, usize, f64)> = None;
-        let mut total_miss = 0.0;
-        for (i, j) in model.joints.iter().enumerate() {
-            match reps.get(i, b[i], j.limits.lower, j.limits.upper, seed[i]) {
-                Ok(v) => {
-                    first[n][i] = v;
-                    if v.to_bits() != b[i].to_bits() {
-                        known[n] &= !(1 << i);
-                    }
-                }
-                Err((needed, out)) => {
-                    // The representative nearest the allowed interval, and how far out it is.
-                    total_miss += out;
-                    if miss.is_none_or(|(o, _, _)| out > o) {
-                        miss = Some((out, i, needed));
-                    }
-                }
+    let limits: [(f64, f64); 6] =
+        std::array::from_fn(|i| (model.joints[i].limits.lower, model.joints[i].limits.upper));
+    'branch: for (n, b) in branches.q[..geometric].iter().enumerate() {
+        for i in 0..6 {
+            let (lo, hi) = limits[i];
+            let v = reps.get(i, b[i], lo, hi, seed[i]);
+            // NaN: no representative in limits (the proof, if it comes to that, is computed
+            // at the end).
+            if v.is_nan() {
+                continue 'branch;
+            }
+            first[n][i] = v;
+            if v.to_bits() != b[i].to_bits() {
+                known[n] &= !(1 << i);
             }
         }
-        match miss {
-            Some((_, joint, needed)) => {
-                if best_miss.is_none_or(|(t, _, _)| total_miss < t) {
-                    best_miss = Some((total_miss, joint, needed));
-                }
-            }
-            None => in_limits.push(n),
-        }
+        in_limits.push(n);
     }
 
     // Re-check the in-limit branches with the URDF chain, two at a time (representatives
@@ -186,7 +173,7 @@ pub(super) fn solve(
     }
 
     if solutions.is_empty() {
-        if let Some((_, joint, needed)) = best_miss {
+        if let Some((_, joint, needed)) = best_miss(model, &branches, &seed) {
             let j = &model.joints[joint];
             return IkOutcome::Unreachable {
                 reason: Unreachable::JointLimit {
@@ -252,8 +239,9 @@ fn insertion_sort(v: &mut [(f64, usize)]) {
 /// the target and the limits in both lanes, the per-joint sines and cosines, and the
 /// partial product shared between pairs.
 struct Recheck {
-    /// Per joint, the scalar sine and cosine of the last value seen in both lanes.
-    shared: SharedFk,
+    /// Per joint, the scalar sine and cosine of the last value seen in both lanes (as bits).
+    sc_bits: [u64; 6],
+    sc: [(f64, f64); 6],
     pairs: PairFk,
     target: Frame2,
     /// Per joint, the limits widened by 1e-12 as [`RobotModel::within_limits`] widens them.
@@ -267,12 +255,25 @@ impl Recheck {
             std::array::from_fn(|k| F64x2::splat(f(&model.joints[k].limits)))
         };
         Recheck {
-            shared: SharedFk::new(),
+            // Not the bits of any value `sin_cos` is asked for: those are representatives,
+            // never NaN.
+            sc_bits: [u64::MAX; 6],
+            sc: [(0.0, 1.0); 6],
             pairs: PairFk::new(),
             target: Frame2::splat(target),
             lower: limit(&|l| l.lower - 1e-12),
             upper: limit(&|l| l.upper + 1e-12),
         }
+    }
+
+    /// `trig::sin_cos(v)` for joint `k`, remembered for the next pair with the same value.
+    #[inline(always)]
+    fn sin_cos(&mut self, k: usize, v: f64) -> (f64, f64) {
+        if self.sc_bits[k] != v.to_bits() {
+            self.sc[k] = trig::sin_cos(v);
+            self.sc_bits[k] = v.to_bits();
+        }
+        self.sc[k]
     }
 
     /// Whether branches `n[0]` and `n[1]` (their representatives `first`) are within limits
@@ -292,21 +293,21 @@ impl Recheck {
         tol: &FrameTolerance,
         used_sc: &mut [[(f64, f64); 6]; 8],
     ) -> [bool; 2] {
-        let q = [first[n[0]], first[n[1]]];
+        let (qa, qb) = (&first[n[0]], &first[n[1]]);
         let known =
             |l: usize, k: usize| (known[n[l]] & (1 << k) != 0).then(|| branches.sc[n[l]][k]);
-        let mut sc = [(F64x2::splat(0.0), F64x2::splat(1.0)); 6];
         // The representatives are in limits by construction; the re-check says so too, as
         // `RobotModel::verify_frame` does (here a comparison per joint and lane).
         let mut in_limits = F64x2::splat(0.0).eq(F64x2::splat(0.0));
+        let mut sc = [(F64x2::splat(0.0), F64x2::splat(1.0)); 6];
         for k in 0..6 {
-            let (va, vb) = (q[0][k], q[1][k]);
+            let (va, vb) = (qa[k], qb[k]);
             let v = F64x2::new(va, vb);
             in_limits = in_limits.and(v.ge(self.lower[k])).and(v.le(self.upper[k]));
             let (sa, sb) = if va.to_bits() == vb.to_bits() {
                 let one = match known(0, k).or_else(|| known(1, k)) {
                     Some(v) => v,
-                    None => self.shared.sin_cos(k, va),
+                    None => self.sin_cos(k, va),
                 };
                 (one, one)
             } else if let (Some(x), Some(y)) = (known(0, k), known(1, k)) {
@@ -319,15 +320,16 @@ impl Recheck {
             used_sc[n[1]][k] = sb;
             sc[k] = (F64x2::new(sa.0, sb.0), F64x2::new(sa.1, sb.1));
         }
-        let within = match model.fk_recheck2(&q, &sc, &mut self.pairs, &self.target, tol) {
-            Some(ok) => ok,
-            // No exact chain: lane by lane, by the folded chain.
-            None => [0, 1].map(|l| {
-                model
-                    .fk_recheck(&q[l], &mut self.shared)
-                    .within(target, tol)
-            }),
-        };
+        let within =
+            match model.fk_recheck2([qa[0], qb[0]], &sc, &mut self.pairs, &self.target, tol) {
+                Some(ok) => ok,
+                // No exact chain: lane by lane, by the folded chain.
+                None => [qa, qb].map(|q| {
+                    model
+                        .fk_recheck(q, &mut SharedFk::new())
+                        .within(target, tol)
+                }),
+            };
         [
             in_limits.lane(0) && within[0],
             in_limits.lane(1) && within[1],
@@ -350,7 +352,7 @@ fn seed6(model: &RobotModel, opts: &IkOptions) -> [f64; 6] {
 struct Representatives {
     bits: [u64; 6],
     known: [bool; 6],
-    answer: [Result<f64, (f64, f64)>; 6],
+    answer: [f64; 6],
 }
 
 impl Representatives {
@@ -358,24 +360,54 @@ impl Representatives {
         Representatives {
             bits: [0; 6],
             known: [false; 6],
-            answer: [Ok(0.0); 6],
+            answer: [0.0; 6],
         }
     }
 
-    /// For joint `i` at branch value `v`: `Ok(representative)`, or `Err((needed, out))`, the
-    /// representative nearest `[lo, hi]` and how far outside it is.
-    fn get(&mut self, i: usize, v: f64, lo: f64, hi: f64, seed: f64) -> Result<f64, (f64, f64)> {
+    /// For joint `i` at branch value `v`: the representative, or NaN when none is in limits.
+    #[inline(always)]
+    fn get(&mut self, i: usize, v: f64, lo: f64, hi: f64, seed: f64) -> f64 {
         if !self.known[i] || self.bits[i] != v.to_bits() {
-            let principal = wrap(v);
-            self.answer[i] = match nearest_representative(principal, lo, hi, seed) {
-                Some(r) => Ok(r),
-                None => Err(nearest_to_interval(principal, lo, hi)),
-            };
+            self.answer[i] = nearest_representative(wrap(v), lo, hi, seed).unwrap_or(f64::NAN);
             self.bits[i] = v.to_bits();
             self.known[i] = true;
         }
         self.answer[i]
     }
+}
+
+/// Of the branches with a joint out of limits, the one that misses least (by the sum over
+/// its joints of how far the representative nearest the limits is outside them), as
+/// `(total, joint that misses most, the value it would need)`: the proof when no solution
+/// is found. `None` if no branch misses.
+fn best_miss(
+    model: &RobotModel,
+    branches: &Branches,
+    seed: &[f64; 6],
+) -> Option<(f64, usize, f64)> {
+    let mut best: Option<(f64, usize, f64)> = None;
+    for b in &branches.q[..branches.len()] {
+        let mut miss: Option<(f64, usize, f64)> = None;
+        let mut total_miss = 0.0;
+        for (i, j) in model.joints.iter().enumerate() {
+            let (lo, hi) = (j.limits.lower, j.limits.upper);
+            let principal = wrap(b[i]);
+            if nearest_representative(principal, lo, hi, seed[i]).is_none() {
+                // The representative nearest the allowed interval, and how far out it is.
+                let (needed, out) = nearest_to_interval(principal, lo, hi);
+                total_miss += out;
+                if miss.is_none_or(|(o, _, _)| out > o) {
+                    miss = Some((out, i, needed));
+                }
+            }
+        }
+        if let Some((_, joint, needed)) = miss {
+            if best.is_none_or(|(t, _, _)| total_miss < t) {
+                best = Some((total_miss, joint, needed));
+            }
+        }
+    }
+    best
 }
 
 /// A solution while the query runs: its joints, their travel from the seed (the same sum as
@@ -424,6 +456,7 @@ fn push_unique(
 /// the only candidates (every other one is farther from the seed and, if these are out of
 /// limits, out of limits too). When both are out, or the seed is outside the limits, the
 /// general search ([`nearest_representative_bounded`]) decides.
+#[inline(always)]
 fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     use std::f64::consts::TAU;
     if to >= lo && to <= hi {
@@ -624,19 +657,27 @@ fn ur_branches(
     // x and y axes of the base expressed in frame 6 are the rows of R.
     let (x0y, y0y) = (m[(0, 1)], m[(1, 1)]);
     let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
-    for s1 in [1.0, -1.0] {
-        let t1 = phi + s1 * psi + FRAC_PI_2;
-        let (sn1, cs1) = trig::sin_cos(t1);
+    // The two shoulder branches (s1 = +1, −1) in the two lanes, as far as they go through
+    // the same formulas (θ1, θ5's cosine, θ6's direction).
+    let s1 = F64x2::new(1.0, -1.0);
+    let t1v = phi + s1 * psi + FRAC_PI_2;
+    let (sn1v, cs1v) = trig::sin_cos2(t1v);
+    let c5v = z6.x * sn1v - z6.y * cs1v;
+    let one = F64x2::splat(1.0);
+    let c5v = c5v.lt(-one).select(-one, c5v.gt(one).select(one, c5v));
+    let acos5v = trig::acos2(c5v);
+    let (sin_acos5v, cs5v) = trig::sin_cos2(acos5v);
+    // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
+    // (acos5 is in [0, π], so that sign is s5's).
+    let (y6v, x6v) = (-x0y * sn1v + y0y * cs1v, x0x * sn1v - y0x * cs1v);
+    for l in 0..2 {
+        let (t1, sn1, cs1) = (t1v.lane(l), sn1v.lane(l), cs1v.lane(l));
+        let (acos5, sin_acos5, cs5) = (acos5v.lane(l), sin_acos5v.lane(l), cs5v.lane(l));
+        let (y6, x6) = (y6v.lane(l), x6v.lane(l));
         // R₁ = Rz(θ1)·Rx(90°); its transpose takes the target into frame 1.
         let r1t = Matrix3::new(cs1, sn1, 0.0, 0.0, 0.0, 1.0, sn1, -cs1, 0.0);
         let m1 = mul3(&r1t, m);
         let v1 = mul3v(&r1t, &p0);
-        let c5 = (z6.x * sn1 - z6.y * cs1).clamp(-1.0, 1.0);
-        let acos5 = trig::acos(c5);
-        let (sin_acos5, cs5) = trig::sin_cos(acos5);
-        // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
-        // (acos5 is in [0, π], so that sign is s5's).
-        let (y6, x6) = (-x0y * sn1 + y0y * cs1, x0x * sn1 - y0x * cs1);
         // The two wrist branches (s5 = +1, −1) in the two lanes: the same operations as
         // one branch at a time, so the same bits.
         let s5 = F64x2::new(1.0, -1.0);

@@ -204,16 +204,21 @@ impl FlagContext {
     /// [`FlagContext::flags`] given `trig::sin_cos` of each of the six joint values when the
     /// caller has them already (the closed-form re-check computed them): the same values
     /// the flags would compute, so the same flags.
+    #[inline]
     pub(super) fn flags_with(
         &self,
         model: &RobotModel,
         q: &[f64],
         sin_cos: Option<&[(f64, f64); 6]>,
     ) -> Configuration {
-        let sc = |k: usize| match sin_cos {
-            Some(sc) => sc[k],
-            None => trig::sin_cos(q[k]),
-        };
+        #[inline(always)]
+        fn pick(sin_cos: Option<&[(f64, f64); 6]>, q: &[f64], k: usize) -> (f64, f64) {
+            match sin_cos {
+                Some(sc) => sc[k],
+                None => trig::sin_cos(q[k]),
+            }
+        }
+        let sc = |k: usize| pick(sin_cos, q, k);
         match self {
             FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, sc(2).0, sc(4).0),
             FlagContext::Abb {

@@ -150,7 +150,7 @@ fn round_quadrant(t: f64) -> (f64, u64) {
 /// sin(x + y) for |x| ≤ π/4, y the tail of x (musl `__sin`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline(always)]
+#[inline]
 fn kernel_sin<T: Real>(x: T, y: T) -> T {
     const S1: f64 = -1.666_666_666_666_663_243_48e-01;
     const S2: f64 = 8.333_333_333_322_489_461_24e-03;
@@ -169,7 +169,7 @@ fn kernel_sin<T: Real>(x: T, y: T) -> T {
 /// cos(x + y) for |x| ≤ π/4, y the tail of x (musl `__cos`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline(always)]
+#[inline]
 fn kernel_cos<T: Real>(x: T, y: T) -> T {
     const C1: f64 = 4.166_666_666_666_660_190_37e-02;
     const C2: f64 = -1.388_888_888_887_410_957_49e-03;

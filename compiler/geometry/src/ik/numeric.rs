@@ -7,7 +7,7 @@ use crate::kinematics::Frame;
 use crate::model::RobotModel;
 use crate::pose::{orientation_error, Pose};
 use crate::rng::SplitMix64;
-use nalgebra::{Matrix6, Rotation3, UnitQuaternion, Vector6};
+use nalgebra::{Cholesky, Matrix6, Rotation3, UnitQuaternion, Vector6, U6};
 use std::time::Instant;
 
 pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOutcome {
@@ -111,6 +111,13 @@ struct Target {
     rotation: UnitQuaternion<f64>,
 }
 
+/// `chol.solve(b)`, kept out of line: inlined into the iteration it made the solver's
+/// loop about 1 % more instructions (register pressure and copies), for the same result.
+#[inline(never)]
+fn chol_solve(chol: &Cholesky<f64, U6>, b: &Vector6<f64>) -> Vector6<f64> {
+    chol.solve(b)
+}
+
 fn split_norms(e: &Vector6<f64>) -> (f64, f64) {
     (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
 }
@@ -189,7 +196,7 @@ fn descend(
             lambda *= 10.0;
             continue;
         };
-        let y = chol.solve(&e);
+        let y = chol_solve(&chol, &e);
         jt_mul(j, &y, &mut ws.dq);
         // The damped projection is not exact, so the self-motion would disturb the last
         // digits of convergence: pull toward the seed only while still far from the target.
@@ -199,7 +206,7 @@ fn descend(
             for ((z, s), q) in ws.z.iter_mut().zip(seed).zip(&ws.q) {
                 *z = (s - q) * opts.null_space_gain;
             }
-            let w = chol.solve(&j_mul(j, &ws.z));
+            let w = chol_solve(&chol, &j_mul(j, &ws.z));
             for ((d, z), col) in ws.dq.iter_mut().zip(&ws.z).zip(j.column_iter()) {
                 *d += z - col.dot(&w);
             }

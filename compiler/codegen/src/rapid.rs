@@ -650,55 +650,44 @@ impl<'a> Printer<'a> {
             match &op.kind {
                 OpKind::MoveJoint {
                     joints_rad,
+                    speed_m_s,
+                    ..
+                } if first_motion => {
+                    let v = self.speed(*speed_m_s, DEFAULT_JOINT_SPEED);
+                    let id = targets.declare(
+                        &mut self.names,
+                        w,
+                        &where_,
+                        jointtarget(joints_rad),
+                        "jointtarget",
+                        "j",
+                    );
+                    comment(b, 2, &where_);
+                    comment(
+                        b,
+                        2,
+                        "The task's first joint move goes to the verified joint values.",
+                    );
+                    line(b, 2, &format!("MoveAbsJ {id}, {v}, {zone}, {};", self.tool));
+                    first_motion = false;
+                }
+                OpKind::MoveJoint {
                     tcp_in_base,
                     config,
                     speed_m_s,
-                } => {
-                    let v = self.speed(*speed_m_s, DEFAULT_JOINT_SPEED);
-                    if first_motion {
-                        let id = targets.declare(
-                            &mut self.names,
-                            w,
-                            &where_,
-                            jointtarget(joints_rad),
-                            "jointtarget",
-                            "j",
-                        );
-                        comment(b, 2, &where_);
-                        comment(
-                            b,
-                            2,
-                            "The task's first joint move goes to the verified joint values.",
-                        );
-                        line(b, 2, &format!("MoveAbsJ {id}, {v}, {zone}, {};", self.tool));
-                    } else {
-                        let id = targets.declare(
-                            &mut self.names,
-                            w,
-                            &where_,
-                            robtarget(tcp_in_base, config),
-                            "robtarget",
-                            "p",
-                        );
-                        comment(b, 2, &where_);
-                        line(
-                            b,
-                            2,
-                            &format!(
-                                "MoveJ {id}, {v}, {zone}, {}\\WObj:={};",
-                                self.tool, self.wobj
-                            ),
-                        );
-                    }
-                    first_motion = false;
+                    ..
                 }
-                OpKind::MoveLinear {
+                | OpKind::MoveLinear {
                     tcp_in_base,
                     config,
                     speed_m_s,
                     ..
                 } => {
-                    let v = self.speed(*speed_m_s, DEFAULT_LINEAR_SPEED);
+                    let (instruction, default) = match op.kind {
+                        OpKind::MoveJoint { .. } => ("MoveJ", DEFAULT_JOINT_SPEED),
+                        _ => ("MoveL", DEFAULT_LINEAR_SPEED),
+                    };
+                    let v = self.speed(*speed_m_s, default);
                     let id = targets.declare(
                         &mut self.names,
                         w,
@@ -712,7 +701,7 @@ impl<'a> Printer<'a> {
                         b,
                         2,
                         &format!(
-                            "MoveL {id}, {v}, {zone}, {}\\WObj:={};",
+                            "{instruction} {id}, {v}, {zone}, {}\\WObj:={};",
                             self.tool, self.wobj
                         ),
                     );

@@ -6,14 +6,7 @@
   const canvas = document.getElementById('view');
   const panel = document.getElementById('panel');
   const view = new RV.View(canvas, doc.cell);
-  const el = (tag, attrs, ...kids) => {
-    const e = document.createElement(tag);
-    for (const [k, v] of Object.entries(attrs || {})) {
-      if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
-    }
-    for (const k of kids) e.append(k);
-    return e;
-  };
+  const el = RV.el;
   let plan = null, t = 0, playing = false, last = 0, speed = 1;
 
   panel.append(el('h1', {}, doc.title));
@@ -32,21 +25,13 @@
   speedSel.addEventListener('change', () => { speed = Number(speedSel.value); });
   if (doc.plans.length > 1) controls.append(taskSel);
   controls.append(play, slider, clock, speedSel);
-  const views = el('div', { class: 'controls' },
-    el('button', { onclick: () => view.setView('fit') }, 'fit'),
-    el('button', { onclick: () => view.setView('top') }, 'top'),
-    el('button', { onclick: () => view.setView('side') }, 'side'));
+  const views = RV.viewButtons(view);
   const labels = el('input', { type: 'checkbox', id: 'labels' });
   labels.checked = true;
   labels.addEventListener('change', () => { view.labels = labels.checked; view.draw(); });
   views.append(el('label', {}, labels, ' labels'));
   panel.append(controls, views);
-  panel.append(el('div', { class: 'legend' },
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.joint }), 'joint move ',
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.linear }), 'linear move ',
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.guarded }), 'guarded move ',
-    el('span', { class: 'sq', style: 'background:#d62b2b' }), 'gripper closes ',
-    el('span', { class: 'sq', style: 'background:#2b9d3a' }), 'gripper opens'));
+  panel.append(RV.legend(true));
   const failureBox = el('div', { id: 'failure', class: 'failure' });
   const stepList = el('ol', { id: 'steps', class: 'steps' });
   const diagList = el('ul', { id: 'diagnostics', class: 'diags' });

@@ -465,5 +465,33 @@ const RV = (() => {
     return worst;
   }
 
-  return { View, fk, tcpOf, pmul, papply, frameAt, stateAt, checkPlan, KIND, ID };
+  // The pages' DOM helpers. `el('div', { class: 'x', onclick: f }, child, …)`.
+  function el(tag, attrs, ...kids) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
+    }
+    for (const k of kids) e.append(k);
+    return e;
+  }
+  // The fit / top / side buttons of a view.
+  function viewButtons(view) {
+    return el('div', { class: 'controls' },
+      el('button', { onclick: () => view.setView('fit') }, 'fit'),
+      el('button', { onclick: () => view.setView('top') }, 'top'),
+      el('button', { onclick: () => view.setView('side') }, 'side'));
+  }
+  // The colours of the path kinds and gripper events; `long` spells them out.
+  function legend(long) {
+    const w = long
+      ? ['joint move ', 'linear move ', 'guarded move ', 'gripper closes ', 'gripper opens']
+      : ['joint ', 'linear ', 'guarded ', 'closes ', 'opens'];
+    return el('div', { class: 'legend' },
+      el('span', { class: 'sw', style: 'background:' + KIND.joint }), w[0],
+      el('span', { class: 'sw', style: 'background:' + KIND.linear }), w[1],
+      el('span', { class: 'sw', style: 'background:' + KIND.guarded }), w[2],
+      el('span', { class: 'sq', style: 'background:#d62b2b' }), w[3],
+      el('span', { class: 'sq', style: 'background:#2b9d3a' }), w[4]);
+  }
+  return { View, fk, tcpOf, pmul, papply, frameAt, stateAt, checkPlan, KIND, ID, el, viewButtons, legend };
 })();

@@ -4,14 +4,7 @@
 'use strict';
 
 (async () => {
-  const el = (tag, attrs, ...kids) => {
-    const e = document.createElement(tag);
-    for (const [k, v] of Object.entries(attrs || {})) {
-      if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
-    }
-    for (const k of kids) e.append(k);
-    return e;
-  };
+  const el = RV.el;
   const getJson = async (path) => (await fetch(path, { cache: 'no-store' })).json();
   const doc = await getJson('/api/scene');
   const canvas = document.getElementById('view');
@@ -35,16 +28,7 @@
   const exec = el('button', { id: 'execute', onclick: () => event({ modality: 'command', line: 'execute' }) }, 'execute');
   const stop = el('button', { id: 'stop', onclick: () => event({ modality: 'command', line: 'stop' }) }, 'stop');
   panel.append(el('div', { class: 'controls' }, approve, reject, undo, exec, stop));
-  panel.append(el('div', { class: 'controls' },
-    el('button', { onclick: () => view.setView('fit') }, 'fit'),
-    el('button', { onclick: () => view.setView('top') }, 'top'),
-    el('button', { onclick: () => view.setView('side') }, 'side')));
-  panel.append(el('div', { class: 'legend' },
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.joint }), 'joint ',
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.linear }), 'linear ',
-    el('span', { class: 'sw', style: 'background:' + RV.KIND.guarded }), 'guarded ',
-    el('span', { class: 'sq', style: 'background:#d62b2b' }), 'closes ',
-    el('span', { class: 'sq', style: 'background:#2b9d3a' }), 'opens'));
+  panel.append(RV.viewButtons(view), RV.legend(false));
   const queueList = el('ol', { id: 'queue', class: 'queue' });
   const logList = el('ul', { id: 'log', class: 'log' });
   const worldBox = el('div', { id: 'world', class: 'note' });

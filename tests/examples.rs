@@ -1,18 +1,10 @@
 //! Every example checks cleanly, and its verified IR is snapshot-tested (source and IR in
 //! one snapshot, so a reviewer sees both).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn examples() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("examples/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path().join("main.robo")))
-        .filter(|p| p.exists())
-        .collect();
-    out.sort();
-    out
-}
+mod common;
+use common::examples;
 
 fn rel(p: &Path) -> String {
     p.strip_prefix(env!("CARGO_MANIFEST_DIR"))

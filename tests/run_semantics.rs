@@ -13,20 +13,12 @@
 use robotc_geometry::rng::SplitMix64;
 use robotc_runtime::{simulate, Faults, Outcome, Quiet, Setup, SourceLoc};
 use robotc_sema::ir::TaskIr;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const RANDOM_PROGRAMS: usize = 300;
 
-fn examples() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("examples/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path().join("main.robo")))
-        .filter(|p| p.exists())
-        .collect();
-    out.sort();
-    out
-}
+mod common;
+use common::examples;
 
 /// A checked program with the verifier's final scene of each task.
 struct Checked {

@@ -178,19 +178,26 @@ impl Frame {
         if !(d.norm_squared() <= tol.dp2) {
             return false;
         }
-        let (a, b) = (&self.r.data.0, &other.r.data.0);
-        let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        // M[i][j] = (column i of R)·(column j of R_other).
-        let x = dot(&a[0], &b[0]) + dot(&a[1], &b[1]) + dot(&a[2], &b[2]) - 1.0;
-        let v0 = dot(&a[2], &b[1]) - dot(&a[1], &b[2]);
-        let v1 = dot(&a[0], &b[2]) - dot(&a[2], &b[0]);
-        let v2 = dot(&a[1], &b[0]) - dot(&a[0], &b[1]);
-        let vv = v0 * v0 + v1 * v1 + v2 * v2;
+        let (x, vv) = rotation_terms(&self.r.data.0, &other.r.data.0);
         if tol.tan2.is_nan() {
             return vv.sqrt().atan2(x) <= tol.da;
         }
         x >= 0.0 && vv <= x * x * tol.tan2
     }
+}
+
+/// `(tr M − 1, |vee(M − Mᵀ)|²)` of `M = Aᵀ·B` for rotations given by their columns, the two
+/// quantities of [`Frame::within`]'s angle test, forming only the trace and the three
+/// differences of `vee`: `M[i][j] = (column i of A)·(column j of B)`. On `f64` for one
+/// frame, on [`F64x2`] for two.
+#[inline(always)]
+fn rotation_terms<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> (T, T) {
+    let dot = |u: &[T; 3], v: &[T; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let x = dot(&a[0], &b[0]) + dot(&a[1], &b[1]) + dot(&a[2], &b[2]) - 1.0;
+    let v0 = dot(&a[2], &b[1]) - dot(&a[1], &b[2]);
+    let v1 = dot(&a[0], &b[2]) - dot(&a[2], &b[0]);
+    let v2 = dot(&a[1], &b[0]) - dot(&a[0], &b[1]);
+    (x, v0 * v0 + v1 * v1 + v2 * v2)
 }
 
 /// Two frames computed together, one per lane ([`F64x2`]): the forward kinematics of a
@@ -223,13 +230,8 @@ impl Frame2 {
             other.p[1] - self.p[1],
             other.p[2] - self.p[2],
         ];
-        let (a, b) = (&self.r, &other.r);
-        let dot = |u: &[F64x2; 3], v: &[F64x2; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        let x = dot(&a[0], &b[0]) + dot(&a[1], &b[1]) + dot(&a[2], &b[2]) - 1.0;
-        let v0 = dot(&a[2], &b[1]) - dot(&a[1], &b[2]);
-        let v1 = dot(&a[0], &b[2]) - dot(&a[2], &b[0]);
-        let v2 = dot(&a[1], &b[0]) - dot(&a[0], &b[1]);
-        let vv = v0 * v0 + v1 * v1 + v2 * v2;
+        let (x, vv) = rotation_terms(&self.r, &other.r);
+        // `norm_squared` of the scalar test: (d₀² + d₁²) + d₂².
         let near = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).le(F64x2::splat(tol.dp2));
         let ok = near
             .and(x.ge(F64x2::splat(0.0)))
@@ -783,12 +785,11 @@ impl RobotModel {
     /// [`RobotModel::fk_recheck`] of two 6-joint configurations at once (the two lanes of a
     /// closed-form branch pair), by the [`ExactChain`], tested against `target` as
     /// [`Frame::within`] does; `None` when the model has no exact chain (the caller then
-    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, `q1`
-    /// the lanes' joint-1 values, and
-    /// `target2` is `target` in both lanes. Each lane's flange frame is bit for bit the one
-    /// [`RobotModel::fk_recheck`] computes: the same joints in the same order, the same
-    /// operations per lane. The frame after joint 1 of the previous pair is reused when both
-    /// lanes' joint-1 values equal its.
+    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, `q1` the
+    /// lanes' joint-1 values, and `target2` is `target` in both lanes. Each lane's flange
+    /// frame is bit for bit the one [`RobotModel::fk_recheck`] computes: the same joints in
+    /// the same order, the same operations per lane. The frame after joint 1 of the previous
+    /// pair is reused when both lanes' joint-1 values equal its.
     #[inline(always)]
     pub(crate) fn fk_recheck2(
         &self,

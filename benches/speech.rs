@@ -50,20 +50,23 @@ fn main() {
     let load_s = t.elapsed().as_secs_f64();
     let mut session = Session::new(c.program.clone(), loaded.map, None).expect("session");
 
-    let sentences: Vec<String> = (1..=9)
+    // What is said, and the statement it must queue.
+    const DIGITS: [&str; 10] = [
+        "", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
+    ];
+    let sentences: Vec<(String, String)> = (1..=9)
         .map(|n| {
-            let w = [
-                "", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
-            ][n];
-            format!("pick up block {w}")
+            (
+                format!("pick up block {}", DIGITS[n]),
+                format!("pick block{n}"),
+            )
         })
-        .chain(
-            [
-                "one", "two", "three", "five", "six", "seven", "eight", "nine",
-            ]
-            .iter()
-            .map(|w| format!("move block {w} to palette l ten")),
-        )
+        .chain([1, 2, 3, 5, 6, 7, 8, 9].into_iter().map(|n| {
+            (
+                format!("move block {} to palette l ten", DIGITS[n]),
+                format!("move block{n} to palette.L10"),
+            )
+        }))
         .collect();
     let voices = ["en-us", "en-us+m2", "en-us+m4"];
     let mut per_second = Vec::new();
@@ -72,10 +75,11 @@ fn main() {
     let mut fused_ms = Vec::new();
     let mut audio_total = 0.0;
     let mut queued = 0;
+    let mut wrong = 0;
     let mut n = 0;
     let mut session_t = 0.0;
     for round in 0..2 {
-        for (k, s) in sentences.iter().enumerate() {
+        for (k, (s, expected)) in sentences.iter().enumerate() {
             let voice = voices[(k + round) % voices.len()];
             n += 1;
             let wav = synth::synthesise(&dir, &format!("b{n}"), s, voice, 160);
@@ -124,8 +128,12 @@ fn main() {
             }
             let f_ms = t_fuse.elapsed().as_secs_f64() * 1e3;
             let total = t_end.elapsed().as_secs_f64() * 1e3;
-            if lines.iter().any(|l| l.starts_with("queued")) {
+            if let Some(q) = lines.iter().find(|l| l.starts_with("queued")) {
                 queued += 1;
+                if *q != format!("queued 1: {expected}") {
+                    wrong += 1;
+                    eprintln!("wrong command: {s} ({voice}) queued {q:?}");
+                }
                 latency_ms.push(total);
                 end_ms.push(e_ms);
                 fused_ms.push(f_ms);
@@ -138,7 +146,7 @@ fn main() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     println!(
-        "speech benchmark: {n} utterances, {audio_total:.1} s of audio, {queued} verified commands"
+        "speech benchmark: {n} utterances, {audio_total:.1} s of audio, {queued} verified commands ({wrong} not the one said)"
     );
     println!(
         "  model and grammar load              {:.0} ms (once)",

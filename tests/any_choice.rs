@@ -189,3 +189,66 @@ fn a_region_sample_that_collides_is_passed_over_for_another() {
         assert!((x - 0.45).hypot(y) > 0.05, "{:?}", r.position_m);
     }
 }
+
+const BLOCKED: &str = "tests/any/blocked_neighbour.robo";
+
+#[test]
+fn a_later_step_that_fails_after_a_choice_sends_verification_back_to_it() {
+    let loaded = driver::load(&[BLOCKED.into()]).expect("readable");
+    let c = driver::check(&loaded, Some("both"));
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    let steps = &c.ir.tasks[0].steps;
+    // Lowering chose `other`, which works for the step itself; the next step then
+    // cannot pick `short`, so the choice went back to `tall`.
+    let choice = &steps[0].choices[0];
+    assert_eq!(name(&c, choice.candidates[0]), "other");
+    assert_eq!(name(&c, choice.object), "tall");
+    assert_eq!(steps[0].rejected.len(), 1, "{:?}", steps[0].rejected);
+    assert_eq!(name(&c, steps[0].rejected[0].objects[0]), "other");
+    let reason = &steps[0].rejected[0].reason;
+    assert!(
+        reason.starts_with("then line 31 cannot be executed: the tool hits tall"),
+        "{reason}"
+    );
+    for s in steps {
+        assert!(s
+            .motions
+            .iter()
+            .all(|m| m.motion.target().is_none() || m.solution.is_some()));
+    }
+    // The simulator runs what was verified.
+    let (report, world) =
+        robotc_runtime::run(&c.program, &c.ir.tasks[0], &|s| loaded.map.location(s.span));
+    assert!(report.stopped.is_none(), "{:?}", report.stopped);
+    let at = |o: &str| world.loc[c.program.object_named(o).unwrap()];
+    let slot = |path: &str| {
+        let (owner, slot) = path.split_once('.').unwrap();
+        let owner = c.program.object_named(owner).unwrap();
+        Loc::Slot(c.program.slot_named(owner, slot).unwrap())
+    };
+    assert_eq!(at("tall"), slot("tray.T1"));
+    assert_eq!(at("short"), slot("tray.T2"));
+    assert_eq!(at("other"), slot("side.P"));
+}
+
+#[test]
+fn when_no_earlier_choice_helps_the_first_failure_is_reported() {
+    let loaded = driver::load(&[BLOCKED.into()]).expect("readable");
+    let c = driver::check(&loaded, Some("stuck"));
+    assert_eq!(c.diagnostics.len(), 1, "{:#?}", c.diagnostics);
+    let d = &c.diagnostics[0];
+    // The failure of the first try (with lowering's choice), not of a later one.
+    assert_eq!(d.code.0, "E0705");
+    assert!(d.message.starts_with("the tool hits tall"), "{}", d.message);
+    assert_eq!(loaded.map.line_col(d.primary_span()).line, 37);
+    assert!(
+        d.notes
+            .iter()
+            .any(|n| n.starts_with("other `any` choices of the steps before were tried too")),
+        "{:?}",
+        d.notes
+    );
+    // The IR is the one the message is about: lowering's choice.
+    let step = &c.ir.tasks[0].steps[0];
+    assert_eq!(name(&c, step.choices[0].object), "other");
+}

@@ -10,9 +10,11 @@
 //! goal sample each time it works and lowers it each time it fails, and so do
 //! [`Priorities`], per `any` argument and object. The first combination that verifies is
 //! kept, with the ones rejected before it ([`Step::rejected`]); when none does, the
-//! diagnostic says why for the nearest misses.
+//! diagnostic says why for the nearest misses. A combination that works for its own step
+//! can make a later step impossible; then verification goes back to the latest step with
+//! a combination left and goes on from there ([`MAX_BACKTRACKS`]).
 
-use crate::{without_robot, Failure, TaskVerifier};
+use crate::{without_robot, Failure, Snapshot, TaskVerifier};
 use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap, Span};
 use robotc_sema::ir::{Choice, ChoiceSite, RejectedChoice, Step, TaskIr};
 use robotc_sema::lower::Lowerer;
@@ -22,6 +24,10 @@ use std::sync::Arc;
 
 /// At most this many combinations of `any` choices are tried for one step.
 pub const MAX_CHOICE_TRIES: usize = 64;
+
+/// At most this many times, per task, verification goes back to an earlier step's `any`
+/// choice because a later step cannot be executed after it.
+pub const MAX_BACKTRACKS: usize = 16;
 
 /// What the verifier needs to lower a task again with some `any` choices forced: the
 /// task as written and the source map its diagnostics refer to.
@@ -132,6 +138,7 @@ fn support(p: &Program, w: &World, o: ObjectId) -> Option<ObjectId> {
 }
 
 /// One combination of choices that was tried for a step and did not work.
+#[derive(Clone)]
 struct Attempt {
     /// The objects forced, in the order of the step's choices (all of them, or the
     /// leading ones when lowering already failed).
@@ -143,31 +150,114 @@ struct Attempt {
 
 type Forced = Vec<(ChoiceSite, ObjectId)>;
 
+/// A step with `any` choices that verified, with what it takes to try its next
+/// combination when a later step cannot be executed after it: the verifier's state and
+/// the forced choices before the step, and the combinations tried.
+struct ChoicePoint {
+    i: usize,
+    start: Snapshot,
+    forced: Forced,
+    attempts: Vec<Attempt>,
+}
+
 impl TaskVerifier<'_> {
     /// Verifies the steps of `task` in order. With a `lowering`, a step whose `any`
     /// choices cannot be executed is tried with other candidates (see the module
-    /// documentation); `task.steps` then holds the lowering with the choices that worked.
+    /// documentation), and when a later step cannot be executed after an `any` step, the
+    /// latest such step is tried with its next combination and verification goes on from
+    /// it (at most [`MAX_BACKTRACKS`] times); `task.steps` then holds the lowering with the
+    /// choices that worked. When nothing works, the error is the first one met, with the
+    /// task as it was lowered then.
     pub(crate) fn steps(
         &mut self,
         task: &mut TaskIr,
         lowering: Option<&Lowering>,
     ) -> Result<(), Diagnostic> {
         let mut forced = Forced::new();
+        let mut points: Vec<ChoicePoint> = Vec::new();
+        let mut first: Option<(Diagnostic, Vec<Step>)> = None;
+        let mut backtracks = 0;
         let mut i = 0;
         while i < task.steps.len() {
-            match lowering {
-                Some(l) if !task.steps[i].choices.is_empty() => {
-                    self.choose(task, i, l, &mut forced)?
-                }
-                _ => {
-                    if let Err(sf) = self.step(&mut task.steps[i]) {
-                        return Err(self.failure_diagnostic(&task.steps[i], sf.failure));
+            let result = match lowering {
+                Some(l) if !task.steps[i].choices.is_empty() => self
+                    .choose(task, i, l, &mut forced)
+                    .map(|cp| points.push(cp)),
+                _ => self
+                    .step(&mut task.steps[i])
+                    .map_err(|sf| self.failure_diagnostic(&task.steps[i], sf.failure)),
+            };
+            let Err(d) = result else {
+                i += 1;
+                continue;
+            };
+            let Some(l) = lowering else {
+                return Err(d);
+            };
+            if first.is_none() {
+                first = Some((d.clone(), task.steps.clone()));
+            }
+            match self.backtrack(task, l, &mut forced, &mut points, &mut backtracks, &d) {
+                Some(next) => i = next,
+                None => {
+                    let (mut d, steps) = first.unwrap_or((d, Vec::new()));
+                    if backtracks > 0 {
+                        d = d.with_note(format!(
+                            "other `any` choices of the steps before were tried too \
+                             ({backtracks} time{}): none lets this step be executed",
+                            if backtracks == 1 { "" } else { "s" }
+                        ));
                     }
+                    if !steps.is_empty() {
+                        task.steps = steps;
+                    }
+                    return Err(d);
                 }
             }
-            i += 1;
         }
         Ok(())
+    }
+
+    /// After the failure `d` of a later step: the latest `any` step before it that has a
+    /// combination left is verified with it (the task lowered again from there), and the
+    /// index of the step after it is returned; `None` when no step has one left or the
+    /// budget is spent.
+    fn backtrack(
+        &mut self,
+        task: &mut TaskIr,
+        l: &Lowering,
+        forced: &mut Forced,
+        points: &mut Vec<ChoicePoint>,
+        backtracks: &mut usize,
+        d: &Diagnostic,
+    ) -> Option<usize> {
+        let line = l.map.line_col(d.primary_span()).line;
+        while let Some(mut cp) = points.pop() {
+            if *backtracks >= MAX_BACKTRACKS {
+                return None;
+            }
+            *backtracks += 1;
+            self.restore(&cp.start);
+            forced.clone_from(&cp.forced);
+            let step = &task.steps[cp.i];
+            cp.attempts.push(Attempt {
+                objects: chosen(step),
+                progress: Some(step.motions.len()),
+                failure: Failure::new(
+                    codes::NO_EXECUTABLE_CANDIDATE,
+                    format!("then line {line} cannot be executed: {}", d.message),
+                    None,
+                ),
+            });
+            let tried = cp.attempts.clone();
+            if let Ok(attempts) = self.choose_from(task, cp.i, l, forced, &cp.start, tried, false) {
+                cp.attempts = attempts;
+                let next = cp.i + 1;
+                points.push(cp);
+                return Some(next);
+            }
+        }
+        None
     }
 
     /// Verifies step `i`, which has `any` choices, trying candidates in the order of
@@ -178,34 +268,60 @@ impl TaskVerifier<'_> {
         i: usize,
         l: &Lowering,
         forced: &mut Forced,
-    ) -> Result<(), Diagnostic> {
+    ) -> Result<ChoicePoint, Diagnostic> {
         let start = self.save();
+        let before = forced.clone();
         self.prefer(task, i, l, forced);
-        let mut attempts: Vec<Attempt> = Vec::new();
+        let attempts = self.choose_from(task, i, l, forced, &start, Vec::new(), true)?;
+        Ok(ChoicePoint {
+            i,
+            start,
+            forced: before,
+            attempts,
+        })
+    }
+
+    /// The search of [`TaskVerifier::choose`] from `attempts` (the combinations tried
+    /// already), with the step's current lowering tried first when `try_current`. Returns
+    /// the combinations that failed before the one that worked.
+    #[allow(clippy::too_many_arguments)]
+    fn choose_from(
+        &mut self,
+        task: &mut TaskIr,
+        i: usize,
+        l: &Lowering,
+        forced: &mut Forced,
+        start: &Snapshot,
+        mut attempts: Vec<Attempt>,
+        mut try_current: bool,
+    ) -> Result<Vec<Attempt>, Diagnostic> {
         loop {
-            let objects = chosen(&task.steps[i]);
-            match self.step(&mut task.steps[i]) {
-                Ok(()) => {
-                    self.priorities.record(self.p, &task.steps[i], true);
-                    task.steps[i].rejected = attempts
-                        .into_iter()
-                        .map(|a| RejectedChoice {
-                            objects: a.objects,
-                            reason: a.failure.message,
-                        })
-                        .collect();
-                    return Ok(());
-                }
-                Err(sf) => {
-                    self.priorities.record(self.p, &task.steps[i], false);
-                    self.restore(&start);
-                    attempts.push(Attempt {
-                        objects,
-                        progress: Some(sf.motion),
-                        failure: sf.failure,
-                    });
+            if try_current {
+                let objects = chosen(&task.steps[i]);
+                match self.step(&mut task.steps[i]) {
+                    Ok(()) => {
+                        self.priorities.record(self.p, &task.steps[i], true);
+                        task.steps[i].rejected = attempts
+                            .iter()
+                            .map(|a| RejectedChoice {
+                                objects: a.objects.clone(),
+                                reason: a.failure.message.clone(),
+                            })
+                            .collect();
+                        return Ok(attempts);
+                    }
+                    Err(sf) => {
+                        self.priorities.record(self.p, &task.steps[i], false);
+                        self.restore(start);
+                        attempts.push(Attempt {
+                            objects,
+                            progress: Some(sf.motion),
+                            failure: sf.failure,
+                        });
+                    }
                 }
             }
+            try_current = true;
             // The next combination that lowers without errors.
             loop {
                 let next = (attempts.len() < MAX_CHOICE_TRIES)

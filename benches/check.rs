@@ -36,6 +36,46 @@ pub fn program(lines: usize) -> String {
     s
 }
 
+/// The same kind of program in a cell of 103 objects: 99 blocks on a 10 x 10 palette,
+/// each line moving a block (chosen by a fixed pseudo-random sequence) into the free slot.
+/// Each step's world has 103 locations, so this measures how the IR's worlds scale with
+/// the cell.
+pub fn program_big_cell(lines: usize) -> String {
+    let mut s = String::from(
+        "cell bench_cell {\n robot arm: abb_irb140 at [0, 0, 0] mm {\n  tool g: pneumatic_gripper\n }\n\
+         object table: bench at [450, 0, 0] mm { size [600, 800, 20] mm }\n\
+         kind block: part { size [20, 20, 20] mm; mass 60 g; stackable }\n\
+         object palette: misc on table at [0, 0, 20] mm {\n  slots L grid 10 x 10 pitch 40 mm\n }\n",
+    );
+    let mut slot_of: Vec<usize> = (1..=99).collect();
+    for b in 1..=99 {
+        s.push_str(&format!(" object block{b}: block in palette.L{b}\n"));
+    }
+    s.push_str("}\n\ntask shuffle {\n");
+    let header = s.lines().count() + 1;
+    let mut free = 100;
+    let mut x: u64 = 1;
+    for _ in 0..lines.saturating_sub(header) {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let b = ((x >> 33) % 99) as usize;
+        let from = slot_of[b];
+        s.push_str(&format!("    move block{} to palette.L{free}\n", b + 1));
+        slot_of[b] = free;
+        free = from;
+    }
+    s.push_str("}\n");
+    s
+}
+
+fn check_text(text: &str) -> usize {
+    let loaded = robotc::driver::load_str("bench.robo", text);
+    let c = robotc::driver::check_symbolic(&loaded, None);
+    assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
+    c.ir.tasks[0].steps.len()
+}
+
 fn bench(c: &mut Criterion) {
     let text = program(LINES);
     let lines = text.lines().count() as u64;
@@ -51,14 +91,9 @@ fn bench(c: &mut Criterion) {
     g.bench_function("parse", |b| {
         b.iter(|| robotc_syntax::parse(&text, FileId(1)).0.items.len())
     });
-    g.bench_function("check", |b| {
-        b.iter(|| {
-            let loaded = robotc::driver::load_str("bench.robo", &text);
-            let c = robotc::driver::check_symbolic(&loaded, None);
-            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
-            c.ir.tasks[0].steps.len()
-        })
-    });
+    g.bench_function("check", |b| b.iter(|| check_text(&text)));
+    let big = program_big_cell(LINES);
+    g.bench_function("check_103_objects", |b| b.iter(|| check_text(&big)));
     g.finish();
 
     // Issue 3's figure: the palette sorting task fully verified (symbolic and geometric:
@@ -100,9 +135,9 @@ fn far_first() -> String {
     .unwrap()
 }
 
-/// `ROBOTC_CHECK_PROFILE=lex|parse|check` runs that stage once on the same program and
+/// `ROBOTC_CHECK_PROFILE=lex|parse|check|big` runs that stage (`big`: the 103-object cell) once on the same program and
 /// exits, for instruction counts (`valgrind --tool=callgrind`); `none` builds the program
-/// only, to subtract. `palette` and `any` check (symbolic and geometric) the palette sort
+/// only, to subtract (`none_big` the big cell's). `palette` and `any` check (symbolic and geometric) the palette sort
 /// and `tests/any/far_first.robo`'s task `three` once.
 fn profile(stage: &str) {
     let text = program(LINES);
@@ -113,12 +148,9 @@ fn profile(stage: &str) {
             robotc_syntax::lexer::lex(&text, FileId(1), &mut d).len()
         }
         "parse" => robotc_syntax::parse(&text, FileId(1)).0.items.len(),
-        "check" => {
-            let loaded = robotc::driver::load_str("bench.robo", &text);
-            let c = robotc::driver::check_symbolic(&loaded, None);
-            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
-            c.ir.tasks[0].steps.len()
-        }
+        "check" => check_text(&text),
+        "big" => check_text(&program_big_cell(LINES)),
+        "none_big" => program_big_cell(LINES).len(),
         "palette" => {
             let palette = std::fs::read_to_string(concat!(
                 env!("CARGO_MANIFEST_DIR"),

@@ -18,37 +18,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+mod common;
+use common::tmpdir;
+
 #[path = "speech/synth.rs"]
 mod synth;
 use synth::synthesise;
 
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
-
-/// A test's scratch directory, removed when the test ends (passed or failed), unless
-/// `ROBOTC_KEEP_SPEECH_TMP` is set to keep the audio for a look.
-struct TmpDir(PathBuf);
-
-impl std::ops::Deref for TmpDir {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TmpDir {
-    fn drop(&mut self) {
-        if std::env::var_os("ROBOTC_KEEP_SPEECH_TMP").is_none() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-fn tmpdir(name: &str) -> TmpDir {
-    let d = std::env::temp_dir().join(format!("robotc-speech-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    TmpDir(d)
-}
 
 /// Runs a tool, failing loudly with the install hint when it is missing.
 fn tool(cmd: &str, args: &[&str], hint: &str) -> std::process::Output {

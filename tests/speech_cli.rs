@@ -2,6 +2,8 @@
 //! without the `speech` feature says so for audio input (E1008), a missing dictionary is
 //! E1002, and a bad WAV file never panics.
 
+mod common;
+
 use std::io::Write;
 use std::process::{Command, Stdio};
 
@@ -61,8 +63,7 @@ fn grammar_export_usage_errors() {
 #[cfg(not(feature = "speech"))]
 #[test]
 fn without_the_speech_feature_audio_input_is_e1008_not_a_panic() {
-    let dir = std::env::temp_dir().join(format!("robotc-speech-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmpdir("cli");
     let wav = dir.join("a.wav");
     std::fs::write(&wav, robotc_speech::wav::encode(&[0; 1600], 16_000)).unwrap();
     let (code, out, err) = run(

@@ -1,4 +1,5 @@
-//! Shared by the integration tests: the `robotc` binary's runner and the list of examples.
+//! Shared by the integration tests: the `robotc` binary's runner, the list of examples and
+//! scratch directories.
 // Each test file uses part of it.
 #![allow(dead_code)]
 
@@ -25,4 +26,32 @@ pub fn examples() -> Vec<PathBuf> {
         .collect();
     out.sort();
     out
+}
+
+/// A test's scratch directory, removed when the test ends (passed or failed), unless
+/// `ROBOTC_KEEP_SPEECH_TMP` is set to keep what it holds (the speech tests' audio) for a
+/// look.
+pub struct TmpDir(PathBuf);
+
+impl std::ops::Deref for TmpDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TmpDir {
+    fn drop(&mut self) {
+        if std::env::var_os("ROBOTC_KEEP_SPEECH_TMP").is_none() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A fresh scratch directory `robotc-speech-PID-NAME` in the system's temporary directory.
+pub fn tmpdir(name: &str) -> TmpDir {
+    let d = std::env::temp_dir().join(format!("robotc-speech-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    TmpDir(d)
 }

@@ -11,55 +11,50 @@ use robotc_diagnostics::FileId;
 const LINES: usize = 100_000;
 
 pub fn program(lines: usize) -> String {
-    let mut s = String::from(
-        "cell bench_cell {\n robot arm: abb_irb140 at [0, 0, 0] mm {\n  tool g: pneumatic_gripper\n }\n\
-         object table: bench at [450, 0, 0] mm { size [600, 800, 20] mm }\n\
-         kind block: part { size [40, 40, 40] mm; mass 60 g; stackable }\n\
-         object palette: misc on table at [0, 0, 20] mm {\n  slots L grid 2 x 5 pitch 80 mm\n }\n",
-    );
-    // Blocks 1..9 in L1..L9; L10 free.
-    let mut slot_of: Vec<usize> = (1..=9).collect();
-    for b in 1..=9 {
-        s.push_str(&format!(" object block{b}: block in palette.L{b}\n"));
-    }
-    s.push_str("}\n\ntask shuffle {\n");
-    let header = s.lines().count() + 1;
-    let mut free = 10;
-    for i in 0..lines.saturating_sub(header) {
-        let b = i % 9;
-        let from = slot_of[b];
-        s.push_str(&format!("    move block{} to palette.L{free}\n", b + 1));
-        slot_of[b] = free;
-        free = from;
-    }
-    s.push_str("}\n");
-    s
+    // Blocks 1..9 in L1..L9, L10 free; block 1, 2, …, 9, 1, … moves in turn.
+    let mut i = 0;
+    shuffle(lines, "2 x 5 pitch 80 mm", 40, 9, || {
+        i += 1;
+        (i - 1) % 9
+    })
 }
 
 /// The same kind of program in a cell of 103 objects: 99 blocks on a 10 x 10 palette,
-/// each line moving a block (chosen by a fixed pseudo-random sequence) into the free slot.
+/// each line moving a block chosen by a fixed pseudo-random sequence into the free slot.
 /// Each step's world has 103 locations, so this measures how the IR's worlds scale with
 /// the cell.
 pub fn program_big_cell(lines: usize) -> String {
-    let mut s = String::from(
-        "cell bench_cell {\n robot arm: abb_irb140 at [0, 0, 0] mm {\n  tool g: pneumatic_gripper\n }\n\
-         object table: bench at [450, 0, 0] mm { size [600, 800, 20] mm }\n\
-         kind block: part { size [20, 20, 20] mm; mass 60 g; stackable }\n\
-         object palette: misc on table at [0, 0, 20] mm {\n  slots L grid 10 x 10 pitch 40 mm\n }\n",
+    let mut rng = robotc_geometry::rng::SplitMix64::new(1);
+    shuffle(lines, "10 x 10 pitch 40 mm", 20, 99, || {
+        (rng.next_u64() % 99) as usize
+    })
+}
+
+/// The bench cell with `blocks` blocks (`size_mm` cubes) in slots 1..=blocks of a palette
+/// `grid`, the next slot free, and a task of `lines` lines in all: each moves the block
+/// `next()` picks (0-based) into the free slot, whose old slot becomes the free one.
+fn shuffle(
+    lines: usize,
+    grid: &str,
+    size_mm: u32,
+    blocks: usize,
+    mut next: impl FnMut() -> usize,
+) -> String {
+    let mut s = format!(
+        "cell bench_cell {{\n robot arm: abb_irb140 at [0, 0, 0] mm {{\n  tool g: pneumatic_gripper\n }}\n\
+         object table: bench at [450, 0, 0] mm {{ size [600, 800, 20] mm }}\n\
+         kind block: part {{ size [{size_mm}, {size_mm}, {size_mm}] mm; mass 60 g; stackable }}\n\
+         object palette: misc on table at [0, 0, 20] mm {{\n  slots L grid {grid}\n }}\n",
     );
-    let mut slot_of: Vec<usize> = (1..=99).collect();
-    for b in 1..=99 {
+    let mut slot_of: Vec<usize> = (1..=blocks).collect();
+    for b in 1..=blocks {
         s.push_str(&format!(" object block{b}: block in palette.L{b}\n"));
     }
     s.push_str("}\n\ntask shuffle {\n");
     let header = s.lines().count() + 1;
-    let mut free = 100;
-    let mut x: u64 = 1;
+    let mut free = blocks + 1;
     for _ in 0..lines.saturating_sub(header) {
-        x = x
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let b = ((x >> 33) % 99) as usize;
+        let b = next();
         let from = slot_of[b];
         s.push_str(&format!("    move block{} to palette.L{free}\n", b + 1));
         slot_of[b] = free;

@@ -138,7 +138,6 @@ fn support(p: &Program, w: &World, o: ObjectId) -> Option<ObjectId> {
 }
 
 /// One combination of choices that was tried for a step and did not work.
-#[derive(Clone)]
 struct Attempt {
     /// The objects forced, in the order of the step's choices (all of them, or the
     /// leading ones when lowering already failed).
@@ -191,27 +190,21 @@ impl TaskVerifier<'_> {
                 i += 1;
                 continue;
             };
-            let Some(l) = lowering else {
+            // No earlier choice to go back to: this is the error.
+            let (Some(l), false) = (lowering, first.is_none() && points.is_empty()) else {
                 return Err(d);
             };
-            if first.is_none() {
-                first = Some((d.clone(), task.steps.clone()));
-            }
+            let (first_d, first_steps) =
+                first.get_or_insert_with(|| (d.clone(), task.steps.clone()));
             match self.backtrack(task, l, &mut forced, &mut points, &mut backtracks, &d) {
                 Some(next) => i = next,
                 None => {
-                    let (mut d, steps) = first.unwrap_or((d, Vec::new()));
-                    if backtracks > 0 {
-                        d = d.with_note(format!(
-                            "other `any` choices of the steps before were tried too \
-                             ({backtracks} time{}): none lets this step be executed",
-                            if backtracks == 1 { "" } else { "s" }
-                        ));
-                    }
-                    if !steps.is_empty() {
-                        task.steps = steps;
-                    }
-                    return Err(d);
+                    task.steps = std::mem::take(first_steps);
+                    return Err(first_d.clone().with_note(format!(
+                        "other `any` choices of the steps before were tried too \
+                         ({backtracks} time{}): none lets this step be executed",
+                        if backtracks == 1 { "" } else { "s" }
+                    )));
                 }
             }
         }
@@ -249,7 +242,7 @@ impl TaskVerifier<'_> {
                     None,
                 ),
             });
-            let tried = cp.attempts.clone();
+            let tried = std::mem::take(&mut cp.attempts);
             if let Ok(attempts) = self.choose_from(task, cp.i, l, forced, &cp.start, tried, false) {
                 cp.attempts = attempts;
                 let next = cp.i + 1;

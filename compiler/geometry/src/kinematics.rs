@@ -318,6 +318,9 @@ impl SignedPermutation {
 #[derive(Debug, Clone, Copy)]
 struct PlaneJoint {
     offset: Offset,
+    /// The offset's three components (zeros where `offset` has none), for the specialised
+    /// kernels ([`PlaneJoint::advance2_as`]), which know its kind at compile time.
+    o: [f64; 3],
     plane: Plane,
     sign: f64,
 }
@@ -395,6 +398,197 @@ impl PlaneJoint {
     }
 }
 
+/// A [`PlaneJoint`]'s shape as one number, `5·plane + offset kind` (planes Xy, Yz, Zx as 0, 1,
+/// 2; offsets Zero, Column0–2, General as 0–4): the const parameter of its specialised
+/// kernel ([`PlaneJoint::advance2_as`]).
+const fn joint_code(plane: u8, offset: u8) -> u8 {
+    5 * plane + offset
+}
+
+impl PlaneJoint {
+    fn code(&self) -> u8 {
+        let plane = match self.plane {
+            Plane::Xy => 0,
+            Plane::Yz => 1,
+            Plane::Zx => 2,
+        };
+        let offset = match self.offset {
+            Offset::Zero => 0,
+            Offset::Column0(_) => 1,
+            Offset::Column1(_) => 2,
+            Offset::Column2(_) => 3,
+            Offset::General(_) => 4,
+        };
+        joint_code(plane, offset)
+    }
+
+    /// [`PlaneJoint::advance2`] for a joint whose [`PlaneJoint::code`] is `CODE`: the same
+    /// operations in the same order, with the offset's kind and the plane resolved at compile
+    /// time, so a chain of them keeps its frame in registers.
+    #[inline(always)]
+    fn advance2_as<const CODE: u8>(&self, t: &mut Frame2, s: F64x2, c: F64x2) {
+        let (m, p) = (&mut t.r, &mut t.p);
+        let o = &self.o;
+        match CODE % 5 {
+            0 => {}
+            k @ 1..=3 => {
+                let col = (k - 1) as usize;
+                let v = o[col];
+                for i in 0..3 {
+                    p[i] = p[i] + m[col][i] * v;
+                }
+            }
+            _ => {
+                for i in 0..3 {
+                    p[i] = p[i] + (m[0][i] * o[0] + m[1][i] * o[1] + m[2][i] * o[2]);
+                }
+            }
+        }
+        let s = s * self.sign;
+        match CODE / 5 {
+            0 => turn::<0, 1, F64x2>(m, s, c),
+            1 => turn::<1, 2, F64x2>(m, s, c),
+            _ => turn::<2, 0, F64x2>(m, s, c),
+        }
+    }
+}
+
+/// Joints 2–6 of an [`ExactChain`] of one shape, on a pair of frames, then the flange: the
+/// chain's [`RobotModel::fk_pair`] after joint 1 with every joint's kernel chosen at compile
+/// time ([`PlaneJoint::advance2_as`]; `F` the flange permutation, [`flange_code`]).
+#[inline(always)]
+fn pair_tail_as<
+    const J1: u8,
+    const J2: u8,
+    const J3: u8,
+    const J4: u8,
+    const J5: u8,
+    const F: u8,
+>(
+    ex: &ExactChain,
+    frame1: &Frame2,
+    sc: &[(F64x2, F64x2); 6],
+) -> Frame2 {
+    let j = &ex.joints[..6];
+    let mut t = *frame1;
+    j[1].advance2_as::<J1>(&mut t, sc[1].0, sc[1].1);
+    j[2].advance2_as::<J2>(&mut t, sc[2].0, sc[2].1);
+    j[3].advance2_as::<J3>(&mut t, sc[3].0, sc[3].1);
+    j[4].advance2_as::<J4>(&mut t, sc[4].0, sc[4].1);
+    j[5].advance2_as::<J5>(&mut t, sc[5].0, sc[5].1);
+    ex.flange_of2_as::<F>(&t)
+}
+
+/// [`pair_tail_as`], then [`Frame2::within`] of the target: what the closed-form re-check
+/// asks of a pair, in one call with the frame in registers.
+fn pair_within_as<
+    const J1: u8,
+    const J2: u8,
+    const J3: u8,
+    const J4: u8,
+    const J5: u8,
+    const F: u8,
+>(
+    ex: &ExactChain,
+    frame1: &Frame2,
+    sc: &[(F64x2, F64x2); 6],
+    target: &Frame2,
+    tol: &FrameTolerance,
+) -> [bool; 2] {
+    pair_tail_as::<J1, J2, J3, J4, J5, F>(ex, frame1, sc).within(target, tol)
+}
+
+fn pair_frame_as<
+    const J1: u8,
+    const J2: u8,
+    const J3: u8,
+    const J4: u8,
+    const J5: u8,
+    const F: u8,
+>(
+    ex: &ExactChain,
+    frame1: &Frame2,
+    sc: &[(F64x2, F64x2); 6],
+) -> Frame2 {
+    pair_tail_as::<J1, J2, J3, J4, J5, F>(ex, frame1, sc)
+}
+
+type PairWithin =
+    fn(&ExactChain, &Frame2, &[(F64x2, F64x2); 6], &Frame2, &FrameTolerance) -> [bool; 2];
+type PairFrame = fn(&ExactChain, &Frame2, &[(F64x2, F64x2); 6]) -> Frame2;
+
+/// The flange's signed permutation as a number: `to` as one of the six permutations (0–5,
+/// in [`FLANGE_PERMUTATIONS`] order), 6 when the flange rotation is no signed permutation.
+const fn flange_code(to: [usize; 3]) -> u8 {
+    let mut k = 0;
+    while k < 6 {
+        let p = FLANGE_PERMUTATIONS[k];
+        if p[0] == to[0] && p[1] == to[1] && p[2] == to[2] {
+            return k as u8;
+        }
+        k += 1;
+    }
+    6
+}
+
+const FLANGE_PERMUTATIONS: [[usize; 3]; 6] = [
+    [0, 1, 2],
+    [0, 2, 1],
+    [1, 0, 2],
+    [1, 2, 0],
+    [2, 0, 1],
+    [2, 1, 0],
+];
+
+/// One chain shape with compiled kernels: joints 2–6 (their [`PlaneJoint::code`]s), the
+/// flange ([`flange_code`]), and the two kernels.
+struct PairKernel {
+    joints: [u8; 5],
+    flange: u8,
+    within: PairWithin,
+    frame: PairFrame,
+}
+
+macro_rules! pair_kernel {
+    ($j1:expr, $j2:expr, $j3:expr, $j4:expr, $j5:expr, $f:expr) => {
+        PairKernel {
+            joints: [$j1, $j2, $j3, $j4, $j5],
+            flange: $f,
+            within: pair_within_as::<{ $j1 }, { $j2 }, { $j3 }, { $j4 }, { $j5 }, { $f }>,
+            frame: pair_frame_as::<{ $j1 }, { $j2 }, { $j3 }, { $j4 }, { $j5 }, { $f }>,
+        }
+    };
+}
+
+// The planes of [`joint_code`].
+const XY: u8 = 0;
+const YZ: u8 = 1;
+const ZX: u8 = 2;
+
+/// The chain shapes compiled into specialised kernels: those of the shipped 6-axis robots
+/// (any URDF of the same shape, e.g. another UR e-Series size, uses them too). A chain of
+/// another shape takes the general loop ([`PlaneJoint::advance2`]), with the same results.
+static PAIR_KERNELS: [PairKernel; 2] = [
+    // UR e-Series (ur5e.urdf).
+    pair_kernel!(
+        joint_code(ZX, 3),
+        joint_code(ZX, 1),
+        joint_code(ZX, 1),
+        joint_code(XY, 2),
+        joint_code(ZX, 3),
+        flange_code([0, 2, 1])
+    ),
+    // ABB IRB 140 (abb_irb140.urdf).
+    pair_kernel!(
+        joint_code(ZX, 4),
+        joint_code(ZX, 3),
+        joint_code(YZ, 0),
+        joint_code(ZX, 1),
+        joint_code(YZ, 1),
+        flange_code([2, 1, 0])
+    ),
+];
+
 /// `col_i ← c·col_i + s·col_j`, `col_j ← c·col_j − s·col_i` (the columns fixed at compile
 /// time, so no bounds checks and no stores beyond the six entries).
 #[inline(always)]
@@ -443,6 +637,9 @@ fn exact_axis(v: &Vector3<f64>) -> Option<(usize, f64, f64)> {
 #[derive(Debug, Clone)]
 pub(crate) struct ExactChain {
     joints: Vec<PlaneJoint>,
+    /// The compiled kernels of this chain's shape ([`PAIR_KERNELS`]), for a 6-joint chain
+    /// of a shape that has them.
+    kernel: Option<(PairWithin, PairFrame)>,
     /// The flange offset in the last stored frame (`Q_nᵀ·F`), its rotation as a signed
     /// permutation when it is one.
     flange_perm: Option<SignedPermutation>,
@@ -480,6 +677,7 @@ impl ExactChain {
             };
             out.push(PlaneJoint {
                 offset,
+                o: [o2[0], o2[1], o2[2]],
                 // The plane normal to the (permuted) axis a2, in cyclic order.
                 plane: match a2 {
                     0 => Plane::Yz,
@@ -500,8 +698,19 @@ impl ExactChain {
             }
             None => (qt * f.r, None),
         };
+        let kernel = if out.len() == 6 {
+            let codes: Vec<u8> = out[1..].iter().map(PlaneJoint::code).collect();
+            let flange = flange_perm.map_or(6, |p| flange_code(p.to));
+            PAIR_KERNELS
+                .iter()
+                .find(|k| k.joints[..] == codes[..] && k.flange == flange)
+                .map(|k| (k.within, k.frame))
+        } else {
+            None
+        };
         Some(ExactChain {
             joints: out,
+            kernel,
             flange_perm,
             flange: Frame {
                 r: flange_r,
@@ -520,6 +729,65 @@ impl ExactChain {
                 None => mul3(&t.r, &self.flange.r),
             },
             p: t.p + mul3v(&t.r, &self.flange.p),
+        }
+    }
+
+    /// The pair's frame after joint 1 (6-joint chain), from `cache` when both lanes'
+    /// joint-1 values are its.
+    #[inline(always)]
+    fn frame1<'c>(
+        &self,
+        q1: [f64; 2],
+        sc: &[(F64x2, F64x2); 6],
+        cache: &'c mut PairFk,
+    ) -> &'c Frame2 {
+        let q1 = [q1[0].to_bits(), q1[1].to_bits()];
+        if !cache.valid || cache.q1 != q1 {
+            let mut t = Frame2::splat(&Frame {
+                r: Matrix3::identity(),
+                p: Vector3::zeros(),
+            });
+            self.joints[0].advance2(&mut t, sc[0].0, sc[0].1);
+            cache.frame1 = t;
+            cache.q1 = q1;
+            cache.valid = true;
+        }
+        &cache.frame1
+    }
+
+    /// Joints 2–6 and the flange of a 6-joint chain on a pair of frames, by the general
+    /// loop ([`PlaneJoint::advance2`]): what the compiled kernels compute, for any shape.
+    #[inline(always)]
+    fn tail2(&self, frame1: &Frame2, sc: &[(F64x2, F64x2); 6]) -> Frame2 {
+        let mut t = *frame1;
+        #[allow(clippy::needless_range_loop)] // k indexes the joints and their sines
+        for k in 1..6 {
+            self.joints[k].advance2(&mut t, sc[k].0, sc[k].1);
+        }
+        self.flange_of2(&t)
+    }
+
+    /// [`ExactChain::flange_of2`] for a flange whose [`flange_code`] is `F` (its permutation
+    /// resolved at compile time; 6: none, the dense product).
+    #[inline(always)]
+    fn flange_of2_as<const F: u8>(&self, t: &Frame2) -> Frame2 {
+        let m = &t.r;
+        let r = match (F, &self.flange_perm) {
+            (0..=5, Some(p)) => {
+                let to = FLANGE_PERMUTATIONS[F as usize];
+                let pick = |k: usize| {
+                    let (c, s) = (&m[to[k]], p.sign[k]);
+                    [c[0] * s, c[1] * s, c[2] * s]
+                };
+                [pick(0), pick(1), pick(2)]
+            }
+            _ => return self.flange_of2(t),
+        };
+        let fp = &self.flange.p;
+        let e = |i: usize| t.p[i] + (m[0][i] * fp.x + m[1][i] * fp.y + m[2][i] * fp.z);
+        Frame2 {
+            r,
+            p: [e(0), e(1), e(2)],
         }
     }
 
@@ -799,38 +1067,37 @@ impl RobotModel {
         target2: &Frame2,
         tol: &FrameTolerance,
     ) -> Option<[bool; 2]> {
-        Some(self.fk_pair(q1, sc, cache)?.within(target2, tol))
+        let ex = self.exact6()?;
+        let frame1 = ex.frame1(q1, sc, cache);
+        Some(match ex.kernel {
+            Some((within, _)) => within(ex, frame1, sc, target2, tol),
+            None => ex.tail2(frame1, sc).within(target2, tol),
+        })
     }
 
-    /// The two flange frames of [`RobotModel::fk_recheck2`].
-    #[inline(always)]
+    /// The two flange frames of [`RobotModel::fk_recheck2`] (by the chain's compiled kernel
+    /// when its shape has one, as the re-check computes them; by the general loop if
+    /// `general`).
+    #[cfg(test)]
     pub(crate) fn fk_pair(
         &self,
         q1: [f64; 2],
         sc: &[(F64x2, F64x2); 6],
         cache: &mut PairFk,
+        general: bool,
     ) -> Option<Frame2> {
-        let ex = self.folded.exact.as_ref()?;
-        if ex.joints.len() != 6 {
-            return None;
-        }
-        let q1 = [q1[0].to_bits(), q1[1].to_bits()];
-        if !cache.valid || cache.q1 != q1 {
-            let mut t = Frame2::splat(&Frame {
-                r: Matrix3::identity(),
-                p: Vector3::zeros(),
-            });
-            ex.joints[0].advance2(&mut t, sc[0].0, sc[0].1);
-            cache.frame1 = t;
-            cache.q1 = q1;
-            cache.valid = true;
-        }
-        let mut t = cache.frame1;
-        #[allow(clippy::needless_range_loop)] // k indexes the joints and their sines
-        for k in 1..6 {
-            ex.joints[k].advance2(&mut t, sc[k].0, sc[k].1);
-        }
-        Some(ex.flange_of2(&t))
+        let ex = self.exact6()?;
+        let frame1 = ex.frame1(q1, sc, cache);
+        Some(match ex.kernel {
+            Some((_, frame)) if !general => frame(ex, frame1, sc),
+            _ => ex.tail2(frame1, sc),
+        })
+    }
+
+    /// The exact-structure chain, if the model has one with 6 joints.
+    #[inline(always)]
+    fn exact6(&self) -> Option<&ExactChain> {
+        self.folded.exact.as_ref().filter(|ex| ex.joints.len() == 6)
     }
 
     /// Keeps the [`ExactChain`] only if it agrees with [`RobotModel::fk`] within 1e-12 m and
@@ -1046,7 +1313,12 @@ mod tests {
                         (crate::trig::sin_cos(q[0][k]), crate::trig::sin_cos(q[1][k]));
                     (F64x2::new(sa, sb), F64x2::new(ca, cb))
                 });
-                let frames = m.fk_pair([q[0][0], q[1][0]], &sc, &mut pairs).unwrap();
+                let frames = m
+                    .fk_pair([q[0][0], q[1][0]], &sc, &mut pairs, false)
+                    .unwrap();
+                let general = m
+                    .fk_pair([q[0][0], q[1][0]], &sc, &mut pairs, true)
+                    .unwrap();
                 let two = frames.within(&Frame2::splat(&target), &tol);
                 for l in 0..2 {
                     let one = m.fk_recheck(&q[l], &mut SharedFk::new());
@@ -1057,12 +1329,27 @@ mod tests {
                         v
                     };
                     assert_eq!(bits(&lane), bits(&one), "{name} {i} lane {l}");
+                    assert_eq!(
+                        bits(&general.lane_frame(l)),
+                        bits(&one),
+                        "{name} {i} lane {l}"
+                    );
                     assert_eq!(two[l], one.within(&target, &tol), "{name} {i} lane {l}");
                     agree[two[l] as usize] += 1;
                 }
             }
             // Both answers occur.
             assert!(agree[0] > 1000 && agree[1] > 1000, "{name}: {agree:?}");
+        }
+    }
+
+    /// The shipped 6-axis robots' chains have compiled kernels (the speed of every
+    /// closed-form query depends on it); the test above holds them to the general loop.
+    #[test]
+    fn the_shipped_six_axis_chains_have_compiled_kernels() {
+        for name in ["ur5e", "abb_irb140"] {
+            let m = RobotModel::shipped(name).unwrap();
+            assert!(m.folded.exact.as_ref().unwrap().kernel.is_some(), "{name}");
         }
     }
 

@@ -455,7 +455,8 @@ impl PlaneJoint {
 
 /// Joints 2–6 of an [`ExactChain`] of one shape, on a pair of frames, then the flange: the
 /// chain's [`RobotModel::fk_pair`] after joint 1 with every joint's kernel chosen at compile
-/// time ([`PlaneJoint::advance2_as`]; `F` the flange permutation, [`flange_code`]).
+/// time ([`PlaneJoint::advance2_as`]; `F` the flange permutation, [`flange_code`]), so the
+/// frame stays in registers.
 #[inline(always)]
 fn pair_tail_as<
     const J1: u8,
@@ -478,44 +479,6 @@ fn pair_tail_as<
     j[5].advance2_as::<J5>(&mut t, sc[5].0, sc[5].1);
     ex.flange_of2_as::<F>(&t)
 }
-
-/// [`pair_tail_as`], then [`Frame2::within`] of the target: what the closed-form re-check
-/// asks of a pair, in one call with the frame in registers.
-fn pair_within_as<
-    const J1: u8,
-    const J2: u8,
-    const J3: u8,
-    const J4: u8,
-    const J5: u8,
-    const F: u8,
->(
-    ex: &ExactChain,
-    frame1: &Frame2,
-    sc: &[(F64x2, F64x2); 6],
-    target: &Frame2,
-    tol: &FrameTolerance,
-) -> [bool; 2] {
-    pair_tail_as::<J1, J2, J3, J4, J5, F>(ex, frame1, sc).within(target, tol)
-}
-
-fn pair_frame_as<
-    const J1: u8,
-    const J2: u8,
-    const J3: u8,
-    const J4: u8,
-    const J5: u8,
-    const F: u8,
->(
-    ex: &ExactChain,
-    frame1: &Frame2,
-    sc: &[(F64x2, F64x2); 6],
-) -> Frame2 {
-    pair_tail_as::<J1, J2, J3, J4, J5, F>(ex, frame1, sc)
-}
-
-type PairWithin =
-    fn(&ExactChain, &Frame2, &[(F64x2, F64x2); 6], &Frame2, &FrameTolerance) -> [bool; 2];
-type PairFrame = fn(&ExactChain, &Frame2, &[(F64x2, F64x2); 6]) -> Frame2;
 
 /// The flange's signed permutation as a number: `to` as one of the six permutations (0–5,
 /// in [`FLANGE_PERMUTATIONS`] order), 6 when the flange rotation is no signed permutation.
@@ -540,54 +503,75 @@ const FLANGE_PERMUTATIONS: [[usize; 3]; 6] = [
     [2, 1, 0],
 ];
 
-/// One chain shape with compiled kernels: joints 2–6 (their [`PlaneJoint::code`]s), the
-/// flange ([`flange_code`]), and the two kernels.
-struct PairKernel {
-    joints: [u8; 5],
-    flange: u8,
-    within: PairWithin,
-    frame: PairFrame,
-}
-
-macro_rules! pair_kernel {
-    ($j1:expr, $j2:expr, $j3:expr, $j4:expr, $j5:expr, $f:expr) => {
-        PairKernel {
-            joints: [$j1, $j2, $j3, $j4, $j5],
-            flange: $f,
-            within: pair_within_as::<{ $j1 }, { $j2 }, { $j3 }, { $j4 }, { $j5 }, { $f }>,
-            frame: pair_frame_as::<{ $j1 }, { $j2 }, { $j3 }, { $j4 }, { $j5 }, { $f }>,
-        }
-    };
-}
-
 // The planes of [`joint_code`].
 const XY: u8 = 0;
 const YZ: u8 = 1;
 const ZX: u8 = 2;
 
-/// The chain shapes compiled into specialised kernels: those of the shipped 6-axis robots
-/// (any URDF of the same shape, e.g. another UR e-Series size, uses them too). A chain of
-/// another shape takes the general loop ([`PlaneJoint::advance2`]), with the same results.
-static PAIR_KERNELS: [PairKernel; 2] = [
-    // UR e-Series (ur5e.urdf).
-    pair_kernel!(
-        joint_code(ZX, 3),
-        joint_code(ZX, 1),
-        joint_code(ZX, 1),
-        joint_code(XY, 2),
-        joint_code(ZX, 3),
-        flange_code([0, 2, 1])
-    ),
-    // ABB IRB 140 (abb_irb140.urdf).
-    pair_kernel!(
-        joint_code(ZX, 4),
-        joint_code(ZX, 3),
-        joint_code(YZ, 0),
-        joint_code(ZX, 1),
-        joint_code(YZ, 1),
-        flange_code([2, 1, 0])
-    ),
+/// A chain shape compiled into a specialised kernel ([`pair_tail_as`]): joints 2–6 (their
+/// [`PlaneJoint::code`]s) and the flange ([`flange_code`]). The shapes are those of the
+/// shipped 6-axis robots (any URDF of the same shape, e.g. another UR e-Series size, uses
+/// them too); a chain of another shape takes the general loop ([`PlaneJoint::advance2`]),
+/// with the same results.
+#[derive(Debug, Clone, Copy)]
+enum ChainShape {
+    /// UR e-Series (ur5e.urdf).
+    UrE,
+    /// ABB IRB 140 (abb_irb140.urdf).
+    Irb140,
+}
+
+const UR_E: [u8; 6] = [
+    joint_code(ZX, 3),
+    joint_code(ZX, 1),
+    joint_code(ZX, 1),
+    joint_code(XY, 2),
+    joint_code(ZX, 3),
+    flange_code([0, 2, 1]),
 ];
+const IRB140: [u8; 6] = [
+    joint_code(ZX, 4),
+    joint_code(ZX, 3),
+    joint_code(YZ, 0),
+    joint_code(ZX, 1),
+    joint_code(YZ, 1),
+    flange_code([2, 1, 0]),
+];
+
+impl ChainShape {
+    const ALL: [(ChainShape, [u8; 6]); 2] = [(ChainShape::UrE, UR_E), (ChainShape::Irb140, IRB140)];
+
+    /// The shape of joints 2–6 (`joints`) and the flange (`flange`, a [`flange_code`]), if
+    /// it has a kernel.
+    fn of(joints: &[PlaneJoint], flange: u8) -> Option<ChainShape> {
+        ChainShape::ALL.iter().find_map(|(shape, code)| {
+            (joints.len() == 5
+                && joints.iter().zip(code).all(|(j, &c)| j.code() == c)
+                && code[5] == flange)
+                .then_some(*shape)
+        })
+    }
+
+    /// [`pair_tail_as`] for this shape (inlined into the caller: the closed-form solver is
+    /// compiled once per instruction set, see `ik::closed::solve`).
+    #[inline(always)]
+    fn tail(self, ex: &ExactChain, frame1: &Frame2, sc: &[(F64x2, F64x2); 6]) -> Frame2 {
+        const U: [u8; 6] = UR_E;
+        const I: [u8; 6] = IRB140;
+        match self {
+            ChainShape::UrE => {
+                pair_tail_as::<{ U[0] }, { U[1] }, { U[2] }, { U[3] }, { U[4] }, { U[5] }>(
+                    ex, frame1, sc,
+                )
+            }
+            ChainShape::Irb140 => {
+                pair_tail_as::<{ I[0] }, { I[1] }, { I[2] }, { I[3] }, { I[4] }, { I[5] }>(
+                    ex, frame1, sc,
+                )
+            }
+        }
+    }
+}
 
 /// `col_i ← c·col_i + s·col_j`, `col_j ← c·col_j − s·col_i` (the columns fixed at compile
 /// time, so no bounds checks and no stores beyond the six entries).
@@ -637,9 +621,8 @@ fn exact_axis(v: &Vector3<f64>) -> Option<(usize, f64, f64)> {
 #[derive(Debug, Clone)]
 pub(crate) struct ExactChain {
     joints: Vec<PlaneJoint>,
-    /// The compiled kernels of this chain's shape ([`PAIR_KERNELS`]), for a 6-joint chain
-    /// of a shape that has them.
-    kernel: Option<(PairWithin, PairFrame)>,
+    /// The shape of this 6-joint chain, when it has a compiled kernel.
+    shape: Option<ChainShape>,
     /// The flange offset in the last stored frame (`Q_nᵀ·F`), its rotation as a signed
     /// permutation when it is one.
     flange_perm: Option<SignedPermutation>,
@@ -698,19 +681,14 @@ impl ExactChain {
             }
             None => (qt * f.r, None),
         };
-        let kernel = if out.len() == 6 {
-            let codes: Vec<u8> = out[1..].iter().map(PlaneJoint::code).collect();
-            let flange = flange_perm.map_or(6, |p| flange_code(p.to));
-            PAIR_KERNELS
-                .iter()
-                .find(|k| k.joints[..] == codes[..] && k.flange == flange)
-                .map(|k| (k.within, k.frame))
+        let shape = if out.len() == 6 {
+            ChainShape::of(&out[1..], flange_perm.map_or(6, |p| flange_code(p.to)))
         } else {
             None
         };
         Some(ExactChain {
             joints: out,
-            kernel,
+            shape,
             flange_perm,
             flange: Frame {
                 r: flange_r,
@@ -1069,10 +1047,11 @@ impl RobotModel {
     ) -> Option<[bool; 2]> {
         let ex = self.exact6()?;
         let frame1 = ex.frame1(q1, sc, cache);
-        Some(match ex.kernel {
-            Some((within, _)) => within(ex, frame1, sc, target2, tol),
-            None => ex.tail2(frame1, sc).within(target2, tol),
-        })
+        let flange = match ex.shape {
+            Some(shape) => shape.tail(ex, frame1, sc),
+            None => ex.tail2(frame1, sc),
+        };
+        Some(flange.within(target2, tol))
     }
 
     /// The two flange frames of [`RobotModel::fk_recheck2`] (by the chain's compiled kernel
@@ -1088,8 +1067,8 @@ impl RobotModel {
     ) -> Option<Frame2> {
         let ex = self.exact6()?;
         let frame1 = ex.frame1(q1, sc, cache);
-        Some(match ex.kernel {
-            Some((_, frame)) if !general => frame(ex, frame1, sc),
+        Some(match ex.shape {
+            Some(shape) if !general => shape.tail(ex, frame1, sc),
             _ => ex.tail2(frame1, sc),
         })
     }
@@ -1349,7 +1328,7 @@ mod tests {
     fn the_shipped_six_axis_chains_have_compiled_kernels() {
         for name in ["ur5e", "abb_irb140"] {
             let m = RobotModel::shipped(name).unwrap();
-            assert!(m.folded.exact.as_ref().unwrap().kernel.is_some(), "{name}");
+            assert!(m.folded.exact.as_ref().unwrap().shape.is_some(), "{name}");
         }
     }
 

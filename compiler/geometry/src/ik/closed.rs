@@ -22,6 +22,34 @@ pub(super) fn solve(
     target: &Pose,
     opts: &IkOptions,
 ) -> IkOutcome {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (just checked).
+        return unsafe { solve_avx(model, spec, target, opts) };
+    }
+    solve_with(model, spec, target, opts)
+}
+
+/// [`solve_with`] compiled for CPUs with AVX, which [`solve`] takes when the CPU has it:
+/// the same two-lane (128-bit) arithmetic, encoded with three operands (VEX), which saves
+/// the register copies SSE2's two-operand forms need — about an eighth of the solver's
+/// instructions. No FMA (a fused multiply-add rounds once, so it would change the bits);
+/// the results are those of the SSE2 build, bit for bit (tested below).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn solve_avx(
+    model: &RobotModel,
+    spec: &SolverSpec,
+    target: &Pose,
+    opts: &IkOptions,
+) -> IkOutcome {
+    solve_with(model, spec, target, opts)
+}
+
+/// The closed-form solver; inlined into [`solve`] and [`solve_avx`] (with its branch
+/// geometry, re-check and flags), so that each instruction set compiles all of it.
+#[inline(always)]
+fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOptions) -> IkOutcome {
     let seed = seed6(model, opts);
     // The target in matrix form, once: the branches and every FK re-check use it.
     let frame = Frame::from_pose(target);
@@ -222,12 +250,14 @@ pub(super) fn solve(
 
 /// Sorts `(travel, index)` pairs by travel (`total_cmp`), keeping the order of equal ones:
 /// the permutation a stable sort of the solutions by travel gives, for the few solutions of
-/// a query without moving them.
+/// a query without moving them. A travel is a sum of absolute values of finite
+/// differences, from `0.0`: finite and never `-0.0`, where `>` is `total_cmp`'s order.
+#[inline(always)]
 fn insertion_sort(v: &mut [(f64, usize)]) {
     for i in 1..v.len() {
         let x = v[i];
         let mut j = i;
-        while j > 0 && v[j - 1].0.total_cmp(&x.0).is_gt() {
+        while j > 0 && v[j - 1].0 > x.0 {
             v[j] = v[j - 1];
             j -= 1;
         }
@@ -418,6 +448,7 @@ struct Found {
     config: super::Configuration,
 }
 
+#[inline(always)]
 fn push_unique(
     model: &RobotModel,
     flags: &super::config::FlagContext,
@@ -630,6 +661,7 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`). The two
 /// wrist branches (s5 = ±1) go through the same formulas in the two lanes of [`F64x2`],
 /// each lane the scalar operations in the scalar order.
+#[inline(always)]
 fn ur_branches(
     p: [f64; 6],
     t: &Frame,
@@ -851,6 +883,7 @@ impl SwParams {
 /// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
 /// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two elbow branches
 /// (s3 = ±1) go through the same formulas in the two lanes of [`F64x2`].
+#[inline(always)]
 fn sw_branches(
     p: &SwParams,
     t: &Frame,
@@ -986,6 +1019,43 @@ fn to_vendor(p: &SwParams, t: Branch) -> Branch {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The AVX build of the solver gives the SSE2 build's answers bit for bit (its
+    /// arithmetic is the same IEEE operations; only their encoding differs).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_build_answers_as_the_sse2_build() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("this CPU has no AVX: only the SSE2 build runs here");
+            return;
+        }
+        let mut rng = crate::rng::SplitMix64::new(31);
+        for name in ["ur5e", "abb_irb140"] {
+            let m = RobotModel::shipped(name).unwrap();
+            let spec = m.info.solver.clone();
+            let mut solved = 0;
+            for i in 0..20_000 {
+                let q = m.random_joints(&mut rng);
+                let mut p = m.fk(&q).unwrap();
+                // Some out of reach or too close.
+                if i % 4 == 1 {
+                    p.translation.vector *= rng.range(0.0, 2.0);
+                }
+                let opts = IkOptions {
+                    seed: (i % 2 == 0).then(|| m.random_joints(&mut rng)),
+                    all_turns: i % 7 == 0,
+                    ..IkOptions::default()
+                };
+                let sse2 = solve_with(&m, &spec, &p, &opts);
+                // SAFETY: the CPU has AVX (checked above).
+                let avx = unsafe { solve_avx(&m, &spec, &p, &opts) };
+                solved += usize::from(matches!(sse2, IkOutcome::Solved { .. }));
+                // `{:?}` prints each f64 so that it reads back to the same bits.
+                assert_eq!(format!("{sse2:?}"), format!("{avx:?}"), "{name} {i}");
+            }
+            assert!(solved > 10_000, "{name}: {solved}");
+        }
+    }
 
     #[test]
     fn a_nan_value_has_no_representative() {

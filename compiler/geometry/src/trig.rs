@@ -94,11 +94,10 @@ pub(crate) fn floor(x: f64) -> f64 {
         // ±2⁵² on the side of x (−0.0 takes −2⁵² and gives +0.0).
         let m = TWO52.copysign(x);
         let r = (x + m) - m;
-        if r > x {
-            r - 1.0
-        } else {
-            r
-        }
+        // One step down where rounding went up, as a select: `r > x` is as often true as
+        // not, so a branch on it would be mispredicted half the time. `r − 0.0` is `r`.
+        let step = if r > x { 1.0 } else { 0.0 };
+        r - step
     } else {
         x
     }

@@ -126,9 +126,8 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
                 continue 'branch;
             }
             first[n][i] = v;
-            if v.to_bits() != b[i].to_bits() {
-                known[n] &= !(1 << i);
-            }
+            // Without a branch (as often taken as not).
+            known[n] &= !(u8::from(v.to_bits() != b[i].to_bits()) << i);
         }
         in_limits.push(n);
     }
@@ -226,16 +225,11 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
     }
     // Nearest the seed first: a stable sort on the travel computed once per solution (of
     // the indices, which is the same order as sorting the solutions themselves).
-    let mut order: SmallVec<[(f64, usize); 8]> = solutions
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.travel, i))
-        .collect();
-    insertion_sort(&mut order);
+    let order = stable_order(&solutions);
     IkOutcome::Solved {
         solutions: order
             .iter()
-            .map(|&(_, i)| {
+            .map(|&i| {
                 let f = &solutions[i];
                 let mut buf = [0.0; 8];
                 buf[..6].copy_from_slice(&f.q);
@@ -248,21 +242,33 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
     }
 }
 
-/// Sorts `(travel, index)` pairs by travel (`total_cmp`), keeping the order of equal ones:
-/// the permutation a stable sort of the solutions by travel gives, for the few solutions of
-/// a query without moving them. A travel is a sum of absolute values of finite
-/// differences, from `0.0`: finite and never `-0.0`, where `>` is `total_cmp`'s order.
+/// The solutions' indices by travel, equal travels in their order: the permutation a
+/// stable sort of the solutions by travel (`total_cmp`) gives. A travel is a sum of
+/// absolute values of finite differences, from `0.0`: finite and never `−0.0`, where `<`
+/// is `total_cmp`'s order. Up to the 8 branches, by rank (each solution's place is the
+/// number of solutions before it in that order), without a branch on the travels, which
+/// are as good as random; more (all turns), by the library's stable sort.
 #[inline(always)]
-fn insertion_sort(v: &mut [(f64, usize)]) {
-    for i in 1..v.len() {
-        let x = v[i];
-        let mut j = i;
-        while j > 0 && v[j - 1].0 > x.0 {
-            v[j] = v[j - 1];
-            j -= 1;
-        }
-        v[j] = x;
+fn stable_order(solutions: &[Found]) -> SmallVec<[usize; 8]> {
+    let n = solutions.len();
+    if n > 8 {
+        let mut order: SmallVec<[usize; 8]> = (0..n).collect();
+        order.sort_by(|&a, &b| solutions[a].travel.total_cmp(&solutions[b].travel));
+        return order;
     }
+    let mut travel = [0.0; 8];
+    for (t, f) in travel.iter_mut().zip(solutions) {
+        *t = f.travel;
+    }
+    let mut order = [0usize; 8];
+    for i in 0..n {
+        let mut rank = 0;
+        for j in 0..n {
+            rank += usize::from((travel[j] < travel[i]) | ((travel[j] == travel[i]) & (j < i)));
+        }
+        order[rank] = i;
+    }
+    SmallVec::from_slice(&order[..n])
 }
 
 /// The FK re-check of closed-form branches two at a time ([`RobotModel::fk_recheck2`]):
@@ -494,20 +500,14 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
         let k0 = floor((to - v) / TAU);
         let x0 = v + k0 * TAU;
         let x1 = v + (k0 + 1.0) * TAU;
-        let in0 = x0 >= lo && x0 <= hi;
-        let in1 = x1 >= lo && x1 <= hi;
-        match (in0, in1) {
-            (true, true) => {
-                let (d0, d1) = ((x0 - to).abs(), (x1 - to).abs());
-                return Some(if d1 < d0 || (d1 == d0 && x1.abs() < x0.abs()) {
-                    x1
-                } else {
-                    x0
-                });
-            }
-            (true, false) => return Some(x0),
-            (false, true) => return Some(x1),
-            (false, false) => {}
+        // The choice as selects, not branches (which candidates are in limits, and which
+        // is nearer, vary from branch to branch as good as randomly).
+        let in0 = (x0 >= lo) & (x0 <= hi);
+        let in1 = (x1 >= lo) & (x1 <= hi);
+        let (d0, d1) = ((x0 - to).abs(), (x1 - to).abs());
+        let nearer1 = (d1 < d0) | ((d1 == d0) & (x1.abs() < x0.abs()));
+        if in0 | in1 {
+            return Some(if in1 & (!in0 | nearer1) { x1 } else { x0 });
         }
     }
     nearest_representative_bounded(v, lo, hi, to)
@@ -1054,6 +1054,26 @@ mod tests {
                 assert_eq!(format!("{sse2:?}"), format!("{avx:?}"), "{name} {i}");
             }
             assert!(solved > 10_000, "{name}: {solved}");
+        }
+    }
+
+    /// The order by rank is the library's stable sort by travel, ties included.
+    #[test]
+    fn the_solutions_are_ordered_as_a_stable_sort_orders_them() {
+        let mut rng = crate::rng::SplitMix64::new(41);
+        for _ in 0..20_000 {
+            let n = rng.range(0.0, 13.0) as usize;
+            let found: Vec<Found> = (0..n)
+                .map(|_| Found {
+                    // Few distinct values, so that ties are common; zeros too.
+                    travel: (rng.range(0.0, 4.0) as u32) as f64 * 0.5,
+                    q: [0.0; 6],
+                    config: super::super::Configuration::Generic { turn: 0 },
+                })
+                .collect();
+            let mut want: Vec<usize> = (0..n).collect();
+            want.sort_by(|&a, &b| found[a].travel.total_cmp(&found[b].travel));
+            assert_eq!(stable_order(&found).to_vec(), want);
         }
     }
 

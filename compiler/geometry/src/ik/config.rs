@@ -255,7 +255,9 @@ fn ur(phi: f64, q: &[f64], sin3: f64, sin5: f64) -> Configuration {
     // The shoulder angle of the branch, ±ψ in (−π, π]: ψ = 0 is the wrist point on the
     // shoulder cylinder (both branches meet), ±π the same seen across the wrap.
     let branch = super::wrap(q[0] - phi - FRAC_PI_2);
-    let lefty = !negative(branch) || (std::f64::consts::PI + branch) < FLAG_SNAP;
+    // `|` and `&`, not `||` and `&&`: the flags of the branches of a query are as good as
+    // random, so branches on them would be mispredicted.
+    let lefty = !negative(branch) | ((std::f64::consts::PI + branch) < FLAG_SNAP);
     let shoulder = if lefty {
         UrShoulder::Lefty
     } else {
@@ -263,11 +265,7 @@ fn ur(phi: f64, q: &[f64], sin3: f64, sin5: f64) -> Configuration {
     };
     // sin θ near 0 means θ near 0 or π, where sin has slope ±1: snapping sin is snapping θ.
     let s3 = snap(sin3);
-    let up = if shoulder == UrShoulder::Lefty {
-        s3 > 0.0
-    } else {
-        s3 < 0.0
-    };
+    let up = (lefty & (s3 > 0.0)) | (!lefty & (s3 < 0.0));
     Configuration::Ur {
         shoulder,
         elbow: if up { UrElbow::Up } else { UrElbow::Down },

@@ -154,6 +154,17 @@ mod imp {
             Mask2(unsafe { _mm_and_pd(self.0, o.0) })
         }
 
+        #[inline(always)]
+        pub(crate) fn or(self, o: Mask2) -> Mask2 {
+            Mask2(unsafe { _mm_or_pd(self.0, o.0) })
+        }
+
+        /// `!self & o`.
+        #[inline(always)]
+        pub(crate) fn and_not(self, o: Mask2) -> Mask2 {
+            Mask2(unsafe { _mm_andnot_pd(self.0, o.0) })
+        }
+
         /// Bit `i` set when lane `i` is true.
         #[inline(always)]
         pub(crate) fn bits(self) -> u32 {
@@ -286,6 +297,17 @@ mod imp {
         #[inline(always)]
         pub(crate) fn and(self, o: Mask2) -> Mask2 {
             Mask2([self.0[0] && o.0[0], self.0[1] && o.0[1]])
+        }
+
+        #[inline(always)]
+        pub(crate) fn or(self, o: Mask2) -> Mask2 {
+            Mask2([self.0[0] || o.0[0], self.0[1] || o.0[1]])
+        }
+
+        /// `!self & o`.
+        #[inline(always)]
+        pub(crate) fn and_not(self, o: Mask2) -> Mask2 {
+            Mask2([!self.0[0] && o.0[0], !self.0[1] && o.0[1]])
         }
 
         #[inline(always)]

@@ -116,20 +116,37 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
     let mut in_limits: SmallVec<[usize; 8]> = SmallVec::new();
     let limits: [(f64, f64); 6] =
         std::array::from_fn(|i| (model.joints[i].limits.lower, model.joints[i].limits.upper));
-    'branch: for (n, b) in branches.q[..geometric].iter().enumerate() {
+    // Two branches at a time: a joint value the two share (the UR's joints 1, 5 and 6
+    // within an elbow pair, the spherical wrist's arm within a wrist pair) once, through
+    // the cache, the others in the two lanes. Each lane's answer is the scalar one.
+    for a in (0..geometric).step_by(2) {
+        let b = (a + 1).min(geometric - 1);
+        let (qa, qb) = (&branches.q[a], &branches.q[b]);
+        let mut missing = [false; 2];
         for i in 0..6 {
             let (lo, hi) = limits[i];
-            let v = reps.get(i, b[i], lo, hi, seed[i]);
+            let (ra, rb) = if qa[i].to_bits() == qb[i].to_bits() {
+                let r = reps.get(i, qa[i], lo, hi, seed[i]);
+                (r, r)
+            } else {
+                nearest_representative_pair(qa[i], qb[i], lo, hi, seed[i])
+            };
             // NaN: no representative in limits (the proof, if it comes to that, is computed
             // at the end).
-            if v.is_nan() {
-                continue 'branch;
-            }
-            first[n][i] = v;
+            missing[0] |= ra.is_nan();
+            missing[1] |= rb.is_nan();
+            first[a][i] = ra;
+            first[b][i] = rb;
             // Without a branch (as often taken as not).
-            known[n] &= !(u8::from(v.to_bits() != b[i].to_bits()) << i);
+            known[a] &= !(u8::from(ra.to_bits() != qa[i].to_bits()) << i);
+            known[b] &= !(u8::from(rb.to_bits() != qb[i].to_bits()) << i);
         }
-        in_limits.push(n);
+        if !missing[0] {
+            in_limits.push(a);
+        }
+        if b != a && !missing[1] {
+            in_limits.push(b);
+        }
     }
 
     // Re-check the in-limit branches with the URDF chain, two at a time (representatives
@@ -511,6 +528,40 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
         }
     }
     nearest_representative_bounded(v, lo, hi, to)
+}
+
+/// [`nearest_representative`] of two branch values of one joint (NaN where there is none),
+/// its usual case in the two lanes of [`F64x2`]: each lane the scalar operations in the
+/// scalar order, so the same bits; a lane that leaves it takes the scalar function.
+#[inline(always)]
+fn nearest_representative_pair(va: f64, vb: f64, lo: f64, hi: f64, to: f64) -> (f64, f64) {
+    use std::f64::consts::TAU;
+    const TWO52: f64 = 4_503_599_627_370_496.0;
+    let (wa, wb) = (wrap(va), wrap(vb));
+    if to >= lo && to <= hi {
+        let v = F64x2::new(wa, wb);
+        let (lo2, hi2, to2) = (F64x2::splat(lo), F64x2::splat(hi), F64x2::splat(to));
+        let x = (to2 - v) / TAU;
+        // `trig::floor` lane by lane (NaN fails the test and takes the scalar path).
+        if x.abs().lt(F64x2::splat(TWO52)).all() {
+            let m = F64x2::splat(TWO52).copysign(x);
+            let r = (x + m) - m;
+            let k0 = r - r.gt(x).select(F64x2::splat(1.0), F64x2::splat(0.0));
+            let x0 = v + k0 * TAU;
+            let x1 = v + (k0 + 1.0) * TAU;
+            let in0 = x0.ge(lo2).and(x0.le(hi2));
+            let in1 = x1.ge(lo2).and(x1.le(hi2));
+            let (d0, d1) = ((x0 - to2).abs(), (x1 - to2).abs());
+            let nearer1 = d1.lt(d0).or(d1.eq(d0).and(x1.abs().lt(x0.abs())));
+            // x1 where it is in limits and nearer, or in limits where x0 is not.
+            let r = in1.and(nearer1).or(in0.and_not(in1)).select(x1, x0);
+            if in0.or(in1).all() {
+                return (r.lane(0), r.lane(1));
+            }
+        }
+    }
+    let one = |w: f64| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN);
+    (one(wa), one(wb))
 }
 
 /// [`nearest_representative`] for any seed: the in-limit range of `k` first, then the
@@ -1054,6 +1105,38 @@ mod tests {
                 assert_eq!(format!("{sse2:?}"), format!("{avx:?}"), "{name} {i}");
             }
             assert!(solved > 10_000, "{name}: {solved}");
+        }
+    }
+
+    /// The two-lane representatives are the scalar ones, bit for bit, lane by lane.
+    #[test]
+    fn the_pair_of_representatives_is_the_scalar_one_lane_by_lane() {
+        use std::f64::consts::{PI, TAU};
+        let mut rng = crate::rng::SplitMix64::new(22);
+        let limits = [
+            (-TAU, TAU),
+            (-PI, PI),
+            (-std::f64::consts::FRAC_PI_2, 1.9198621771937625),
+            (-0.3, 0.2),
+            (0.0, 12.0),
+        ];
+        let specials = [f64::NAN, f64::INFINITY, PI, -PI, TAU, 0.0, -0.0, 3.0 * TAU];
+        for i in 0..1_000_000 {
+            let (lo, hi) = limits[(rng.range(0.0, limits.len() as f64) as usize).min(4)];
+            let mut v = [rng.range(-3.0 * TAU, 3.0 * TAU), rng.range(-PI, PI)];
+            if i % 97 == 0 {
+                v[i % 2] = specials[(i / 97) % specials.len()];
+            }
+            let to = rng.range(lo - 1.0, hi + 1.0);
+            let (a, b) = nearest_representative_pair(v[0], v[1], lo, hi, to);
+            for (got, v) in [(a, v[0]), (b, v[1])] {
+                let want = nearest_representative(wrap(v), lo, hi, to).unwrap_or(f64::NAN);
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "v {v}, limits [{lo}, {hi}], seed {to}"
+                );
+            }
         }
     }
 

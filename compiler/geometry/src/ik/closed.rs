@@ -277,11 +277,17 @@ fn stable_order(solutions: &[Found]) -> SmallVec<[usize; 8]> {
     for (t, f) in travel.iter_mut().zip(solutions) {
         *t = f.travel;
     }
+    // The rank of i: the solutions with a smaller travel, and those before it with an equal
+    // one (with 8 lanes filled, the unused ones at +∞ count for no one: travels are finite).
+    for t in &mut travel[n..] {
+        *t = f64::INFINITY;
+    }
     let mut order = [0usize; 8];
     for i in 0..n {
+        let t = travel[i];
         let mut rank = 0;
-        for j in 0..n {
-            rank += usize::from((travel[j] < travel[i]) | ((travel[j] == travel[i]) & (j < i)));
+        for (j, &u) in travel.iter().enumerate() {
+            rank += usize::from(if j < i { u <= t } else { u < t });
         }
         order[rank] = i;
     }

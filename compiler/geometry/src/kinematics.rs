@@ -369,32 +369,20 @@ impl PlaneJoint {
         }
     }
 
-    /// [`PlaneJoint::advance`] on two frames at once (lane by lane the same operations).
+    /// [`PlaneJoint::advance`] on two frames at once (lane by lane the same operations):
+    /// [`PlaneJoint::advance2_as`] for this joint's shape, chosen at run time.
     #[inline(always)]
     fn advance2(&self, t: &mut Frame2, s: F64x2, c: F64x2) {
-        let (m, p) = (&mut t.r, &mut t.p);
-        let along = |p: &mut [F64x2; 3], col: &[F64x2; 3], v: f64| {
-            for i in 0..3 {
-                p[i] = p[i] + col[i] * v;
-            }
-        };
-        match self.offset {
-            Offset::Zero => {}
-            Offset::Column0(v) => along(p, &m[0], v),
-            Offset::Column1(v) => along(p, &m[1], v),
-            Offset::Column2(v) => along(p, &m[2], v),
-            Offset::General(o) => {
-                for i in 0..3 {
-                    p[i] = p[i] + (m[0][i] * o.x + m[1][i] * o.y + m[2][i] * o.z);
+        macro_rules! by_code {
+            ($($code:literal)*) => {
+                match self.code() {
+                    $($code => self.advance2_as::<$code>(t, s, c),)*
+                    // 14, the last code: a general offset in the (z, x) plane.
+                    _ => self.advance2_as::<14>(t, s, c),
                 }
-            }
+            };
         }
-        let s = s * self.sign;
-        match self.plane {
-            Plane::Xy => turn::<0, 1, F64x2>(m, s, c),
-            Plane::Yz => turn::<1, 2, F64x2>(m, s, c),
-            Plane::Zx => turn::<2, 0, F64x2>(m, s, c),
-        }
+        by_code!(0 1 2 3 4 5 6 7 8 9 10 11 12 13)
     }
 }
 

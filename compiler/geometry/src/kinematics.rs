@@ -318,8 +318,8 @@ impl SignedPermutation {
 #[derive(Debug, Clone, Copy)]
 struct PlaneJoint {
     offset: Offset,
-    /// The offset's three components (zeros where `offset` has none), for the specialised
-    /// kernels ([`PlaneJoint::advance2_as`]), which know its kind at compile time.
+    /// The offset's three components in the stored frame's columns (zeros where `offset`
+    /// says there are none).
     o: [f64; 3],
     plane: Plane,
     sign: f64,
@@ -333,15 +333,15 @@ enum Plane {
     Zx,
 }
 
-/// A joint origin's translation in the stored frame's columns: none, along one of them
-/// (the usual case), or general.
+/// Where a joint origin's translation lies in the stored frame's columns: nowhere, along
+/// one of them (the usual case), or anywhere (its components are [`PlaneJoint::o`]).
 #[derive(Debug, Clone, Copy)]
 enum Offset {
     Zero,
-    Column0(f64),
-    Column1(f64),
-    Column2(f64),
-    General(Vector3<f64>),
+    Column0,
+    Column1,
+    Column2,
+    General,
 }
 
 impl PlaneJoint {
@@ -350,15 +350,17 @@ impl PlaneJoint {
     #[inline(always)]
     fn advance(&self, t: &mut Frame, (s, c): (f64, f64)) {
         let m = &mut t.r.data.0;
+        let o = &self.o;
         // The offset's nonzero components only (the others would add exact zeros).
+        let along = |col: &[f64; 3], v: f64| Vector3::new(col[0] * v, col[1] * v, col[2] * v);
         match self.offset {
             Offset::Zero => {}
-            Offset::Column0(v) => t.p += Vector3::new(m[0][0] * v, m[0][1] * v, m[0][2] * v),
-            Offset::Column1(v) => t.p += Vector3::new(m[1][0] * v, m[1][1] * v, m[1][2] * v),
-            Offset::Column2(v) => t.p += Vector3::new(m[2][0] * v, m[2][1] * v, m[2][2] * v),
-            Offset::General(o) => {
+            Offset::Column0 => t.p += along(&m[0], o[0]),
+            Offset::Column1 => t.p += along(&m[1], o[1]),
+            Offset::Column2 => t.p += along(&m[2], o[2]),
+            Offset::General => {
                 let r = Matrix3::from_data(nalgebra::ArrayStorage(*m));
-                t.p += mul3v(&r, &o);
+                t.p += mul3v(&r, &Vector3::new(o[0], o[1], o[2]));
             }
         }
         let s = s * self.sign;
@@ -402,10 +404,10 @@ impl PlaneJoint {
         };
         let offset = match self.offset {
             Offset::Zero => 0,
-            Offset::Column0(_) => 1,
-            Offset::Column1(_) => 2,
-            Offset::Column2(_) => 3,
-            Offset::General(_) => 4,
+            Offset::Column0 => 1,
+            Offset::Column1 => 2,
+            Offset::Column2 => 3,
+            Offset::General => 4,
         };
         joint_code(plane, offset)
     }
@@ -641,10 +643,10 @@ impl ExactChain {
             let nonzero: Vec<usize> = (0..3).filter(|&k| o2[k] != 0.0).collect();
             let offset = match nonzero.as_slice() {
                 [] => Offset::Zero,
-                [0] => Offset::Column0(o2[0]),
-                [1] => Offset::Column1(o2[1]),
-                [2] => Offset::Column2(o2[2]),
-                _ => Offset::General(o2),
+                [0] => Offset::Column0,
+                [1] => Offset::Column1,
+                [2] => Offset::Column2,
+                _ => Offset::General,
             };
             out.push(PlaneJoint {
                 offset,
@@ -733,10 +735,11 @@ impl ExactChain {
         self.flange_of2(&t)
     }
 
-    /// [`ExactChain::flange_of2`] for a flange whose [`flange_code`] is `F` (its permutation
-    /// resolved at compile time; 6: none, the dense product).
+    /// [`ExactChain::flange_of`] on two frames for a flange whose [`flange_code`] is `F`:
+    /// its permutation resolved at compile time (6, or no permutation: the dense product).
     #[inline(always)]
     fn flange_of2_as<const F: u8>(&self, t: &Frame2) -> Frame2 {
+        // Written out (no array `map`, which is not always inlined).
         let m = &t.r;
         let r = match (F, &self.flange_perm) {
             (0..=5, Some(p)) => {
@@ -747,36 +750,7 @@ impl ExactChain {
                 };
                 [pick(0), pick(1), pick(2)]
             }
-            _ => return self.flange_of2(t),
-        };
-        let fp = &self.flange.p;
-        let e = |i: usize| t.p[i] + (m[0][i] * fp.x + m[1][i] * fp.y + m[2][i] * fp.z);
-        Frame2 {
-            r,
-            p: [e(0), e(1), e(2)],
-        }
-    }
-
-    /// [`ExactChain::flange_of`] on two frames at once.
-    #[inline(always)]
-    fn flange_of2(&self, t: &Frame2) -> Frame2 {
-        // Written out (no array `map`, which is not always inlined).
-        let m = &t.r;
-        let r = match &self.flange_perm {
-            Some(p) => {
-                // The column by a match, not an index.
-                let pick = |k: usize| {
-                    let c = match p.to[k] {
-                        0 => &m[0],
-                        1 => &m[1],
-                        _ => &m[2],
-                    };
-                    let s = p.sign[k];
-                    [c[0] * s, c[1] * s, c[2] * s]
-                };
-                [pick(0), pick(1), pick(2)]
-            }
-            None => {
+            _ => {
                 let b = &self.flange.r.data.0;
                 let col = |j: usize| {
                     let e = |i: usize| m[0][i] * b[j][0] + m[1][i] * b[j][1] + m[2][i] * b[j][2];
@@ -790,6 +764,21 @@ impl ExactChain {
         Frame2 {
             r,
             p: [e(0), e(1), e(2)],
+        }
+    }
+
+    /// [`ExactChain::flange_of`] on two frames at once: [`ExactChain::flange_of2_as`] for
+    /// this chain's flange, chosen at run time.
+    #[inline(always)]
+    fn flange_of2(&self, t: &Frame2) -> Frame2 {
+        match self.flange_perm.map_or(6, |p| flange_code(p.to)) {
+            0 => self.flange_of2_as::<0>(t),
+            1 => self.flange_of2_as::<1>(t),
+            2 => self.flange_of2_as::<2>(t),
+            3 => self.flange_of2_as::<3>(t),
+            4 => self.flange_of2_as::<4>(t),
+            5 => self.flange_of2_as::<5>(t),
+            _ => self.flange_of2_as::<6>(t),
         }
     }
 
@@ -1033,19 +1022,13 @@ impl RobotModel {
         target2: &Frame2,
         tol: &FrameTolerance,
     ) -> Option<[bool; 2]> {
-        let ex = self.exact6()?;
-        let frame1 = ex.frame1(q1, sc, cache);
-        let flange = match ex.shape {
-            Some(shape) => shape.tail(ex, frame1, sc),
-            None => ex.tail2(frame1, sc),
-        };
-        Some(flange.within(target2, tol))
+        Some(self.fk_pair(q1, sc, cache, false)?.within(target2, tol))
     }
 
-    /// The two flange frames of [`RobotModel::fk_recheck2`] (by the chain's compiled kernel
-    /// when its shape has one, as the re-check computes them; by the general loop if
-    /// `general`).
-    #[cfg(test)]
+    /// The two flange frames of [`RobotModel::fk_recheck2`]: by the chain's compiled kernel
+    /// when its shape has one (what the re-check uses), or by the general loop if `general`
+    /// (the tests hold both to the scalar chain).
+    #[inline(always)]
     pub(crate) fn fk_pair(
         &self,
         q1: [f64; 2],

@@ -103,6 +103,17 @@ pub(crate) fn floor(x: f64) -> f64 {
     }
 }
 
+/// [`floor`] of two values at once, lane by lane the same bits (NaN, infinities and
+/// magnitudes from 2⁵² on come back unchanged, as there).
+#[inline(always)]
+pub(crate) fn floor2(x: F64x2) -> F64x2 {
+    const TWO52: f64 = 4_503_599_627_370_496.0;
+    let m = F64x2::splat(TWO52).copysign(x);
+    let r = (x + m) - m;
+    let r = r - r.gt(x).select(F64x2::splat(1.0), F64x2::splat(0.0));
+    x.abs().lt(F64x2::splat(TWO52)).select(r, x)
+}
+
 /// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
 #[inline]
 pub(crate) fn ceil(x: f64) -> f64 {
@@ -446,7 +457,11 @@ mod tests {
         ];
         let random: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
         let small: Vec<f64> = (0..100_000).map(|_| rng.range(-3.0, 3.0)).collect();
-        for x in special.into_iter().chain(random).chain(small) {
+        for x in special
+            .into_iter()
+            .chain(random)
+            .chain(small.iter().copied())
+        {
             assert_eq!(super::floor(x), x.floor(), "floor {x}");
             assert_eq!(super::round(x).to_bits(), x.round().to_bits(), "round {x}");
             assert_eq!(super::ceil(x), x.ceil(), "ceil {x}");
@@ -456,6 +471,18 @@ mod tests {
                 super::ceil(x),
                 "ceil from floor {x}"
             );
+        }
+        // The two-lane floor, bit for bit, on the same values and NaN, in both lanes.
+        let all: Vec<f64> = special.into_iter().chain([f64::NAN]).chain(small).collect();
+        for w in all.windows(2) {
+            let got = super::floor2(F64x2::new(w[0], w[1])).to_array();
+            for (g, x) in got.into_iter().zip(w) {
+                let want = super::floor(*x);
+                assert!(
+                    g.to_bits() == want.to_bits() || (g.is_nan() && want.is_nan()),
+                    "floor2 {x}: {g} vs {want}"
+                );
+            }
         }
         assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
         assert!(super::ceil(f64::NAN).is_nan());

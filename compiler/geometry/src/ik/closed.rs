@@ -542,28 +542,22 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
 #[inline(always)]
 fn nearest_representative_pair(va: f64, vb: f64, lo: f64, hi: f64, to: f64) -> (f64, f64) {
     use std::f64::consts::TAU;
-    const TWO52: f64 = 4_503_599_627_370_496.0;
     let (wa, wb) = (wrap(va), wrap(vb));
     if to >= lo && to <= hi {
         let v = F64x2::new(wa, wb);
         let (lo2, hi2, to2) = (F64x2::splat(lo), F64x2::splat(hi), F64x2::splat(to));
-        let x = (to2 - v) / TAU;
-        // `trig::floor` lane by lane (NaN fails the test and takes the scalar path).
-        if x.abs().lt(F64x2::splat(TWO52)).all() {
-            let m = F64x2::splat(TWO52).copysign(x);
-            let r = (x + m) - m;
-            let k0 = r - r.gt(x).select(F64x2::splat(1.0), F64x2::splat(0.0));
-            let x0 = v + k0 * TAU;
-            let x1 = v + (k0 + 1.0) * TAU;
-            let in0 = x0.ge(lo2).and(x0.le(hi2));
-            let in1 = x1.ge(lo2).and(x1.le(hi2));
-            let (d0, d1) = ((x0 - to2).abs(), (x1 - to2).abs());
-            let nearer1 = d1.lt(d0).or(d1.eq(d0).and(x1.abs().lt(x0.abs())));
-            // x1 where it is in limits and nearer, or in limits where x0 is not.
-            let r = in1.and(nearer1).or(in0.and_not(in1)).select(x1, x0);
-            if in0.or(in1).all() {
-                return (r.lane(0), r.lane(1));
-            }
+        let k0 = trig::floor2((to2 - v) / TAU);
+        let x0 = v + k0 * TAU;
+        let x1 = v + (k0 + 1.0) * TAU;
+        // (A NaN lane is in limits nowhere and takes the scalar path below.)
+        let in0 = x0.ge(lo2).and(x0.le(hi2));
+        let in1 = x1.ge(lo2).and(x1.le(hi2));
+        let (d0, d1) = ((x0 - to2).abs(), (x1 - to2).abs());
+        let nearer1 = d1.lt(d0).or(d1.eq(d0).and(x1.abs().lt(x0.abs())));
+        // x1 where it is in limits and nearer, or in limits where x0 is not.
+        let r = in1.and(nearer1).or(in0.and_not(in1)).select(x1, x0);
+        if in0.or(in1).all() {
+            return (r.lane(0), r.lane(1));
         }
     }
     let one = |w: f64| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN);

@@ -1,7 +1,7 @@
 //! Forward kinematics, the geometric Jacobian and Yoshikawa's manipulability of any serial
 //! chain read from URDF.
 
-use crate::lanes::{F64x2, Real};
+use crate::lanes::{LaneMask, Lanes, Real};
 use crate::model::{JointKind, RobotModel};
 use crate::pose::{axis_rotation, Pose};
 use nalgebra::{Matrix3, Matrix6, Matrix6xX, Translation3, Vector3};
@@ -115,21 +115,22 @@ impl SharedFk {
     }
 }
 
-/// The partial product of the last pair of [`RobotModel::fk_recheck2`]: the pair's frame
-/// after joint 1, with the lanes' joint-1 values (as bits) that produced it. (Consecutive
-/// pairs of one query share at most joint 1 in both lanes: the UR's elbow pairs of one
-/// shoulder branch, the spherical wrist's wrist pairs of one joint-1 branch.)
-pub(crate) struct PairFk {
-    q1: [u64; 2],
-    frame1: Frame2,
+/// The partial product of the last group of [`RobotModel::fk_recheck_lanes`]: the group's
+/// frames after joint 1, with the lanes' joint-1 values (as bits) that produced them.
+/// (Consecutive groups of one query share at most joint 1 in every lane: the UR's branches
+/// of one shoulder branch, the spherical wrist's wrist branches of one joint-1 branch.)
+pub(crate) struct PairFk<L> {
+    q1: [u64; 4],
+    frame1: Frames<L>,
     valid: bool,
 }
 
-impl PairFk {
-    pub(crate) fn new() -> PairFk {
+impl<L: Lanes> PairFk<L> {
+    #[inline(always)]
+    pub(crate) fn new() -> PairFk<L> {
         PairFk {
-            q1: [0; 2],
-            frame1: Frame2::splat(&Frame {
+            q1: [0; 4],
+            frame1: Frames::splat(&Frame {
                 r: Matrix3::identity(),
                 p: Vector3::zeros(),
             }),
@@ -189,7 +190,7 @@ impl Frame {
 /// `(tr M − 1, |vee(M − Mᵀ)|²)` of `M = Aᵀ·B` for rotations given by their columns, the two
 /// quantities of [`Frame::within`]'s angle test, forming only the trace and the three
 /// differences of `vee`: `M[i][j] = (column i of A)·(column j of B)`. On `f64` for one
-/// frame, on [`F64x2`] for two.
+/// frame, on [`Lanes`] for one per lane.
 #[inline(always)]
 fn rotation_terms<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> (T, T) {
     let dot = |u: &[T; 3], v: &[T; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
@@ -200,30 +201,34 @@ fn rotation_terms<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> (T, T) {
     (x, v0 * v0 + v1 * v1 + v2 * v2)
 }
 
-/// Two frames computed together, one per lane ([`F64x2`]): the forward kinematics of a
-/// pair of closed-form branches. The layout is [`Frame`]'s: `r[col][row]`, `p[row]`.
+/// Frames computed together, one per lane ([`Lanes`]): the forward kinematics of two or
+/// four closed-form branches. The layout is [`Frame`]'s: `r[col][row]`, `p[row]`.
 #[derive(Clone, Copy)]
-pub(crate) struct Frame2 {
-    r: [[F64x2; 3]; 3],
-    p: [F64x2; 3],
+pub(crate) struct Frames<L> {
+    r: [[L; 3]; 3],
+    p: [L; 3],
 }
 
-impl Frame2 {
-    /// `f` in both lanes.
-    pub(crate) fn splat(f: &Frame) -> Frame2 {
+impl<L: Lanes> Frames<L> {
+    /// `f` in every lane.
+    #[inline(always)]
+    pub(crate) fn splat(f: &Frame) -> Frames<L> {
+        // Written out (no array `map`, which is not always inlined).
         let m = &f.r.data.0;
-        Frame2 {
-            r: m.map(|col| col.map(F64x2::splat)),
-            p: [f.p.x, f.p.y, f.p.z].map(F64x2::splat),
+        Frames {
+            r: [splat3(&m[0]), splat3(&m[1]), splat3(&m[2])],
+            p: splat3(&[f.p.x, f.p.y, f.p.z]),
         }
     }
 
-    /// Per lane, [`Frame::within`]`(lane, other, tol)` (`other` in both lanes): the same
-    /// operations in the same order, so the same answer.
+    /// Per lane (bit `i` for lane `i`), [`Frame::within`]`(lane, other, tol)` (`other` in
+    /// every lane): the same operations in the same order, so the same answer.
     #[inline(always)]
-    pub(crate) fn within(&self, other: &Frame2, tol: &FrameTolerance) -> [bool; 2] {
+    pub(crate) fn within(&self, other: &Frames<L>, tol: &FrameTolerance) -> u32 {
         if tol.tan2.is_nan() {
-            return [0, 1].map(|i| self.lane_frame(i).within(&other.lane_frame(i), tol));
+            return (0..L::N)
+                .map(|i| u32::from(self.lane_frame(i).within(&other.lane_frame(i), tol)) << i)
+                .sum();
         }
         let d = [
             other.p[0] - self.p[0],
@@ -232,11 +237,10 @@ impl Frame2 {
         ];
         let (x, vv) = rotation_terms(&self.r, &other.r);
         // `norm_squared` of the scalar test: (d₀² + d₁²) + d₂².
-        let near = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).le(F64x2::splat(tol.dp2));
-        let ok = near
-            .and(x.ge(F64x2::splat(0.0)))
-            .and(vv.le(x * x * tol.tan2));
-        [ok.lane(0), ok.lane(1)]
+        let near = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).le(L::splat(tol.dp2));
+        near.and(x.ge(L::splat(0.0)))
+            .and(vv.le(x * x * tol.tan2))
+            .bits()
     }
 
     /// The frame of lane `i`.
@@ -371,16 +375,16 @@ impl PlaneJoint {
         }
     }
 
-    /// [`PlaneJoint::advance`] on two frames at once (lane by lane the same operations):
+    /// [`PlaneJoint::advance`] on a frame per lane (lane by lane the same operations):
     /// [`PlaneJoint::advance2_as`] for this joint's shape, chosen at run time.
     #[inline(always)]
-    fn advance2(&self, t: &mut Frame2, s: F64x2, c: F64x2) {
+    fn advance2<L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
         macro_rules! by_code {
             ($($code:literal)*) => {
                 match self.code() {
-                    $($code => self.advance2_as::<$code>(t, s, c),)*
+                    $($code => self.advance2_as::<$code, L>(t, s, c),)*
                     // 14, the last code: a general offset in the (z, x) plane.
-                    _ => self.advance2_as::<14>(t, s, c),
+                    _ => self.advance2_as::<14, L>(t, s, c),
                 }
             };
         }
@@ -416,7 +420,7 @@ impl PlaneJoint {
     /// operations in the same order, with the offset's kind and the plane resolved at compile
     /// time, so a chain of them keeps its frame in registers.
     #[inline(always)]
-    fn advance2_as<const CODE: u8>(&self, t: &mut Frame2, s: F64x2, c: F64x2) {
+    fn advance2_as<const CODE: u8, L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
         let (m, p) = (&mut t.r, &mut t.p);
         let o = &self.o;
         match CODE % 5 {
@@ -429,21 +433,22 @@ impl PlaneJoint {
                 }
             }
             _ => {
+                let d = rotated(m, o);
                 for i in 0..3 {
-                    p[i] = p[i] + (m[0][i] * o[0] + m[1][i] * o[1] + m[2][i] * o[2]);
+                    p[i] = p[i] + d[i];
                 }
             }
         }
         let s = s * self.sign;
         match CODE / 5 {
-            0 => turn::<0, 1, F64x2>(m, s, c),
-            1 => turn::<1, 2, F64x2>(m, s, c),
-            _ => turn::<2, 0, F64x2>(m, s, c),
+            0 => turn::<0, 1, L>(m, s, c),
+            1 => turn::<1, 2, L>(m, s, c),
+            _ => turn::<2, 0, L>(m, s, c),
         }
     }
 }
 
-/// Joints 2–6 of an [`ExactChain`] of one shape, on a pair of frames, then the flange: the
+/// Joints 2–6 of an [`ExactChain`] of one shape, on a frame per lane, then the flange: the
 /// chain's [`RobotModel::fk_pair`] after joint 1 with every joint's kernel chosen at compile
 /// time ([`PlaneJoint::advance2_as`]; `F` the flange permutation, [`flange_code`]), so the
 /// frame stays in registers.
@@ -455,19 +460,20 @@ fn pair_tail_as<
     const J4: u8,
     const J5: u8,
     const F: u8,
+    L: Lanes,
 >(
     ex: &ExactChain,
-    frame1: &Frame2,
-    sc: &[(F64x2, F64x2); 6],
-) -> Frame2 {
+    frame1: &Frames<L>,
+    sc: &[(L, L); 6],
+) -> Frames<L> {
     let j = &ex.joints[..6];
     let mut t = *frame1;
-    j[1].advance2_as::<J1>(&mut t, sc[1].0, sc[1].1);
-    j[2].advance2_as::<J2>(&mut t, sc[2].0, sc[2].1);
-    j[3].advance2_as::<J3>(&mut t, sc[3].0, sc[3].1);
-    j[4].advance2_as::<J4>(&mut t, sc[4].0, sc[4].1);
-    j[5].advance2_as::<J5>(&mut t, sc[5].0, sc[5].1);
-    ex.flange_of2_as::<F>(&t)
+    j[1].advance2_as::<J1, L>(&mut t, sc[1].0, sc[1].1);
+    j[2].advance2_as::<J2, L>(&mut t, sc[2].0, sc[2].1);
+    j[3].advance2_as::<J3, L>(&mut t, sc[3].0, sc[3].1);
+    j[4].advance2_as::<J4, L>(&mut t, sc[4].0, sc[4].1);
+    j[5].advance2_as::<J5, L>(&mut t, sc[5].0, sc[5].1);
+    ex.flange_of2_as::<F, L>(&t)
 }
 
 /// The flange's signed permutation as a number: `to` as one of the six permutations (0–5,
@@ -545,22 +551,44 @@ impl ChainShape {
     /// [`pair_tail_as`] for this shape (inlined into the caller: the closed-form solver is
     /// compiled once per instruction set, see `ik::closed::solve`).
     #[inline(always)]
-    fn tail(self, ex: &ExactChain, frame1: &Frame2, sc: &[(F64x2, F64x2); 6]) -> Frame2 {
+    fn tail<L: Lanes>(self, ex: &ExactChain, frame1: &Frames<L>, sc: &[(L, L); 6]) -> Frames<L> {
         const U: [u8; 6] = UR_E;
         const I: [u8; 6] = IRB140;
         match self {
             ChainShape::UrE => {
-                pair_tail_as::<{ U[0] }, { U[1] }, { U[2] }, { U[3] }, { U[4] }, { U[5] }>(
+                pair_tail_as::<{ U[0] }, { U[1] }, { U[2] }, { U[3] }, { U[4] }, { U[5] }, L>(
                     ex, frame1, sc,
                 )
             }
             ChainShape::Irb140 => {
-                pair_tail_as::<{ I[0] }, { I[1] }, { I[2] }, { I[3] }, { I[4] }, { I[5] }>(
+                pair_tail_as::<{ I[0] }, { I[1] }, { I[2] }, { I[3] }, { I[4] }, { I[5] }, L>(
                     ex, frame1, sc,
                 )
             }
         }
     }
+}
+
+/// `v` in every lane.
+#[inline(always)]
+fn splat3<L: Lanes>(v: &[f64; 3]) -> [L; 3] {
+    [L::splat(v[0]), L::splat(v[1]), L::splat(v[2])]
+}
+
+/// `s·c` for a column `c`.
+#[inline(always)]
+fn scaled<L: Lanes>(c: &[L; 3], s: f64) -> [L; 3] {
+    [c[0] * s, c[1] * s, c[2] * s]
+}
+
+/// `M·v` for a rotation given by its columns (row `i`: `(M₀ᵢ·v₀ + M₁ᵢ·v₁) + M₂ᵢ·v₂`).
+#[inline(always)]
+fn rotated<L: Lanes>(m: &[[L; 3]; 3], v: &[f64; 3]) -> [L; 3] {
+    [
+        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
+    ]
 }
 
 /// `col_i ← c·col_i + s·col_j`, `col_j ← c·col_j − s·col_i` (the columns fixed at compile
@@ -700,33 +728,36 @@ impl ExactChain {
         }
     }
 
-    /// The pair's frame after joint 1 (6-joint chain), from `cache` when both lanes'
-    /// joint-1 values are its.
+    /// The group's frames after joint 1 (6-joint chain), from `cache` when every lane's
+    /// joint-1 value is its.
     #[inline(always)]
-    fn frame1<'c>(
+    fn frame1<'c, L: Lanes>(
         &self,
-        q1: [f64; 2],
-        sc: &[(F64x2, F64x2); 6],
-        cache: &'c mut PairFk,
-    ) -> &'c Frame2 {
-        let q1 = [q1[0].to_bits(), q1[1].to_bits()];
-        if !cache.valid || cache.q1 != q1 {
-            let mut t = Frame2::splat(&Frame {
+        q1: L,
+        sc: &[(L, L); 6],
+        cache: &'c mut PairFk<L>,
+    ) -> &'c Frames<L> {
+        let mut bits = [0; 4];
+        for (i, b) in bits.iter_mut().enumerate().take(L::N) {
+            *b = q1.lane(i).to_bits();
+        }
+        if !cache.valid || cache.q1 != bits {
+            let mut t = Frames::splat(&Frame {
                 r: Matrix3::identity(),
                 p: Vector3::zeros(),
             });
             self.joints[0].advance2(&mut t, sc[0].0, sc[0].1);
             cache.frame1 = t;
-            cache.q1 = q1;
+            cache.q1 = bits;
             cache.valid = true;
         }
         &cache.frame1
     }
 
-    /// Joints 2–6 and the flange of a 6-joint chain on a pair of frames, by the general
+    /// Joints 2–6 and the flange of a 6-joint chain on a frame per lane, by the general
     /// loop ([`PlaneJoint::advance2`]): what the compiled kernels compute, for any shape.
     #[inline(always)]
-    fn tail2(&self, frame1: &Frame2, sc: &[(F64x2, F64x2); 6]) -> Frame2 {
+    fn tail2<L: Lanes>(&self, frame1: &Frames<L>, sc: &[(L, L); 6]) -> Frames<L> {
         let mut t = *frame1;
         #[allow(clippy::needless_range_loop)] // k indexes the joints and their sines
         for k in 1..6 {
@@ -735,50 +766,47 @@ impl ExactChain {
         self.flange_of2(&t)
     }
 
-    /// [`ExactChain::flange_of`] on two frames for a flange whose [`flange_code`] is `F`:
-    /// its permutation resolved at compile time (6, or no permutation: the dense product).
+    /// [`ExactChain::flange_of`] on a frame per lane for a flange whose [`flange_code`] is
+    /// `F`: its permutation resolved at compile time (6, or no permutation: the dense product).
     #[inline(always)]
-    fn flange_of2_as<const F: u8>(&self, t: &Frame2) -> Frame2 {
-        // Written out (no array `map`, which is not always inlined).
+    fn flange_of2_as<const F: u8, L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
+        // Written out with inlined helpers (no array `map` or closures, which are not
+        // always inlined, and then not compiled for the caller's instruction set).
         let m = &t.r;
         let r = match (F, &self.flange_perm) {
             (0..=5, Some(p)) => {
                 let to = FLANGE_PERMUTATIONS[F as usize];
-                let pick = |k: usize| {
-                    let (c, s) = (&m[to[k]], p.sign[k]);
-                    [c[0] * s, c[1] * s, c[2] * s]
-                };
-                [pick(0), pick(1), pick(2)]
+                [
+                    scaled(&m[to[0]], p.sign[0]),
+                    scaled(&m[to[1]], p.sign[1]),
+                    scaled(&m[to[2]], p.sign[2]),
+                ]
             }
             _ => {
                 let b = &self.flange.r.data.0;
-                let col = |j: usize| {
-                    let e = |i: usize| m[0][i] * b[j][0] + m[1][i] * b[j][1] + m[2][i] * b[j][2];
-                    [e(0), e(1), e(2)]
-                };
-                [col(0), col(1), col(2)]
+                [rotated(m, &b[0]), rotated(m, &b[1]), rotated(m, &b[2])]
             }
         };
-        let fp = &self.flange.p;
-        let e = |i: usize| t.p[i] + (m[0][i] * fp.x + m[1][i] * fp.y + m[2][i] * fp.z);
-        Frame2 {
+        let fp = [self.flange.p.x, self.flange.p.y, self.flange.p.z];
+        let o = rotated(m, &fp);
+        Frames {
             r,
-            p: [e(0), e(1), e(2)],
+            p: [t.p[0] + o[0], t.p[1] + o[1], t.p[2] + o[2]],
         }
     }
 
-    /// [`ExactChain::flange_of`] on two frames at once: [`ExactChain::flange_of2_as`] for
+    /// [`ExactChain::flange_of`] on a frame per lane: [`ExactChain::flange_of2_as`] for
     /// this chain's flange, chosen at run time.
     #[inline(always)]
-    fn flange_of2(&self, t: &Frame2) -> Frame2 {
+    fn flange_of2<L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
         match self.flange_perm.map_or(6, |p| flange_code(p.to)) {
-            0 => self.flange_of2_as::<0>(t),
-            1 => self.flange_of2_as::<1>(t),
-            2 => self.flange_of2_as::<2>(t),
-            3 => self.flange_of2_as::<3>(t),
-            4 => self.flange_of2_as::<4>(t),
-            5 => self.flange_of2_as::<5>(t),
-            _ => self.flange_of2_as::<6>(t),
+            0 => self.flange_of2_as::<0, L>(t),
+            1 => self.flange_of2_as::<1, L>(t),
+            2 => self.flange_of2_as::<2, L>(t),
+            3 => self.flange_of2_as::<3, L>(t),
+            4 => self.flange_of2_as::<4, L>(t),
+            5 => self.flange_of2_as::<5, L>(t),
+            _ => self.flange_of2_as::<6, L>(t),
         }
     }
 
@@ -1005,37 +1033,37 @@ impl RobotModel {
         }
     }
 
-    /// [`RobotModel::fk_recheck`] of two 6-joint configurations at once (the two lanes of a
-    /// closed-form branch pair), by the [`ExactChain`], tested against `target` as
-    /// [`Frame::within`] does; `None` when the model has no exact chain (the caller then
-    /// re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])` per lane, `q1` the
-    /// lanes' joint-1 values, and `target2` is `target` in both lanes. Each lane's flange
-    /// frame is bit for bit the one [`RobotModel::fk_recheck`] computes: the same joints in
-    /// the same order, the same operations per lane. The frame after joint 1 of the previous
-    /// pair is reused when both lanes' joint-1 values equal its.
+    /// [`RobotModel::fk_recheck`] of a 6-joint configuration per lane (two or four
+    /// closed-form branches at once), by the [`ExactChain`], tested against `target` as
+    /// [`Frame::within`] does (bit `i` for lane `i`); `None` when the model has no exact chain
+    /// (the caller then re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])`
+    /// per lane, `q1` the lanes' joint-1 values, and `target` is the target in every lane.
+    /// Each lane's flange frame is bit for bit the one [`RobotModel::fk_recheck`] computes:
+    /// the same joints in the same order, the same operations per lane. The frames after
+    /// joint 1 of the previous group are reused when every lane's joint-1 value equals its.
     #[inline(always)]
-    pub(crate) fn fk_recheck2(
+    pub(crate) fn fk_recheck_lanes<L: Lanes>(
         &self,
-        q1: [f64; 2],
-        sc: &[(F64x2, F64x2); 6],
-        cache: &mut PairFk,
-        target2: &Frame2,
+        q1: L,
+        sc: &[(L, L); 6],
+        cache: &mut PairFk<L>,
+        target: &Frames<L>,
         tol: &FrameTolerance,
-    ) -> Option<[bool; 2]> {
-        Some(self.fk_pair(q1, sc, cache, false)?.within(target2, tol))
+    ) -> Option<u32> {
+        Some(self.fk_lanes(q1, sc, cache, false)?.within(target, tol))
     }
 
-    /// The two flange frames of [`RobotModel::fk_recheck2`]: by the chain's compiled kernel
+    /// The flange frames of [`RobotModel::fk_recheck_lanes`]: by the chain's compiled kernel
     /// when its shape has one (what the re-check uses), or by the general loop if `general`
     /// (the tests hold both to the scalar chain).
     #[inline(always)]
-    pub(crate) fn fk_pair(
+    pub(crate) fn fk_lanes<L: Lanes>(
         &self,
-        q1: [f64; 2],
-        sc: &[(F64x2, F64x2); 6],
-        cache: &mut PairFk,
+        q1: L,
+        sc: &[(L, L); 6],
+        cache: &mut PairFk<L>,
         general: bool,
-    ) -> Option<Frame2> {
+    ) -> Option<Frames<L>> {
         let ex = self.exact6()?;
         let frame1 = ex.frame1(q1, sc, cache);
         Some(match ex.shape {
@@ -1201,7 +1229,7 @@ fn apply_joint(t: &mut Pose, kind: JointKind, axis: &nalgebra::Unit<Vector3<f64>
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use crate::model::RobotModel;
 
     /// The shipped models' joint origins are quarter turns written as the double nearest
@@ -1226,31 +1254,37 @@ mod tests {
         }
     }
 
-    /// The two-lane re-check gives, per lane, the bits of the scalar one (the same frame, so
-    /// the same answer to the tolerance test), whether the pair shares joint 1 with the
-    /// previous pair or not, and whatever the tolerance.
+    /// The re-check on lanes gives, per lane, the bits of the scalar one (the same frame, so
+    /// the same answer to the tolerance test), whether the group shares joint 1 with the
+    /// previous group or not, and whatever the tolerance: on two lanes and on four.
     #[test]
-    fn the_two_lane_recheck_is_the_scalar_one_lane_by_lane() {
-        use super::{Frame, Frame2, FrameTolerance, PairFk, SharedFk};
-        use crate::lanes::F64x2;
+    fn the_recheck_on_lanes_is_the_scalar_one_lane_by_lane() {
+        recheck_on_lanes_is_scalar::<crate::lanes::F64x2>();
+        recheck_on_lanes_is_scalar::<crate::lanes::F64x4>();
+    }
+
+    pub(crate) fn recheck_on_lanes_is_scalar<L: crate::lanes::Lanes>() {
+        use super::{Frame, FrameTolerance, Frames, PairFk, SharedFk};
         for name in ["ur5e", "abb_irb140"] {
             let m = RobotModel::shipped(name).unwrap();
             let mut rng = crate::rng::SplitMix64::new(77);
-            let mut pairs = PairFk::new();
+            let mut groups = PairFk::<L>::new();
             let mut q1 = 0.0;
             let mut agree = [0usize; 2];
             for i in 0..20_000 {
-                let mut q: [[f64; 6]; 2] =
+                let mut q: [[f64; 6]; 4] =
                     std::array::from_fn(|_| std::array::from_fn(|_| rng.range(-7.0, 7.0)));
-                // Joint 1 shared with the previous pair now and then, and within the pair.
+                // Joint 1 shared with the previous group now and then, and within the group.
                 if i % 3 == 0 {
                     q[0][0] = q1;
                 }
                 if i % 2 == 0 {
-                    q[1][0] = q[0][0];
+                    for l in 1..4 {
+                        q[l][0] = q[0][0];
+                    }
                 }
                 q1 = q[0][0];
-                let target = Frame::from_pose(&m.fk(&q[i % 2]).unwrap());
+                let target = Frame::from_pose(&m.fk(&q[i % L::N]).unwrap());
                 let tol = [
                     FrameTolerance::new(1e-9, 1e-9),
                     FrameTolerance::new(0.3, 0.5),
@@ -1259,19 +1293,17 @@ mod tests {
                 ][i % 3]
                     .clone();
                 let sc = std::array::from_fn(|k| {
-                    let ((sa, ca), (sb, cb)) =
-                        (crate::trig::sin_cos(q[0][k]), crate::trig::sin_cos(q[1][k]));
-                    (F64x2::new(sa, sb), F64x2::new(ca, cb))
+                    (
+                        L::from_fn(|l| crate::trig::sin_cos(q[l][k]).0),
+                        L::from_fn(|l| crate::trig::sin_cos(q[l][k]).1),
+                    )
                 });
-                let frames = m
-                    .fk_pair([q[0][0], q[1][0]], &sc, &mut pairs, false)
-                    .unwrap();
-                let general = m
-                    .fk_pair([q[0][0], q[1][0]], &sc, &mut pairs, true)
-                    .unwrap();
-                let two = frames.within(&Frame2::splat(&target), &tol);
-                for l in 0..2 {
-                    let one = m.fk_recheck(&q[l], &mut SharedFk::new());
+                let q1s = L::from_fn(|l| q[l][0]);
+                let frames = m.fk_lanes(q1s, &sc, &mut groups, false).unwrap();
+                let general = m.fk_lanes(q1s, &sc, &mut groups, true).unwrap();
+                let within = frames.within(&Frames::splat(&target), &tol);
+                for (l, ql) in q.iter().enumerate().take(L::N) {
+                    let one = m.fk_recheck(ql, &mut SharedFk::new());
                     let lane = frames.lane_frame(l);
                     let bits = |f: &Frame| {
                         let mut v: Vec<u64> = f.r.iter().map(|x| x.to_bits()).collect();
@@ -1284,8 +1316,9 @@ mod tests {
                         bits(&one),
                         "{name} {i} lane {l}"
                     );
-                    assert_eq!(two[l], one.within(&target, &tol), "{name} {i} lane {l}");
-                    agree[two[l] as usize] += 1;
+                    let ok = within & (1 << l) != 0;
+                    assert_eq!(ok, one.within(&target, &tol), "{name} {i} lane {l}");
+                    agree[ok as usize] += 1;
                 }
             }
             // Both answers occur.

@@ -332,6 +332,7 @@ pub(crate) trait Real:
     + Add<f64, Output = Self>
     + Sub<f64, Output = Self>
     + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
 {
     /// The constant `v` (in every lane).
     fn splat(v: f64) -> Self;
@@ -351,80 +352,344 @@ impl Real for F64x2 {
     }
 }
 
-impl F64x2 {
-    /// Lane `i` (0 or 1).
+/// What the packed kernels (the trigonometry of [`crate::trig`], the forward-kinematics
+/// re-check, the closed-form branches) are written on: [`F64x2`] or [`F64x4`]. Each lane
+/// carries the bits of the scalar operation, so a kernel written once on `L: Lanes` is the
+/// scalar code run `L::N` times, whatever the width.
+pub(crate) trait Lanes: Real {
+    /// The number of lanes.
+    const N: usize;
+    /// Per lane, a comparison's outcome.
+    type Mask: LaneMask<Self>;
+    /// Lane `i` is `f(i)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// Lane `i` (`i < N`).
+    fn lane(self, i: usize) -> f64;
+    /// The lanes into `out[..N]` (the rest unchanged).
+    fn store(self, out: &mut [f64; 4]);
+    fn sqrt(self) -> Self;
+    /// The sign bit cleared (`x.abs()`).
+    fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign of `sign` (`x.copysign(sign)`).
+    fn copysign(self, sign: Self) -> Self;
+    /// The sign bit of `sign` flipped into `self` (`if sign < 0 { -x } else { x }`, by the
+    /// sign bit, so also for `-0.0`).
+    fn flip_sign_of(self, sign: Self) -> Self;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
     #[inline(always)]
-    pub(crate) fn lane(self, i: usize) -> f64 {
-        self.to_array()[i]
-    }
-
-    /// `f` applied to each lane (the scalar fallback of a packed kernel).
-    #[inline(always)]
-    pub(crate) fn each(self, f: impl Fn(f64) -> f64) -> F64x2 {
-        let [a, b] = self.to_array();
-        F64x2::new(f(a), f(b))
-    }
-
-    #[inline(always)]
-    pub(crate) fn gt(self, o: F64x2) -> Mask2 {
+    fn gt(self, o: Self) -> Self::Mask {
         o.lt(self)
     }
-
     #[inline(always)]
-    pub(crate) fn ge(self, o: F64x2) -> Mask2 {
+    fn ge(self, o: Self) -> Self::Mask {
         o.le(self)
+    }
+    /// Per lane, whether bit 0 of the lane's bit pattern is set.
+    fn bit0(self) -> Self::Mask;
+    /// Per lane, `-0.0` where bit 1 of the lane's bit pattern is set, else `+0.0`.
+    fn bit1_as_sign(self) -> Self;
+    /// `f` applied to each lane (the scalar fallback of a packed kernel).
+    #[inline(always)]
+    fn each(self, mut f: impl FnMut(f64) -> f64) -> Self {
+        Self::from_fn(|i| f(self.lane(i)))
     }
 }
 
-impl Mask2 {
-    /// Whether both lanes are true.
+/// A [`Lanes`] comparison's outcome, lane by lane.
+pub(crate) trait LaneMask<L>: Copy {
+    /// Per lane, `if self { a } else { b }`.
+    fn select(self, a: L, b: L) -> L;
+    fn and(self, o: Self) -> Self;
+    fn or(self, o: Self) -> Self;
+    /// `!self & o`.
+    fn and_not(self, o: Self) -> Self;
+    /// Bit `i` set when lane `i` is true.
+    fn bits(self) -> u32;
+    /// Whether every lane is true.
+    fn all(self) -> bool;
+    /// Whether some lane is true.
     #[inline(always)]
-    pub(crate) fn all(self) -> bool {
-        self.bits() == 0b11
-    }
-
-    /// Whether either lane is true.
-    #[inline(always)]
-    pub(crate) fn any(self) -> bool {
+    fn any(self) -> bool {
         self.bits() != 0
     }
-
-    /// Lane `i` (0 or 1).
+    /// Lane `i`.
     #[inline(always)]
-    pub(crate) fn lane(self, i: usize) -> bool {
+    fn lane(self, i: usize) -> bool {
         self.bits() & (1 << i) != 0
     }
 }
 
+impl Lanes for F64x2 {
+    const N: usize = 2;
+    type Mask = Mask2;
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F64x2 {
+        let a = f(0);
+        F64x2::new(a, f(1))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64; 4]) {
+        let [a, b] = self.to_array();
+        out[0] = a;
+        out[1] = b;
+    }
+    #[inline(always)]
+    fn each(self, f: impl FnMut(f64) -> f64) -> F64x2 {
+        let [a, b] = self.to_array();
+        let mut f = f;
+        let a = f(a);
+        F64x2::new(a, f(b))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F64x2 {
+        F64x2::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> F64x2 {
+        F64x2::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: F64x2) -> F64x2 {
+        F64x2::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn flip_sign_of(self, sign: F64x2) -> F64x2 {
+        F64x2::flip_sign_of(self, sign)
+    }
+    #[inline(always)]
+    fn lt(self, o: F64x2) -> Mask2 {
+        F64x2::lt(self, o)
+    }
+    #[inline(always)]
+    fn le(self, o: F64x2) -> Mask2 {
+        F64x2::le(self, o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F64x2) -> Mask2 {
+        F64x2::eq(self, o)
+    }
+    #[inline(always)]
+    fn bit0(self) -> Mask2 {
+        F64x2::bit0(self)
+    }
+    #[inline(always)]
+    fn bit1_as_sign(self) -> F64x2 {
+        F64x2::bit1_as_sign(self)
+    }
+}
+
+impl LaneMask<F64x2> for Mask2 {
+    #[inline(always)]
+    fn select(self, a: F64x2, b: F64x2) -> F64x2 {
+        Mask2::select(self, a, b)
+    }
+    #[inline(always)]
+    fn and(self, o: Mask2) -> Mask2 {
+        Mask2::and(self, o)
+    }
+    #[inline(always)]
+    fn or(self, o: Mask2) -> Mask2 {
+        Mask2::or(self, o)
+    }
+    #[inline(always)]
+    fn and_not(self, o: Mask2) -> Mask2 {
+        Mask2::and_not(self, o)
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        Mask2::bits(self)
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        Mask2::bits(self) == 0b11
+    }
+}
+
+const SIGN: u64 = 1 << 63;
+
+/// Four `f64` lanes, written as plain per-lane arithmetic on an aligned array: no
+/// intrinsics, so no `unsafe` and no CPU requirement. Compiled inside a function built with
+/// AVX (the closed-form solver's `solve_avx`), LLVM's SLP vectorizer turns each operation
+/// into one 256-bit instruction; elsewhere into two 128-bit ones (or scalar code). The
+/// operations are the IEEE ones lane by lane (no fused multiply-add), so each lane carries
+/// the scalar code's bits whatever the compiler picks.
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+pub(crate) struct F64x4(pub(crate) [f64; 4]);
+
+/// Per lane of [`F64x4`], a comparison's outcome (all bits set or clear, as the packed
+/// compare instructions give it, so a select is bitwise).
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+pub(crate) struct Mask4([u64; 4]);
+
+impl F64x4 {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> F64x4 {
+        let a = self.0;
+        F64x4([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+    }
+
+    #[inline(always)]
+    fn zip(self, o: F64x4, f: impl Fn(f64, f64) -> f64) -> F64x4 {
+        let (a, b) = (self.0, o.0);
+        F64x4([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    }
+
+    #[inline(always)]
+    fn bitwise(self, o: F64x4, f: impl Fn(u64, u64) -> u64) -> F64x4 {
+        self.zip(o, |a, b| f64::from_bits(f(a.to_bits(), b.to_bits())))
+    }
+
+    #[inline(always)]
+    fn cmp(self, o: F64x4, f: impl Fn(f64, f64) -> bool) -> Mask4 {
+        let (a, b) = (self.0, o.0);
+        let m = |x: f64, y: f64| if f(x, y) { u64::MAX } else { 0 };
+        Mask4([m(a[0], b[0]), m(a[1], b[1]), m(a[2], b[2]), m(a[3], b[3])])
+    }
+}
+
+impl Real for F64x4 {
+    #[inline(always)]
+    fn splat(v: f64) -> F64x4 {
+        F64x4([v; 4])
+    }
+}
+
+impl Lanes for F64x4 {
+    const N: usize = 4;
+    type Mask = Mask4;
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> f64) -> F64x4 {
+        F64x4(std::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64; 4]) {
+        *out = self.0;
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F64x4 {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn abs(self) -> F64x4 {
+        self.map(|a| f64::from_bits(a.to_bits() & !SIGN))
+    }
+    #[inline(always)]
+    fn copysign(self, sign: F64x4) -> F64x4 {
+        self.bitwise(sign, |a, s| (a & !SIGN) | (s & SIGN))
+    }
+    #[inline(always)]
+    fn flip_sign_of(self, sign: F64x4) -> F64x4 {
+        self.bitwise(sign, |a, s| a ^ (s & SIGN))
+    }
+    #[inline(always)]
+    fn lt(self, o: F64x4) -> Mask4 {
+        self.cmp(o, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn le(self, o: F64x4) -> Mask4 {
+        self.cmp(o, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn eq(self, o: F64x4) -> Mask4 {
+        self.cmp(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn bit0(self) -> Mask4 {
+        let a = self.0;
+        let m = |x: f64| 0u64.wrapping_sub(x.to_bits() & 1);
+        Mask4([m(a[0]), m(a[1]), m(a[2]), m(a[3])])
+    }
+    #[inline(always)]
+    fn bit1_as_sign(self) -> F64x4 {
+        self.map(|a| f64::from_bits((a.to_bits() << 62) & SIGN))
+    }
+}
+
+impl LaneMask<F64x4> for Mask4 {
+    #[inline(always)]
+    fn select(self, a: F64x4, b: F64x4) -> F64x4 {
+        let m = self.0;
+        let (a, b) = (a.0, b.0);
+        let s = |i: usize| f64::from_bits((a[i].to_bits() & m[i]) | (b[i].to_bits() & !m[i]));
+        F64x4([s(0), s(1), s(2), s(3)])
+    }
+    #[inline(always)]
+    fn and(self, o: Mask4) -> Mask4 {
+        let (a, b) = (self.0, o.0);
+        Mask4([a[0] & b[0], a[1] & b[1], a[2] & b[2], a[3] & b[3]])
+    }
+    #[inline(always)]
+    fn or(self, o: Mask4) -> Mask4 {
+        let (a, b) = (self.0, o.0);
+        Mask4([a[0] | b[0], a[1] | b[1], a[2] | b[2], a[3] | b[3]])
+    }
+    #[inline(always)]
+    fn and_not(self, o: Mask4) -> Mask4 {
+        let (a, b) = (self.0, o.0);
+        Mask4([!a[0] & b[0], !a[1] & b[1], !a[2] & b[2], !a[3] & b[3]])
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        let a = self.0;
+        ((a[0] >> 63) | (a[1] >> 63) << 1 | (a[2] >> 63) << 2 | (a[3] >> 63) << 3) as u32
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.bits() == 0b1111
+    }
+}
+
 macro_rules! binary {
-    ($tr:ident, $f:ident) => {
-        impl $tr for F64x2 {
-            type Output = F64x2;
+    ($ty:ident, $tr:ident, $f:ident, $op:tt) => {
+        impl $tr for $ty {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: F64x2) -> F64x2 {
-                F64x2::$f(self, o)
+            fn $f(self, o: $ty) -> $ty {
+                binary!(@op $ty, self, o, $f, $op)
             }
         }
-        impl $tr<f64> for F64x2 {
-            type Output = F64x2;
+        impl $tr<f64> for $ty {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: f64) -> F64x2 {
-                F64x2::$f(self, F64x2::splat(o))
+            fn $f(self, o: f64) -> $ty {
+                self $op <$ty as Real>::splat(o)
             }
         }
-        impl $tr<F64x2> for f64 {
-            type Output = F64x2;
+        impl $tr<$ty> for f64 {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: F64x2) -> F64x2 {
-                F64x2::$f(F64x2::splat(self), o)
+            fn $f(self, o: $ty) -> $ty {
+                <$ty as Real>::splat(self) $op o
             }
         }
     };
+    (@op F64x2, $a:expr, $b:expr, $f:ident, $op:tt) => {
+        F64x2::$f($a, $b)
+    };
+    (@op F64x4, $a:expr, $b:expr, $f:ident, $op:tt) => {
+        $a.zip($b, |x, y| x $op y)
+    };
 }
-binary!(Add, add);
-binary!(Sub, sub);
-binary!(Mul, mul);
-binary!(Div, div);
+binary!(F64x2, Add, add, +);
+binary!(F64x2, Sub, sub, -);
+binary!(F64x2, Mul, mul, *);
+binary!(F64x2, Div, div, /);
+binary!(F64x4, Add, add, +);
+binary!(F64x4, Sub, sub, -);
+binary!(F64x4, Mul, mul, *);
+binary!(F64x4, Div, div, /);
 
 impl Neg for F64x2 {
     type Output = F64x2;
@@ -434,14 +699,29 @@ impl Neg for F64x2 {
     }
 }
 
+impl Neg for F64x4 {
+    type Output = F64x4;
+    #[inline(always)]
+    fn neg(self) -> F64x4 {
+        self.map(|a| f64::from_bits(a.to_bits() ^ SIGN))
+    }
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Per lane, every operation gives the scalar operation's bits, on ordinary values and
-    /// on the special ones (signed zeros, infinities, NaN, subnormals).
+    /// on the special ones (signed zeros, infinities, NaN, subnormals): two lanes and four.
     #[test]
     fn each_lane_is_the_scalar_operation() {
+        check_lanes::<F64x2>();
+        check_lanes::<F64x4>();
+    }
+
+    /// [`each_lane_is_the_scalar_operation`] for one lane type (the AVX build's four lanes
+    /// call it too).
+    pub(crate) fn check_lanes<L: Lanes>() {
         let mut rng = crate::rng::SplitMix64::new(41);
         let special = [
             0.0,
@@ -461,45 +741,72 @@ mod tests {
         values.extend((0..2000).map(|_| rng.range(-10.0, 10.0)));
         values
             .extend((0..2000).map(|_| rng.range(-1.0, 1.0) * 10f64.powf(rng.range(-300.0, 300.0))));
-        let same = |p: F64x2, want: [f64; 2], what: &str| {
-            let got = p.to_array();
-            for i in 0..2 {
+        // Every pair of special values meets in some lane.
+        for a in special {
+            for b in special {
+                values.extend([a, b]);
+            }
+        }
+        let n = L::N;
+        let same = |p: L, want: &dyn Fn(f64, f64) -> f64, x: &[f64], y: &[f64], what: &str| {
+            for i in 0..n {
+                let (got, want) = (p.lane(i), want(x[i], y[i]));
                 assert!(
-                    got[i].to_bits() == want[i].to_bits() || (got[i].is_nan() && want[i].is_nan()),
-                    "{what} lane {i}: {} vs {}",
-                    got[i],
-                    want[i]
+                    got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                    "{what} lane {i} of {n}: {got} vs {want}"
                 );
             }
         };
-        for w in values.windows(4) {
-            let (a, b, c, d) = (w[0], w[1], w[2], w[3]);
-            let (x, y) = (F64x2::new(a, b), F64x2::new(c, d));
-            same(x + y, [a + c, b + d], "add");
-            same(x - y, [a - c, b - d], "sub");
-            same(x * y, [a * c, b * d], "mul");
-            same(x / y, [a / c, b / d], "div");
-            same(x.sqrt(), [a.sqrt(), b.sqrt()], "sqrt");
-            same(-x, [-a, -b], "neg");
-            same(x.abs(), [a.abs(), b.abs()], "abs");
-            same(x.copysign(y), [a.copysign(c), b.copysign(d)], "copysign");
+        let mask = |m: L::Mask, want: &dyn Fn(f64, f64) -> bool, x: &[f64], y: &[f64]| {
+            let bits: u32 = (0..n).map(|i| u32::from(want(x[i], y[i])) << i).sum();
+            assert_eq!(m.bits(), bits, "{x:?} {y:?}");
+            assert_eq!(m.all(), bits == (1 << n) - 1);
+            assert_eq!(m.any(), bits != 0);
+            for i in 0..n {
+                assert_eq!(m.lane(i), bits & (1 << i) != 0);
+            }
+        };
+        for w in values.windows(2 * n) {
+            let (xs, ys) = w.split_at(n);
+            let (x, y) = (L::from_fn(|i| xs[i]), L::from_fn(|i| ys[i]));
+            let mut stored = [7.0; 4];
+            x.store(&mut stored);
+            same(L::from_fn(|i| stored[i]), &|a, _| a, xs, ys, "store");
+            same(x + y, &|a, b| a + b, xs, ys, "add");
+            same(x - y, &|a, b| a - b, xs, ys, "sub");
+            same(x * y, &|a, b| a * b, xs, ys, "mul");
+            same(x / y, &|a, b| a / b, xs, ys, "div");
+            same(x + 2.5, &|a, _| a + 2.5, xs, ys, "add f64");
+            same(x - 1.5, &|a, _| a - 1.5, xs, ys, "sub f64");
+            same(x * -3.0, &|a, _| a * -3.0, xs, ys, "mul f64");
+            same(x.sqrt(), &|a, _| a.sqrt(), xs, ys, "sqrt");
+            same(-x, &|a, _| -a, xs, ys, "neg");
+            same(x.abs(), &|a, _| a.abs(), xs, ys, "abs");
+            same(x.copysign(y), &f64::copysign, xs, ys, "copysign");
             let flip = |v: f64, s: f64| if s.is_sign_negative() { -v } else { v };
-            same(x.flip_sign_of(y), [flip(a, c), flip(b, d)], "flip");
-            assert_eq!(x.lt(y).bits(), (a < c) as u32 | ((b < d) as u32) << 1);
-            assert_eq!(x.le(y).bits(), (a <= c) as u32 | ((b <= d) as u32) << 1);
-            assert_eq!(x.eq(y).bits(), (a == c) as u32 | ((b == d) as u32) << 1);
-            assert_eq!(x.gt(y).bits(), (a > c) as u32 | ((b > d) as u32) << 1);
-            assert_eq!(x.ge(y).bits(), (a >= c) as u32 | ((b >= d) as u32) << 1);
-            let m = x.lt(y);
+            same(x.flip_sign_of(y), &flip, xs, ys, "flip");
             same(
-                m.select(x, y),
-                [if a < c { a } else { c }, if b < d { b } else { d }],
-                "select",
+                x.each(|a| a * 0.5 + 1.0),
+                &|a, _| a * 0.5 + 1.0,
+                xs,
+                ys,
+                "each",
             );
+            mask(x.lt(y), &|a, b| a < b, xs, ys);
+            mask(x.le(y), &|a, b| a <= b, xs, ys);
+            mask(x.eq(y), &|a, b| a == b, xs, ys);
+            mask(x.gt(y), &|a, b| a > b, xs, ys);
+            mask(x.ge(y), &|a, b| a >= b, xs, ys);
+            let (lt, le) = (x.lt(y), x.le(y));
+            mask(lt.and(le), &|a, b| a < b, xs, ys);
+            mask(lt.or(x.eq(y)), &|a, b| a <= b, xs, ys);
+            mask(lt.and_not(le), &|a, b| a == b, xs, ys);
+            let pick = |a: f64, b: f64| if a < b { a } else { b };
+            same(lt.select(x, y), &pick, xs, ys, "select");
             let bit = |v: f64, k: u32| v.to_bits() & (1 << k) != 0;
-            assert_eq!(x.bit0().bits(), bit(a, 0) as u32 | (bit(b, 0) as u32) << 1);
-            let s1 = |v: f64| if bit(v, 1) { -0.0 } else { 0.0 };
-            same(x.bit1_as_sign(), [s1(a), s1(b)], "bit1");
+            mask(x.bit0(), &|a, _| bit(a, 0), xs, ys);
+            let s1 = |v: f64, _| if bit(v, 1) { -0.0 } else { 0.0 };
+            same(x.bit1_as_sign(), &s1, xs, ys, "bit1");
         }
     }
 }

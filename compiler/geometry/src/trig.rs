@@ -10,7 +10,7 @@
 //! paths do not cover (NaN, infinities, huge angles, both atan2 arguments zero) go to the
 //! standard library, so the conventions at those points are its conventions.
 
-use crate::lanes::{F64x2, Real};
+use crate::lanes::{LaneMask, Lanes, Real};
 
 /// `x.sin_cos()`: the kernels of musl's `__sin`/`__cos` (FreeBSD msun,
 /// Sun Microsystems 1993, freely usable) after a Cody–Waite reduction by π/2. Odd in `x`
@@ -44,29 +44,33 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// [`sin_cos`] of two angles at once: per lane the same bits (the same reduction and
-/// kernels on [`F64x2`]; the quadrant's swap and signs by masks instead of branches). A
-/// lane outside the fast path's range, or a reduction tie, sends both lanes to the scalar
-/// code.
+/// [`sin_cos`] of every lane of `x` at once ([`crate::lanes::F64x2`], [`crate::lanes::F64x4`]): per lane
+/// the same bits (the same reduction and kernels on the lanes; the quadrant's swap and signs
+/// by masks instead of branches). A lane outside the fast path's range, or a reduction tie,
+/// sends all lanes to the scalar code.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub(crate) fn sin_cos2(x: F64x2) -> (F64x2, F64x2) {
+pub(crate) fn sin_cos_lanes<L: Lanes>(x: L) -> (L, L) {
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
     const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    let scalar = |x: F64x2| {
-        let [a, b] = x.to_array();
-        let ((sa, ca), (sb, cb)) = (sin_cos(a), sin_cos(b));
-        (F64x2::new(sa, sb), F64x2::new(ca, cb))
+    let scalar = |x: L| {
+        let mut cos = [0.0; 4];
+        let sin = L::from_fn(|i| {
+            let (s, c) = sin_cos(x.lane(i));
+            cos[i] = c;
+            s
+        });
+        (sin, L::from_fn(|i| cos[i]))
     };
-    if !x.abs().lt(F64x2::splat(1024.0)).all() {
+    if !x.abs().lt(L::splat(1024.0)).all() {
         return scalar(x);
     }
     // round_quadrant, lane by lane.
     let t = x * std::f64::consts::FRAC_2_PI;
     let shifted = t + ROUND;
     let n = (shifted - ROUND).copysign(t);
-    if (t - n).abs().eq(F64x2::splat(0.5)).any() {
+    if (t - n).abs().eq(L::splat(0.5)).any() {
         return scalar(x);
     }
     let r = x - n * PIO2_1;
@@ -103,15 +107,15 @@ pub(crate) fn floor(x: f64) -> f64 {
     }
 }
 
-/// [`floor`] of two values at once, lane by lane the same bits (NaN, infinities and
+/// [`floor`] of every lane at once, lane by lane the same bits (NaN, infinities and
 /// magnitudes from 2⁵² on come back unchanged, as there).
 #[inline(always)]
-pub(crate) fn floor2(x: F64x2) -> F64x2 {
+pub(crate) fn floor_lanes<L: Lanes>(x: L) -> L {
     const TWO52: f64 = 4_503_599_627_370_496.0;
-    let m = F64x2::splat(TWO52).copysign(x);
+    let m = L::splat(TWO52).copysign(x);
     let r = (x + m) - m;
-    let r = r - r.gt(x).select(F64x2::splat(1.0), F64x2::splat(0.0));
-    x.abs().lt(F64x2::splat(TWO52)).select(r, x)
+    let r = r - r.gt(x).select(L::splat(1.0), L::splat(0.0));
+    x.abs().lt(L::splat(TWO52)).select(r, x)
 }
 
 /// `x.ceil()` as [`floor`] does it (`−floor(−x)`; `+0.0` for `(−1, 0]`).
@@ -254,28 +258,27 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
-/// [`atan2`] of two argument pairs at once: per lane the same bits (both reductions
-/// selected by masks, one division). A lane the fast path does not cover sends both lanes
-/// to the scalar code.
+/// [`atan2`] of every lane's argument pair at once: per lane the same bits (both reductions
+/// selected by masks, one division). A lane the fast path does not cover sends all lanes to
+/// the scalar code.
 #[inline(always)]
-pub(crate) fn atan2_2(y: F64x2, x: F64x2) -> F64x2 {
+pub(crate) fn atan2_lanes<L: Lanes>(y: L, x: L) -> L {
     let (ax, ay) = (x.abs(), y.abs());
-    let big = F64x2::splat(1e300);
-    let zero = F64x2::splat(0.0);
+    let big = L::splat(1e300);
+    let zero = L::splat(0.0);
     let fast = ax.lt(big).and(ay.lt(big));
     let both_zero = ax.eq(zero).and(ay.eq(zero));
     if !fast.all() || both_zero.any() {
-        let ([ya, yb], [xa, xb]) = (y.to_array(), x.to_array());
-        return F64x2::new(atan2(ya, xa), atan2(yb, xb));
+        return L::from_fn(|i| atan2(y.lane(i), x.lane(i)));
     }
     let swapped = ay.gt(ax);
     let (num, den) = (swapped.select(ax, ay), swapped.select(ay, ax));
     let reduced = num.gt(den * TAN_PI_8);
     let u = reduced.select(num - den, num) / reduced.select(num + den, den);
     let tail = atan_tail(u);
-    let a = reduced.select(F64x2::splat(PI_4_HI) + (tail + PI_4_LO + u), tail + u);
-    let a = swapped.select((F64x2::splat(PI_2_HI) - a) + PI_2_LO, a);
-    let a = x.lt(zero).select((F64x2::splat(PI_HI) - a) + PI_LO, a);
+    let a = reduced.select(L::splat(PI_4_HI) + (tail + PI_4_LO + u), tail + u);
+    let a = swapped.select((L::splat(PI_2_HI) - a) + PI_2_LO, a);
+    let a = x.lt(zero).select((L::splat(PI_HI) - a) + PI_LO, a);
     a.flip_sign_of(y)
 }
 
@@ -303,20 +306,20 @@ pub(crate) fn acos(x: f64) -> f64 {
     atan2(((1.0 - x) * (1.0 + x)).sqrt(), x)
 }
 
-/// [`acos`] of two arguments at once, per lane the same bits.
+/// [`acos`] of every lane at once, per lane the same bits.
 #[inline(always)]
-pub(crate) fn acos2(x: F64x2) -> F64x2 {
-    let one = F64x2::splat(1.0);
+pub(crate) fn acos_lanes<L: Lanes>(x: L) -> L {
+    let one = L::splat(1.0);
     let inside = x.ge(-one).and(x.le(one));
     if !inside.all() {
         return x.each(acos);
     }
-    atan2_2(((one - x) * (one + x)).sqrt(), x)
+    atan2_lanes(((one - x) * (one + x)).sqrt(), x)
 }
 
 #[cfg(test)]
-mod tests {
-    use crate::lanes::F64x2;
+pub(crate) mod tests {
+    use crate::lanes::{F64x2, F64x4, Lanes};
 
     fn same_bits(a: f64, b: f64) -> bool {
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
@@ -348,57 +351,74 @@ mod tests {
     }
 
     #[test]
-    fn two_lane_sin_cos_is_the_scalar_one_bit_for_bit() {
+    fn sin_cos_on_lanes_is_the_scalar_one_bit_for_bit() {
+        check_sin_cos_lanes::<F64x2>();
+        check_sin_cos_lanes::<F64x4>();
+    }
+
+    /// [`super::sin_cos_lanes`] on `L` against [`super::sin_cos`] lane by lane (the AVX
+    /// build's four lanes call it too).
+    pub(crate) fn check_sin_cos_lanes<L: Lanes>() {
         let v = lane_arguments(51, 2_000_000, 40.0);
-        for w in v.windows(2) {
-            let (s, c) = super::sin_cos2(F64x2::new(w[0], w[1]));
-            for i in 0..2 {
-                let (s0, c0) = super::sin_cos(w[i]);
+        for w in v.windows(L::N) {
+            let (s, c) = super::sin_cos_lanes(L::from_fn(|i| w[i]));
+            for (i, &x) in w.iter().enumerate() {
+                let (s0, c0) = super::sin_cos(x);
                 assert!(
                     same_bits(s.lane(i), s0) && same_bits(c.lane(i), c0),
-                    "sin_cos2 lane {i} of {:?}",
-                    w
+                    "sin_cos_lanes lane {i} of {w:?}"
                 );
             }
         }
     }
 
     #[test]
-    fn two_lane_atan2_and_acos_are_the_scalar_ones_bit_for_bit() {
+    fn atan2_and_acos_on_lanes_are_the_scalar_ones_bit_for_bit() {
+        check_atan2_acos_lanes::<F64x2>();
+        check_atan2_acos_lanes::<F64x4>();
+    }
+
+    /// [`super::atan2_lanes`] and [`super::acos_lanes`] on `L` against the scalar functions
+    /// lane by lane (the AVX build's four lanes call it too).
+    pub(crate) fn check_atan2_acos_lanes<L: Lanes>() {
         let y = lane_arguments(52, 1_000_000, 2.0);
         let x = lane_arguments(53, 1_000_000, 2.0);
-        for (wy, wx) in y.windows(2).zip(x.windows(2).rev()) {
-            let a = super::atan2_2(F64x2::new(wy[0], wy[1]), F64x2::new(wx[0], wx[1]));
-            let c = super::acos2(F64x2::new(wx[0] * 0.5, wy[1] * 0.5));
-            for i in 0..2 {
+        for (wy, wx) in y.windows(L::N).zip(x.windows(L::N).rev()) {
+            let a = super::atan2_lanes(L::from_fn(|i| wy[i]), L::from_fn(|i| wx[i]));
+            // Both argument lists' values, half of them (mostly in [−1, 1]).
+            let arg = |i: usize| if i.is_multiple_of(2) { wx[i] } else { wy[i] } * 0.5;
+            let c = super::acos_lanes(L::from_fn(arg));
+            for i in 0..L::N {
                 assert!(
                     same_bits(a.lane(i), super::atan2(wy[i], wx[i])),
-                    "atan2_2 {wy:?} {wx:?}"
+                    "atan2_lanes {wy:?} {wx:?}"
+                );
+                assert!(
+                    same_bits(c.lane(i), super::acos(arg(i))),
+                    "acos_lanes {}",
+                    arg(i)
                 );
             }
-            assert!(
-                same_bits(c.lane(0), super::acos(wx[0] * 0.5)),
-                "acos2 {}",
-                wx[0]
-            );
-            assert!(
-                same_bits(c.lane(1), super::acos(wy[1] * 0.5)),
-                "acos2 {}",
-                wy[1]
-            );
         }
         // The seams of the reduction, and zeros of either sign in one lane.
-        for (ya, xa) in [
+        let seams = [
             (1.0, 1.0),
             (super::TAN_PI_8, 1.0),
             (0.0, -1.0),
             (-0.0, -1.0),
             (0.0, 0.0),
-        ] {
-            for (yb, xb) in [(0.3, -0.7), (-0.0, 0.0), (1e-310, 1.0)] {
-                let a = super::atan2_2(F64x2::new(ya, yb), F64x2::new(xa, xb));
+        ];
+        let others = [(0.3, -0.7), (-0.0, 0.0), (1e-310, 1.0)];
+        for (ya, xa) in seams {
+            for (yb, xb) in others {
+                // The seam in lane 0, the other pair in the rest.
+                let y = L::from_fn(|i| if i == 0 { ya } else { yb });
+                let x = L::from_fn(|i| if i == 0 { xa } else { xb });
+                let a = super::atan2_lanes(y, x);
                 assert!(same_bits(a.lane(0), super::atan2(ya, xa)), "({ya}, {xa})");
-                assert!(same_bits(a.lane(1), super::atan2(yb, xb)), "({yb}, {xb})");
+                for i in 1..L::N {
+                    assert!(same_bits(a.lane(i), super::atan2(yb, xb)), "({yb}, {xb})");
+                }
             }
         }
     }
@@ -472,20 +492,27 @@ mod tests {
                 "ceil from floor {x}"
             );
         }
-        // The two-lane floor, bit for bit, on the same values and NaN, in both lanes.
+        // The floor on lanes, bit for bit, on the same values and NaN, in every lane.
         let all: Vec<f64> = special.into_iter().chain([f64::NAN]).chain(small).collect();
-        for w in all.windows(2) {
-            let got = super::floor2(F64x2::new(w[0], w[1])).to_array();
-            for (g, x) in got.into_iter().zip(w) {
-                let want = super::floor(*x);
+        check_floor_lanes::<F64x2>(&all);
+        check_floor_lanes::<F64x4>(&all);
+        assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
+        assert!(super::ceil(f64::NAN).is_nan());
+    }
+
+    /// [`super::floor_lanes`] on `L` against [`super::floor`] lane by lane, on windows of
+    /// `values` (the AVX build's four lanes call it too).
+    pub(crate) fn check_floor_lanes<L: Lanes>(values: &[f64]) {
+        for w in values.windows(L::N) {
+            let got = super::floor_lanes(L::from_fn(|i| w[i]));
+            for (i, x) in w.iter().enumerate() {
+                let (g, want) = (got.lane(i), super::floor(*x));
                 assert!(
                     g.to_bits() == want.to_bits() || (g.is_nan() && want.is_nan()),
-                    "floor2 {x}: {g} vs {want}"
+                    "floor_lanes {x}: {g} vs {want}"
                 );
             }
         }
-        assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
-        assert!(super::ceil(f64::NAN).is_nan());
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
-use crate::kinematics::{mul3, mul3v, Frame, Frame2, FrameTolerance, PairFk, SharedFk};
-use crate::lanes::F64x2;
+use crate::kinematics::{mul3, mul3v, Frame, FrameTolerance, Frames, PairFk, SharedFk};
+use crate::lanes::{F64x2, F64x4, LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
 use crate::trig::{self, ceil, ceil_from_floor, floor};
@@ -16,6 +16,9 @@ const WRIST_SINGULAR: f64 = 1e-10;
 
 type Branch = [f64; 6];
 
+#[cfg(target_arch = "x86_64")]
+mod avx;
+
 pub(super) fn solve(
     model: &RobotModel,
     spec: &SolverSpec,
@@ -23,33 +26,25 @@ pub(super) fn solve(
     opts: &IkOptions,
 ) -> IkOutcome {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX (just checked).
-        return unsafe { solve_avx(model, spec, target, opts) };
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (just checked).
+        return unsafe { avx::solve_avx(model, spec, target, opts) };
     }
-    solve_with(model, spec, target, opts)
+    solve_with::<F64x4>(model, spec, target, opts)
 }
 
-/// [`solve_with`] compiled for CPUs with AVX, which [`solve`] takes when the CPU has it:
-/// the same two-lane (128-bit) arithmetic, encoded with three operands (VEX), which saves
-/// the register copies SSE2's two-operand forms need — about an eighth of the solver's
-/// instructions. No FMA (a fused multiply-add rounds once, so it would change the bits);
-/// the results are those of the SSE2 build, bit for bit (tested below).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn solve_avx(
+/// The closed-form solver, with its groups of four lanes on `L4`; inlined into [`solve`]
+/// (`L4` = [`F64x4`], the portable four lanes) and into `avx::solve_avx` (`L4` one AVX
+/// register), with its branch geometry, re-check and flags, so that each instruction set
+/// compiles all of it. No FMA in either (a fused multiply-add rounds once, so it would
+/// change the bits): the two builds give the same results, bit for bit (tested below).
+#[inline(always)]
+fn solve_with<L4: Lanes>(
     model: &RobotModel,
     spec: &SolverSpec,
     target: &Pose,
     opts: &IkOptions,
 ) -> IkOutcome {
-    solve_with(model, spec, target, opts)
-}
-
-/// The closed-form solver; inlined into [`solve`] and [`solve_avx`] (with its branch
-/// geometry, re-check and flags), so that each instruction set compiles all of it.
-#[inline(always)]
-fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOptions) -> IkOutcome {
     let seed = seed6(model, opts);
     // The target in matrix form, once: the branches and every FK re-check use it.
     let frame = Frame::from_pose(target);
@@ -116,60 +111,71 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
     let mut in_limits: SmallVec<[usize; 8]> = SmallVec::new();
     let limits: [(f64, f64); 6] =
         std::array::from_fn(|i| (model.joints[i].limits.lower, model.joints[i].limits.upper));
-    // Two branches at a time: a joint value the two share (the UR's joints 1, 5 and 6
-    // within an elbow pair, the spherical wrist's arm within a wrist pair) once, through
-    // the cache, the others in the two lanes. Each lane's answer is the scalar one.
-    for a in (0..geometric).step_by(2) {
-        let b = (a + 1).min(geometric - 1);
-        let (qa, qb) = (&branches.q[a], &branches.q[b]);
-        let mut missing = [false; 2];
+    // Four branches at a time (the UR's branches of one shoulder branch, the spherical
+    // wrist's of one joint-1 branch): a joint value all four share (joint 1) once, through
+    // the cache, the others in the four lanes. Each lane's answer is the scalar one.
+    for a in (0..geometric).step_by(4) {
+        // A short group repeats its last branch in the lanes left.
+        let n: [usize; 4] = std::array::from_fn(|l| (a + l).min(geometric - 1));
+        let q = [
+            &branches.q[n[0]],
+            &branches.q[n[1]],
+            &branches.q[n[2]],
+            &branches.q[n[3]],
+        ];
+        let mut missing = 0u32;
         for i in 0..6 {
             let (lo, hi) = limits[i];
-            let (ra, rb) = if qa[i].to_bits() == qb[i].to_bits() {
-                let r = reps.get(i, qa[i], lo, hi, seed[i]);
-                (r, r)
+            let v = [q[0][i], q[1][i], q[2][i], q[3][i]];
+            let shared = v[0].to_bits();
+            let mut r = [0.0; 4];
+            if v.iter().all(|x| x.to_bits() == shared) {
+                r = [reps.get(i, v[0], lo, hi, seed[i]); 4];
             } else {
-                nearest_representative_pair(qa[i], qb[i], lo, hi, seed[i])
-            };
-            // NaN: no representative in limits (the proof, if it comes to that, is computed
-            // at the end).
-            missing[0] |= ra.is_nan();
-            missing[1] |= rb.is_nan();
-            first[a][i] = ra;
-            first[b][i] = rb;
-            // Without a branch (as often taken as not).
-            known[a] &= !(u8::from(ra.to_bits() != qa[i].to_bits()) << i);
-            known[b] &= !(u8::from(rb.to_bits() != qb[i].to_bits()) << i);
+                nearest_representative_lanes(L4::from_fn(|l| v[l]), lo, hi, seed[i]).store(&mut r);
+            }
+            for l in 0..4 {
+                // NaN: no representative in limits (the proof, if it comes to that, is
+                // computed at the end).
+                missing |= u32::from(r[l].is_nan()) << l;
+                first[n[l]][i] = r[l];
+                // Without a branch (as often taken as not).
+                known[n[l]] &= !(u8::from(r[l].to_bits() != v[l].to_bits()) << i);
+            }
         }
-        if !missing[0] {
-            in_limits.push(a);
-        }
-        if b != a && !missing[1] {
-            in_limits.push(b);
+        for l in 0..4 {
+            if a + l < geometric && missing & (1 << l) == 0 {
+                in_limits.push(a + l);
+            }
         }
     }
 
-    // Re-check the in-limit branches with the URDF chain, two at a time (representatives
-    // share the FK; so do the leading joints of consecutive pairs), keeping the sines and
-    // cosines each used, for the flags.
+    // Re-check the in-limit branches with the URDF chain, four at a time (the branches of
+    // one UR shoulder branch, or of one spherical-wrist arm pair, share joint 1, whose frame
+    // is computed once), keeping the sines and cosines each used, for the flags.
     let mut verified = [false; 8];
-    let mut used_sc = [[(0.0, 1.0); 6]; 8];
-    let mut recheck = Recheck::new(model, &frame);
-    for pair in in_limits.chunks(2) {
-        // An odd one out takes both lanes.
-        let (a, b) = (pair[0], pair[pair.len() - 1]);
-        let ok = recheck.pair(
+    // Per group, the sines and cosines its lanes were evaluated with (per joint k, the sines
+    // at 2k and the cosines at 2k + 1, by lane); per branch, its group and lane.
+    let mut group_sc = [[[0.0; 4]; 12]; 2];
+    let mut slot = [(0, 0); 8];
+    let mut recheck = Recheck::<L4>::new(model, &frame);
+    for (g, group) in in_limits.chunks(4).enumerate() {
+        // A short group repeats its last branch in the lanes left.
+        let n: [usize; 4] = std::array::from_fn(|l| group[l.min(group.len() - 1)]);
+        let ok = recheck.group(
             model,
             &branches,
             &first,
             &known,
-            [a, b],
+            n,
             &frame,
             &tol,
-            &mut used_sc,
+            &mut group_sc[g],
         );
-        verified[a] = ok[0];
-        verified[b] = ok[1];
+        for (l, &b) in n.iter().enumerate() {
+            verified[b] = ok & (1 << l) != 0;
+            slot[b] = (g, l);
+        }
     }
 
     // The solutions in branch order.
@@ -181,14 +187,10 @@ fn solve_with(model: &RobotModel, spec: &SolverSpec, target: &Pose, opts: &IkOpt
                     push_unique(model, &flags, &seed, &mut solutions, &q, None);
                 }
             } else {
-                push_unique(
-                    model,
-                    &flags,
-                    &seed,
-                    &mut solutions,
-                    first,
-                    Some(&used_sc[n]),
-                );
+                let (g, l) = slot[n];
+                let by_lane = &group_sc[g];
+                let sc = std::array::from_fn(|k| (by_lane[2 * k][l], by_lane[2 * k + 1][l]));
+                push_unique(model, &flags, &seed, &mut solutions, first, Some(&sc));
             }
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off: polish
@@ -294,105 +296,88 @@ fn stable_order(solutions: &[Found]) -> SmallVec<[usize; 8]> {
     SmallVec::from_slice(&order[..n])
 }
 
-/// The FK re-check of closed-form branches two at a time ([`RobotModel::fk_recheck2`]):
-/// the target and the limits in both lanes, the per-joint sines and cosines, and the
-/// partial product shared between pairs.
-struct Recheck {
-    /// Per joint, the scalar sine and cosine of the last value seen in both lanes (as bits).
-    sc_bits: [u64; 6],
-    sc: [(f64, f64); 6],
-    pairs: PairFk,
-    target: Frame2,
+/// The FK re-check of closed-form branches four at a time ([`RobotModel::fk_recheck_lanes`]
+/// on four lanes): the target and the limits in every lane, and the partial product shared
+/// between groups.
+struct Recheck<L4> {
+    groups: PairFk<L4>,
+    target: Frames<L4>,
     /// Per joint, the limits widened by 1e-12 as [`RobotModel::within_limits`] widens them.
-    lower: [F64x2; 6],
-    upper: [F64x2; 6],
+    lower: [L4; 6],
+    upper: [L4; 6],
 }
 
-impl Recheck {
-    fn new(model: &RobotModel, target: &Frame) -> Recheck {
+impl<L4: Lanes> Recheck<L4> {
+    #[inline(always)]
+    fn new(model: &RobotModel, target: &Frame) -> Recheck<L4> {
         let limit = |f: &dyn Fn(&crate::model::JointLimits) -> f64| {
-            std::array::from_fn(|k| F64x2::splat(f(&model.joints[k].limits)))
+            std::array::from_fn(|k| L4::splat(f(&model.joints[k].limits)))
         };
         Recheck {
-            // Not the bits of any value `sin_cos` is asked for: those are representatives,
-            // never NaN.
-            sc_bits: [u64::MAX; 6],
-            sc: [(0.0, 1.0); 6],
-            pairs: PairFk::new(),
-            target: Frame2::splat(target),
+            groups: PairFk::new(),
+            target: Frames::splat(target),
             lower: limit(&|l| l.lower - 1e-12),
             upper: limit(&|l| l.upper + 1e-12),
         }
     }
 
-    /// `trig::sin_cos(v)` for joint `k`, remembered for the next pair with the same value.
-    #[inline(always)]
-    fn sin_cos(&mut self, k: usize, v: f64) -> (f64, f64) {
-        if self.sc_bits[k] != v.to_bits() {
-            self.sc[k] = trig::sin_cos(v);
-            self.sc_bits[k] = v.to_bits();
-        }
-        self.sc[k]
-    }
-
-    /// Whether branches `n[0]` and `n[1]` (their representatives `first`) are within limits
-    /// and within `tol` of `target` by the URDF chain; fills `used_sc` with the sines and
-    /// cosines the chain was evaluated with. Bit `k` of `known[n]` says that the solver's
-    /// `branches.sc[n][k]` is the sine and cosine of the representative itself.
+    /// Which of branches `n[0..4]` (their representatives `first`) are within limits and
+    /// within `tol` of `target` by the URDF chain (bit `l` for `n[l]`); fills `used` with the
+    /// sines (`used[2k]`) and cosines (`used[2k + 1]`) of joint `k` the chain was evaluated
+    /// with, by lane. Bit `k` of `known[n]` says that
+    /// the solver's `branches.sc[n][k]` is the sine and cosine of the representative itself,
+    /// the bits `trig::sin_cos` gives; a joint known in every lane takes them, the others are
+    /// computed in the four lanes (the same bits again).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn pair(
+    fn group(
         &mut self,
         model: &RobotModel,
         branches: &Branches,
         first: &[[f64; 6]; 8],
         known: &[u8; 8],
-        n: [usize; 2],
+        n: [usize; 4],
         target: &Frame,
         tol: &FrameTolerance,
-        used_sc: &mut [[(f64, f64); 6]; 8],
-    ) -> [bool; 2] {
-        let (qa, qb) = (&first[n[0]], &first[n[1]]);
-        let known =
-            |l: usize, k: usize| (known[n[l]] & (1 << k) != 0).then(|| branches.sc[n[l]][k]);
+        used: &mut [[f64; 4]; 12],
+    ) -> u32 {
+        let known_all = known[n[0]] & known[n[1]] & known[n[2]] & known[n[3]];
+        // Written out (no array `map`, which is not always inlined).
+        let q = [&first[n[0]], &first[n[1]], &first[n[2]], &first[n[3]]];
+        let sc_of = |b: usize| &branches.sc[b];
+        let solver_sc = [sc_of(n[0]), sc_of(n[1]), sc_of(n[2]), sc_of(n[3])];
         // The representatives are in limits by construction; the re-check says so too, as
         // `RobotModel::verify_frame` does (here a comparison per joint and lane).
-        let mut in_limits = F64x2::splat(0.0).eq(F64x2::splat(0.0));
-        let mut sc = [(F64x2::splat(0.0), F64x2::splat(1.0)); 6];
+        let mut in_limits = L4::splat(0.0).eq(L4::splat(0.0));
+        let mut sc = [(L4::splat(0.0), L4::splat(1.0)); 6];
         for k in 0..6 {
-            let (va, vb) = (qa[k], qb[k]);
-            let v = F64x2::new(va, vb);
+            let v = L4::from_fn(|l| q[l][k]);
             in_limits = in_limits.and(v.ge(self.lower[k])).and(v.le(self.upper[k]));
-            let (sa, sb) = if va.to_bits() == vb.to_bits() {
-                let one = match known(0, k).or_else(|| known(1, k)) {
-                    Some(v) => v,
-                    None => self.sin_cos(k, va),
-                };
-                (one, one)
-            } else if let (Some(x), Some(y)) = (known(0, k), known(1, k)) {
-                (x, y)
+            sc[k] = if known_all & (1 << k) != 0 {
+                (
+                    L4::from_fn(|l| solver_sc[l][k].0),
+                    L4::from_fn(|l| solver_sc[l][k].1),
+                )
             } else {
-                let (s, c) = trig::sin_cos2(v);
-                ((s.lane(0), c.lane(0)), (s.lane(1), c.lane(1)))
+                trig::sin_cos_lanes(v)
             };
-            used_sc[n[0]][k] = sa;
-            used_sc[n[1]][k] = sb;
-            sc[k] = (F64x2::new(sa.0, sb.0), F64x2::new(sa.1, sb.1));
+            sc[k].0.store(&mut used[2 * k]);
+            sc[k].1.store(&mut used[2 * k + 1]);
         }
-        let within =
-            match model.fk_recheck2([qa[0], qb[0]], &sc, &mut self.pairs, &self.target, tol) {
-                Some(ok) => ok,
-                // No exact chain: lane by lane, by the folded chain.
-                None => [qa, qb].map(|q| {
-                    model
-                        .fk_recheck(q, &mut SharedFk::new())
-                        .within(target, tol)
-                }),
-            };
-        [
-            in_limits.lane(0) && within[0],
-            in_limits.lane(1) && within[1],
-        ]
+        let q1 = L4::from_fn(|l| q[l][0]);
+        let within = match model.fk_recheck_lanes(q1, &sc, &mut self.groups, &self.target, tol) {
+            Some(ok) => ok,
+            // No exact chain: lane by lane, by the folded chain.
+            None => (0..4)
+                .map(|l| {
+                    let ok = model
+                        .fk_recheck(&first[n[l]], &mut SharedFk::new())
+                        .within(target, tol);
+                    u32::from(ok) << l
+                })
+                .sum(),
+        };
+        in_limits.bits() & within
     }
 }
 
@@ -536,19 +521,19 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     nearest_representative_bounded(v, lo, hi, to)
 }
 
-/// [`nearest_representative`] of two branch values of one joint (NaN where there is none),
-/// its usual case in the two lanes of [`F64x2`]: each lane the scalar operations in the
-/// scalar order, so the same bits; a lane that leaves it takes the scalar function.
+/// [`nearest_representative`] of the wrapped branch values of one joint, a value per lane
+/// (NaN where there is none): its usual case on the lanes, each lane the scalar operations
+/// in the scalar order, so the same bits; a lane that leaves it sends all lanes to the
+/// scalar function.
 #[inline(always)]
-fn nearest_representative_pair(va: f64, vb: f64, lo: f64, hi: f64, to: f64) -> (f64, f64) {
+fn nearest_representative_lanes<L: Lanes>(v: L, lo: f64, hi: f64, to: f64) -> L {
     use std::f64::consts::TAU;
-    let (wa, wb) = (wrap(va), wrap(vb));
+    let w = super::wrap_lanes(v);
     if to >= lo && to <= hi {
-        let v = F64x2::new(wa, wb);
-        let (lo2, hi2, to2) = (F64x2::splat(lo), F64x2::splat(hi), F64x2::splat(to));
-        let k0 = trig::floor2((to2 - v) / TAU);
-        let x0 = v + k0 * TAU;
-        let x1 = v + (k0 + 1.0) * TAU;
+        let (lo2, hi2, to2) = (L::splat(lo), L::splat(hi), L::splat(to));
+        let k0 = trig::floor_lanes((to2 - w) / TAU);
+        let x0 = w + k0 * TAU;
+        let x1 = w + (k0 + 1.0) * TAU;
         // (A NaN lane is in limits nowhere and takes the scalar path below.)
         let in0 = x0.ge(lo2).and(x0.le(hi2));
         let in1 = x1.ge(lo2).and(x1.le(hi2));
@@ -557,11 +542,10 @@ fn nearest_representative_pair(va: f64, vb: f64, lo: f64, hi: f64, to: f64) -> (
         // x1 where it is in limits and nearer, or in limits where x0 is not.
         let r = in1.and(nearer1).or(in0.and_not(in1)).select(x1, x0);
         if in0.or(in1).all() {
-            return (r.lane(0), r.lane(1));
+            return r;
         }
     }
-    let one = |w: f64| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN);
-    (one(wa), one(wb))
+    w.each(|w| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN))
 }
 
 /// [`nearest_representative`] for any seed: the in-limit range of `k` first, then the
@@ -744,12 +728,12 @@ fn ur_branches(
     // the same formulas (θ1, θ5's cosine, θ6's direction).
     let s1 = F64x2::new(1.0, -1.0);
     let t1v = phi + s1 * psi + FRAC_PI_2;
-    let (sn1v, cs1v) = trig::sin_cos2(t1v);
+    let (sn1v, cs1v) = trig::sin_cos_lanes(t1v);
     let c5v = z6.x * sn1v - z6.y * cs1v;
     let one = F64x2::splat(1.0);
     let c5v = c5v.lt(-one).select(-one, c5v.gt(one).select(one, c5v));
-    let acos5v = trig::acos2(c5v);
-    let (sin_acos5v, cs5v) = trig::sin_cos2(acos5v);
+    let acos5v = trig::acos_lanes(c5v);
+    let (sin_acos5v, cs5v) = trig::sin_cos_lanes(acos5v);
     // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
     // (acos5 is in [0, π], so that sign is s5's).
     let (y6v, x6v) = (-x0y * sn1v + y0y * cs1v, x0x * sn1v - y0x * cs1v);
@@ -768,8 +752,8 @@ fn ur_branches(
         let sn5 = s5 * sin_acos5;
         // Axes 4 and 6 parallel (|sin θ5| tiny): keep joint 6 where the seed has it.
         let singular = sn5.abs().lt(F64x2::splat(WRIST_SINGULAR));
-        let t6 = singular.select(F64x2::splat(seed[5]), trig::atan2_2(s5 * y6, s5 * x6));
-        let (sn6, cs6) = trig::sin_cos2(t6);
+        let t6 = singular.select(F64x2::splat(seed[5]), trig::atan2_lanes(s5 * y6, s5 * x6));
+        let (sn6, cs6) = trig::sin_cos_lanes(t6);
         let cs5v = F64x2::splat(cs5);
         // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed (row by row); p₄₆ = (0, 0, d5) + d6·(R₅ z).
         let zero = F64x2::splat(0.0);
@@ -800,7 +784,7 @@ fn ur_branches(
             p14(1) - r14m[1][1] * d4,
             p14(2) - r14m[2][1] * d4,
         ];
-        let t234 = trig::atan2_2(r14m[1][0], r14m[0][0]);
+        let t234 = trig::atan2_lanes(r14m[1][0], r14m[0][0]);
         let span = (p13[0] * p13[0] + p13[1] * p13[1]).sqrt();
         for l in 0..2 {
             nearest_span = nearest_span.min(span.lane(l));
@@ -815,10 +799,10 @@ fn ur_branches(
         }
         let one = F64x2::splat(1.0);
         let c3 = c3.lt(-one).select(-one, c3.gt(one).select(one, c3));
-        let acos3 = trig::acos2(c3);
-        let (sin_acos3, cs3) = trig::sin_cos2(acos3);
-        let shoulder = trig::atan2_2(p13[1], p13[0]);
-        let elbow = trig::atan2_2(a3 * sin_acos3, a2 + a3 * cs3);
+        let acos3 = trig::acos_lanes(c3);
+        let (sin_acos3, cs3) = trig::sin_cos_lanes(acos3);
+        let shoulder = trig::atan2_lanes(p13[1], p13[0]);
+        let elbow = trig::atan2_lanes(a3 * sin_acos3, a2 + a3 * cs3);
         for l in (0..2).filter(|&l| reach.lane(l)) {
             let (acos3, sin_acos3, cs3) = (acos3.lane(l), sin_acos3.lane(l), cs3.lane(l));
             let (t5, sn5, t6) = (t5.lane(l), sn5.lane(l), t6.lane(l));
@@ -980,12 +964,12 @@ fn sw_branches(
         // branch at a time, so the same bits.
         let s3 = F64x2::new(1.0, -1.0);
         let t3 = s3 * acos3 - psi;
-        let (sn3, cs3) = trig::sin_cos2(t3);
+        let (sn3, cs3) = trig::sin_cos_lanes(t3);
         let wx = p.a2 * cs3 + p.c3 * sn3;
         let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
-        let t2 = towards - trig::atan2_2(wx, wz);
+        let t2 = towards - trig::atan2_lanes(wx, wz);
         // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
-        let (sa, ca) = trig::sin_cos2(t2 + t3);
+        let (sa, ca) = trig::sin_cos_lanes(t2 + t3);
         // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ (rows ca·cs1, ca·sn1, −sa; −sn1, cs1, 0; sa·cs1, sa·sn1,
         // ca), times R as `mul3` writes it: rows 0 and 2 of M (row 1 is the same in both
         // lanes and only its last entry is needed).
@@ -998,9 +982,9 @@ fn sw_branches(
         let m12 = -sn1 * rot[(0, 2)] + cs1 * rot[(1, 2)] + 0.0 * rot[(2, 2)];
         let sb = (m02 * m02 + m12 * m12).sqrt();
         let singular = sb.lt(F64x2::splat(WRIST_SINGULAR));
-        let t5 = trig::atan2_2(sb, m22);
-        let t4 = trig::atan2_2(F64x2::splat(m12), m02);
-        let t6 = trig::atan2_2(m21, -m20);
+        let t5 = trig::atan2_lanes(sb, m22);
+        let t4 = trig::atan2_lanes(F64x2::splat(m12), m02);
+        let t6 = trig::atan2_lanes(m21, -m20);
         for l in 0..2 {
             let (t2, t3) = (t2.lane(l), t3.lane(l));
             if singular.lane(l) {
@@ -1068,7 +1052,7 @@ fn to_vendor(p: &SwParams, t: Branch) -> Branch {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// The AVX build of the solver gives the SSE2 build's answers bit for bit (its
@@ -1076,7 +1060,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx_build_answers_as_the_sse2_build() {
-        if !std::arch::is_x86_feature_detected!("avx") {
+        if !std::arch::is_x86_feature_detected!("avx2") {
             eprintln!("this CPU has no AVX: only the SSE2 build runs here");
             return;
         }
@@ -1097,9 +1081,9 @@ mod tests {
                     all_turns: i % 7 == 0,
                     ..IkOptions::default()
                 };
-                let sse2 = solve_with(&m, &spec, &p, &opts);
-                // SAFETY: the CPU has AVX (checked above).
-                let avx = unsafe { solve_avx(&m, &spec, &p, &opts) };
+                let sse2 = solve_with::<F64x4>(&m, &spec, &p, &opts);
+                // SAFETY: the CPU has AVX2 (checked above).
+                let avx = unsafe { avx::solve_avx(&m, &spec, &p, &opts) };
                 solved += usize::from(matches!(sse2, IkOutcome::Solved { .. }));
                 // `{:?}` prints each f64 so that it reads back to the same bits.
                 assert_eq!(format!("{sse2:?}"), format!("{avx:?}"), "{name} {i}");
@@ -1108,9 +1092,16 @@ mod tests {
         }
     }
 
-    /// The two-lane representatives are the scalar ones, bit for bit, lane by lane.
+    /// The representatives on lanes are the scalar ones, bit for bit, lane by lane.
     #[test]
-    fn the_pair_of_representatives_is_the_scalar_one_lane_by_lane() {
+    fn the_representatives_on_lanes_are_the_scalar_ones() {
+        check_representatives_lanes::<F64x2>();
+        check_representatives_lanes::<F64x4>();
+    }
+
+    /// [`nearest_representative_lanes`] on `L` against [`nearest_representative`] lane by
+    /// lane (the AVX build's four lanes call it too).
+    pub(super) fn check_representatives_lanes<L: Lanes>() {
         use std::f64::consts::{PI, TAU};
         let mut rng = crate::rng::SplitMix64::new(22);
         let limits = [
@@ -1123,16 +1114,22 @@ mod tests {
         let specials = [f64::NAN, f64::INFINITY, PI, -PI, TAU, 0.0, -0.0, 3.0 * TAU];
         for i in 0..1_000_000 {
             let (lo, hi) = limits[(rng.range(0.0, limits.len() as f64) as usize).min(4)];
-            let mut v = [rng.range(-3.0 * TAU, 3.0 * TAU), rng.range(-PI, PI)];
+            let mut v: [f64; 4] = std::array::from_fn(|l| {
+                if l % 2 == 0 {
+                    rng.range(-3.0 * TAU, 3.0 * TAU)
+                } else {
+                    rng.range(-PI, PI)
+                }
+            });
             if i % 97 == 0 {
-                v[i % 2] = specials[(i / 97) % specials.len()];
+                v[i % L::N] = specials[(i / 97) % specials.len()];
             }
             let to = rng.range(lo - 1.0, hi + 1.0);
-            let (a, b) = nearest_representative_pair(v[0], v[1], lo, hi, to);
-            for (got, v) in [(a, v[0]), (b, v[1])] {
+            let got = nearest_representative_lanes(L::from_fn(|l| v[l]), lo, hi, to);
+            for (l, &v) in v.iter().enumerate().take(L::N) {
                 let want = nearest_representative(wrap(v), lo, hi, to).unwrap_or(f64::NAN);
                 assert_eq!(
-                    got.to_bits(),
+                    got.lane(l).to_bits(),
                     want.to_bits(),
                     "v {v}, limits [{lo}, {hi}], seed {to}"
                 );

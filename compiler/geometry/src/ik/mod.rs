@@ -386,8 +386,75 @@ pub(crate) fn wrap(a: f64) -> f64 {
     x
 }
 
+/// [`wrap`] of every lane at once, lane by lane the same bits: the in-range test and the
+/// one or two exact steps of τ as selects; a lane beyond two turns either side (or NaN)
+/// sends all lanes to the scalar function.
+#[inline(always)]
+pub(crate) fn wrap_lanes<L: crate::lanes::Lanes>(a: L) -> L {
+    use crate::lanes::LaneMask;
+    use std::f64::consts::{PI, TAU};
+    let inside = L::splat(-PI).lt(a).and(a.le(L::splat(PI)));
+    if inside.all() {
+        return a;
+    }
+    if !a.abs().le(L::splat(2.0 * TAU)).all() {
+        return a.each(wrap);
+    }
+    let x = a.gt(L::splat(0.0)).select(a - TAU, a + TAU);
+    let x = x
+        .gt(L::splat(PI))
+        .select(x - TAU, x.le(L::splat(-PI)).select(x + TAU, x));
+    let x = x.eq(L::splat(0.0)).select(L::splat(0.0).copysign(a), x);
+    inside.select(a, x)
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
+    /// [`super::wrap_lanes`] on `L` against [`super::wrap`] lane by lane (the AVX build's
+    /// four lanes call it too).
+    pub(crate) fn check_wrap_lanes<L: crate::lanes::Lanes>() {
+        use std::f64::consts::{PI, TAU};
+        let mut rng = crate::rng::SplitMix64::new(23);
+        let special = [
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            2.0 * TAU,
+            -2.0 * TAU,
+            0.0,
+            -0.0,
+            f64::NAN,
+        ];
+        let mut values: Vec<f64> = (0..400_000)
+            .map(|i| match i % 4 {
+                0 => rng.range(-PI, PI),
+                1 => rng.range(-2.0 * TAU, 2.0 * TAU),
+                2 => rng.range(-40.0, 40.0),
+                _ => special[(i / 4) % special.len()],
+            })
+            .collect();
+        values.extend(special);
+        for w in values.windows(L::N) {
+            let got = super::wrap_lanes(L::from_fn(|i| w[i]));
+            for (i, &a) in w.iter().enumerate() {
+                let want = super::wrap(a);
+                assert!(
+                    got.lane(i).to_bits() == want.to_bits()
+                        || (want.is_nan() && got.lane(i).is_nan()),
+                    "wrap_lanes {a}: {} vs {want}",
+                    got.lane(i)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn wrap_on_lanes_is_the_scalar_wrap() {
+        check_wrap_lanes::<crate::lanes::F64x2>();
+        check_wrap_lanes::<crate::lanes::F64x4>();
+    }
+
     #[test]
     fn wrap_steps_equal_the_remainder() {
         use std::f64::consts::{PI, TAU};

@@ -164,7 +164,7 @@ fn round_quadrant(t: f64) -> (f64, u64) {
 /// sin(x + y) for |x| ≤ π/4, y the tail of x (musl `__sin`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline]
+#[inline(always)]
 fn kernel_sin<T: Real>(x: T, y: T) -> T {
     const S1: f64 = -1.666_666_666_666_663_243_48e-01;
     const S2: f64 = 8.333_333_333_322_489_461_24e-03;
@@ -183,7 +183,7 @@ fn kernel_sin<T: Real>(x: T, y: T) -> T {
 /// cos(x + y) for |x| ≤ π/4, y the tail of x (musl `__cos`).
 // The constants are musl's, digit for digit (they round to the intended f64).
 #[allow(clippy::excessive_precision)]
-#[inline]
+#[inline(always)]
 fn kernel_cos<T: Real>(x: T, y: T) -> T {
     const C1: f64 = 4.166_666_666_666_660_190_37e-02;
     const C2: f64 = -1.388_888_888_887_410_957_49e-03;
@@ -287,7 +287,22 @@ pub(crate) fn atan2_lanes<L: Lanes>(y: L, x: L) -> L {
 fn atan_tail<T: Real>(u: T) -> T {
     let z = u * u;
     let w = z * z;
-    let p = ATAN_P.map(T::splat);
+    // Written out (no array `map`, which is not always inlined).
+    let c = &ATAN_P;
+    let k = T::splat;
+    let p = [
+        k(c[0]),
+        k(c[1]),
+        k(c[2]),
+        k(c[3]),
+        k(c[4]),
+        k(c[5]),
+        k(c[6]),
+        k(c[7]),
+        k(c[8]),
+        k(c[9]),
+        k(c[10]),
+    ];
     // Even and odd coefficients as two polynomials in z², for instruction-level parallelism.
     let even = p[0] + w * (p[2] + w * (p[4] + w * (p[6] + w * (p[8] + w * p[10]))));
     let odd = z * (p[1] + w * (p[3] + w * (p[5] + w * (p[7] + w * p[9]))));

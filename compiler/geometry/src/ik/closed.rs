@@ -1,7 +1,7 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
-use crate::kinematics::{mul3, mul3v, Frame, FrameTolerance, Frames, PairFk, SharedFk};
+use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, PairFk, SharedFk};
 use crate::lanes::{F64x2, F64x4, LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
@@ -57,7 +57,7 @@ fn solve_with<L4: Lanes>(
             d4,
             d5,
             d6,
-        } => ur_branches([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed, &mut branches),
+        } => ur_branches::<L4>([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed, &mut branches),
         SolverSpec::SphericalWrist {
             a1,
             a2,
@@ -694,10 +694,11 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// two branches of a pair share is computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
 /// cosine and opposite sines (`trig::sin_cos` is odd in its argument bit for bit), and
 /// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`). The two
-/// wrist branches (s5 = ±1) go through the same formulas in the two lanes of [`F64x2`],
-/// each lane the scalar operations in the scalar order.
+/// shoulder and wrist branches (s1 = ±1, s5 = ±1) go through the same formulas in the
+/// four lanes of `L4` (s1 = +1, +1, −1, −1 and s5 = +1, −1, +1, −1), each lane the scalar
+/// operations in the scalar order.
 #[inline(always)]
-fn ur_branches(
+fn ur_branches<L4: Lanes>(
     p: [f64; 6],
     t: &Frame,
     seed: &[f64; 6],
@@ -724,88 +725,81 @@ fn ur_branches(
     // x and y axes of the base expressed in frame 6 are the rows of R.
     let (x0y, y0y) = (m[(0, 1)], m[(1, 1)]);
     let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
-    // The two shoulder branches (s1 = +1, −1) in the two lanes, as far as they go through
-    // the same formulas (θ1, θ5's cosine, θ6's direction).
-    let s1 = F64x2::new(1.0, -1.0);
-    let t1v = phi + s1 * psi + FRAC_PI_2;
-    let (sn1v, cs1v) = trig::sin_cos_lanes(t1v);
-    let c5v = z6.x * sn1v - z6.y * cs1v;
-    let one = F64x2::splat(1.0);
-    let c5v = c5v.lt(-one).select(-one, c5v.gt(one).select(one, c5v));
-    let acos5v = trig::acos_lanes(c5v);
-    let (sin_acos5v, cs5v) = trig::sin_cos_lanes(acos5v);
+    // The four shoulder × wrist branches in the four lanes, the shoulder's quantities (θ1,
+    // θ5's cosine, θ6's direction, the target in frame 1) in both lanes of its wrist pair.
+    let s1 = L4::from_fn(|l| if l < 2 { 1.0 } else { -1.0 });
+    let s5 = L4::from_fn(|l| if l % 2 == 0 { 1.0 } else { -1.0 });
+    let t1 = s1 * psi + phi + FRAC_PI_2;
+    let (sn1, cs1) = trig::sin_cos_lanes(t1);
+    let c5 = sn1 * z6.x - cs1 * z6.y;
+    let one = L4::splat(1.0);
+    let c5 = c5.lt(-one).select(-one, c5.gt(one).select(one, c5));
+    let acos5 = trig::acos_lanes(c5);
+    let (sin_acos5, cs5) = trig::sin_cos_lanes(acos5);
     // sin θ6 and cos θ6 times sin θ5: θ6 is their angle, on the side of sin θ5's sign
     // (acos5 is in [0, π], so that sign is s5's).
-    let (y6v, x6v) = (-x0y * sn1v + y0y * cs1v, x0x * sn1v - y0x * cs1v);
-    for l in 0..2 {
-        let (t1, sn1, cs1) = (t1v.lane(l), sn1v.lane(l), cs1v.lane(l));
-        let (acos5, sin_acos5, cs5) = (acos5v.lane(l), sin_acos5v.lane(l), cs5v.lane(l));
-        let (y6, x6) = (y6v.lane(l), x6v.lane(l));
-        // R₁ = Rz(θ1)·Rx(90°); its transpose takes the target into frame 1.
-        let r1t = Matrix3::new(cs1, sn1, 0.0, 0.0, 0.0, 1.0, sn1, -cs1, 0.0);
-        let m1 = mul3(&r1t, m);
-        let v1 = mul3v(&r1t, &p0);
-        // The two wrist branches (s5 = +1, −1) in the two lanes: the same operations as
-        // one branch at a time, so the same bits.
-        let s5 = F64x2::new(1.0, -1.0);
-        let t5 = s5 * acos5;
-        let sn5 = s5 * sin_acos5;
-        // Axes 4 and 6 parallel (|sin θ5| tiny): keep joint 6 where the seed has it.
-        let singular = sn5.abs().lt(F64x2::splat(WRIST_SINGULAR));
-        let t6 = singular.select(F64x2::splat(seed[5]), trig::atan2_lanes(s5 * y6, s5 * x6));
-        let (sn6, cs6) = trig::sin_cos_lanes(t6);
-        let cs5v = F64x2::splat(cs5);
-        // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed (row by row); p₄₆ = (0, 0, d5) + d6·(R₅ z).
-        let zero = F64x2::splat(0.0);
-        let r46t = [
-            [cs5v * cs6, sn5 * cs6, -sn6],
-            [-cs5v * sn6, -sn5 * sn6, -cs6],
-            [-sn5, cs5v, zero],
-        ];
-        let p46 = [
-            F64x2::splat(-d6) * sn5,
-            F64x2::splat(d6 * cs5),
-            F64x2::splat(d5),
-        ];
-        // r14 = m1·r46t (row i, column j), written as `mul3` writes it.
-        let r14 = |i: usize, j: usize| {
-            m1[(i, 0)] * r46t[0][j] + m1[(i, 1)] * r46t[1][j] + m1[(i, 2)] * r46t[2][j]
-        };
-        // Written out: an array `map` is not always inlined.
-        let r14m = [
-            [r14(0, 0), r14(0, 1), r14(0, 2)],
-            [r14(1, 0), r14(1, 1), r14(1, 2)],
-            [r14(2, 0), r14(2, 1), r14(2, 2)],
-        ];
-        let p14 =
-            |i: usize| v1[i] - (r14m[i][0] * p46[0] + r14m[i][1] * p46[1] + r14m[i][2] * p46[2]);
-        let p13 = [
-            p14(0) - r14m[0][1] * d4,
-            p14(1) - r14m[1][1] * d4,
-            p14(2) - r14m[2][1] * d4,
-        ];
-        let t234 = trig::atan2_lanes(r14m[1][0], r14m[0][0]);
-        let span = (p13[0] * p13[0] + p13[1] * p13[1]).sqrt();
-        for l in 0..2 {
-            nearest_span = nearest_span.min(span.lane(l));
-            farthest_span = farthest_span.max(span.lane(l));
-        }
-        let c3 = (span * span - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-        let reach = c3
-            .ge(F64x2::splat(-1.0 - 1e-12))
-            .and(c3.le(F64x2::splat(1.0 + 1e-12)));
-        if !reach.any() {
-            continue;
-        }
-        let one = F64x2::splat(1.0);
+    let (y6, x6) = (sn1 * -x0y + cs1 * y0y, sn1 * x0x - cs1 * y0x);
+    // R₁ = Rz(θ1)·Rx(90°); its transpose (rows (c1, s1, 0), (0, 0, 1), (s1, −c1, 0)) takes
+    // the target into frame 1, as `mul3` and `mul3v` compute it.
+    let (zero, unit) = (L4::splat(0.0), L4::splat(1.0));
+    let r1t = [[cs1, sn1, zero], [zero, zero, unit], [sn1, -cs1, zero]];
+    let row = |i: usize, c: [f64; 3]| r1t[i][0] * c[0] + r1t[i][1] * c[1] + r1t[i][2] * c[2];
+    let col = |j: usize| [m[(0, j)], m[(1, j)], m[(2, j)]];
+    let m1 = [
+        [row(0, col(0)), row(0, col(1)), row(0, col(2))],
+        [row(1, col(0)), row(1, col(1)), row(1, col(2))],
+        [row(2, col(0)), row(2, col(1)), row(2, col(2))],
+    ];
+    let p0v = [p0.x, p0.y, p0.z];
+    let v1 = [row(0, p0v), row(1, p0v), row(2, p0v)];
+    let t5 = s5 * acos5;
+    let sn5 = s5 * sin_acos5;
+    // Axes 4 and 6 parallel (|sin θ5| tiny): keep joint 6 where the seed has it.
+    let singular = sn5.abs().lt(L4::splat(WRIST_SINGULAR));
+    let t6 = singular.select(L4::splat(seed[5]), trig::atan2_lanes(s5 * y6, s5 * x6));
+    let (sn6, cs6) = trig::sin_cos_lanes(t6);
+    // R₄₆ = Rz(θ5)·Rx(−90°)·Rz(θ6), transposed (row by row); p₄₆ = (0, 0, d5) + d6·(R₅ z).
+    let r46t = [
+        [cs5 * cs6, sn5 * cs6, -sn6],
+        [-cs5 * sn6, -sn5 * sn6, -cs6],
+        [-sn5, cs5, zero],
+    ];
+    let p46 = [L4::splat(-d6) * sn5, cs5 * d6, L4::splat(d5)];
+    // r14 = m1·r46t (row i, column j), written as `mul3` writes it.
+    let r14 =
+        |i: usize, j: usize| m1[i][0] * r46t[0][j] + m1[i][1] * r46t[1][j] + m1[i][2] * r46t[2][j];
+    // Written out: an array `map` is not always inlined.
+    let r14m = [
+        [r14(0, 0), r14(0, 1), r14(0, 2)],
+        [r14(1, 0), r14(1, 1), r14(1, 2)],
+        [r14(2, 0), r14(2, 1), r14(2, 2)],
+    ];
+    let p14 = |i: usize| v1[i] - (r14m[i][0] * p46[0] + r14m[i][1] * p46[1] + r14m[i][2] * p46[2]);
+    let p13 = [
+        p14(0) - r14m[0][1] * d4,
+        p14(1) - r14m[1][1] * d4,
+        p14(2) - r14m[2][1] * d4,
+    ];
+    let t234 = trig::atan2_lanes(r14m[1][0], r14m[0][0]);
+    let span = (p13[0] * p13[0] + p13[1] * p13[1]).sqrt();
+    for l in 0..L4::N {
+        nearest_span = nearest_span.min(span.lane(l));
+        farthest_span = farthest_span.max(span.lane(l));
+    }
+    let c3 = (span * span - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+    let reach = c3
+        .ge(L4::splat(-1.0 - 1e-12))
+        .and(c3.le(L4::splat(1.0 + 1e-12)));
+    if reach.any() {
         let c3 = c3.lt(-one).select(-one, c3.gt(one).select(one, c3));
         let acos3 = trig::acos_lanes(c3);
         let (sin_acos3, cs3) = trig::sin_cos_lanes(acos3);
         let shoulder = trig::atan2_lanes(p13[1], p13[0]);
-        let elbow = trig::atan2_lanes(a3 * sin_acos3, a2 + a3 * cs3);
-        for l in (0..2).filter(|&l| reach.lane(l)) {
+        let elbow = trig::atan2_lanes(sin_acos3 * a3, cs3 * a3 + a2);
+        for l in (0..L4::N).filter(|&l| reach.lane(l)) {
+            let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
             let (acos3, sin_acos3, cs3) = (acos3.lane(l), sin_acos3.lane(l), cs3.lane(l));
-            let (t5, sn5, t6) = (t5.lane(l), sn5.lane(l), t6.lane(l));
+            let (t5, sn5, cs5, t6) = (t5.lane(l), sn5.lane(l), cs5.lane(l), t6.lane(l));
             let sc6 = (sn6.lane(l), cs6.lane(l));
             let (shoulder, elbow, t234) = (shoulder.lane(l), elbow.lane(l), t234.lane(l));
             for s3 in [1.0, -1.0] {

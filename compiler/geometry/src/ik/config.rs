@@ -204,7 +204,7 @@ impl FlagContext {
     /// [`FlagContext::flags`] given `trig::sin_cos` of each of the six joint values when the
     /// caller has them already (the closed-form re-check computed them): the same values
     /// the flags would compute, so the same flags.
-    #[inline]
+    #[inline(always)]
     pub(super) fn flags_with(
         &self,
         model: &RobotModel,

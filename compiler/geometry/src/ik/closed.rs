@@ -2,7 +2,7 @@
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
 use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, PairFk, SharedFk};
-use crate::lanes::{F64x2, F64x4, LaneMask, Lanes};
+use crate::lanes::{F64x4, LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
 use crate::trig::{self, ceil, ceil_from_floor, floor};
@@ -67,7 +67,7 @@ fn solve_with<L4: Lanes>(
             c3,
             c4,
             offsets_rad,
-        } => sw_branches(
+        } => sw_branches::<L4>(
             &SwParams {
                 a1: *a1,
                 a2: *a2,
@@ -910,10 +910,12 @@ impl SwParams {
 
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
 /// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
-/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two elbow branches
-/// (s3 = ±1) go through the same formulas in the two lanes of [`F64x2`].
+/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two joint-1 branches
+/// and the two elbow branches (±ρ and s3 = ±1) go through the same formulas in the four
+/// lanes of `L4` (+ρ, +ρ, −ρ, −ρ and s3 = +1, −1, +1, −1), each lane the scalar operations
+/// in the scalar order.
 #[inline(always)]
-fn sw_branches(
+fn sw_branches<L4: Lanes>(
     p: &SwParams,
     t: &Frame,
     seed: &[f64; 6],
@@ -934,52 +936,52 @@ fn sw_branches(
     let psi = trig::atan2(p.a2, p.c3);
     let zz = c.z - p.c1;
     let (smax, smin) = (p.c2 + k, (p.c2 - k).abs());
-    let mut spans = [f64::NAN; 2];
     let azimuth = trig::atan2(c.y, c.x);
     let seed_t4 = seed[3] + p.offsets[3];
     let seed_t6 = seed[5] + p.offsets[5];
-    for (ri, r) in [rho, -rho].into_iter().enumerate() {
-        let t1 = azimuth - trig::atan2(p.b, r);
-        let (sn1, cs1) = trig::sin_cos(t1);
-        let rr = r - p.a1;
-        let s2 = rr * rr + zz * zz;
-        spans[ri] = s2.sqrt();
-        let cos3 = (s2 - p.c2 * p.c2 - k * k) / (2.0 * p.c2 * k);
-        if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&cos3) {
-            continue;
-        }
-        let acos3 = trig::acos(cos3.clamp(-1.0, 1.0));
-        let towards = trig::atan2(rr, zz);
+    // The arm's quantities per joint-1 branch (in both lanes of its elbow pair).
+    let r = L4::from_fn(|l| if l < 2 { rho } else { -rho });
+    let s3 = L4::from_fn(|l| if l % 2 == 0 { 1.0 } else { -1.0 });
+    let t1 = L4::splat(azimuth) - trig::atan2_lanes(L4::splat(p.b), r);
+    let (sn1, cs1) = trig::sin_cos_lanes(t1);
+    let rr = r - p.a1;
+    let s2 = rr * rr + zz * zz;
+    let spans = [s2.lane(0).sqrt(), s2.lane(2).sqrt()];
+    let cos3 = (s2 - p.c2 * p.c2 - k * k) / (2.0 * p.c2 * k);
+    let reach = cos3
+        .ge(L4::splat(-1.0 - 1e-12))
+        .and(cos3.le(L4::splat(1.0 + 1e-12)));
+    if reach.any() {
+        let one = L4::splat(1.0);
+        let acos3 = trig::acos_lanes(cos3.lt(-one).select(-one, cos3.gt(one).select(one, cos3)));
+        let towards = trig::atan2_lanes(rr, L4::splat(zz));
         // θ1's sine and cosine, for the re-check, when the vendor's θ1 is the solver's.
-        let (sc1, known1) = ((sn1, cs1), u8::from(p.offsets[0] == 0.0));
-        let mut sc = [(0.0, 1.0); 6];
-        sc[0] = sc1;
-        // The two elbow branches (s3 = +1, −1) in the two lanes: the same operations as one
-        // branch at a time, so the same bits.
-        let s3 = F64x2::new(1.0, -1.0);
+        let known1 = u8::from(p.offsets[0] == 0.0);
         let t3 = s3 * acos3 - psi;
         let (sn3, cs3) = trig::sin_cos_lanes(t3);
-        let wx = p.a2 * cs3 + p.c3 * sn3;
-        let wz = p.c2 - p.a2 * sn3 + p.c3 * cs3;
+        let wx = cs3 * p.a2 + sn3 * p.c3;
+        let wz = L4::splat(p.c2) - sn3 * p.a2 + cs3 * p.c3;
         let t2 = towards - trig::atan2_lanes(wx, wz);
         // Wrist: R = Rz(θ1)·Ry(θ2+θ3)·[Rz(θ4)·Ry(θ5)·Rz(θ6)]; the bracket is ZYZ Euler.
         let (sa, ca) = trig::sin_cos_lanes(t2 + t3);
         // R₀₃ᵀ = Ry(θ2+θ3)ᵀ·Rz(θ1)ᵀ (rows ca·cs1, ca·sn1, −sa; −sn1, cs1, 0; sa·cs1, sa·sn1,
-        // ca), times R as `mul3` writes it: rows 0 and 2 of M (row 1 is the same in both
-        // lanes and only its last entry is needed).
+        // ca), times R as `mul3` writes it: rows 0 and 2 of M, and row 1's last entry.
         let r0 = [ca * cs1, ca * sn1, -sa];
         let r2 = [sa * cs1, sa * sn1, ca];
         let row =
-            |r: &[F64x2; 3], j: usize| r[0] * rot[(0, j)] + r[1] * rot[(1, j)] + r[2] * rot[(2, j)];
+            |r: &[L4; 3], j: usize| r[0] * rot[(0, j)] + r[1] * rot[(1, j)] + r[2] * rot[(2, j)];
         let m02 = row(&r0, 2);
         let (m20, m21, m22) = (row(&r2, 0), row(&r2, 1), row(&r2, 2));
         let m12 = -sn1 * rot[(0, 2)] + cs1 * rot[(1, 2)] + 0.0 * rot[(2, 2)];
         let sb = (m02 * m02 + m12 * m12).sqrt();
-        let singular = sb.lt(F64x2::splat(WRIST_SINGULAR));
+        let singular = sb.lt(L4::splat(WRIST_SINGULAR));
         let t5 = trig::atan2_lanes(sb, m22);
-        let t4 = trig::atan2_lanes(F64x2::splat(m12), m02);
+        let t4 = trig::atan2_lanes(m12, m02);
         let t6 = trig::atan2_lanes(m21, -m20);
-        for l in 0..2 {
+        for l in (0..L4::N).filter(|&l| reach.lane(l)) {
+            let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
+            let mut sc = [(0.0, 1.0); 6];
+            sc[0] = (sn1, cs1);
             let (t2, t3) = (t2.lane(l), t3.lane(l));
             if singular.lane(l) {
                 // The lane's M in full, as the one-branch code computes it.
@@ -1089,7 +1091,7 @@ pub(super) mod tests {
     /// The representatives on lanes are the scalar ones, bit for bit, lane by lane.
     #[test]
     fn the_representatives_on_lanes_are_the_scalar_ones() {
-        check_representatives_lanes::<F64x2>();
+        check_representatives_lanes::<crate::lanes::F64x2>();
         check_representatives_lanes::<F64x4>();
     }
 

@@ -113,6 +113,17 @@ mod imp {
             Mask2(unsafe { _mm_cmpeq_pd(self.0, o.0) })
         }
 
+        /// Per lane, whether the two bit patterns are the same.
+        #[inline(always)]
+        pub(crate) fn same_bits(self, o: F64x2) -> Mask2 {
+            unsafe {
+                // SSE2 compares 32-bit halves: a lane is equal when both of its halves are.
+                let e = _mm_cmpeq_epi32(_mm_castpd_si128(self.0), _mm_castpd_si128(o.0));
+                let swapped = _mm_shuffle_epi32::<0b10_11_00_01>(e);
+                Mask2(_mm_castsi128_pd(_mm_and_si128(e, swapped)))
+            }
+        }
+
         /// Per lane, whether bit 0 of the lane's bit pattern is set.
         #[inline(always)]
         pub(crate) fn bit0(self) -> Mask2 {
@@ -275,6 +286,12 @@ mod imp {
         }
 
         #[inline(always)]
+        pub(crate) fn same_bits(self, o: F64x2) -> Mask2 {
+            let same = |i: usize| self.0[i].to_bits() == o.0[i].to_bits();
+            Mask2([same(0), same(1)])
+        }
+
+        #[inline(always)]
         pub(crate) fn bit0(self) -> Mask2 {
             Mask2([self.0[0].to_bits() & 1 != 0, self.0[1].to_bits() & 1 != 0])
         }
@@ -378,6 +395,9 @@ pub(crate) trait Lanes: Real {
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
+    /// Per lane, whether the two bit patterns are the same (`+0.0` and `-0.0` differ, a NaN
+    /// is its own).
+    fn same_bits(self, o: Self) -> Self::Mask;
     #[inline(always)]
     fn gt(self, o: Self) -> Self::Mask {
         o.lt(self)
@@ -473,6 +493,10 @@ impl Lanes for F64x2 {
     #[inline(always)]
     fn eq(self, o: F64x2) -> Mask2 {
         F64x2::eq(self, o)
+    }
+    #[inline(always)]
+    fn same_bits(self, o: F64x2) -> Mask2 {
+        F64x2::same_bits(self, o)
     }
     #[inline(always)]
     fn bit0(self) -> Mask2 {
@@ -604,6 +628,18 @@ impl Lanes for F64x4 {
     #[inline(always)]
     fn eq(self, o: F64x4) -> Mask4 {
         self.cmp(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn same_bits(self, o: F64x4) -> Mask4 {
+        let (a, b) = (self.0, o.0);
+        let m = |x: f64, y: f64| {
+            if x.to_bits() == y.to_bits() {
+                u64::MAX
+            } else {
+                0
+            }
+        };
+        Mask4([m(a[0], b[0]), m(a[1], b[1]), m(a[2], b[2]), m(a[3], b[3])])
     }
     #[inline(always)]
     fn bit0(self) -> Mask4 {
@@ -795,6 +831,9 @@ pub(crate) mod tests {
             mask(x.lt(y), &|a, b| a < b, xs, ys);
             mask(x.le(y), &|a, b| a <= b, xs, ys);
             mask(x.eq(y), &|a, b| a == b, xs, ys);
+            mask(x.same_bits(y), &|a, b| a.to_bits() == b.to_bits(), xs, ys);
+            mask(x.same_bits(x), &|_, _| true, xs, ys);
+            mask(x.same_bits(-x), &|_, _| false, xs, ys);
             mask(x.gt(y), &|a, b| a > b, xs, ys);
             mask(x.ge(y), &|a, b| a >= b, xs, ys);
             let (lt, le) = (x.lt(y), x.le(y));

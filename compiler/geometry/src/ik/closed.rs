@@ -101,54 +101,49 @@ fn solve_with<L4: Lanes>(
     // The flags' per-target quantities, once per query.
     let flags = super::config::FlagContext::new(model, target);
 
-    // Per branch and joint, the in-limit representative nearest the seed (no allocation:
+    // Per joint and branch, the in-limit representative nearest the seed (no allocation:
     // this is the hot path of path checking; consecutive branches share many joint values).
     let mut reps = Representatives::new();
-    let mut first = [[0.0; 6]; 8];
-    // Per branch, the joints whose representative is the branch value itself, and whose
+    let mut first = [[0.0; 8]; 6];
+    // Per joint, the branches whose representative is the branch value itself, and whose
     // sine and cosine the solver computed: those the re-check takes from the solver.
     let mut known = branches.known;
-    let mut in_limits: SmallVec<[usize; 8]> = SmallVec::new();
+    // The branches with a joint that has no representative in limits.
+    let mut missing = 0u32;
     let limits: [(f64, f64); 6] =
         std::array::from_fn(|i| (model.joints[i].limits.lower, model.joints[i].limits.upper));
     // Four branches at a time (the UR's branches of one shoulder branch, the spherical
     // wrist's of one joint-1 branch): a joint value all four share (joint 1) once, through
     // the cache, the others in the four lanes. Each lane's answer is the scalar one.
-    for a in (0..geometric).step_by(4) {
+    for a in [0, 4] {
+        if a >= geometric {
+            break;
+        }
         // A short group repeats its last branch in the lanes left.
-        let n: [usize; 4] = std::array::from_fn(|l| (a + l).min(geometric - 1));
-        let q = [
-            &branches.q[n[0]],
-            &branches.q[n[1]],
-            &branches.q[n[2]],
-            &branches.q[n[3]],
-        ];
-        let mut missing = 0u32;
+        let b: [usize; 4] = std::array::from_fn(|l| (a + l).min(geometric - 1));
         for i in 0..6 {
             let (lo, hi) = limits[i];
-            let v = [q[0][i], q[1][i], q[2][i], q[3][i]];
-            let shared = v[0].to_bits();
-            let mut r = [0.0; 4];
-            if v.iter().all(|x| x.to_bits() == shared) {
-                r = [reps.get(i, v[0], lo, hi, seed[i]); 4];
+            let col = &branches.q[i];
+            let v = L4::from_fn(|l| col[b[l]]);
+            let shared = col[b[0]].to_bits();
+            let r = if b[1..].iter().all(|&b| col[b].to_bits() == shared) {
+                L4::splat(reps.get(i, col[b[0]], lo, hi, seed[i]))
             } else {
-                nearest_representative_lanes(L4::from_fn(|l| v[l]), lo, hi, seed[i]).store(&mut r);
-            }
-            for l in 0..4 {
-                // NaN: no representative in limits (the proof, if it comes to that, is
-                // computed at the end).
-                missing |= u32::from(r[l].is_nan()) << l;
-                first[n[l]][i] = r[l];
-                // Without a branch (as often taken as not).
-                known[n[l]] &= !(u8::from(r[l].to_bits() != v[l].to_bits()) << i);
-            }
-        }
-        for l in 0..4 {
-            if a + l < geometric && missing & (1 << l) == 0 {
-                in_limits.push(a + l);
-            }
+                nearest_representative_lanes(v, lo, hi, seed[i])
+            };
+            let mut out = [0.0; 4];
+            r.store(&mut out);
+            first[i][a..a + 4].copy_from_slice(&out);
+            // NaN: no representative in limits (the proof, if it comes to that, is computed
+            // at the end).
+            missing |= (!r.eq(r).bits() & 0b1111) << a;
+            // As masks, without a branch (as often taken as not).
+            known[i] &= !(((!r.same_bits(v).bits() & 0b1111) << a) as u8);
         }
     }
+    let in_limits: SmallVec<[usize; 8]> = (0..geometric)
+        .filter(|&b| missing & (1 << b) == 0)
+        .collect();
 
     // Re-check the in-limit branches with the URDF chain, four at a time (the branches of
     // one UR shoulder branch, or of one spherical-wrist arm pair, share joint 1, whose frame
@@ -180,7 +175,8 @@ fn solve_with<L4: Lanes>(
 
     // The solutions in branch order.
     for &n in &in_limits {
-        let first = &first[n];
+        let first: [f64; 6] = std::array::from_fn(|k| first[k][n]);
+        let first = &first;
         if verified[n] {
             if opts.all_turns {
                 for q in super::turn_variants(model, first) {
@@ -321,42 +317,38 @@ impl<L4: Lanes> Recheck<L4> {
         }
     }
 
-    /// Which of branches `n[0..4]` (their representatives `first`) are within limits and
-    /// within `tol` of `target` by the URDF chain (bit `l` for `n[l]`); fills `used` with the
-    /// sines (`used[2k]`) and cosines (`used[2k + 1]`) of joint `k` the chain was evaluated
-    /// with, by lane. Bit `k` of `known[n]` says that
-    /// the solver's `branches.sc[n][k]` is the sine and cosine of the representative itself,
-    /// the bits `trig::sin_cos` gives; a joint known in every lane takes them, the others are
-    /// computed in the four lanes (the same bits again).
+    /// Which of branches `n[0..4]` (their representatives `first[joint][branch]`) are within
+    /// limits and within `tol` of `target` by the URDF chain (bit `l` for `n[l]`); fills
+    /// `used` with the sines (`used[2k]`) and cosines (`used[2k + 1]`) of joint `k` the chain
+    /// was evaluated with, by lane. Bit `b` of `known[k]` says that the solver's sine and
+    /// cosine of branch `b`'s joint `k` are those of the representative itself, the bits
+    /// `trig::sin_cos` gives; a joint known in every lane takes them, the others are computed
+    /// in the four lanes (the same bits again).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn group(
         &mut self,
         model: &RobotModel,
         branches: &Branches,
-        first: &[[f64; 6]; 8],
-        known: &[u8; 8],
+        first: &[[f64; 8]; 6],
+        known: &[u8; 6],
         n: [usize; 4],
         target: &Frame,
         tol: &FrameTolerance,
         used: &mut [[f64; 4]; 12],
     ) -> u32 {
-        let known_all = known[n[0]] & known[n[1]] & known[n[2]] & known[n[3]];
-        // Written out (no array `map`, which is not always inlined).
-        let q = [&first[n[0]], &first[n[1]], &first[n[2]], &first[n[3]]];
-        let sc_of = |b: usize| &branches.sc[b];
-        let solver_sc = [sc_of(n[0]), sc_of(n[1]), sc_of(n[2]), sc_of(n[3])];
+        let lanes = (1u8 << n[0]) | (1 << n[1]) | (1 << n[2]) | (1 << n[3]);
         // The representatives are in limits by construction; the re-check says so too, as
         // `RobotModel::verify_frame` does (here a comparison per joint and lane).
         let mut in_limits = L4::splat(0.0).eq(L4::splat(0.0));
         let mut sc = [(L4::splat(0.0), L4::splat(1.0)); 6];
         for k in 0..6 {
-            let v = L4::from_fn(|l| q[l][k]);
+            let v = L4::from_fn(|l| first[k][n[l]]);
             in_limits = in_limits.and(v.ge(self.lower[k])).and(v.le(self.upper[k]));
-            sc[k] = if known_all & (1 << k) != 0 {
+            sc[k] = if known[k] & lanes == lanes {
                 (
-                    L4::from_fn(|l| solver_sc[l][k].0),
-                    L4::from_fn(|l| solver_sc[l][k].1),
+                    L4::from_fn(|l| branches.sin[k][n[l]]),
+                    L4::from_fn(|l| branches.cos[k][n[l]]),
                 )
             } else {
                 trig::sin_cos_lanes(v)
@@ -364,14 +356,15 @@ impl<L4: Lanes> Recheck<L4> {
             sc[k].0.store(&mut used[2 * k]);
             sc[k].1.store(&mut used[2 * k + 1]);
         }
-        let q1 = L4::from_fn(|l| q[l][0]);
+        let q1 = L4::from_fn(|l| first[0][n[l]]);
         let within = match model.fk_recheck_lanes(q1, &sc, &mut self.groups, &self.target, tol) {
             Some(ok) => ok,
             // No exact chain: lane by lane, by the folded chain.
             None => (0..4)
                 .map(|l| {
+                    let q: [f64; 6] = std::array::from_fn(|k| first[k][n[l]]);
                     let ok = model
-                        .fk_recheck(&first[n[l]], &mut SharedFk::new())
+                        .fk_recheck(&q, &mut SharedFk::new())
                         .within(target, tol);
                     u32::from(ok) << l
                 })
@@ -430,7 +423,7 @@ fn best_miss(
     seed: &[f64; 6],
 ) -> Option<(f64, usize, f64)> {
     let mut best: Option<(f64, usize, f64)> = None;
-    for b in &branches.q[..branches.len()] {
+    for b in (0..branches.len()).map(|b| branches.branch(b)) {
         let mut miss: Option<(f64, usize, f64)> = None;
         let mut total_miss = 0.0;
         for (i, j) in model.joints.iter().enumerate() {
@@ -835,33 +828,46 @@ fn ur_branches<L4: Lanes>(
     Ok(())
 }
 
-/// Up to 8 branches, without allocation; with each branch, the `trig::sin_cos` of those
-/// of its joint values the solver computed them for (bit `k` of `known`), for the re-check.
+/// Up to 8 branches, without allocation, stored by joint (branch `b` in column `b`, so the
+/// four branches of a group are one load per joint); with each branch, the `trig::sin_cos`
+/// of those of its joint values the solver computed them for (bit `b` of `known[k]`), for
+/// the re-check.
 struct Branches {
-    q: [Branch; 8],
-    sc: [[(f64, f64); 6]; 8],
-    known: [u8; 8],
+    q: [[f64; 8]; 6],
+    sin: [[f64; 8]; 6],
+    cos: [[f64; 8]; 6],
+    known: [u8; 6],
     n: usize,
 }
 
 impl Branches {
     fn new() -> Branches {
         Branches {
-            q: [[0.0; 6]; 8],
-            sc: [[(0.0, 1.0); 6]; 8],
-            known: [0; 8],
+            q: [[0.0; 8]; 6],
+            sin: [[0.0; 8]; 6],
+            cos: [[1.0; 8]; 6],
+            known: [0; 6],
             n: 0,
         }
     }
 
     /// `b` with `sc[k] == trig::sin_cos(b[k])` bit for bit for every bit `k` of `known`.
     fn push_known(&mut self, b: Branch, sc: [(f64, f64); 6], known: u8) {
-        if self.n < 8 {
-            self.q[self.n] = b;
-            self.sc[self.n] = sc;
-            self.known[self.n] = known;
+        let n = self.n;
+        if n < 8 {
+            for k in 0..6 {
+                self.q[k][n] = b[k];
+                self.sin[k][n] = sc[k].0;
+                self.cos[k][n] = sc[k].1;
+                self.known[k] |= ((known >> k) & 1) << n;
+            }
             self.n += 1;
         }
+    }
+
+    /// Branch `b`'s joint values.
+    fn branch(&self, b: usize) -> Branch {
+        std::array::from_fn(|k| self.q[k][b])
     }
 
     fn is_empty(&self) -> bool {

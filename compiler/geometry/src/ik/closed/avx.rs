@@ -106,6 +106,13 @@ impl Lanes for Avx4 {
         Mask(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) })
     }
     #[inline(always)]
+    fn same_bits(self, o: Avx4) -> Mask {
+        unsafe {
+            let e = _mm256_cmpeq_epi64(_mm256_castpd_si256(self.0), _mm256_castpd_si256(o.0));
+            Mask(_mm256_castsi256_pd(e))
+        }
+    }
+    #[inline(always)]
     fn bit0(self) -> Mask {
         unsafe {
             let one = _mm256_set1_epi64x(1);

@@ -19,6 +19,12 @@ type Branch = [f64; 6];
 #[cfg(target_arch = "x86_64")]
 mod avx;
 
+/// Whether the CPU runs `avx::solve_avx`: AVX2 and POPCNT (every AVX2 CPU has both).
+#[cfg(target_arch = "x86_64")]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("popcnt")
+}
+
 pub(super) fn solve(
     model: &RobotModel,
     spec: &SolverSpec,
@@ -26,8 +32,8 @@ pub(super) fn solve(
     opts: &IkOptions,
 ) -> IkOutcome {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (just checked).
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and POPCNT (just checked).
         return unsafe { avx::solve_avx(model, spec, target, opts) };
     }
     solve_with::<F64x4>(model, spec, target, opts)
@@ -90,7 +96,7 @@ fn solve_with<L4: Lanes>(
 
     // Each solution with its joint travel from the seed (the same sum as `travel_from`),
     // inline up to the 8 branches.
-    let mut solutions: SmallVec<[Found; 8]> = SmallVec::new();
+    let mut solutions = Solutions::new();
     let geometric = branches.len();
     // Closed-form solutions are exact up to rounding; allow the tolerance or 1e-9,
     // whichever is larger, so a tight numeric tolerance does not reject them.
@@ -141,9 +147,14 @@ fn solve_with<L4: Lanes>(
             known[i] &= !(((!r.same_bits(v).bits() & 0b1111) << a) as u8);
         }
     }
-    let in_limits: SmallVec<[usize; 8]> = (0..geometric)
-        .filter(|&b| missing & (1 << b) == 0)
-        .collect();
+    // Without a branch per branch.
+    let mut listed = [0usize; 8];
+    let mut count = 0;
+    for b in 0..geometric {
+        listed[count] = b;
+        count += usize::from(missing & (1 << b) == 0);
+    }
+    let in_limits = &listed[..count];
 
     // Re-check the in-limit branches with the URDF chain, four at a time (the branches of
     // one UR shoulder branch, or of one spherical-wrist arm pair, share joint 1, whose frame
@@ -174,19 +185,19 @@ fn solve_with<L4: Lanes>(
     }
 
     // The solutions in branch order.
-    for &n in &in_limits {
+    for &n in in_limits {
         let first: [f64; 6] = std::array::from_fn(|k| first[k][n]);
         let first = &first;
         if verified[n] {
             if opts.all_turns {
                 for q in super::turn_variants(model, first) {
-                    push_unique(model, &flags, &seed, &mut solutions, &q, None);
+                    push_unique::<L4>(model, &flags, &seed, &mut solutions, &q, None);
                 }
             } else {
                 let (g, l) = slot[n];
                 let by_lane = &group_sc[g];
                 let sc = std::array::from_fn(|k| (by_lane[2 * k][l], by_lane[2 * k + 1][l]));
-                push_unique(model, &flags, &seed, &mut solutions, first, Some(&sc));
+                push_unique::<L4>(model, &flags, &seed, &mut solutions, first, Some(&sc));
             }
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off: polish
@@ -206,15 +217,15 @@ fn solve_with<L4: Lanes>(
             };
             if opts.all_turns {
                 for q in super::turn_variants(model, &polished) {
-                    push_unique(model, &flags, &seed, &mut solutions, &q, None);
+                    push_unique::<L4>(model, &flags, &seed, &mut solutions, &q, None);
                 }
             } else {
-                push_unique(model, &flags, &seed, &mut solutions, &polished, None);
+                push_unique::<L4>(model, &flags, &seed, &mut solutions, &polished, None);
             }
         }
     }
 
-    if solutions.is_empty() {
+    if solutions.found.is_empty() {
         if let Some((_, joint, needed)) = best_miss(model, &branches, &seed) {
             let j = &model.joints[joint];
             return IkOutcome::Unreachable {
@@ -240,12 +251,12 @@ fn solve_with<L4: Lanes>(
     }
     // Nearest the seed first: a stable sort on the travel computed once per solution (of
     // the indices, which is the same order as sorting the solutions themselves).
-    let order = stable_order(&solutions);
+    let order = stable_order::<L4>(&solutions);
     IkOutcome::Solved {
         solutions: order
             .iter()
             .map(|&i| {
-                let f = &solutions[i];
+                let f = &solutions.found[i];
                 let mut buf = [0.0; 8];
                 buf[..6].copy_from_slice(&f.q);
                 JointSolution {
@@ -261,33 +272,30 @@ fn solve_with<L4: Lanes>(
 /// stable sort of the solutions by travel (`total_cmp`) gives. A travel is a sum of
 /// absolute values of finite differences, from `0.0`: finite and never `−0.0`, where `<`
 /// is `total_cmp`'s order. Up to the 8 branches, by rank (each solution's place is the
-/// number of solutions before it in that order), without a branch on the travels, which
-/// are as good as random; more (all turns), by the library's stable sort.
+/// number of solutions before it in that order), compared in the lanes of `L4`, without a
+/// branch on the travels, which are as good as random; more (all turns), by the library's
+/// stable sort.
 #[inline(always)]
-fn stable_order(solutions: &[Found]) -> SmallVec<[usize; 8]> {
-    let n = solutions.len();
+fn stable_order<L4: Lanes>(solutions: &Solutions) -> SmallVec<[usize; 8]> {
+    const { assert!(L4::N == 4) };
+    let n = solutions.found.len();
     if n > 8 {
+        let f = &solutions.found;
         let mut order: SmallVec<[usize; 8]> = (0..n).collect();
-        order.sort_by(|&a, &b| solutions[a].travel.total_cmp(&solutions[b].travel));
+        order.sort_by(|&a, &b| f[a].travel.total_cmp(&f[b].travel));
         return order;
     }
-    let mut travel = [0.0; 8];
-    for (t, f) in travel.iter_mut().zip(solutions) {
-        *t = f.travel;
-    }
     // The rank of i: the solutions with a smaller travel, and those before it with an equal
-    // one (with 8 lanes filled, the unused ones at +∞ count for no one: travels are finite).
-    for t in &mut travel[n..] {
-        *t = f64::INFINITY;
-    }
+    // one (the unused entries, at +∞, count for no one: travels are finite).
+    let travel = &solutions.travel;
+    let (lo, hi) = (L4::from_fn(|l| travel[l]), L4::from_fn(|l| travel[4 + l]));
     let mut order = [0usize; 8];
-    for i in 0..n {
-        let t = travel[i];
-        let mut rank = 0;
-        for (j, &u) in travel.iter().enumerate() {
-            rank += usize::from(if j < i { u <= t } else { u < t });
-        }
-        order[rank] = i;
+    for (i, &t) in travel.iter().enumerate().take(n) {
+        let t = L4::splat(t);
+        let le = lo.le(t).bits() | hi.le(t).bits() << 4;
+        let lt = lo.lt(t).bits() | hi.lt(t).bits() << 4;
+        let before = (1u32 << i) - 1;
+        order[((le & before) | (lt & !before)).count_ones() as usize] = i;
     }
     SmallVec::from_slice(&order[..n])
 }
@@ -455,15 +463,32 @@ struct Found {
     config: super::Configuration,
 }
 
+/// The solutions of a query while it runs, and the first 8 travels again in an array
+/// (`+∞` where there is none), which the duplicate test and the ordering compare in lanes.
+struct Solutions {
+    found: SmallVec<[Found; 8]>,
+    travel: [f64; 8],
+}
+
+impl Solutions {
+    fn new() -> Solutions {
+        Solutions {
+            found: SmallVec::new(),
+            travel: [f64::INFINITY; 8],
+        }
+    }
+}
+
 #[inline(always)]
-fn push_unique(
+fn push_unique<L4: Lanes>(
     model: &RobotModel,
     flags: &super::config::FlagContext,
     seed: &[f64; 6],
-    out: &mut SmallVec<[Found; 8]>,
+    out: &mut Solutions,
     q: &[f64],
     sin_cos: Option<&[(f64, f64); 6]>,
 ) {
+    const { assert!(L4::N == 4) };
     let Ok(q) = <[f64; 6]>::try_from(q) else {
         return;
     };
@@ -474,16 +499,32 @@ fn push_unique(
     // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one. Two
     // solutions within 1e-9 per joint have travels within 6e-9 of each other (plus the
     // sums' rounding, below 1e-13 here), so a larger travel difference proves them
-    // distinct without comparing the joints.
-    if out
-        .iter()
-        .any(|f| (f.travel - travel).abs() <= 1e-8 && (0..6).all(|k| (f.q[k] - q[k]).abs() < 1e-9))
+    // distinct without comparing the joints. Up to 8 solutions, the travels are compared in
+    // the lanes first (the joints only if one is near, which is rare).
+    let n = out.found.len();
+    let near = if n <= 8 {
+        let (t, tol) = (L4::splat(travel), L4::splat(1e-8));
+        let (lo, hi) = (
+            L4::from_fn(|l| out.travel[l]),
+            L4::from_fn(|l| out.travel[4 + l]),
+        );
+        (lo - t).abs().le(tol).bits() | (hi - t).abs().le(tol).bits() << 4
+    } else {
+        u32::MAX
+    };
+    if near != 0
+        && out.found.iter().any(|f| {
+            (f.travel - travel).abs() <= 1e-8 && (0..6).all(|k| (f.q[k] - q[k]).abs() < 1e-9)
+        })
     {
         return;
     }
     // The solution's flange is the target (just verified), so the flags need no FK.
     let config = flags.flags_with(model, &q, sin_cos);
-    out.push(Found { travel, q, config });
+    if n < 8 {
+        out.travel[n] = travel;
+    }
+    out.found.push(Found { travel, q, config });
 }
 
 /// Of `v + 2πk` within `[lo, hi]`, the one nearest `to`; ties (a seed exactly between two
@@ -1062,7 +1103,7 @@ pub(super) mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx_build_answers_as_the_sse2_build() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !has_avx2() {
             eprintln!("this CPU has no AVX: only the SSE2 build runs here");
             return;
         }
@@ -1084,7 +1125,7 @@ pub(super) mod tests {
                     ..IkOptions::default()
                 };
                 let sse2 = solve_with::<F64x4>(&m, &spec, &p, &opts);
-                // SAFETY: the CPU has AVX2 (checked above).
+                // SAFETY: the CPU has AVX2 and POPCNT (checked above).
                 let avx = unsafe { avx::solve_avx(&m, &spec, &p, &opts) };
                 solved += usize::from(matches!(sse2, IkOutcome::Solved { .. }));
                 // `{:?}` prints each f64 so that it reads back to the same bits.
@@ -1142,20 +1183,32 @@ pub(super) mod tests {
     /// The order by rank is the library's stable sort by travel, ties included.
     #[test]
     fn the_solutions_are_ordered_as_a_stable_sort_orders_them() {
+        check_stable_order::<F64x4>();
+    }
+
+    /// [`stable_order`] on `L4` against the library's stable sort (the AVX build's four
+    /// lanes call it too).
+    pub(super) fn check_stable_order<L4: Lanes>() {
         let mut rng = crate::rng::SplitMix64::new(41);
         for _ in 0..20_000 {
             let n = rng.range(0.0, 13.0) as usize;
-            let found: Vec<Found> = (0..n)
-                .map(|_| Found {
-                    // Few distinct values, so that ties are common; zeros too.
-                    travel: (rng.range(0.0, 4.0) as u32) as f64 * 0.5,
+            let mut found = Solutions::new();
+            for i in 0..n {
+                // Few distinct values, so that ties are common; zeros too.
+                let travel = (rng.range(0.0, 4.0) as u32) as f64 * 0.5;
+                found.found.push(Found {
+                    travel,
                     q: [0.0; 6],
                     config: super::super::Configuration::Generic { turn: 0 },
-                })
-                .collect();
+                });
+                if i < 8 {
+                    found.travel[i] = travel;
+                }
+            }
+            let f = &found.found;
             let mut want: Vec<usize> = (0..n).collect();
-            want.sort_by(|&a, &b| found[a].travel.total_cmp(&found[b].travel));
-            assert_eq!(stable_order(&found).to_vec(), want);
+            want.sort_by(|&a, &b| f[a].travel.total_cmp(&f[b].travel));
+            assert_eq!(stable_order::<L4>(&found).to_vec(), want);
         }
     }
 

@@ -4,7 +4,8 @@
 //!
 //! Soundness: [`Avx4`]'s operations are AVX/AVX2 instructions. The type is private to this
 //! module, and the only code that names it is [`solve_avx`], which [`super::solve`] calls
-//! only after `is_x86_feature_detected!("avx2")`: every `Avx4` value is created, and every
+//! only after `is_x86_feature_detected!` said the CPU has AVX2 (and POPCNT, which the build
+//! also uses): every `Avx4` value is created, and every
 //! one of its operations runs, inside that call.
 
 use super::{solve_with, IkOptions, IkOutcome, Pose, RobotModel, SolverSpec};
@@ -15,8 +16,8 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 /// [`super::solve_with`] on AVX2: four-lane groups in one register.
 ///
 /// # Safety
-/// The CPU must have AVX2 (and AVX).
-#[target_feature(enable = "avx,avx2")]
+/// The CPU must have AVX2 (and AVX) and POPCNT.
+#[target_feature(enable = "avx,avx2,popcnt")]
 pub(super) unsafe fn solve_avx(
     model: &RobotModel,
     spec: &SolverSpec,
@@ -201,7 +202,7 @@ mod tests {
 
     /// The checks the portable lanes pass, on [`Avx4`], in a function built with AVX2 (as
     /// `solve_avx` is).
-    #[target_feature(enable = "avx,avx2")]
+    #[target_feature(enable = "avx,avx2,popcnt")]
     unsafe fn checks() {
         crate::lanes::tests::check_lanes::<Avx4>();
         crate::trig::tests::check_sin_cos_lanes::<Avx4>();
@@ -223,17 +224,18 @@ mod tests {
         crate::kinematics::tests::recheck_on_lanes_is_scalar::<Avx4>();
         crate::ik::tests::check_wrap_lanes::<Avx4>();
         super::super::tests::check_representatives_lanes::<Avx4>();
+        super::super::tests::check_stable_order::<Avx4>();
     }
 
     /// Per lane, every operation of [`Avx4`] and every kernel written on lanes gives the
     /// scalar bits (special values included).
     #[test]
     fn avx_lanes_are_the_scalar_operations() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !super::super::has_avx2() {
             eprintln!("this CPU has no AVX2: the four-lane AVX type is not used here");
             return;
         }
-        // SAFETY: the CPU has AVX2 (checked above).
+        // SAFETY: the CPU has AVX2 and POPCNT (checked above).
         unsafe { checks() }
     }
 }

@@ -575,9 +575,18 @@ fn nearest_representative_lanes<L: Lanes>(v: L, lo: f64, hi: f64, to: f64) -> L 
         let nearer1 = d1.lt(d0).or(d1.eq(d0).and(x1.abs().lt(x0.abs())));
         // x1 where it is in limits and nearer, or in limits where x0 is not.
         let r = in1.and(nearer1).or(in0.and_not(in1)).select(x1, x0);
-        if in0.or(in1).all() {
+        let found = in0.or(in1);
+        if found.all() {
             return r;
         }
+        // The lanes without a candidate in limits take the scalar function.
+        return L::from_fn(|l| {
+            if found.lane(l) {
+                r.lane(l)
+            } else {
+                nearest_representative(w.lane(l), lo, hi, to).unwrap_or(f64::NAN)
+            }
+        });
     }
     w.each(|w| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN))
 }

@@ -410,6 +410,9 @@ pub(crate) trait Lanes: Real {
     fn bit0(self) -> Self::Mask;
     /// Per lane, `-0.0` where bit 1 of the lane's bit pattern is set, else `+0.0`.
     fn bit1_as_sign(self) -> Self;
+    /// The lanes of `self` and `o` interleaved, `[s₀, o₀, s₁, o₁, …]`: its first `N` entries
+    /// and its last `N`.
+    fn interleave(self, o: Self) -> (Self, Self);
     /// `f` applied to each lane (the scalar fallback of a packed kernel).
     #[inline(always)]
     fn each(self, mut f: impl FnMut(f64) -> f64) -> Self {
@@ -505,6 +508,11 @@ impl Lanes for F64x2 {
     #[inline(always)]
     fn bit1_as_sign(self) -> F64x2 {
         F64x2::bit1_as_sign(self)
+    }
+    #[inline(always)]
+    fn interleave(self, o: F64x2) -> (F64x2, F64x2) {
+        let ([a0, a1], [b0, b1]) = (self.to_array(), o.to_array());
+        (F64x2::new(a0, b0), F64x2::new(a1, b1))
     }
 }
 
@@ -650,6 +658,14 @@ impl Lanes for F64x4 {
     #[inline(always)]
     fn bit1_as_sign(self) -> F64x4 {
         self.map(|a| f64::from_bits((a.to_bits() << 62) & SIGN))
+    }
+    #[inline(always)]
+    fn interleave(self, o: F64x4) -> (F64x4, F64x4) {
+        let (a, b) = (self.0, o.0);
+        (
+            F64x4([a[0], b[0], a[1], b[1]]),
+            F64x4([a[2], b[2], a[3], b[3]]),
+        )
     }
 }
 
@@ -846,6 +862,10 @@ pub(crate) mod tests {
             mask(x.bit0(), &|a, _| bit(a, 0), xs, ys);
             let s1 = |v: f64, _| if bit(v, 1) { -0.0 } else { 0.0 };
             same(x.bit1_as_sign(), &s1, xs, ys, "bit1");
+            let (lo, hi) = x.interleave(y);
+            let mixed: Vec<f64> = (0..n).flat_map(|i| [xs[i], ys[i]]).collect();
+            same(lo, &|a, _| a, &mixed[..n], ys, "interleave, first half");
+            same(hi, &|a, _| a, &mixed[n..], ys, "interleave, second half");
         }
     }
 }

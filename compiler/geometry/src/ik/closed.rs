@@ -580,13 +580,16 @@ fn nearest_representative_lanes<L: Lanes>(v: L, lo: f64, hi: f64, to: f64) -> L 
             return r;
         }
         // The lanes without a candidate in limits take the scalar function.
-        return L::from_fn(|l| {
-            if found.lane(l) {
-                r.lane(l)
-            } else {
-                nearest_representative(w.lane(l), lo, hi, to).unwrap_or(f64::NAN)
+        let (mut out, mut wrapped) = ([0.0; 4], [0.0; 4]);
+        r.store(&mut out);
+        w.store(&mut wrapped);
+        let found = found.bits();
+        for l in 0..L::N {
+            if found & (1 << l) == 0 {
+                out[l] = nearest_representative(wrapped[l], lo, hi, to).unwrap_or(f64::NAN);
             }
-        });
+        }
+        return L::from_fn(|l| out[l]);
     }
     w.each(|w| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN))
 }
@@ -839,6 +842,43 @@ fn ur_branches<L4: Lanes>(
         let (sin_acos3, cs3) = trig::sin_cos_lanes(acos3);
         let shoulder = trig::atan2_lanes(p13[1], p13[0]);
         let elbow = trig::atan2_lanes(sin_acos3 * a3, cs3 * a3 + a2);
+        if reach.all() {
+            // All 8 branches, the elbow pair of lane l as branches 2l and 2l + 1: the
+            // scalar push below, in the lanes.
+            let (up, down) = (L4::splat(1.0), L4::splat(-1.0));
+            let (t3u, t3d) = (up * acos3, down * acos3);
+            let (t2u, t2d) = (shoulder - up * elbow, shoulder - down * elbow);
+            let (t4u, t4d) = (t234 - t2u - t3u, t234 - t2d - t3d);
+            let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
+            out.set_all(
+                [
+                    t1.interleave(t1),
+                    t2u.interleave(t2d),
+                    t3u.interleave(t3d),
+                    t4u.interleave(t4d),
+                    t5.interleave(t5),
+                    t6.interleave(t6),
+                ],
+                [
+                    sn1.interleave(sn1),
+                    (zero, zero),
+                    (up * sin_acos3).interleave(down * sin_acos3),
+                    (zero, zero),
+                    sn5.interleave(sn5),
+                    sn6.interleave(sn6),
+                ],
+                [
+                    cs1.interleave(cs1),
+                    (one, one),
+                    cs3.interleave(cs3),
+                    (one, one),
+                    cs5.interleave(cs5),
+                    cs6.interleave(cs6),
+                ],
+                0b11_0101,
+            );
+            return Ok(());
+        }
         for l in (0..L4::N).filter(|&l| reach.lane(l)) {
             let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
             let (acos3, sin_acos3, cs3) = (acos3.lane(l), sin_acos3.lane(l), cs3.lane(l));
@@ -913,6 +953,33 @@ impl Branches {
             }
             self.n += 1;
         }
+    }
+
+    /// All 8 branches at once, per joint the first four and the last four in lanes (what
+    /// eight [`Branches::push_known`] of the same values store), on an empty list.
+    #[inline(always)]
+    fn set_all<L4: Lanes>(
+        &mut self,
+        q: [(L4, L4); 6],
+        sin: [(L4, L4); 6],
+        cos: [(L4, L4); 6],
+        known: u8,
+    ) {
+        const { assert!(L4::N == 4) };
+        debug_assert_eq!(self.n, 0);
+        #[inline(always)]
+        fn put<L4: Lanes>(row: &mut [f64; 8], (a, b): (L4, L4)) {
+            let (lo, hi) = row.split_at_mut(4);
+            a.store(lo.try_into().expect("four entries"));
+            b.store(hi.try_into().expect("four entries"));
+        }
+        for k in 0..6 {
+            put(&mut self.q[k], q[k]);
+            put(&mut self.sin[k], sin[k]);
+            put(&mut self.cos[k], cos[k]);
+            self.known[k] = if known & (1 << k) != 0 { 0xff } else { 0 };
+        }
+        self.n = 8;
     }
 
     /// Branch `b`'s joint values.
@@ -1034,6 +1101,43 @@ fn sw_branches<L4: Lanes>(
         let t5 = trig::atan2_lanes(sb, m22);
         let t4 = trig::atan2_lanes(m12, m02);
         let t6 = trig::atan2_lanes(m21, -m20);
+        if reach.all() && !singular.any() {
+            // All 8 branches, the wrist pair of lane l as branches 2l and 2l + 1: the scalar
+            // push below, in the lanes.
+            let o = &p.offsets;
+            let vendor = |t: L4, k: usize| t - o[k];
+            let pi = L4::splat(PI);
+            let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
+            let same = |t: L4, k: usize| vendor(t, k).interleave(vendor(t, k));
+            out.set_all(
+                [
+                    same(t1, 0),
+                    same(t2, 1),
+                    same(t3, 2),
+                    vendor(t4, 3).interleave(vendor(t4 + pi, 3)),
+                    vendor(t5, 4).interleave(vendor(-t5, 4)),
+                    vendor(t6, 5).interleave(vendor(t6 + pi, 5)),
+                ],
+                [
+                    sn1.interleave(sn1),
+                    (zero, zero),
+                    (zero, zero),
+                    (zero, zero),
+                    (zero, zero),
+                    (zero, zero),
+                ],
+                [
+                    cs1.interleave(cs1),
+                    (one, one),
+                    (one, one),
+                    (one, one),
+                    (one, one),
+                    (one, one),
+                ],
+                known1,
+            );
+            return Ok(());
+        }
         for l in (0..L4::N).filter(|&l| reach.lane(l)) {
             let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
             let mut sc = [(0.0, 1.0); 6];

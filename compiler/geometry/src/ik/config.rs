@@ -278,7 +278,8 @@ fn ur(phi: f64, q: &[f64], sin3: f64, sin5: f64) -> Configuration {
 }
 
 /// ABB flags from the joints and the sines and cosines of θ1 and of the solver's θ2
-/// (`q[1] + offsets[1]`).
+/// (`q[1] + offsets[1]`). Inlined into the closed-form solver's builds, as the UR flags are.
+#[inline(always)]
 fn abb(
     wc: &nalgebra::Vector3<f64>,
     q: &[f64],

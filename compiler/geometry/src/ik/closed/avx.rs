@@ -122,6 +122,20 @@ impl Lanes for Avx4 {
         }
     }
     #[inline(always)]
+    fn interleave(self, o: Avx4) -> (Avx4, Avx4) {
+        unsafe {
+            // [s₀, o₀, s₂, o₂] and [s₁, o₁, s₃, o₃], then their 128-bit halves regrouped.
+            let (lo, hi) = (
+                _mm256_unpacklo_pd(self.0, o.0),
+                _mm256_unpackhi_pd(self.0, o.0),
+            );
+            (
+                Avx4(_mm256_permute2f128_pd::<0x20>(lo, hi)),
+                Avx4(_mm256_permute2f128_pd::<0x31>(lo, hi)),
+            )
+        }
+    }
+    #[inline(always)]
     fn bit1_as_sign(self) -> Avx4 {
         unsafe {
             let s = _mm256_slli_epi64::<62>(_mm256_castpd_si256(self.0));

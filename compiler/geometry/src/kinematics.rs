@@ -119,16 +119,16 @@ impl SharedFk {
 /// frames after joint 1, with the lanes' joint-1 values (as bits) that produced them.
 /// (Consecutive groups of one query share at most joint 1 in every lane: the UR's branches
 /// of one shoulder branch, the spherical wrist's wrist branches of one joint-1 branch.)
-pub(crate) struct PairFk<L> {
+pub(crate) struct GroupFk<L> {
     q1: [u64; 4],
     frame1: Frames<L>,
     valid: bool,
 }
 
-impl<L: Lanes> PairFk<L> {
+impl<L: Lanes> GroupFk<L> {
     #[inline(always)]
-    pub(crate) fn new() -> PairFk<L> {
-        PairFk {
+    pub(crate) fn new() -> GroupFk<L> {
+        GroupFk {
             q1: [0; 4],
             frame1: Frames::splat(&Frame {
                 r: Matrix3::identity(),
@@ -376,15 +376,15 @@ impl PlaneJoint {
     }
 
     /// [`PlaneJoint::advance`] on a frame per lane (lane by lane the same operations):
-    /// [`PlaneJoint::advance2_as`] for this joint's shape, chosen at run time.
+    /// [`PlaneJoint::advance_lanes_as`] for this joint's shape, chosen at run time.
     #[inline(always)]
-    fn advance2<L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
+    fn advance_lanes<L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
         macro_rules! by_code {
             ($($code:literal)*) => {
                 match self.code() {
-                    $($code => self.advance2_as::<$code, L>(t, s, c),)*
+                    $($code => self.advance_lanes_as::<$code, L>(t, s, c),)*
                     // 14, the last code: a general offset in the (z, x) plane.
-                    _ => self.advance2_as::<14, L>(t, s, c),
+                    _ => self.advance_lanes_as::<14, L>(t, s, c),
                 }
             };
         }
@@ -394,7 +394,7 @@ impl PlaneJoint {
 
 /// A [`PlaneJoint`]'s shape as one number, `5·plane + offset kind` (planes Xy, Yz, Zx as 0, 1,
 /// 2; offsets Zero, Column0–2, General as 0–4): the const parameter of its specialised
-/// kernel ([`PlaneJoint::advance2_as`]).
+/// kernel ([`PlaneJoint::advance_lanes_as`]).
 const fn joint_code(plane: u8, offset: u8) -> u8 {
     5 * plane + offset
 }
@@ -416,11 +416,11 @@ impl PlaneJoint {
         joint_code(plane, offset)
     }
 
-    /// [`PlaneJoint::advance2`] for a joint whose [`PlaneJoint::code`] is `CODE`: the same
+    /// [`PlaneJoint::advance_lanes`] for a joint whose [`PlaneJoint::code`] is `CODE`: the same
     /// operations in the same order, with the offset's kind and the plane resolved at compile
     /// time, so a chain of them keeps its frame in registers.
     #[inline(always)]
-    fn advance2_as<const CODE: u8, L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
+    fn advance_lanes_as<const CODE: u8, L: Lanes>(&self, t: &mut Frames<L>, s: L, c: L) {
         let (m, p) = (&mut t.r, &mut t.p);
         let o = &self.o;
         match CODE % 5 {
@@ -449,11 +449,11 @@ impl PlaneJoint {
 }
 
 /// Joints 2–6 of an [`ExactChain`] of one shape, on a frame per lane, then the flange: the
-/// chain's [`RobotModel::fk_pair`] after joint 1 with every joint's kernel chosen at compile
-/// time ([`PlaneJoint::advance2_as`]; `F` the flange permutation, [`flange_code`]), so the
+/// chain's [`RobotModel::fk_lanes`] after joint 1 with every joint's kernel chosen at compile
+/// time ([`PlaneJoint::advance_lanes_as`]; `F` the flange permutation, [`flange_code`]), so the
 /// frame stays in registers.
 #[inline(always)]
-fn pair_tail_as<
+fn tail_as<
     const J1: u8,
     const J2: u8,
     const J3: u8,
@@ -468,12 +468,12 @@ fn pair_tail_as<
 ) -> Frames<L> {
     let j = &ex.joints[..6];
     let mut t = *frame1;
-    j[1].advance2_as::<J1, L>(&mut t, sc[1].0, sc[1].1);
-    j[2].advance2_as::<J2, L>(&mut t, sc[2].0, sc[2].1);
-    j[3].advance2_as::<J3, L>(&mut t, sc[3].0, sc[3].1);
-    j[4].advance2_as::<J4, L>(&mut t, sc[4].0, sc[4].1);
-    j[5].advance2_as::<J5, L>(&mut t, sc[5].0, sc[5].1);
-    ex.flange_of2_as::<F, L>(&t)
+    j[1].advance_lanes_as::<J1, L>(&mut t, sc[1].0, sc[1].1);
+    j[2].advance_lanes_as::<J2, L>(&mut t, sc[2].0, sc[2].1);
+    j[3].advance_lanes_as::<J3, L>(&mut t, sc[3].0, sc[3].1);
+    j[4].advance_lanes_as::<J4, L>(&mut t, sc[4].0, sc[4].1);
+    j[5].advance_lanes_as::<J5, L>(&mut t, sc[5].0, sc[5].1);
+    ex.flange_of_lanes_as::<F, L>(&t)
 }
 
 /// The flange's signed permutation as a number: `to` as one of the six permutations (0–5,
@@ -504,10 +504,10 @@ const XY: u8 = 0;
 const YZ: u8 = 1;
 const ZX: u8 = 2;
 
-/// A chain shape compiled into a specialised kernel ([`pair_tail_as`]): joints 2–6 (their
+/// A chain shape compiled into a specialised kernel ([`tail_as`]): joints 2–6 (their
 /// [`PlaneJoint::code`]s) and the flange ([`flange_code`]). The shapes are those of the
 /// shipped 6-axis robots (any URDF of the same shape, e.g. another UR e-Series size, uses
-/// them too); a chain of another shape takes the general loop ([`PlaneJoint::advance2`]),
+/// them too); a chain of another shape takes the general loop ([`PlaneJoint::advance_lanes`]),
 /// with the same results.
 #[derive(Debug, Clone, Copy)]
 enum ChainShape {
@@ -548,7 +548,7 @@ impl ChainShape {
         })
     }
 
-    /// [`pair_tail_as`] for this shape (inlined into the caller: the closed-form solver is
+    /// [`tail_as`] for this shape (inlined into the caller: the closed-form solver is
     /// compiled once per instruction set, see `ik::closed::solve`).
     #[inline(always)]
     fn tail<L: Lanes>(self, ex: &ExactChain, frame1: &Frames<L>, sc: &[(L, L); 6]) -> Frames<L> {
@@ -556,12 +556,12 @@ impl ChainShape {
         const I: [u8; 6] = IRB140;
         match self {
             ChainShape::UrE => {
-                pair_tail_as::<{ U[0] }, { U[1] }, { U[2] }, { U[3] }, { U[4] }, { U[5] }, L>(
+                tail_as::<{ U[0] }, { U[1] }, { U[2] }, { U[3] }, { U[4] }, { U[5] }, L>(
                     ex, frame1, sc,
                 )
             }
             ChainShape::Irb140 => {
-                pair_tail_as::<{ I[0] }, { I[1] }, { I[2] }, { I[3] }, { I[4] }, { I[5] }, L>(
+                tail_as::<{ I[0] }, { I[1] }, { I[2] }, { I[3] }, { I[4] }, { I[5] }, L>(
                     ex, frame1, sc,
                 )
             }
@@ -735,7 +735,7 @@ impl ExactChain {
         &self,
         q1: L,
         sc: &[(L, L); 6],
-        cache: &'c mut PairFk<L>,
+        cache: &'c mut GroupFk<L>,
     ) -> &'c Frames<L> {
         let mut bits = [0; 4];
         for (i, b) in bits.iter_mut().enumerate().take(L::N) {
@@ -746,7 +746,7 @@ impl ExactChain {
                 r: Matrix3::identity(),
                 p: Vector3::zeros(),
             });
-            self.joints[0].advance2(&mut t, sc[0].0, sc[0].1);
+            self.joints[0].advance_lanes(&mut t, sc[0].0, sc[0].1);
             cache.frame1 = t;
             cache.q1 = bits;
             cache.valid = true;
@@ -755,21 +755,21 @@ impl ExactChain {
     }
 
     /// Joints 2–6 and the flange of a 6-joint chain on a frame per lane, by the general
-    /// loop ([`PlaneJoint::advance2`]): what the compiled kernels compute, for any shape.
+    /// loop ([`PlaneJoint::advance_lanes`]): what the compiled kernels compute, for any shape.
     #[inline(always)]
-    fn tail2<L: Lanes>(&self, frame1: &Frames<L>, sc: &[(L, L); 6]) -> Frames<L> {
+    fn tail_lanes<L: Lanes>(&self, frame1: &Frames<L>, sc: &[(L, L); 6]) -> Frames<L> {
         let mut t = *frame1;
         #[allow(clippy::needless_range_loop)] // k indexes the joints and their sines
         for k in 1..6 {
-            self.joints[k].advance2(&mut t, sc[k].0, sc[k].1);
+            self.joints[k].advance_lanes(&mut t, sc[k].0, sc[k].1);
         }
-        self.flange_of2(&t)
+        self.flange_of_lanes(&t)
     }
 
     /// [`ExactChain::flange_of`] on a frame per lane for a flange whose [`flange_code`] is
     /// `F`: its permutation resolved at compile time (6, or no permutation: the dense product).
     #[inline(always)]
-    fn flange_of2_as<const F: u8, L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
+    fn flange_of_lanes_as<const F: u8, L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
         // Written out with inlined helpers (no array `map` or closures, which are not
         // always inlined, and then not compiled for the caller's instruction set).
         let m = &t.r;
@@ -795,18 +795,18 @@ impl ExactChain {
         }
     }
 
-    /// [`ExactChain::flange_of`] on a frame per lane: [`ExactChain::flange_of2_as`] for
+    /// [`ExactChain::flange_of`] on a frame per lane: [`ExactChain::flange_of_lanes_as`] for
     /// this chain's flange, chosen at run time.
     #[inline(always)]
-    fn flange_of2<L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
+    fn flange_of_lanes<L: Lanes>(&self, t: &Frames<L>) -> Frames<L> {
         match self.flange_perm.map_or(6, |p| flange_code(p.to)) {
-            0 => self.flange_of2_as::<0, L>(t),
-            1 => self.flange_of2_as::<1, L>(t),
-            2 => self.flange_of2_as::<2, L>(t),
-            3 => self.flange_of2_as::<3, L>(t),
-            4 => self.flange_of2_as::<4, L>(t),
-            5 => self.flange_of2_as::<5, L>(t),
-            _ => self.flange_of2_as::<6, L>(t),
+            0 => self.flange_of_lanes_as::<0, L>(t),
+            1 => self.flange_of_lanes_as::<1, L>(t),
+            2 => self.flange_of_lanes_as::<2, L>(t),
+            3 => self.flange_of_lanes_as::<3, L>(t),
+            4 => self.flange_of_lanes_as::<4, L>(t),
+            5 => self.flange_of_lanes_as::<5, L>(t),
+            _ => self.flange_of_lanes_as::<6, L>(t),
         }
     }
 
@@ -1046,7 +1046,7 @@ impl RobotModel {
         &self,
         q1: L,
         sc: &[(L, L); 6],
-        cache: &mut PairFk<L>,
+        cache: &mut GroupFk<L>,
         target: &Frames<L>,
         tol: &FrameTolerance,
     ) -> Option<u32> {
@@ -1061,14 +1061,14 @@ impl RobotModel {
         &self,
         q1: L,
         sc: &[(L, L); 6],
-        cache: &mut PairFk<L>,
+        cache: &mut GroupFk<L>,
         general: bool,
     ) -> Option<Frames<L>> {
         let ex = self.exact6()?;
         let frame1 = ex.frame1(q1, sc, cache);
         Some(match ex.shape {
             Some(shape) if !general => shape.tail(ex, frame1, sc),
-            _ => ex.tail2(frame1, sc),
+            _ => ex.tail_lanes(frame1, sc),
         })
     }
 
@@ -1256,19 +1256,18 @@ pub(crate) mod tests {
 
     /// The re-check on lanes gives, per lane, the bits of the scalar one (the same frame, so
     /// the same answer to the tolerance test), whether the group shares joint 1 with the
-    /// previous group or not, and whatever the tolerance: on two lanes and on four.
+    /// previous group or not, and whatever the tolerance.
     #[test]
     fn the_recheck_on_lanes_is_the_scalar_one_lane_by_lane() {
-        recheck_on_lanes_is_scalar::<crate::lanes::F64x2>();
         recheck_on_lanes_is_scalar::<crate::lanes::F64x4>();
     }
 
     pub(crate) fn recheck_on_lanes_is_scalar<L: crate::lanes::Lanes>() {
-        use super::{Frame, FrameTolerance, Frames, PairFk, SharedFk};
+        use super::{Frame, FrameTolerance, Frames, GroupFk, SharedFk};
         for name in ["ur5e", "abb_irb140"] {
             let m = RobotModel::shipped(name).unwrap();
             let mut rng = crate::rng::SplitMix64::new(77);
-            let mut groups = PairFk::<L>::new();
+            let mut groups = GroupFk::<L>::new();
             let mut q1 = 0.0;
             let mut agree = [0usize; 2];
             for i in 0..20_000 {

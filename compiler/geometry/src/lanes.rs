@@ -1,344 +1,22 @@
-//! Two `f64` lanes computed together: the closed-form IK evaluates the two branches of a
-//! pair (an elbow pair, a wrist pair) through the same formulas, so it computes them in one
-//! register.
+//! Four `f64` lanes computed together: the closed-form IK evaluates four of its up to 8
+//! branches (a shoulder or joint-1 branch's wrist and elbow pairs) through the same
+//! formulas, so it computes them in one register.
 //!
-//! On x86-64 the lanes are an SSE2 `__m128d` (SSE2 is part of the x86-64 baseline, so no
-//! target feature is needed); elsewhere they are a plain `[f64; 2]`. Packed addition,
-//! subtraction, multiplication, division and square root are IEEE-exact per lane, and no
-//! fused multiply-add is used, so each lane carries exactly the bits the scalar code gives
-//! for the same operations in the same order: code written on [`F64x2`] is the scalar code
-//! run twice. The tests hold every packed kernel to its scalar twin bit for bit; building
-//! with `RUSTFLAGS="--cfg robotc_portable_lanes"` runs them on the `[f64; 2]` path here.
+//! The kernels (the trigonometry of [`crate::trig`], the re-check's frames, the branch
+//! geometry) are written once on the [`Lanes`] trait. Its portable implementation here,
+//! [`F64x4`], is plain per-lane arithmetic on an array (what a CPU without AVX2 runs, and
+//! what the tests hold to the scalar code); the closed-form solver's AVX2 build has its own,
+//! one 256-bit register (`ik::closed::avx`). Packed addition, subtraction, multiplication,
+//! division and square root are IEEE-exact per lane, and no fused multiply-add is used, so
+//! each lane carries exactly the bits the scalar code gives for the same operations in the
+//! same order: code written on [`Lanes`] is the scalar code run four times. The tests hold
+//! every kernel to its scalar twin bit for bit, on both implementations.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-#[cfg(all(target_arch = "x86_64", not(robotc_portable_lanes)))]
-mod imp {
-    use std::arch::x86_64::*;
-
-    /// Two `f64` lanes (lane 0, lane 1).
-    #[derive(Clone, Copy)]
-    pub(crate) struct F64x2(pub(super) __m128d);
-
-    /// Per lane, a comparison's outcome (all bits set or clear).
-    #[derive(Clone, Copy)]
-    pub(crate) struct Mask2(pub(super) __m128d);
-
-    // SAFETY (every `unsafe` block below): SSE2 is enabled on every x86-64 target, so the
-    // intrinsics are always available; none of them touches memory except through the
-    // arrays passed by reference.
-    impl F64x2 {
-        #[inline(always)]
-        pub(crate) fn new(a: f64, b: f64) -> F64x2 {
-            F64x2(unsafe { _mm_set_pd(b, a) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn splat(v: f64) -> F64x2 {
-            F64x2(unsafe { _mm_set1_pd(v) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn to_array(self) -> [f64; 2] {
-            let mut out = [0.0; 2];
-            unsafe { _mm_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
-        }
-
-        #[inline(always)]
-        pub(crate) fn add(self, o: F64x2) -> F64x2 {
-            F64x2(unsafe { _mm_add_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn sub(self, o: F64x2) -> F64x2 {
-            F64x2(unsafe { _mm_sub_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn mul(self, o: F64x2) -> F64x2 {
-            F64x2(unsafe { _mm_mul_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn div(self, o: F64x2) -> F64x2 {
-            F64x2(unsafe { _mm_div_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn sqrt(self) -> F64x2 {
-            F64x2(unsafe { _mm_sqrt_pd(self.0) })
-        }
-
-        /// The sign bit flipped (`-x` of the scalar code).
-        #[inline(always)]
-        pub(crate) fn neg(self) -> F64x2 {
-            F64x2(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
-        }
-
-        /// The sign bit cleared (`x.abs()`).
-        #[inline(always)]
-        pub(crate) fn abs(self) -> F64x2 {
-            F64x2(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
-        }
-
-        /// The magnitude of `self` with the sign of `sign` (`x.copysign(sign)`).
-        #[inline(always)]
-        pub(crate) fn copysign(self, sign: F64x2) -> F64x2 {
-            unsafe {
-                let m = _mm_set1_pd(-0.0);
-                F64x2(_mm_or_pd(_mm_andnot_pd(m, self.0), _mm_and_pd(m, sign.0)))
-            }
-        }
-
-        /// The sign bit of `sign` flipped into `self` (`if sign < 0 { -x } else { x }`, by
-        /// the sign bit, so also for `-0.0`).
-        #[inline(always)]
-        pub(crate) fn flip_sign_of(self, sign: F64x2) -> F64x2 {
-            unsafe { F64x2(_mm_xor_pd(self.0, _mm_and_pd(_mm_set1_pd(-0.0), sign.0))) }
-        }
-
-        #[inline(always)]
-        pub(crate) fn lt(self, o: F64x2) -> Mask2 {
-            Mask2(unsafe { _mm_cmplt_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn le(self, o: F64x2) -> Mask2 {
-            Mask2(unsafe { _mm_cmple_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn eq(self, o: F64x2) -> Mask2 {
-            Mask2(unsafe { _mm_cmpeq_pd(self.0, o.0) })
-        }
-
-        /// Per lane, whether the two bit patterns are the same.
-        #[inline(always)]
-        pub(crate) fn same_bits(self, o: F64x2) -> Mask2 {
-            unsafe {
-                // SSE2 compares 32-bit halves: a lane is equal when both of its halves are.
-                let e = _mm_cmpeq_epi32(_mm_castpd_si128(self.0), _mm_castpd_si128(o.0));
-                let swapped = _mm_shuffle_epi32::<0b10_11_00_01>(e);
-                Mask2(_mm_castsi128_pd(_mm_and_si128(e, swapped)))
-            }
-        }
-
-        /// Per lane, whether bit 0 of the lane's bit pattern is set.
-        #[inline(always)]
-        pub(crate) fn bit0(self) -> Mask2 {
-            unsafe {
-                let one = _mm_set_epi64x(1, 1);
-                let b = _mm_and_si128(_mm_castpd_si128(self.0), one);
-                // Dword 0 of each lane compares bit 0; dword 1 compares 0 with 0. Copy
-                // dword 0 over the lane.
-                let e = _mm_cmpeq_epi32(b, one);
-                Mask2(_mm_castsi128_pd(_mm_shuffle_epi32::<0b10_10_00_00>(e)))
-            }
-        }
-
-        /// Per lane, `-0.0` where bit 1 of the lane's bit pattern is set, else `+0.0`
-        /// (a sign to [`F64x2::flip_sign_of`] with).
-        #[inline(always)]
-        pub(crate) fn bit1_as_sign(self) -> F64x2 {
-            unsafe {
-                let s = _mm_slli_epi64::<62>(_mm_castpd_si128(self.0));
-                F64x2(_mm_and_pd(_mm_castsi128_pd(s), _mm_set1_pd(-0.0)))
-            }
-        }
-    }
-
-    impl Mask2 {
-        /// Per lane, `if self { a } else { b }`.
-        #[inline(always)]
-        pub(crate) fn select(self, a: F64x2, b: F64x2) -> F64x2 {
-            unsafe {
-                F64x2(_mm_or_pd(
-                    _mm_and_pd(self.0, a.0),
-                    _mm_andnot_pd(self.0, b.0),
-                ))
-            }
-        }
-
-        #[inline(always)]
-        pub(crate) fn and(self, o: Mask2) -> Mask2 {
-            Mask2(unsafe { _mm_and_pd(self.0, o.0) })
-        }
-
-        #[inline(always)]
-        pub(crate) fn or(self, o: Mask2) -> Mask2 {
-            Mask2(unsafe { _mm_or_pd(self.0, o.0) })
-        }
-
-        /// `!self & o`.
-        #[inline(always)]
-        pub(crate) fn and_not(self, o: Mask2) -> Mask2 {
-            Mask2(unsafe { _mm_andnot_pd(self.0, o.0) })
-        }
-
-        /// Bit `i` set when lane `i` is true.
-        #[inline(always)]
-        pub(crate) fn bits(self) -> u32 {
-            unsafe { _mm_movemask_pd(self.0) as u32 }
-        }
-    }
-}
-
-#[cfg(any(not(target_arch = "x86_64"), robotc_portable_lanes))]
-mod imp {
-    /// Two `f64` lanes (lane 0, lane 1).
-    #[derive(Clone, Copy)]
-    pub(crate) struct F64x2(pub(super) [f64; 2]);
-
-    /// Per lane, a comparison's outcome.
-    #[derive(Clone, Copy)]
-    pub(crate) struct Mask2(pub(super) [bool; 2]);
-
-    impl F64x2 {
-        #[inline(always)]
-        fn map(self, f: impl Fn(f64) -> f64) -> F64x2 {
-            F64x2([f(self.0[0]), f(self.0[1])])
-        }
-
-        #[inline(always)]
-        fn zip(self, o: F64x2, f: impl Fn(f64, f64) -> f64) -> F64x2 {
-            F64x2([f(self.0[0], o.0[0]), f(self.0[1], o.0[1])])
-        }
-
-        #[inline(always)]
-        fn cmp(self, o: F64x2, f: impl Fn(f64, f64) -> bool) -> Mask2 {
-            Mask2([f(self.0[0], o.0[0]), f(self.0[1], o.0[1])])
-        }
-
-        #[inline(always)]
-        pub(crate) fn new(a: f64, b: f64) -> F64x2 {
-            F64x2([a, b])
-        }
-
-        #[inline(always)]
-        pub(crate) fn splat(v: f64) -> F64x2 {
-            F64x2([v, v])
-        }
-
-        #[inline(always)]
-        pub(crate) fn to_array(self) -> [f64; 2] {
-            self.0
-        }
-
-        #[inline(always)]
-        pub(crate) fn add(self, o: F64x2) -> F64x2 {
-            self.zip(o, |a, b| a + b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn sub(self, o: F64x2) -> F64x2 {
-            self.zip(o, |a, b| a - b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn mul(self, o: F64x2) -> F64x2 {
-            self.zip(o, |a, b| a * b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn div(self, o: F64x2) -> F64x2 {
-            self.zip(o, |a, b| a / b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn sqrt(self) -> F64x2 {
-            self.map(f64::sqrt)
-        }
-
-        #[inline(always)]
-        pub(crate) fn neg(self) -> F64x2 {
-            self.map(|a| -a)
-        }
-
-        #[inline(always)]
-        pub(crate) fn abs(self) -> F64x2 {
-            self.map(f64::abs)
-        }
-
-        #[inline(always)]
-        pub(crate) fn copysign(self, sign: F64x2) -> F64x2 {
-            self.zip(sign, f64::copysign)
-        }
-
-        #[inline(always)]
-        pub(crate) fn flip_sign_of(self, sign: F64x2) -> F64x2 {
-            self.zip(sign, |a, s| if s.is_sign_negative() { -a } else { a })
-        }
-
-        #[inline(always)]
-        pub(crate) fn lt(self, o: F64x2) -> Mask2 {
-            self.cmp(o, |a, b| a < b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn le(self, o: F64x2) -> Mask2 {
-            self.cmp(o, |a, b| a <= b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn eq(self, o: F64x2) -> Mask2 {
-            self.cmp(o, |a, b| a == b)
-        }
-
-        #[inline(always)]
-        pub(crate) fn same_bits(self, o: F64x2) -> Mask2 {
-            let same = |i: usize| self.0[i].to_bits() == o.0[i].to_bits();
-            Mask2([same(0), same(1)])
-        }
-
-        #[inline(always)]
-        pub(crate) fn bit0(self) -> Mask2 {
-            Mask2([self.0[0].to_bits() & 1 != 0, self.0[1].to_bits() & 1 != 0])
-        }
-
-        #[inline(always)]
-        pub(crate) fn bit1_as_sign(self) -> F64x2 {
-            self.map(|a| if a.to_bits() & 2 != 0 { -0.0 } else { 0.0 })
-        }
-    }
-
-    impl Mask2 {
-        #[inline(always)]
-        pub(crate) fn select(self, a: F64x2, b: F64x2) -> F64x2 {
-            F64x2([
-                if self.0[0] { a.0[0] } else { b.0[0] },
-                if self.0[1] { a.0[1] } else { b.0[1] },
-            ])
-        }
-
-        #[inline(always)]
-        pub(crate) fn and(self, o: Mask2) -> Mask2 {
-            Mask2([self.0[0] && o.0[0], self.0[1] && o.0[1]])
-        }
-
-        #[inline(always)]
-        pub(crate) fn or(self, o: Mask2) -> Mask2 {
-            Mask2([self.0[0] || o.0[0], self.0[1] || o.0[1]])
-        }
-
-        /// `!self & o`.
-        #[inline(always)]
-        pub(crate) fn and_not(self, o: Mask2) -> Mask2 {
-            Mask2([!self.0[0] && o.0[0], !self.0[1] && o.0[1]])
-        }
-
-        #[inline(always)]
-        pub(crate) fn bits(self) -> u32 {
-            self.0[0] as u32 | (self.0[1] as u32) << 1
-        }
-    }
-}
-
-pub(crate) use imp::{F64x2, Mask2};
-
 /// What the polynomial kernels of [`crate::trig`] are written on: `f64` (the scalar code)
-/// or [`F64x2`] (two lanes), with the constants on the right of each operation. One
-/// source for both, so the lanes compute the scalar expression tree exactly.
+/// or lanes ([`Lanes`]), with the constants on the right of each operation. One source for
+/// both, so the lanes compute the scalar expression tree exactly.
 pub(crate) trait Real:
     Copy
     + Add<Output = Self>
@@ -362,17 +40,10 @@ impl Real for f64 {
     }
 }
 
-impl Real for F64x2 {
-    #[inline(always)]
-    fn splat(v: f64) -> F64x2 {
-        F64x2::splat(v)
-    }
-}
-
 /// What the packed kernels (the trigonometry of [`crate::trig`], the forward-kinematics
-/// re-check, the closed-form branches) are written on: [`F64x2`] or [`F64x4`]. Each lane
-/// carries the bits of the scalar operation, so a kernel written once on `L: Lanes` is the
-/// scalar code run `L::N` times, whatever the width.
+/// re-check, the closed-form branches) are written on: [`F64x4`] or the AVX2 build's
+/// register. Each lane carries the bits of the scalar operation, so a kernel written once
+/// on `L: Lanes` is the scalar code run `L::N` times, whatever the implementation.
 pub(crate) trait Lanes: Real {
     /// The number of lanes.
     const N: usize;
@@ -441,105 +112,6 @@ pub(crate) trait LaneMask<L>: Copy {
     #[inline(always)]
     fn lane(self, i: usize) -> bool {
         self.bits() & (1 << i) != 0
-    }
-}
-
-impl Lanes for F64x2 {
-    const N: usize = 2;
-    type Mask = Mask2;
-    #[inline(always)]
-    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F64x2 {
-        let a = f(0);
-        F64x2::new(a, f(1))
-    }
-    #[inline(always)]
-    fn lane(self, i: usize) -> f64 {
-        self.to_array()[i]
-    }
-    #[inline(always)]
-    fn store(self, out: &mut [f64; 4]) {
-        let [a, b] = self.to_array();
-        out[0] = a;
-        out[1] = b;
-    }
-    #[inline(always)]
-    fn each(self, f: impl FnMut(f64) -> f64) -> F64x2 {
-        let [a, b] = self.to_array();
-        let mut f = f;
-        let a = f(a);
-        F64x2::new(a, f(b))
-    }
-    #[inline(always)]
-    fn sqrt(self) -> F64x2 {
-        F64x2::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> F64x2 {
-        F64x2::abs(self)
-    }
-    #[inline(always)]
-    fn copysign(self, sign: F64x2) -> F64x2 {
-        F64x2::copysign(self, sign)
-    }
-    #[inline(always)]
-    fn flip_sign_of(self, sign: F64x2) -> F64x2 {
-        F64x2::flip_sign_of(self, sign)
-    }
-    #[inline(always)]
-    fn lt(self, o: F64x2) -> Mask2 {
-        F64x2::lt(self, o)
-    }
-    #[inline(always)]
-    fn le(self, o: F64x2) -> Mask2 {
-        F64x2::le(self, o)
-    }
-    #[inline(always)]
-    fn eq(self, o: F64x2) -> Mask2 {
-        F64x2::eq(self, o)
-    }
-    #[inline(always)]
-    fn same_bits(self, o: F64x2) -> Mask2 {
-        F64x2::same_bits(self, o)
-    }
-    #[inline(always)]
-    fn bit0(self) -> Mask2 {
-        F64x2::bit0(self)
-    }
-    #[inline(always)]
-    fn bit1_as_sign(self) -> F64x2 {
-        F64x2::bit1_as_sign(self)
-    }
-    #[inline(always)]
-    fn interleave(self, o: F64x2) -> (F64x2, F64x2) {
-        let ([a0, a1], [b0, b1]) = (self.to_array(), o.to_array());
-        (F64x2::new(a0, b0), F64x2::new(a1, b1))
-    }
-}
-
-impl LaneMask<F64x2> for Mask2 {
-    #[inline(always)]
-    fn select(self, a: F64x2, b: F64x2) -> F64x2 {
-        Mask2::select(self, a, b)
-    }
-    #[inline(always)]
-    fn and(self, o: Mask2) -> Mask2 {
-        Mask2::and(self, o)
-    }
-    #[inline(always)]
-    fn or(self, o: Mask2) -> Mask2 {
-        Mask2::or(self, o)
-    }
-    #[inline(always)]
-    fn and_not(self, o: Mask2) -> Mask2 {
-        Mask2::and_not(self, o)
-    }
-    #[inline(always)]
-    fn bits(self) -> u32 {
-        Mask2::bits(self)
-    }
-    #[inline(always)]
-    fn all(self) -> bool {
-        Mask2::bits(self) == 0b11
     }
 }
 
@@ -704,52 +276,34 @@ impl LaneMask<F64x4> for Mask4 {
 }
 
 macro_rules! binary {
-    ($ty:ident, $tr:ident, $f:ident, $op:tt) => {
-        impl $tr for $ty {
-            type Output = $ty;
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F64x4 {
+            type Output = F64x4;
             #[inline(always)]
-            fn $f(self, o: $ty) -> $ty {
-                binary!(@op $ty, self, o, $f, $op)
+            fn $f(self, o: F64x4) -> F64x4 {
+                self.zip(o, |x, y| x $op y)
             }
         }
-        impl $tr<f64> for $ty {
-            type Output = $ty;
+        impl $tr<f64> for F64x4 {
+            type Output = F64x4;
             #[inline(always)]
-            fn $f(self, o: f64) -> $ty {
-                self $op <$ty as Real>::splat(o)
+            fn $f(self, o: f64) -> F64x4 {
+                self $op F64x4::splat(o)
             }
         }
-        impl $tr<$ty> for f64 {
-            type Output = $ty;
+        impl $tr<F64x4> for f64 {
+            type Output = F64x4;
             #[inline(always)]
-            fn $f(self, o: $ty) -> $ty {
-                <$ty as Real>::splat(self) $op o
+            fn $f(self, o: F64x4) -> F64x4 {
+                F64x4::splat(self) $op o
             }
         }
-    };
-    (@op F64x2, $a:expr, $b:expr, $f:ident, $op:tt) => {
-        F64x2::$f($a, $b)
-    };
-    (@op F64x4, $a:expr, $b:expr, $f:ident, $op:tt) => {
-        $a.zip($b, |x, y| x $op y)
     };
 }
-binary!(F64x2, Add, add, +);
-binary!(F64x2, Sub, sub, -);
-binary!(F64x2, Mul, mul, *);
-binary!(F64x2, Div, div, /);
-binary!(F64x4, Add, add, +);
-binary!(F64x4, Sub, sub, -);
-binary!(F64x4, Mul, mul, *);
-binary!(F64x4, Div, div, /);
-
-impl Neg for F64x2 {
-    type Output = F64x2;
-    #[inline(always)]
-    fn neg(self) -> F64x2 {
-        F64x2::neg(self)
-    }
-}
+binary!(Add, add, +);
+binary!(Sub, sub, -);
+binary!(Mul, mul, *);
+binary!(Div, div, /);
 
 impl Neg for F64x4 {
     type Output = F64x4;
@@ -764,10 +318,9 @@ pub(crate) mod tests {
     use super::*;
 
     /// Per lane, every operation gives the scalar operation's bits, on ordinary values and
-    /// on the special ones (signed zeros, infinities, NaN, subnormals): two lanes and four.
+    /// on the special ones (signed zeros, infinities, NaN, subnormals).
     #[test]
     fn each_lane_is_the_scalar_operation() {
-        check_lanes::<F64x2>();
         check_lanes::<F64x4>();
     }
 

@@ -16,9 +16,9 @@
 //!   the robot itself, with parry3d.
 //! * [`tool`] — tool models (TCP, mass, centre of gravity, shapes, I/O names).
 //! * `trig` — sine, cosine, arc tangent and arc cosine for the kinematics hot paths, checked
-//!   against the standard library; their two-lane forms for the closed-form IK's branch
-//!   pairs, on `lanes` (two `f64` in one SSE2 register, a plain pair elsewhere), each lane
-//!   bit for bit the scalar result.
+//!   against the standard library; their forms on four lanes for the closed-form IK's
+//!   groups of four branches, on `lanes` (four `f64` in one AVX2 register in the solver's
+//!   AVX2 build, a plain array elsewhere), each lane bit for bit the scalar result.
 //!
 //! # Why nalgebra 0.34 with parry3d 0.25
 //! parry3d releases from 0.26 on are built on glam; 0.25 is the last one built on nalgebra,

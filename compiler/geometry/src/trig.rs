@@ -44,7 +44,7 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// [`sin_cos`] of every lane of `x` at once ([`crate::lanes::F64x2`], [`crate::lanes::F64x4`]): per lane
+/// [`sin_cos`] of every lane of `x` at once ([`Lanes`]): per lane
 /// the same bits (the same reduction and kernels on the lanes; the quadrant's swap and signs
 /// by masks instead of branches). A lane outside the fast path's range, or a reduction tie,
 /// sends all lanes to the scalar code.
@@ -334,13 +334,13 @@ pub(crate) fn acos_lanes<L: Lanes>(x: L) -> L {
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use crate::lanes::{F64x2, F64x4, Lanes};
+    use crate::lanes::{F64x4, Lanes};
 
     fn same_bits(a: f64, b: f64) -> bool {
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
     }
 
-    /// Arguments for the two-lane kernels: ordinary ones over the solvers' ranges, every
+    /// Arguments for the kernels on lanes: ordinary ones over the solvers' ranges, every
     /// magnitude, the special values, and the points where the fast paths hand over.
     fn lane_arguments(seed: u64, n: usize, range: f64) -> Vec<f64> {
         let mut rng = crate::rng::SplitMix64::new(seed);
@@ -367,7 +367,6 @@ pub(crate) mod tests {
 
     #[test]
     fn sin_cos_on_lanes_is_the_scalar_one_bit_for_bit() {
-        check_sin_cos_lanes::<F64x2>();
         check_sin_cos_lanes::<F64x4>();
     }
 
@@ -389,7 +388,6 @@ pub(crate) mod tests {
 
     #[test]
     fn atan2_and_acos_on_lanes_are_the_scalar_ones_bit_for_bit() {
-        check_atan2_acos_lanes::<F64x2>();
         check_atan2_acos_lanes::<F64x4>();
     }
 
@@ -509,7 +507,6 @@ pub(crate) mod tests {
         }
         // The floor on lanes, bit for bit, on the same values and NaN, in every lane.
         let all: Vec<f64> = special.into_iter().chain([f64::NAN]).chain(small).collect();
-        check_floor_lanes::<F64x2>(&all);
         check_floor_lanes::<F64x4>(&all);
         assert!(super::floor(f64::NAN).is_nan() && super::round(f64::NAN).is_nan());
         assert!(super::ceil(f64::NAN).is_nan());

@@ -1,7 +1,7 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
-use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, PairFk, SharedFk};
+use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, GroupFk, SharedFk};
 use crate::lanes::{F64x4, LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
@@ -147,7 +147,7 @@ fn solve_with<L4: Lanes>(
             known[i] &= !(((!r.same_bits(v).bits() & 0b1111) << a) as u8);
         }
     }
-    // Without a branch per branch.
+    // The in-limit branches in order, by a count rather than a branch per branch.
     let mut listed = [0usize; 8];
     let mut count = 0;
     for b in 0..geometric {
@@ -157,8 +157,8 @@ fn solve_with<L4: Lanes>(
     let in_limits = &listed[..count];
 
     // Re-check the in-limit branches with the URDF chain, four at a time (the branches of
-    // one UR shoulder branch, or of one spherical-wrist arm pair, share joint 1, whose frame
-    // is computed once), keeping the sines and cosines each used, for the flags.
+    // one UR shoulder branch, or of one spherical-wrist joint-1 branch, share joint 1, whose
+    // frame is then computed once), keeping the sines and cosines each used, for the flags.
     let mut verified = [false; 8];
     // Per group, the sines and cosines its lanes were evaluated with (per joint k, the sines
     // at 2k and the cosines at 2k + 1, by lane); per branch, its group and lane.
@@ -304,7 +304,7 @@ fn stable_order<L4: Lanes>(solutions: &Solutions) -> SmallVec<[usize; 8]> {
 /// on four lanes): the target and the limits in every lane, and the partial product shared
 /// between groups.
 struct Recheck<L4> {
-    groups: PairFk<L4>,
+    groups: GroupFk<L4>,
     target: Frames<L4>,
     /// Per joint, the limits widened by 1e-12 as [`RobotModel::within_limits`] widens them.
     lower: [L4; 6],
@@ -318,7 +318,7 @@ impl<L4: Lanes> Recheck<L4> {
             std::array::from_fn(|k| L4::splat(f(&model.joints[k].limits)))
         };
         Recheck {
-            groups: PairFk::new(),
+            groups: GroupFk::new(),
             target: Frames::splat(target),
             lower: limit(&|l| l.lower - 1e-12),
             upper: limit(&|l| l.upper + 1e-12),
@@ -734,10 +734,10 @@ fn ur_dh(p: [f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
 /// lateral offset `d4`; then θ5 and θ6 follow from the orientation, and joints 2–4 are a
 /// planar two-link problem.
 ///
-/// Written in scalar trigonometry ([`trig`]) and 3×3 products (the DH rotations have
-/// `α = 0, ±90°`, whose sines and cosines are exact), with `R₁ᵀ·R` shared by both wrist
-/// branches and θ4 = θ234 − θ2 − θ3 from the rotation about the parallel axes 2–4. What the
-/// two branches of a pair share is computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
+/// Written in the trigonometry of [`trig`] and written-out 3×3 products (the DH rotations
+/// have `α = 0, ±90°`, whose sines and cosines are exact), with θ4 = θ234 − θ2 − θ3 from the
+/// rotation about the parallel axes 2–4. What the two branches of an elbow pair share is
+/// computed once: θ5 = ±acos c5 and θ3 = ±acos c3 have one
 /// cosine and opposite sines (`trig::sin_cos` is odd in its argument bit for bit), and
 /// θ2 = atan2(p₁₃) ∓ atan2(a3·sin θ3, a2 + a3·cos θ3) (`trig::atan2` is odd in `y`). The two
 /// shoulder and wrist branches (s1 = ±1, s5 = ±1) go through the same formulas in the
@@ -1032,8 +1032,8 @@ impl SwParams {
 }
 
 /// All geometric branches of an ortho-parallel arm with a spherical wrist (up to 8), in the
-/// vendor's angles, or a proof that none exists. Scalar trigonometry and 3×3 products: the
-/// wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two joint-1 branches
+/// vendor's angles, or a proof that none exists. The trigonometry of [`trig`] and
+/// written-out 3×3 products: the wrist's ZYZ angles come from `R₀₃ᵀ·R`, `R₀₃ = Rz(θ1)·Ry(θ2+θ3)`. The two joint-1 branches
 /// and the two elbow branches (±ρ and s3 = ±1) go through the same formulas in the four
 /// lanes of `L4` (+ρ, +ρ, −ρ, −ρ and s3 = +1, −1, +1, −1), each lane the scalar operations
 /// in the scalar order.
@@ -1251,7 +1251,6 @@ pub(super) mod tests {
     /// The representatives on lanes are the scalar ones, bit for bit, lane by lane.
     #[test]
     fn the_representatives_on_lanes_are_the_scalar_ones() {
-        check_representatives_lanes::<crate::lanes::F64x2>();
         check_representatives_lanes::<F64x4>();
     }
 

@@ -451,7 +451,6 @@ pub(crate) mod tests {
 
     #[test]
     fn wrap_on_lanes_is_the_scalar_wrap() {
-        check_wrap_lanes::<crate::lanes::F64x2>();
         check_wrap_lanes::<crate::lanes::F64x4>();
     }
 

@@ -1,6 +1,6 @@
 //! The closed-form solver built for CPUs with AVX2: [`solve_avx`] compiles
-//! [`super::solve_with`] with AVX2 enabled, its four-lane groups on [`Avx4`] (one 256-bit
-//! register), its two-lane pairs on [`crate::lanes::F64x2`] in the VEX encoding.
+//! [`super::solve_with`] with AVX2 enabled, its four lanes on [`Avx4`] (one 256-bit
+//! register) and its scalar code in the VEX encoding.
 //!
 //! Soundness: [`Avx4`]'s operations are AVX/AVX2 instructions. The type is private to this
 //! module, and the only code that names it is [`solve_avx`], which [`super::solve`] calls

@@ -3,14 +3,14 @@
 //! formulas, so it computes them in one register.
 //!
 //! The kernels (the trigonometry of [`crate::trig`], the re-check's frames, the branch
-//! geometry) are written once on the [`Lanes`] trait. Its portable implementation here,
-//! [`F64x4`], is plain per-lane arithmetic on an array (what a CPU without AVX2 runs, and
-//! what the tests hold to the scalar code); the closed-form solver's AVX2 build has its own,
-//! one 256-bit register (`ik::closed::avx`). Packed addition, subtraction, multiplication,
+//! geometry) are written once on the [`Lanes`] trait, which has three implementations:
+//! [`F64x4`] here, plain per-lane arithmetic on an array (what a CPU other than x86-64
+//! runs); [`Sse4`] here, two SSE2 registers (an x86-64 CPU without AVX2); and the
+//! closed-form solver's AVX2 build's own, one 256-bit register (`ik::closed::avx`). Packed addition, subtraction, multiplication,
 //! division and square root are IEEE-exact per lane, and no fused multiply-add is used, so
 //! each lane carries exactly the bits the scalar code gives for the same operations in the
 //! same order: code written on [`Lanes`] is the scalar code run four times. The tests hold
-//! every kernel to its scalar twin bit for bit, on both implementations.
+//! every kernel to its scalar twin bit for bit, on each implementation.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -313,6 +313,240 @@ impl Neg for F64x4 {
     }
 }
 
+/// Four `f64` lanes as two SSE2 registers: the closed-form solver's lanes on an x86-64 CPU
+/// without AVX2 (SSE2 is part of the x86-64 baseline, so no target feature and no CPU check
+/// is needed). The same IEEE operations lane by lane as [`F64x4`], in two 128-bit halves.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Sse4([std::arch::x86_64::__m128d; 2]);
+
+/// Per lane of [`Sse4`], a comparison's outcome (all bits set or clear).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct SseMask4([std::arch::x86_64::__m128d; 2]);
+
+// SAFETY (every `unsafe` block of `sse`): SSE2 is enabled on every x86-64 target, so the
+// intrinsics are always available; none of them touches memory except through the arrays
+// passed by reference.
+#[cfg(target_arch = "x86_64")]
+mod sse {
+    use super::{LaneMask, Lanes, Real, Sse4, SseMask4};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// `f` on both halves.
+    macro_rules! halves {
+        ($t:ident, $f:ident, $a:expr) => {
+            $t(unsafe { [$f($a[0]), $f($a[1])] })
+        };
+        ($t:ident, $f:ident, $a:expr, $b:expr) => {
+            $t(unsafe { [$f($a[0], $b[0]), $f($a[1], $b[1])] })
+        };
+    }
+
+    #[inline(always)]
+    unsafe fn sign() -> __m128d {
+        _mm_set1_pd(-0.0)
+    }
+
+    #[inline(always)]
+    unsafe fn abs(a: __m128d) -> __m128d {
+        _mm_andnot_pd(sign(), a)
+    }
+
+    #[inline(always)]
+    unsafe fn copysign(a: __m128d, s: __m128d) -> __m128d {
+        _mm_or_pd(_mm_andnot_pd(sign(), a), _mm_and_pd(sign(), s))
+    }
+
+    #[inline(always)]
+    unsafe fn flip(a: __m128d, s: __m128d) -> __m128d {
+        _mm_xor_pd(a, _mm_and_pd(sign(), s))
+    }
+
+    #[inline(always)]
+    unsafe fn neg(a: __m128d) -> __m128d {
+        _mm_xor_pd(a, sign())
+    }
+
+    /// Per 64-bit lane, whether the bit patterns are equal: SSE2 compares 32-bit halves, so a
+    /// lane is equal when both of its halves are.
+    #[inline(always)]
+    unsafe fn same(a: __m128d, b: __m128d) -> __m128d {
+        let e = _mm_cmpeq_epi32(_mm_castpd_si128(a), _mm_castpd_si128(b));
+        _mm_castsi128_pd(_mm_and_si128(e, _mm_shuffle_epi32::<0b10_11_00_01>(e)))
+    }
+
+    #[inline(always)]
+    unsafe fn bit0(a: __m128d) -> __m128d {
+        let one = _mm_set_epi64x(1, 1);
+        let b = _mm_and_si128(_mm_castpd_si128(a), one);
+        // Dword 0 of each lane compares bit 0; dword 1 compares 0 with 0. Copy dword 0 over
+        // the lane.
+        let e = _mm_cmpeq_epi32(b, one);
+        _mm_castsi128_pd(_mm_shuffle_epi32::<0b10_10_00_00>(e))
+    }
+
+    #[inline(always)]
+    unsafe fn bit1_as_sign(a: __m128d) -> __m128d {
+        let s = _mm_slli_epi64::<62>(_mm_castpd_si128(a));
+        _mm_and_pd(_mm_castsi128_pd(s), sign())
+    }
+
+    #[inline(always)]
+    unsafe fn select(m: __m128d, a: __m128d, b: __m128d) -> __m128d {
+        _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b))
+    }
+
+    impl Real for Sse4 {
+        #[inline(always)]
+        fn splat(v: f64) -> Sse4 {
+            let h = unsafe { _mm_set1_pd(v) };
+            Sse4([h, h])
+        }
+    }
+
+    impl Lanes for Sse4 {
+        const N: usize = 4;
+        type Mask = SseMask4;
+        #[inline(always)]
+        fn from_fn(mut f: impl FnMut(usize) -> f64) -> Sse4 {
+            let (a, b, c, d) = (f(0), f(1), f(2), f(3));
+            Sse4(unsafe { [_mm_set_pd(b, a), _mm_set_pd(d, c)] })
+        }
+        #[inline(always)]
+        fn lane(self, i: usize) -> f64 {
+            let mut out = [0.0; 4];
+            self.store(&mut out);
+            out[i]
+        }
+        #[inline(always)]
+        fn store(self, out: &mut [f64; 4]) {
+            let (lo, hi) = out.split_at_mut(2);
+            unsafe {
+                _mm_storeu_pd(lo.as_mut_ptr(), self.0[0]);
+                _mm_storeu_pd(hi.as_mut_ptr(), self.0[1]);
+            }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Sse4 {
+            halves!(Sse4, _mm_sqrt_pd, self.0)
+        }
+        #[inline(always)]
+        fn abs(self) -> Sse4 {
+            halves!(Sse4, abs, self.0)
+        }
+        #[inline(always)]
+        fn copysign(self, s: Sse4) -> Sse4 {
+            halves!(Sse4, copysign, self.0, s.0)
+        }
+        #[inline(always)]
+        fn flip_sign_of(self, s: Sse4) -> Sse4 {
+            halves!(Sse4, flip, self.0, s.0)
+        }
+        #[inline(always)]
+        fn lt(self, o: Sse4) -> SseMask4 {
+            halves!(SseMask4, _mm_cmplt_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn le(self, o: Sse4) -> SseMask4 {
+            halves!(SseMask4, _mm_cmple_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn eq(self, o: Sse4) -> SseMask4 {
+            halves!(SseMask4, _mm_cmpeq_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn same_bits(self, o: Sse4) -> SseMask4 {
+            halves!(SseMask4, same, self.0, o.0)
+        }
+        #[inline(always)]
+        fn bit0(self) -> SseMask4 {
+            halves!(SseMask4, bit0, self.0)
+        }
+        #[inline(always)]
+        fn bit1_as_sign(self) -> Sse4 {
+            halves!(Sse4, bit1_as_sign, self.0)
+        }
+        #[inline(always)]
+        fn interleave(self, o: Sse4) -> (Sse4, Sse4) {
+            let (a, b) = (self.0, o.0);
+            unsafe {
+                (
+                    Sse4([_mm_unpacklo_pd(a[0], b[0]), _mm_unpackhi_pd(a[0], b[0])]),
+                    Sse4([_mm_unpacklo_pd(a[1], b[1]), _mm_unpackhi_pd(a[1], b[1])]),
+                )
+            }
+        }
+    }
+
+    impl LaneMask<Sse4> for SseMask4 {
+        #[inline(always)]
+        fn select(self, a: Sse4, b: Sse4) -> Sse4 {
+            let m = self.0;
+            Sse4(unsafe { [select(m[0], a.0[0], b.0[0]), select(m[1], a.0[1], b.0[1])] })
+        }
+        #[inline(always)]
+        fn and(self, o: SseMask4) -> SseMask4 {
+            halves!(SseMask4, _mm_and_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn or(self, o: SseMask4) -> SseMask4 {
+            halves!(SseMask4, _mm_or_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn and_not(self, o: SseMask4) -> SseMask4 {
+            halves!(SseMask4, _mm_andnot_pd, self.0, o.0)
+        }
+        #[inline(always)]
+        fn bits(self) -> u32 {
+            unsafe { (_mm_movemask_pd(self.0[0]) | _mm_movemask_pd(self.0[1]) << 2) as u32 }
+        }
+        #[inline(always)]
+        fn all(self) -> bool {
+            self.bits() == 0b1111
+        }
+    }
+
+    macro_rules! binary {
+        ($tr:ident, $f:ident, $intrinsic:ident) => {
+            impl $tr for Sse4 {
+                type Output = Sse4;
+                #[inline(always)]
+                fn $f(self, o: Sse4) -> Sse4 {
+                    halves!(Sse4, $intrinsic, self.0, o.0)
+                }
+            }
+            impl $tr<f64> for Sse4 {
+                type Output = Sse4;
+                #[inline(always)]
+                fn $f(self, o: f64) -> Sse4 {
+                    self.$f(Sse4::splat(o))
+                }
+            }
+            impl $tr<Sse4> for f64 {
+                type Output = Sse4;
+                #[inline(always)]
+                fn $f(self, o: Sse4) -> Sse4 {
+                    Sse4::splat(self).$f(o)
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm_add_pd);
+    binary!(Sub, sub, _mm_sub_pd);
+    binary!(Mul, mul, _mm_mul_pd);
+    binary!(Div, div, _mm_div_pd);
+
+    impl Neg for Sse4 {
+        type Output = Sse4;
+        #[inline(always)]
+        fn neg(self) -> Sse4 {
+            halves!(Sse4, neg, self.0)
+        }
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -322,6 +556,8 @@ pub(crate) mod tests {
     #[test]
     fn each_lane_is_the_scalar_operation() {
         check_lanes::<F64x4>();
+        #[cfg(target_arch = "x86_64")]
+        check_lanes::<Sse4>();
     }
 
     /// [`each_lane_is_the_scalar_operation`] for one lane type (the AVX build's four lanes

@@ -2,7 +2,7 @@
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
 use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, GroupFk, SharedFk};
-use crate::lanes::{F64x4, LaneMask, Lanes};
+use crate::lanes::{LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
 use crate::trig::{self, ceil, ceil_from_floor, floor};
@@ -36,13 +36,16 @@ pub(super) fn solve(
         // SAFETY: the CPU has AVX2 and POPCNT (just checked).
         return unsafe { avx::solve_avx(model, spec, target, opts) };
     }
-    solve_with::<F64x4>(model, spec, target, opts)
+    #[cfg(target_arch = "x86_64")]
+    return solve_with::<crate::lanes::Sse4>(model, spec, target, opts);
+    #[cfg(not(target_arch = "x86_64"))]
+    solve_with::<crate::lanes::F64x4>(model, spec, target, opts)
 }
 
 /// The closed-form solver, with its groups of four lanes on `L4`; inlined into [`solve`]
-/// (`L4` = [`F64x4`], the portable four lanes) and into `avx::solve_avx` (`L4` one AVX
-/// register), with its branch geometry, re-check and flags, so that each instruction set
-/// compiles all of it. No FMA in either (a fused multiply-add rounds once, so it would
+/// (`L4` = two SSE2 registers on x86-64, `F64x4`, the portable four lanes, elsewhere) and
+/// into `avx::solve_avx` (`L4` one AVX register), with its branch geometry, re-check and
+/// flags, so that each instruction set compiles all of it. No FMA in either (a fused multiply-add rounds once, so it would
 /// change the bits): the two builds give the same results, bit for bit (tested below).
 #[inline(always)]
 fn solve_with<L4: Lanes>(
@@ -1210,15 +1213,17 @@ fn to_vendor(p: &SwParams, t: Branch) -> Branch {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+    use crate::lanes::F64x4;
 
-    /// The AVX build of the solver gives the SSE2 build's answers bit for bit (its
-    /// arithmetic is the same IEEE operations; only their encoding differs).
+    /// The three builds of the solver give the same answers bit for bit: the portable
+    /// lanes, the SSE2 lanes and the AVX2 build (their arithmetic is the same IEEE
+    /// operations; only their encoding differs).
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn the_avx_build_answers_as_the_sse2_build() {
-        if !has_avx2() {
-            eprintln!("this CPU has no AVX: only the SSE2 build runs here");
-            return;
+    fn the_builds_answer_alike() {
+        let avx = has_avx2();
+        if !avx {
+            eprintln!("this CPU has no AVX2: only the portable and SSE2 builds are compared");
         }
         let mut rng = crate::rng::SplitMix64::new(31);
         for name in ["ur5e", "abb_irb140"] {
@@ -1237,15 +1242,52 @@ pub(super) mod tests {
                     all_turns: i % 7 == 0,
                     ..IkOptions::default()
                 };
-                let sse2 = solve_with::<F64x4>(&m, &spec, &p, &opts);
-                // SAFETY: the CPU has AVX2 and POPCNT (checked above).
-                let avx = unsafe { avx::solve_avx(&m, &spec, &p, &opts) };
+                let portable = format!("{:?}", solve_with::<F64x4>(&m, &spec, &p, &opts));
+                let sse2 = solve_with::<crate::lanes::Sse4>(&m, &spec, &p, &opts);
                 solved += usize::from(matches!(sse2, IkOutcome::Solved { .. }));
                 // `{:?}` prints each f64 so that it reads back to the same bits.
-                assert_eq!(format!("{sse2:?}"), format!("{avx:?}"), "{name} {i}");
+                assert_eq!(portable, format!("{sse2:?}"), "{name} {i}");
+                if avx {
+                    // SAFETY: the CPU has AVX2 and POPCNT (checked above).
+                    let avx = unsafe { avx::solve_avx(&m, &spec, &p, &opts) };
+                    assert_eq!(portable, format!("{avx:?}"), "{name} {i}");
+                }
             }
             assert!(solved > 10_000, "{name}: {solved}");
         }
+    }
+
+    /// Every check of a kernel written on lanes, for one implementation of [`Lanes`] (the
+    /// portable one has each check as its own test, in its module).
+    pub(super) fn check_kernels_on<L: Lanes>() {
+        crate::lanes::tests::check_lanes::<L>();
+        crate::trig::tests::check_sin_cos_lanes::<L>();
+        crate::trig::tests::check_atan2_acos_lanes::<L>();
+        let mut rng = crate::rng::SplitMix64::new(8);
+        let mut values: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
+        values.extend([
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            4.5e15,
+            -4.5e15,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ]);
+        crate::trig::tests::check_floor_lanes::<L>(&values);
+        crate::kinematics::tests::recheck_on_lanes_is_scalar::<L>();
+        crate::ik::tests::check_wrap_lanes::<L>();
+        check_representatives_lanes::<L>();
+        check_stable_order::<L>();
+    }
+
+    /// The SSE2 lanes (what an x86-64 CPU without AVX2 runs) pass every check.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_sse2_lanes_pass_every_check() {
+        check_kernels_on::<crate::lanes::Sse4>();
     }
 
     /// The representatives on lanes are the scalar ones, bit for bit, lane by lane.

@@ -218,27 +218,7 @@ mod tests {
     /// `solve_avx` is).
     #[target_feature(enable = "avx,avx2,popcnt")]
     unsafe fn checks() {
-        crate::lanes::tests::check_lanes::<Avx4>();
-        crate::trig::tests::check_sin_cos_lanes::<Avx4>();
-        crate::trig::tests::check_atan2_acos_lanes::<Avx4>();
-        let mut rng = crate::rng::SplitMix64::new(8);
-        let mut values: Vec<f64> = (0..100_000).map(|_| rng.range(-1e6, 1e6)).collect();
-        values.extend([
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            4.5e15,
-            -4.5e15,
-            1e300,
-            f64::INFINITY,
-            f64::NAN,
-        ]);
-        crate::trig::tests::check_floor_lanes::<Avx4>(&values);
-        crate::kinematics::tests::recheck_on_lanes_is_scalar::<Avx4>();
-        crate::ik::tests::check_wrap_lanes::<Avx4>();
-        super::super::tests::check_representatives_lanes::<Avx4>();
-        super::super::tests::check_stable_order::<Avx4>();
+        super::super::tests::check_kernels_on::<Avx4>();
     }
 
     /// Per lane, every operation of [`Avx4`] and every kernel written on lanes gives the

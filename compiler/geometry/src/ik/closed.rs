@@ -775,7 +775,7 @@ fn ur_branches<L4: Lanes>(
     let (x0y, y0y) = (m[(0, 1)], m[(1, 1)]);
     let (x0x, y0x) = (m[(0, 0)], m[(1, 0)]);
     // The four shoulder × wrist branches in the four lanes, the shoulder's quantities (θ1,
-    // θ5's cosine, θ6's direction, the target in frame 1) in both lanes of its wrist pair.
+    // θ5's cosine, θ6's direction, the target in frame 1) in the two lanes of its wrist pair.
     let s1 = L4::from_fn(|l| if l < 2 { 1.0 } else { -1.0 });
     let s5 = L4::from_fn(|l| if l % 2 == 0 { 1.0 } else { -1.0 });
     let t1 = s1 * psi + phi + FRAC_PI_2;
@@ -1065,7 +1065,7 @@ fn sw_branches<L4: Lanes>(
     let azimuth = trig::atan2(c.y, c.x);
     let seed_t4 = seed[3] + p.offsets[3];
     let seed_t6 = seed[5] + p.offsets[5];
-    // The arm's quantities per joint-1 branch (in both lanes of its elbow pair).
+    // The arm's quantities per joint-1 branch (in the two lanes of its elbow pair).
     let r = L4::from_fn(|l| if l < 2 { rho } else { -rho });
     let s3 = L4::from_fn(|l| if l % 2 == 0 { 1.0 } else { -1.0 });
     let t1 = L4::splat(azimuth) - trig::atan2_lanes(L4::splat(p.b), r);

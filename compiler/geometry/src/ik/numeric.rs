@@ -68,6 +68,8 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
 /// Scratch buffers reused across iterations and restarts (no allocation per iteration).
 struct Workspace {
     jac: nalgebra::Matrix6xX<f64>,
+    /// The Jacobian at the trial step (the next `jac` if the step is taken).
+    jac_new: nalgebra::Matrix6xX<f64>,
     q: Vec<f64>,
     q_new: Vec<f64>,
     dq: Vec<f64>,
@@ -78,6 +80,7 @@ impl Workspace {
     fn new(n: usize) -> Self {
         Workspace {
             jac: nalgebra::Matrix6xX::zeros(n),
+            jac_new: nalgebra::Matrix6xX::zeros(n),
             q: vec![0.0; n],
             q_new: vec![0.0; n],
             dq: vec![0.0; n],
@@ -176,7 +179,6 @@ fn descend(
     let mut best = split_norms(&e);
     let redundant = n > 6 && opts.null_space_gain > 0.0;
     let mut its = 0;
-    let mut fresh_jacobian = true;
     while its < opts.max_iterations {
         let (ep, eo) = split_norms(&e);
         if ep <= opts.position_tolerance_m && eo <= opts.orientation_tolerance_rad {
@@ -186,10 +188,6 @@ fn descend(
             break;
         }
         its += 1;
-        if !fresh_jacobian {
-            model.jacobian_into(&ws.q, &mut ws.jac);
-            fresh_jacobian = true;
-        }
         let j = &ws.jac;
         let a = jjt(j) + Matrix6::identity() * lambda;
         let Some(chol) = a.cholesky() else {
@@ -228,15 +226,18 @@ fn descend(
         {
             *v = (q + d).clamp(jt.limits.lower, jt.limits.upper);
         }
-        let pose_new = model.fk_frame(&ws.q_new);
+        // The trial step's flange by the Jacobian's own forward pass (the same frame, bit
+        // for bit, as `fk_frame`): most steps are taken, and the next iteration needs the
+        // Jacobian there.
+        let pose_new = model.jacobian_into(&ws.q_new, &mut ws.jac_new);
         let e_new = error(target, &pose_new);
         let cost_new = e_new.norm_squared();
         if cost_new < cost {
             std::mem::swap(&mut ws.q, &mut ws.q_new);
+            std::mem::swap(&mut ws.jac, &mut ws.jac_new);
             e = e_new;
             cost = cost_new;
             lambda = (lambda * 0.2).max(1e-12);
-            fresh_jacobian = false;
             let norms = split_norms(&e);
             if norms.0 < best.0 {
                 best = norms;

@@ -115,30 +115,6 @@ impl SharedFk {
     }
 }
 
-/// The partial product of the last group of [`RobotModel::fk_recheck_lanes`]: the group's
-/// frames after joint 1, with the lanes' joint-1 values (as bits) that produced them.
-/// (Consecutive groups of one query share at most joint 1 in every lane: the UR's branches
-/// of one shoulder branch, the spherical wrist's wrist branches of one joint-1 branch.)
-pub(crate) struct GroupFk<L> {
-    q1: [u64; 4],
-    frame1: Frames<L>,
-    valid: bool,
-}
-
-impl<L: Lanes> GroupFk<L> {
-    #[inline(always)]
-    pub(crate) fn new() -> GroupFk<L> {
-        GroupFk {
-            q1: [0; 4],
-            frame1: Frames::splat(&Frame {
-                r: Matrix3::identity(),
-                p: Vector3::zeros(),
-            }),
-            valid: false,
-        }
-    }
-}
-
 /// What an IK solution's flange may differ from the target by, in the form
 /// [`Frame::within`] tests cheaply: the squared distance and the squared tangent of the
 /// angle (computed once per query).
@@ -201,8 +177,8 @@ fn rotation_terms<T: Real>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> (T, T) {
     (x, v0 * v0 + v1 * v1 + v2 * v2)
 }
 
-/// Frames computed together, one per lane ([`Lanes`]): the forward kinematics of two or
-/// four closed-form branches. The layout is [`Frame`]'s: `r[col][row]`, `p[row]`.
+/// Frames computed together, one per lane ([`Lanes`]): the forward kinematics of four
+/// closed-form branches. The layout is [`Frame`]'s: `r[col][row]`, `p[row]`.
 #[derive(Clone, Copy)]
 pub(crate) struct Frames<L> {
     r: [[L; 3]; 3],
@@ -728,30 +704,15 @@ impl ExactChain {
         }
     }
 
-    /// The group's frames after joint 1 (6-joint chain), from `cache` when every lane's
-    /// joint-1 value is its.
+    /// The frames after joint 1 (6-joint chain).
     #[inline(always)]
-    fn frame1<'c, L: Lanes>(
-        &self,
-        q1: L,
-        sc: &[(L, L); 6],
-        cache: &'c mut GroupFk<L>,
-    ) -> &'c Frames<L> {
-        let mut bits = [0; 4];
-        for (i, b) in bits.iter_mut().enumerate().take(L::N) {
-            *b = q1.lane(i).to_bits();
-        }
-        if !cache.valid || cache.q1 != bits {
-            let mut t = Frames::splat(&Frame {
-                r: Matrix3::identity(),
-                p: Vector3::zeros(),
-            });
-            self.joints[0].advance_lanes(&mut t, sc[0].0, sc[0].1);
-            cache.frame1 = t;
-            cache.q1 = bits;
-            cache.valid = true;
-        }
-        &cache.frame1
+    fn frame1<L: Lanes>(&self, sc: &[(L, L); 6]) -> Frames<L> {
+        let mut t = Frames::splat(&Frame {
+            r: Matrix3::identity(),
+            p: Vector3::zeros(),
+        });
+        self.joints[0].advance_lanes(&mut t, sc[0].0, sc[0].1);
+        t
     }
 
     /// Joints 2–6 and the flange of a 6-joint chain on a frame per lane, by the general
@@ -1033,42 +994,33 @@ impl RobotModel {
         }
     }
 
-    /// [`RobotModel::fk_recheck`] of a 6-joint configuration per lane (two or four
-    /// closed-form branches at once), by the [`ExactChain`], tested against `target` as
+    /// [`RobotModel::fk_recheck`] of a 6-joint configuration per lane (four closed-form
+    /// branches at once), by the [`ExactChain`], tested against `target` as
     /// [`Frame::within`] does (bit `i` for lane `i`); `None` when the model has no exact chain
     /// (the caller then re-checks lane by lane). `sc[k]` holds `trig::sin_cos(q[lane][k])`
-    /// per lane, `q1` the lanes' joint-1 values, and `target` is the target in every lane.
-    /// Each lane's flange frame is bit for bit the one [`RobotModel::fk_recheck`] computes:
-    /// the same joints in the same order, the same operations per lane. The frames after
-    /// joint 1 of the previous group are reused when every lane's joint-1 value equals its.
+    /// per lane, and `target` is the target in every lane. Each lane's flange frame is bit
+    /// for bit the one [`RobotModel::fk_recheck`] computes: the same joints in the same
+    /// order, the same operations per lane.
     #[inline(always)]
     pub(crate) fn fk_recheck_lanes<L: Lanes>(
         &self,
-        q1: L,
         sc: &[(L, L); 6],
-        cache: &mut GroupFk<L>,
         target: &Frames<L>,
         tol: &FrameTolerance,
     ) -> Option<u32> {
-        Some(self.fk_lanes(q1, sc, cache, false)?.within(target, tol))
+        Some(self.fk_lanes(sc, false)?.within(target, tol))
     }
 
     /// The flange frames of [`RobotModel::fk_recheck_lanes`]: by the chain's compiled kernel
     /// when its shape has one (what the re-check uses), or by the general loop if `general`
     /// (the tests hold both to the scalar chain).
     #[inline(always)]
-    pub(crate) fn fk_lanes<L: Lanes>(
-        &self,
-        q1: L,
-        sc: &[(L, L); 6],
-        cache: &mut GroupFk<L>,
-        general: bool,
-    ) -> Option<Frames<L>> {
+    pub(crate) fn fk_lanes<L: Lanes>(&self, sc: &[(L, L); 6], general: bool) -> Option<Frames<L>> {
         let ex = self.exact6()?;
-        let frame1 = ex.frame1(q1, sc, cache);
+        let frame1 = ex.frame1(sc);
         Some(match ex.shape {
-            Some(shape) if !general => shape.tail(ex, frame1, sc),
-            _ => ex.tail_lanes(frame1, sc),
+            Some(shape) if !general => shape.tail(ex, &frame1, sc),
+            _ => ex.tail_lanes(&frame1, sc),
         })
     }
 
@@ -1255,34 +1207,28 @@ pub(crate) mod tests {
     }
 
     /// The re-check on lanes gives, per lane, the bits of the scalar one (the same frame, so
-    /// the same answer to the tolerance test), whether the group shares joint 1 with the
-    /// previous group or not, and whatever the tolerance.
+    /// the same answer to the tolerance test), whether the lanes share joint 1 or not, and
+    /// whatever the tolerance.
     #[test]
     fn the_recheck_on_lanes_is_the_scalar_one_lane_by_lane() {
         recheck_on_lanes_is_scalar::<crate::lanes::F64x4>();
     }
 
     pub(crate) fn recheck_on_lanes_is_scalar<L: crate::lanes::Lanes>() {
-        use super::{Frame, FrameTolerance, Frames, GroupFk, SharedFk};
+        use super::{Frame, FrameTolerance, Frames, SharedFk};
         for name in ["ur5e", "abb_irb140"] {
             let m = RobotModel::shipped(name).unwrap();
             let mut rng = crate::rng::SplitMix64::new(77);
-            let mut groups = GroupFk::<L>::new();
-            let mut q1 = 0.0;
             let mut agree = [0usize; 2];
             for i in 0..20_000 {
                 let mut q: [[f64; 6]; 4] =
                     std::array::from_fn(|_| std::array::from_fn(|_| rng.range(-7.0, 7.0)));
-                // Joint 1 shared with the previous group now and then, and within the group.
-                if i % 3 == 0 {
-                    q[0][0] = q1;
-                }
+                // Joint 1 shared by the lanes now and then.
                 if i % 2 == 0 {
                     for l in 1..4 {
                         q[l][0] = q[0][0];
                     }
                 }
-                q1 = q[0][0];
                 let target = Frame::from_pose(&m.fk(&q[i % L::N]).unwrap());
                 let tol = [
                     FrameTolerance::new(1e-9, 1e-9),
@@ -1297,9 +1243,8 @@ pub(crate) mod tests {
                         L::from_fn(|l| crate::trig::sin_cos(q[l][k]).1),
                     )
                 });
-                let q1s = L::from_fn(|l| q[l][0]);
-                let frames = m.fk_lanes(q1s, &sc, &mut groups, false).unwrap();
-                let general = m.fk_lanes(q1s, &sc, &mut groups, true).unwrap();
+                let frames = m.fk_lanes(&sc, false).unwrap();
+                let general = m.fk_lanes(&sc, true).unwrap();
                 let within = frames.within(&Frames::splat(&target), &tol);
                 for (l, ql) in q.iter().enumerate().take(L::N) {
                     let one = m.fk_recheck(ql, &mut SharedFk::new());

@@ -108,11 +108,6 @@ pub(crate) trait LaneMask<L>: Copy {
     fn any(self) -> bool {
         self.bits() != 0
     }
-    /// Lane `i`.
-    #[inline(always)]
-    fn lane(self, i: usize) -> bool {
-        self.bits() & (1 << i) != 0
-    }
 }
 
 const SIGN: u64 = 1 << 63;
@@ -603,9 +598,6 @@ pub(crate) mod tests {
             assert_eq!(m.bits(), bits, "{x:?} {y:?}");
             assert_eq!(m.all(), bits == (1 << n) - 1);
             assert_eq!(m.any(), bits != 0);
-            for i in 0..n {
-                assert_eq!(m.lane(i), bits & (1 << i) != 0);
-            }
         };
         for w in values.windows(2 * n) {
             let (xs, ys) = w.split_at(n);

@@ -1,7 +1,7 @@
 //! Closed-form IK: every geometric branch, then limits, representatives and an FK re-check.
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
-use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, GroupFk, SharedFk};
+use crate::kinematics::{mul3, Frame, FrameTolerance, Frames, SharedFk};
 use crate::lanes::{LaneMask, Lanes};
 use crate::model::{pose_from, RobotModel, SolverSpec};
 use crate::pose::Pose;
@@ -45,8 +45,9 @@ pub(super) fn solve(
 /// The closed-form solver, with its groups of four lanes on `L4`; inlined into [`solve`]
 /// (`L4` = two SSE2 registers on x86-64, `F64x4`, the portable four lanes, elsewhere) and
 /// into `avx::solve_avx` (`L4` one AVX register), with its branch geometry, re-check and
-/// flags, so that each instruction set compiles all of it. No FMA in either (a fused multiply-add rounds once, so it would
-/// change the bits): the two builds give the same results, bit for bit (tested below).
+/// flags, so that each instruction set compiles all of it. No FMA in any (a fused
+/// multiply-add rounds once, so it would change the bits): the builds give the same
+/// results, bit for bit (tested below).
 #[inline(always)]
 fn solve_with<L4: Lanes>(
     model: &RobotModel,
@@ -112,7 +113,6 @@ fn solve_with<L4: Lanes>(
 
     // Per joint and branch, the in-limit representative nearest the seed (no allocation:
     // this is the hot path of path checking; consecutive branches share many joint values).
-    let mut reps = Representatives::new();
     let mut first = [[0.0; 8]; 6];
     // Per joint, the branches whose representative is the branch value itself, and whose
     // sine and cosine the solver computed: those the re-check takes from the solver.
@@ -122,8 +122,8 @@ fn solve_with<L4: Lanes>(
     let limits: [(f64, f64); 6] =
         std::array::from_fn(|i| (model.joints[i].limits.lower, model.joints[i].limits.upper));
     // Four branches at a time (the UR's branches of one shoulder branch, the spherical
-    // wrist's of one joint-1 branch): a joint value all four share (joint 1) once, through
-    // the cache, the others in the four lanes. Each lane's answer is the scalar one.
+    // wrist's of one joint-1 branch): a joint value all four share (joint 1) once, the
+    // others in the four lanes. Each lane's answer is the scalar one.
     for a in [0, 4] {
         if a >= geometric {
             break;
@@ -136,7 +136,8 @@ fn solve_with<L4: Lanes>(
             let v = L4::from_fn(|l| col[b[l]]);
             let shared = col[b[0]].to_bits();
             let r = if b[1..].iter().all(|&b| col[b].to_bits() == shared) {
-                L4::splat(reps.get(i, col[b[0]], lo, hi, seed[i]))
+                let one = nearest_representative(wrap(col[b[0]]), lo, hi, seed[i]);
+                L4::splat(one.unwrap_or(f64::NAN))
             } else {
                 nearest_representative_lanes(v, lo, hi, seed[i])
             };
@@ -167,7 +168,7 @@ fn solve_with<L4: Lanes>(
     // at 2k and the cosines at 2k + 1, by lane); per branch, its group and lane.
     let mut group_sc = [[[0.0; 4]; 12]; 2];
     let mut slot = [(0, 0); 8];
-    let mut recheck = Recheck::<L4>::new(model, &frame);
+    let recheck = Recheck::<L4>::new(model, &frame);
     for (g, group) in in_limits.chunks(4).enumerate() {
         // A short group repeats its last branch in the lanes left.
         let n: [usize; 4] = std::array::from_fn(|l| group[l.min(group.len() - 1)]);
@@ -304,10 +305,8 @@ fn stable_order<L4: Lanes>(solutions: &Solutions) -> SmallVec<[usize; 8]> {
 }
 
 /// The FK re-check of closed-form branches four at a time ([`RobotModel::fk_recheck_lanes`]
-/// on four lanes): the target and the limits in every lane, and the partial product shared
-/// between groups.
+/// on four lanes): the target and the limits in every lane.
 struct Recheck<L4> {
-    groups: GroupFk<L4>,
     target: Frames<L4>,
     /// Per joint, the limits widened by 1e-12 as [`RobotModel::within_limits`] widens them.
     lower: [L4; 6],
@@ -321,7 +320,6 @@ impl<L4: Lanes> Recheck<L4> {
             std::array::from_fn(|k| L4::splat(f(&model.joints[k].limits)))
         };
         Recheck {
-            groups: GroupFk::new(),
             target: Frames::splat(target),
             lower: limit(&|l| l.lower - 1e-12),
             upper: limit(&|l| l.upper + 1e-12),
@@ -338,7 +336,7 @@ impl<L4: Lanes> Recheck<L4> {
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn group(
-        &mut self,
+        &self,
         model: &RobotModel,
         branches: &Branches,
         first: &[[f64; 8]; 6],
@@ -367,8 +365,7 @@ impl<L4: Lanes> Recheck<L4> {
             sc[k].0.store(&mut used[2 * k]);
             sc[k].1.store(&mut used[2 * k + 1]);
         }
-        let q1 = L4::from_fn(|l| first[0][n[l]]);
-        let within = match model.fk_recheck_lanes(q1, &sc, &mut self.groups, &self.target, tol) {
+        let within = match model.fk_recheck_lanes(&sc, &self.target, tol) {
             Some(ok) => ok,
             // No exact chain: lane by lane, by the folded chain.
             None => (0..4)
@@ -391,36 +388,6 @@ fn seed6(model: &RobotModel, opts: &IkOptions) -> [f64; 6] {
     match &opts.seed {
         Some(s) if s.len() == 6 && s.iter().all(|v| v.is_finite()) => std::array::from_fn(|i| s[i]),
         _ => std::array::from_fn(|i| model.info.home_deg[i].to_radians()),
-    }
-}
-
-/// Per joint, the nearest-seed representative (or the miss) of the last branch value seen:
-/// consecutive branches share joint 1 (and the UR its wrist, the spherical wrist its arm),
-/// and the answer depends on the value, the limits and the seed only.
-struct Representatives {
-    bits: [u64; 6],
-    known: [bool; 6],
-    answer: [f64; 6],
-}
-
-impl Representatives {
-    fn new() -> Representatives {
-        Representatives {
-            bits: [0; 6],
-            known: [false; 6],
-            answer: [0.0; 6],
-        }
-    }
-
-    /// For joint `i` at branch value `v`: the representative, or NaN when none is in limits.
-    #[inline(always)]
-    fn get(&mut self, i: usize, v: f64, lo: f64, hi: f64, seed: f64) -> f64 {
-        if !self.known[i] || self.bits[i] != v.to_bits() {
-            self.answer[i] = nearest_representative(wrap(v), lo, hi, seed).unwrap_or(f64::NAN);
-            self.bits[i] = v.to_bits();
-            self.known[i] = true;
-        }
-        self.answer[i]
     }
 }
 
@@ -560,13 +527,13 @@ fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
 
 /// [`nearest_representative`] of the wrapped branch values of one joint, a value per lane
 /// (NaN where there is none): its usual case on the lanes, each lane the scalar operations
-/// in the scalar order, so the same bits; a lane that leaves it sends all lanes to the
-/// scalar function.
+/// in the scalar order, so the same bits; a lane that leaves it (or all of them, when the
+/// seed is outside the limits) takes the scalar function.
 #[inline(always)]
 fn nearest_representative_lanes<L: Lanes>(v: L, lo: f64, hi: f64, to: f64) -> L {
     use std::f64::consts::TAU;
     let w = super::wrap_lanes(v);
-    if to >= lo && to <= hi {
+    let (r, found) = if to >= lo && to <= hi {
         let (lo2, hi2, to2) = (L::splat(lo), L::splat(hi), L::splat(to));
         let k0 = trig::floor_lanes((to2 - w) / TAU);
         let x0 = w + k0 * TAU;
@@ -582,19 +549,17 @@ fn nearest_representative_lanes<L: Lanes>(v: L, lo: f64, hi: f64, to: f64) -> L 
         if found.all() {
             return r;
         }
-        // The lanes without a candidate in limits take the scalar function.
-        let (mut out, mut wrapped) = ([0.0; 4], [0.0; 4]);
-        r.store(&mut out);
-        w.store(&mut wrapped);
-        let found = found.bits();
-        for l in 0..L::N {
-            if found & (1 << l) == 0 {
-                out[l] = nearest_representative(wrapped[l], lo, hi, to).unwrap_or(f64::NAN);
-            }
-        }
-        return L::from_fn(|l| out[l]);
+        (r, found.bits())
+    } else {
+        (w, 0)
+    };
+    let (mut out, mut wrapped) = ([0.0; 4], [0.0; 4]);
+    r.store(&mut out);
+    w.store(&mut wrapped);
+    for l in (0..L::N).filter(|&l| found & (1 << l) == 0) {
+        out[l] = nearest_representative(wrapped[l], lo, hi, to).unwrap_or(f64::NAN);
     }
-    w.each(|w| nearest_representative(w, lo, hi, to).unwrap_or(f64::NAN))
+    L::from_fn(|l| out[l])
 }
 
 /// [`nearest_representative`] for any seed: the in-limit range of `k` first, then the
@@ -845,61 +810,42 @@ fn ur_branches<L4: Lanes>(
         let (sin_acos3, cs3) = trig::sin_cos_lanes(acos3);
         let shoulder = trig::atan2_lanes(p13[1], p13[0]);
         let elbow = trig::atan2_lanes(sin_acos3 * a3, cs3 * a3 + a2);
-        if reach.all() {
-            // All 8 branches, the elbow pair of lane l as branches 2l and 2l + 1: the
-            // scalar push below, in the lanes.
-            let (up, down) = (L4::splat(1.0), L4::splat(-1.0));
-            let (t3u, t3d) = (up * acos3, down * acos3);
-            let (t2u, t2d) = (shoulder - up * elbow, shoulder - down * elbow);
-            let (t4u, t4d) = (t234 - t2u - t3u, t234 - t2d - t3d);
-            let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
-            out.set_all(
-                [
-                    t1.interleave(t1),
-                    t2u.interleave(t2d),
-                    t3u.interleave(t3d),
-                    t4u.interleave(t4d),
-                    t5.interleave(t5),
-                    t6.interleave(t6),
-                ],
-                [
-                    sn1.interleave(sn1),
-                    (zero, zero),
-                    (up * sin_acos3).interleave(down * sin_acos3),
-                    (zero, zero),
-                    sn5.interleave(sn5),
-                    sn6.interleave(sn6),
-                ],
-                [
-                    cs1.interleave(cs1),
-                    (one, one),
-                    cs3.interleave(cs3),
-                    (one, one),
-                    cs5.interleave(cs5),
-                    cs6.interleave(cs6),
-                ],
-                0b11_0101,
-            );
-            return Ok(());
-        }
-        for l in (0..L4::N).filter(|&l| reach.lane(l)) {
-            let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
-            let (acos3, sin_acos3, cs3) = (acos3.lane(l), sin_acos3.lane(l), cs3.lane(l));
-            let (t5, sn5, cs5, t6) = (t5.lane(l), sn5.lane(l), cs5.lane(l), t6.lane(l));
-            let sc6 = (sn6.lane(l), cs6.lane(l));
-            let (shoulder, elbow, t234) = (shoulder.lane(l), elbow.lane(l), t234.lane(l));
-            for s3 in [1.0, -1.0] {
-                let t3 = s3 * acos3;
-                let t2 = shoulder - s3 * elbow;
-                // sin_cos(±x) = (±sin x, cos x) bit for bit, so these are sin_cos(θ3), sin_cos(θ5).
-                let sc3 = (s3 * sin_acos3, cs3);
-                out.push_known(
-                    [t1, t2, t3, t234 - t2 - t3, t5, t6],
-                    [(sn1, cs1), (0.0, 1.0), sc3, (0.0, 1.0), (sn5, cs5), sc6],
-                    0b11_0101,
-                );
-            }
-        }
+        // The elbow pair of lane l as branches 2l and 2l + 1 (θ3 = ±acos, θ2 = shoulder ∓
+        // elbow); the lanes that do not reach are dropped after.
+        let (up, down) = (L4::splat(1.0), L4::splat(-1.0));
+        let (t3u, t3d) = (up * acos3, down * acos3);
+        let (t2u, t2d) = (shoulder - up * elbow, shoulder - down * elbow);
+        let (t4u, t4d) = (t234 - t2u - t3u, t234 - t2d - t3d);
+        let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
+        // sin_cos(±x) = (±sin x, cos x) bit for bit, so these are sin_cos(θ3), sin_cos(θ5).
+        out.set_all(
+            [
+                t1.interleave(t1),
+                t2u.interleave(t2d),
+                t3u.interleave(t3d),
+                t4u.interleave(t4d),
+                t5.interleave(t5),
+                t6.interleave(t6),
+            ],
+            [
+                sn1.interleave(sn1),
+                (zero, zero),
+                (up * sin_acos3).interleave(down * sin_acos3),
+                (zero, zero),
+                sn5.interleave(sn5),
+                sn6.interleave(sn6),
+            ],
+            [
+                cs1.interleave(cs1),
+                (one, one),
+                cs3.interleave(cs3),
+                (one, one),
+                cs5.interleave(cs5),
+                cs6.interleave(cs6),
+            ],
+            0b11_0101,
+        );
+        out.keep(pairs(reach.bits()));
     }
     if out.is_empty() {
         let max = a2.abs() + a3.abs();
@@ -944,22 +890,9 @@ impl Branches {
         }
     }
 
-    /// `b` with `sc[k] == trig::sin_cos(b[k])` bit for bit for every bit `k` of `known`.
-    fn push_known(&mut self, b: Branch, sc: [(f64, f64); 6], known: u8) {
-        let n = self.n;
-        if n < 8 {
-            for k in 0..6 {
-                self.q[k][n] = b[k];
-                self.sin[k][n] = sc[k].0;
-                self.cos[k][n] = sc[k].1;
-                self.known[k] |= ((known >> k) & 1) << n;
-            }
-            self.n += 1;
-        }
-    }
-
-    /// All 8 branches at once, per joint the first four and the last four in lanes (what
-    /// eight [`Branches::push_known`] of the same values store), on an empty list.
+    /// All 8 branches at once, per joint the first four in `q[k].0` and the last four in
+    /// `q[k].1`, with `sin[k]`, `cos[k]` equal to `trig::sin_cos(q[k])` bit for bit for every
+    /// bit `k` of `known`; on an empty list.
     #[inline(always)]
     fn set_all<L4: Lanes>(
         &mut self,
@@ -985,6 +918,26 @@ impl Branches {
         self.n = 8;
     }
 
+    /// Keeps the branches of the bits of `keep`, in their order.
+    fn keep(&mut self, keep: u8) {
+        if keep == u8::MAX {
+            return;
+        }
+        let mut known = [0u8; 6];
+        let mut n = 0;
+        for b in (0..8).filter(|&b| keep & (1 << b) != 0) {
+            for (k, kept) in known.iter_mut().enumerate() {
+                self.q[k][n] = self.q[k][b];
+                self.sin[k][n] = self.sin[k][b];
+                self.cos[k][n] = self.cos[k][b];
+                *kept |= ((self.known[k] >> b) & 1) << n;
+            }
+            n += 1;
+        }
+        self.known = known;
+        self.n = n;
+    }
+
     /// Branch `b`'s joint values.
     fn branch(&self, b: usize) -> Branch {
         std::array::from_fn(|k| self.q[k][b])
@@ -997,6 +950,14 @@ impl Branches {
     fn len(&self) -> usize {
         self.n
     }
+}
+
+/// Both bits `2l` and `2l + 1` for each bit `l` of a four-lane mask: the pair of branches of
+/// each lane.
+fn pairs(lanes: u32) -> u8 {
+    (0..4)
+        .filter(|&l| lanes & (1 << l) != 0)
+        .fold(0, |m, l| m | 0b11 << (2 * l))
 }
 
 /// Parameters of an ortho-parallel arm with a spherical wrist. The solver's zero has the
@@ -1104,83 +1065,73 @@ fn sw_branches<L4: Lanes>(
         let t5 = trig::atan2_lanes(sb, m22);
         let t4 = trig::atan2_lanes(m12, m02);
         let t6 = trig::atan2_lanes(m21, -m20);
-        if reach.all() && !singular.any() {
-            // All 8 branches, the wrist pair of lane l as branches 2l and 2l + 1: the scalar
-            // push below, in the lanes.
-            let o = &p.offsets;
-            let vendor = |t: L4, k: usize| t - o[k];
-            let pi = L4::splat(PI);
-            let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
-            let same = |t: L4, k: usize| vendor(t, k).interleave(vendor(t, k));
-            out.set_all(
-                [
-                    same(t1, 0),
-                    same(t2, 1),
-                    same(t3, 2),
-                    vendor(t4, 3).interleave(vendor(t4 + pi, 3)),
-                    vendor(t5, 4).interleave(vendor(-t5, 4)),
-                    vendor(t6, 5).interleave(vendor(t6 + pi, 5)),
-                ],
-                [
-                    sn1.interleave(sn1),
-                    (zero, zero),
-                    (zero, zero),
-                    (zero, zero),
-                    (zero, zero),
-                    (zero, zero),
-                ],
-                [
-                    cs1.interleave(cs1),
-                    (one, one),
-                    (one, one),
-                    (one, one),
-                    (one, one),
-                    (one, one),
-                ],
-                known1,
+        // The wrist pair of lane l as branches 2l and 2l + 1 (the second with θ4 + π, −θ5,
+        // θ6 + π), in the vendor's angles; a singular lane keeps one branch, the lanes that
+        // do not reach none.
+        let o = &p.offsets;
+        let vendor = |t: L4, k: usize| t - o[k];
+        let pi = L4::splat(PI);
+        let (zero, one) = (L4::splat(0.0), L4::splat(1.0));
+        let same = |t: L4, k: usize| vendor(t, k).interleave(vendor(t, k));
+        out.set_all(
+            [
+                same(t1, 0),
+                same(t2, 1),
+                same(t3, 2),
+                vendor(t4, 3).interleave(vendor(t4 + pi, 3)),
+                vendor(t5, 4).interleave(vendor(-t5, 4)),
+                vendor(t6, 5).interleave(vendor(t6 + pi, 5)),
+            ],
+            [
+                sn1.interleave(sn1),
+                (zero, zero),
+                (zero, zero),
+                (zero, zero),
+                (zero, zero),
+                (zero, zero),
+            ],
+            [
+                cs1.interleave(cs1),
+                (one, one),
+                (one, one),
+                (one, one),
+                (one, one),
+                (one, one),
+            ],
+            known1,
+        );
+        let singular = singular.bits() & reach.bits();
+        for l in (0..L4::N).filter(|&l| singular & (1 << l) != 0) {
+            // Axes 4 and 6 in line: the lane's M in full, as the one-branch code computes it,
+            // and the seed decides the split of θ4 ± θ6.
+            let (sn1, cs1, sa, ca) = (sn1.lane(l), cs1.lane(l), sa.lane(l), ca.lane(l));
+            let r03t = Matrix3::new(
+                ca * cs1,
+                ca * sn1,
+                -sa,
+                -sn1,
+                cs1,
+                0.0,
+                sa * cs1,
+                sa * sn1,
+                ca,
             );
-            return Ok(());
-        }
-        for l in (0..L4::N).filter(|&l| reach.lane(l)) {
-            let (t1, sn1, cs1) = (t1.lane(l), sn1.lane(l), cs1.lane(l));
-            let mut sc = [(0.0, 1.0); 6];
-            sc[0] = (sn1, cs1);
-            let (t2, t3) = (t2.lane(l), t3.lane(l));
-            if singular.lane(l) {
-                // The lane's M in full, as the one-branch code computes it.
-                let (sa, ca) = (sa.lane(l), ca.lane(l));
-                let r03t = Matrix3::new(
-                    ca * cs1,
-                    ca * sn1,
-                    -sa,
-                    -sn1,
-                    cs1,
-                    0.0,
-                    sa * cs1,
-                    sa * sn1,
-                    ca,
-                );
-                let m = mul3(&r03t, rot);
-                let (t4, t5, t6) = if m[(2, 2)] > 0.0 {
-                    // θ5 = 0: only θ4 + θ6 is determined.
-                    let sum = trig::atan2(m[(1, 0)], m[(0, 0)]);
-                    (seed_t4, 0.0, sum - seed_t4)
-                } else {
-                    // θ5 = π: only θ4 − θ6 is determined.
-                    let diff = trig::atan2(-m[(0, 1)], m[(1, 1)]);
-                    (diff + seed_t6, PI, seed_t6)
-                };
-                out.push_known(to_vendor(p, [t1, t2, t3, t4, t5, t6]), sc, known1);
-                continue;
+            let m = mul3(&r03t, rot);
+            let (t4, t5, t6) = if m[(2, 2)] > 0.0 {
+                // θ5 = 0: only θ4 + θ6 is determined.
+                let sum = trig::atan2(m[(1, 0)], m[(0, 0)]);
+                (seed_t4, 0.0, sum - seed_t4)
+            } else {
+                // θ5 = π: only θ4 − θ6 is determined.
+                let diff = trig::atan2(-m[(0, 1)], m[(1, 1)]);
+                (diff + seed_t6, PI, seed_t6)
+            };
+            for (k, t) in [(3, t4), (4, t5), (5, t6)] {
+                out.q[k][2 * l] = t - o[k];
             }
-            let (t4, t5, t6) = (t4.lane(l), t5.lane(l), t6.lane(l));
-            out.push_known(to_vendor(p, [t1, t2, t3, t4, t5, t6]), sc, known1);
-            out.push_known(
-                to_vendor(p, [t1, t2, t3, t4 + PI, -t5, t6 + PI]),
-                sc,
-                known1,
-            );
         }
+        // Of a singular lane's pair, only the first (the odd branches are the second ones).
+        out.keep(pairs(reach.bits()) & !(pairs(singular) & 0b1010_1010));
     }
     if out.is_empty() {
         let nearest = spans.iter().copied().fold(f64::INFINITY, f64::min);
@@ -1200,14 +1151,6 @@ fn sw_branches<L4: Lanes>(
         });
     }
     Ok(())
-}
-
-fn to_vendor(p: &SwParams, t: Branch) -> Branch {
-    let mut v = t;
-    for i in 0..6 {
-        v[i] = t[i] - p.offsets[i];
-    }
-    v
 }
 
 #[cfg(test)]
@@ -1364,6 +1307,90 @@ pub(super) mod tests {
             want.sort_by(|&a, &b| f[a].travel.total_cmp(&f[b].travel));
             assert_eq!(stable_order::<L4>(&found).to_vec(), want);
         }
+    }
+
+    /// An arm branch whose wrist is singular (θ5 = 0, axes 4 and 6 in line) gives one
+    /// solution, with joint 4 where the seed has it, not a wrist pair: the flipped twin
+    /// would reach the same pose by another split of the same sum θ4 + θ6.
+    #[test]
+    fn a_singular_wrist_gives_one_solution_with_the_seeds_joint_4() {
+        let m = RobotModel::shipped("abb_irb140").unwrap();
+        let target = m.fk(&[0.3, 0.4, -0.2, 0.5, 0.0, 0.7]).unwrap();
+        let seed = vec![0.1, 0.2, 0.0, 0.9, 0.0, 0.0];
+        let opts = IkOptions {
+            seed: Some(seed.clone()),
+            ..IkOptions::default()
+        };
+        let IkOutcome::Solved { solutions } = m.ik(&target, &opts) else {
+            panic!("the singular pose is reachable");
+        };
+        let q: Vec<Vec<f64>> = solutions
+            .iter()
+            .map(|s| s.joints.iter().copied().collect())
+            .collect();
+        for s in &q {
+            let p = m.fk(s).unwrap();
+            assert!((p.translation.vector - target.translation.vector).norm() < 1e-9);
+            assert!(p.rotation.angle_to(&target.rotation) < 1e-9);
+        }
+        let singular: Vec<&Vec<f64>> = q.iter().filter(|s| s[4].abs() < 1e-9).collect();
+        assert!(
+            !singular.is_empty(),
+            "the generating arm branch is singular: {q:?}"
+        );
+        for s in singular {
+            assert!(
+                (s[3] - seed[3]).abs() < 1e-12,
+                "joint 4 from the seed: {s:?}"
+            );
+            let same_arm = q
+                .iter()
+                .filter(|o| (0..3).all(|k| (o[k] - s[k]).abs() < 1e-9))
+                .count();
+            assert_eq!(
+                same_arm, 1,
+                "one solution for the singular arm branch: {q:?}"
+            );
+        }
+        // The geometry itself gives the singular arm branch one branch, not a wrist pair
+        // whose second member the re-check would have to reject.
+        let SolverSpec::SphericalWrist {
+            a1,
+            a2,
+            b,
+            c1,
+            c2,
+            c3,
+            c4,
+            offsets_rad,
+        } = m.info.solver.clone()
+        else {
+            panic!("the IRB 140 has a spherical wrist");
+        };
+        let p = SwParams {
+            a1,
+            a2,
+            b,
+            c1,
+            c2,
+            c3,
+            c4,
+            offsets: offsets_rad,
+        };
+        let mut branches = Branches::new();
+        let seed6: [f64; 6] = std::array::from_fn(|k| seed[k]);
+        sw_branches::<F64x4>(&p, &Frame::from_pose(&target), &seed6, &mut branches).unwrap();
+        let all: Vec<Branch> = (0..branches.len()).map(|b| branches.branch(b)).collect();
+        let generating = all
+            .iter()
+            .filter(|g| (0..3).all(|k| (g[k] - [0.3, 0.4, -0.2][k]).abs() < 1e-9))
+            .count();
+        assert_eq!(generating, 1, "{all:?}");
+        assert_eq!(
+            all.len(),
+            7,
+            "three wrist pairs and one singular branch: {all:?}"
+        );
     }
 
     #[test]

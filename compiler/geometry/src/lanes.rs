@@ -270,35 +270,42 @@ impl LaneMask<F64x4> for Mask4 {
     }
 }
 
-macro_rules! binary {
-    ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for F64x4 {
-            type Output = F64x4;
+/// `Add`, `Sub`, `Mul` and `Div` for a lane type `$ty`, with itself and with `f64` on either
+/// side (the constant in every lane), from its lane-by-lane operation `$op(a, b)` (a
+/// function or closure of two `$ty`).
+macro_rules! lane_arith {
+    ($ty:ty: $($tr:ident, $f:ident, $op:expr;)*) => {$(
+        impl std::ops::$tr for $ty {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: F64x4) -> F64x4 {
-                self.zip(o, |x, y| x $op y)
+            fn $f(self, o: $ty) -> $ty {
+                ($op)(self, o)
             }
         }
-        impl $tr<f64> for F64x4 {
-            type Output = F64x4;
+        impl std::ops::$tr<f64> for $ty {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: f64) -> F64x4 {
-                self $op F64x4::splat(o)
+            fn $f(self, o: f64) -> $ty {
+                ($op)(self, <$ty as $crate::lanes::Real>::splat(o))
             }
         }
-        impl $tr<F64x4> for f64 {
-            type Output = F64x4;
+        impl std::ops::$tr<$ty> for f64 {
+            type Output = $ty;
             #[inline(always)]
-            fn $f(self, o: F64x4) -> F64x4 {
-                F64x4::splat(self) $op o
+            fn $f(self, o: $ty) -> $ty {
+                ($op)(<$ty as $crate::lanes::Real>::splat(self), o)
             }
         }
-    };
+    )*};
 }
-binary!(Add, add, +);
-binary!(Sub, sub, -);
-binary!(Mul, mul, *);
-binary!(Div, div, /);
+pub(crate) use lane_arith;
+
+lane_arith!(F64x4:
+    Add, add, |a: F64x4, b: F64x4| a.zip(b, |x, y| x + y);
+    Sub, sub, |a: F64x4, b: F64x4| a.zip(b, |x, y| x - y);
+    Mul, mul, |a: F64x4, b: F64x4| a.zip(b, |x, y| x * y);
+    Div, div, |a: F64x4, b: F64x4| a.zip(b, |x, y| x / y);
+);
 
 impl Neg for F64x4 {
     type Output = F64x4;
@@ -327,7 +334,7 @@ pub(crate) struct SseMask4([std::arch::x86_64::__m128d; 2]);
 mod sse {
     use super::{LaneMask, Lanes, Real, Sse4, SseMask4};
     use std::arch::x86_64::*;
-    use std::ops::{Add, Div, Mul, Neg, Sub};
+    use std::ops::Neg;
 
     /// `f` on both halves.
     macro_rules! halves {
@@ -503,35 +510,12 @@ mod sse {
         }
     }
 
-    macro_rules! binary {
-        ($tr:ident, $f:ident, $intrinsic:ident) => {
-            impl $tr for Sse4 {
-                type Output = Sse4;
-                #[inline(always)]
-                fn $f(self, o: Sse4) -> Sse4 {
-                    halves!(Sse4, $intrinsic, self.0, o.0)
-                }
-            }
-            impl $tr<f64> for Sse4 {
-                type Output = Sse4;
-                #[inline(always)]
-                fn $f(self, o: f64) -> Sse4 {
-                    self.$f(Sse4::splat(o))
-                }
-            }
-            impl $tr<Sse4> for f64 {
-                type Output = Sse4;
-                #[inline(always)]
-                fn $f(self, o: Sse4) -> Sse4 {
-                    Sse4::splat(self).$f(o)
-                }
-            }
-        };
-    }
-    binary!(Add, add, _mm_add_pd);
-    binary!(Sub, sub, _mm_sub_pd);
-    binary!(Mul, mul, _mm_mul_pd);
-    binary!(Div, div, _mm_div_pd);
+    super::lane_arith!(Sse4:
+        Add, add, |a: Sse4, b: Sse4| halves!(Sse4, _mm_add_pd, a.0, b.0);
+        Sub, sub, |a: Sse4, b: Sse4| halves!(Sse4, _mm_sub_pd, a.0, b.0);
+        Mul, mul, |a: Sse4, b: Sse4| halves!(Sse4, _mm_mul_pd, a.0, b.0);
+        Div, div, |a: Sse4, b: Sse4| halves!(Sse4, _mm_div_pd, a.0, b.0);
+    );
 
     impl Neg for Sse4 {
         type Output = Sse4;

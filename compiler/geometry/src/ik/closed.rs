@@ -68,31 +68,10 @@ fn solve_with<L4: Lanes>(
             d5,
             d6,
         } => ur_branches::<L4>([*d1, *a2, *a3, *d4, *d5, *d6], &frame, &seed, &mut branches),
-        SolverSpec::SphericalWrist {
-            a1,
-            a2,
-            b,
-            c1,
-            c2,
-            c3,
-            c4,
-            offsets_rad,
-        } => sw_branches::<L4>(
-            &SwParams {
-                a1: *a1,
-                a2: *a2,
-                b: *b,
-                c1: *c1,
-                c2: *c2,
-                c3: *c3,
-                c4: *c4,
-                offsets: *offsets_rad,
-            },
-            &frame,
-            &seed,
-            &mut branches,
-        ),
-        SolverSpec::Numeric => return model.ik_numeric(target, opts),
+        _ => match SwParams::of(spec) {
+            Some(p) => sw_branches::<L4>(&p, &frame, &seed, &mut branches),
+            None => return model.ik_numeric(target, opts),
+        },
     };
     if let Err(reason) = found {
         return IkOutcome::Unreachable { reason };
@@ -656,26 +635,8 @@ pub(crate) fn closed_form_fk(spec: &SolverSpec, q: &[f64]) -> Option<Pose> {
             }
             Some(t)
         }
-        SolverSpec::SphericalWrist {
-            a1,
-            a2,
-            b,
-            c1,
-            c2,
-            c3,
-            c4,
-            offsets_rad,
-        } => {
-            let p = SwParams {
-                a1: *a1,
-                a2: *a2,
-                b: *b,
-                c1: *c1,
-                c2: *c2,
-                c3: *c3,
-                c4: *c4,
-                offsets: *offsets_rad,
-            };
+        SolverSpec::SphericalWrist { .. } => {
+            let p = SwParams::of(spec)?;
             if !(p.c2 > 0.0 && p.c3.hypot(p.a2) > 0.0) {
                 return None;
             }
@@ -983,6 +944,32 @@ fn rz(a: f64) -> UnitQuaternion<f64> {
 }
 
 impl SwParams {
+    /// The parameters of a spherical-wrist solver spec.
+    fn of(spec: &SolverSpec) -> Option<SwParams> {
+        match *spec {
+            SolverSpec::SphericalWrist {
+                a1,
+                a2,
+                b,
+                c1,
+                c2,
+                c3,
+                c4,
+                offsets_rad,
+            } => Some(SwParams {
+                a1,
+                a2,
+                b,
+                c1,
+                c2,
+                c3,
+                c4,
+                offsets: offsets_rad,
+            }),
+            _ => None,
+        }
+    }
+
     /// Forward kinematics in the solver's angles.
     fn fk(&self, t: &[f64]) -> Pose {
         let t23 = t[1] + t[2];
@@ -1354,29 +1341,7 @@ pub(super) mod tests {
         }
         // The geometry itself gives the singular arm branch one branch, not a wrist pair
         // whose second member the re-check would have to reject.
-        let SolverSpec::SphericalWrist {
-            a1,
-            a2,
-            b,
-            c1,
-            c2,
-            c3,
-            c4,
-            offsets_rad,
-        } = m.info.solver.clone()
-        else {
-            panic!("the IRB 140 has a spherical wrist");
-        };
-        let p = SwParams {
-            a1,
-            a2,
-            b,
-            c1,
-            c2,
-            c3,
-            c4,
-            offsets: offsets_rad,
-        };
+        let p = SwParams::of(&m.info.solver).expect("the IRB 140 has a spherical wrist");
         let mut branches = Branches::new();
         let seed6: [f64; 6] = std::array::from_fn(|k| seed[k]);
         sw_branches::<F64x4>(&p, &Frame::from_pose(&target), &seed6, &mut branches).unwrap();

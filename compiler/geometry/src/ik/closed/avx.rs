@@ -11,7 +11,7 @@
 use super::{solve_with, IkOptions, IkOutcome, Pose, RobotModel, SolverSpec};
 use crate::lanes::{LaneMask, Lanes, Real};
 use std::arch::x86_64::*;
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::Neg;
 
 /// [`super::solve_with`] on AVX2: four-lane groups in one register.
 ///
@@ -172,35 +172,12 @@ impl LaneMask<Avx4> for Mask {
     }
 }
 
-macro_rules! binary {
-    ($tr:ident, $f:ident, $intrinsic:ident) => {
-        impl $tr for Avx4 {
-            type Output = Avx4;
-            #[inline(always)]
-            fn $f(self, o: Avx4) -> Avx4 {
-                Avx4(unsafe { $intrinsic(self.0, o.0) })
-            }
-        }
-        impl $tr<f64> for Avx4 {
-            type Output = Avx4;
-            #[inline(always)]
-            fn $f(self, o: f64) -> Avx4 {
-                self.$f(Avx4::splat(o))
-            }
-        }
-        impl $tr<Avx4> for f64 {
-            type Output = Avx4;
-            #[inline(always)]
-            fn $f(self, o: Avx4) -> Avx4 {
-                Avx4::splat(self).$f(o)
-            }
-        }
-    };
-}
-binary!(Add, add, _mm256_add_pd);
-binary!(Sub, sub, _mm256_sub_pd);
-binary!(Mul, mul, _mm256_mul_pd);
-binary!(Div, div, _mm256_div_pd);
+crate::lanes::lane_arith!(Avx4:
+    Add, add, |a: Avx4, b: Avx4| Avx4(unsafe { _mm256_add_pd(a.0, b.0) });
+    Sub, sub, |a: Avx4, b: Avx4| Avx4(unsafe { _mm256_sub_pd(a.0, b.0) });
+    Mul, mul, |a: Avx4, b: Avx4| Avx4(unsafe { _mm256_mul_pd(a.0, b.0) });
+    Div, div, |a: Avx4, b: Avx4| Avx4(unsafe { _mm256_div_pd(a.0, b.0) });
+);
 
 impl Neg for Avx4 {
     type Output = Avx4;

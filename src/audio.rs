@@ -7,7 +7,8 @@
 //! Without the `speech` feature every audio input is answered with E1008; a bad WAV
 //! file with E1006/E1007. Nothing here panics on bad input.
 
-use robotc_diagnostics::{registry as codes, Diagnostic, Span};
+use robotc::report::Reporter;
+use robotc_diagnostics::{registry as codes, render_human, Diagnostic, SourceMap};
 use robotc_fusion::session::Session;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -21,8 +22,7 @@ pub struct Options {
 fn not_built() -> Diagnostic {
     Diagnostic::error(
         codes::SPEECH_NOT_BUILT,
-        "this robotc was built without speech recognition: it cannot decode audio",
-        Span::default(),
+        "this robotc was built without speech recognition: it cannot decode audio", None
     )
     .with_help("build with `cargo build --features speech` (needs Debian's libpocketsphinx-dev and pocketsphinx-en-us)")
 }
@@ -31,14 +31,18 @@ impl Options {
     /// Checks what can be checked before the session starts: `--audio` in a build
     /// without speech is E1008 (exit 2); a WAV file that cannot be used is E1006/E1007
     /// (exit 2).
-    pub fn new(audio: Option<&Path>, dict: Option<&Path>) -> Result<Options, i32> {
+    pub fn new(
+        audio: Option<&Path>,
+        dict: Option<&Path>,
+        report: Reporter,
+    ) -> Result<Options, i32> {
         if let Some(path) = audio {
             if !robotc_speech::HAS_RECOGNISER {
-                eprint!("{}", crate::grammar_cmd::short(&not_built()));
+                report.print(&[not_built()], &SourceMap::new());
                 return Err(2);
             }
             if let Err(d) = read_wav(path) {
-                eprint!("{}", crate::grammar_cmd::short(&d));
+                report.print(&[d], &SourceMap::new());
                 return Err(2);
             }
         }
@@ -61,8 +65,7 @@ fn read_wav(path: &Path) -> Result<robotc_speech::wav::Audio, Diagnostic> {
                 "convert it: sox IN.wav -r 16000 -c 1 -b 16 OUT.wav",
             ),
         };
-        Diagnostic::error(code, format!("`{}`: {e}", path.display()), Span::default())
-            .with_help(help)
+        Diagnostic::error(code, format!("`{}`: {e}", path.display()), None).with_help(help)
     })
 }
 
@@ -84,7 +87,7 @@ pub struct Speech {
 }
 
 fn err_lines(d: &Diagnostic) -> Vec<String> {
-    crate::grammar_cmd::short(d)
+    render_human(std::slice::from_ref(d), &SourceMap::new(), false)
         .lines()
         .map(String::from)
         .collect()
@@ -111,7 +114,7 @@ impl Speech {
                 &Diagnostic::error(
                     codes::AUDIO_EVENT,
                     "an audio event needs a \"path\" (a WAV file)",
-                    Span::default(),
+                    None,
                 )
                 .with_help(r#"write {"t": 0.0, "modality": "audio", "path": "command.wav"}"#),
             ));
@@ -144,7 +147,7 @@ impl Speech {
         let Some(sg) = sg else {
             let first = diags.into_iter().find(|d| d.is_error());
             return Err(first.unwrap_or_else(|| {
-                Diagnostic::error(codes::SPEECH_EMPTY, "nothing can be said", Span::default())
+                Diagnostic::error(codes::SPEECH_EMPTY, "nothing can be said", None)
             }));
         };
         let (jsgf, _) = robotc_speech::render(&sg, robotc_speech::Format::Jsgf);
@@ -159,7 +162,7 @@ impl Speech {
                     Diagnostic::error(
                         codes::SPEECH_RECOGNISER,
                         format!("the recogniser cannot start: {e}"),
-                        Span::default(),
+                        None,
                     )
                 })?;
             self.loaded = Some(Loaded {
@@ -206,7 +209,7 @@ impl Speech {
                 Diagnostic::error(
                     codes::SPEECH_RECOGNISER,
                     format!("the recogniser failed on `{}`: {e}", path.display()),
-                    Span::default(),
+                    None,
                 )
             })?;
         let end = t0 + decoded.audio_s;

@@ -2,8 +2,7 @@
 //! temporary file that is renamed into place, so a failed build leaves nothing partial.
 
 use robotc::driver;
-use robotc_diagnostics::{render_human, Diagnostic};
-use std::io::Write;
+use robotc::report::Reporter;
 use std::path::{Path, PathBuf};
 
 pub struct BuildArgs<'a> {
@@ -12,12 +11,7 @@ pub struct BuildArgs<'a> {
     pub robot: Option<&'a str>,
     pub task: Option<&'a str>,
     pub out_dir: Option<&'a Path>,
-    pub color: bool,
-}
-
-fn emit(diags: &[Diagnostic], map: &robotc_diagnostics::SourceMap, color: bool) {
-    let text = render_human(diags, map, color);
-    let _ = anstream::stderr().write_all(text.as_bytes());
+    pub report: Reporter,
 }
 
 pub fn build_main(a: &BuildArgs) -> i32 {
@@ -37,11 +31,10 @@ pub fn build_main(a: &BuildArgs) -> i32 {
             return 2;
         }
     }
+    a.report.print(&c.diagnostics, &loaded.map);
     if c.diagnostics.iter().any(|d| d.is_error()) {
-        emit(&c.diagnostics, &loaded.map, a.color);
         return 1;
     }
-    emit(&c.diagnostics, &loaded.map, a.color);
     // The program a controller starts runs one task: `main`, else the only one — the rule
     // of `robotc run`, the same for every target. Several and none named `main`: the user
     // says which.
@@ -60,7 +53,7 @@ pub fn build_main(a: &BuildArgs) -> i32 {
             return code;
         }
         Err(driver::BuildError::Program(diags)) => {
-            emit(&diags, &loaded.map, a.color);
+            a.report.print(&diags, &loaded.map);
             return 1;
         }
     };

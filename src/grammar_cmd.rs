@@ -6,7 +6,8 @@
 //! or the dictionary is missing (E1002).
 
 use robotc::driver;
-use robotc_diagnostics::{registry as codes, render_human, Diagnostic, SourceMap};
+use robotc::report::Reporter;
+use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_speech::Format;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,40 +18,7 @@ pub struct ExportArgs<'a> {
     pub out: Option<&'a Path>,
     pub dict: Option<&'a Path>,
     pub three_mg: Option<&'a Path>,
-    pub color: bool,
-}
-
-/// Prints diagnostics: with source snippets when they point into a file, else as
-/// `error[CODE]: message` with their notes and help.
-pub fn print_diagnostics(diags: &[Diagnostic], map: &SourceMap, color: bool) {
-    let (located, loose): (Vec<&Diagnostic>, Vec<&Diagnostic>) = diags
-        .iter()
-        .partition(|d| d.primary_span() != robotc_diagnostics::Span::default());
-    let mut err = anstream::stderr();
-    if !located.is_empty() {
-        let owned: Vec<Diagnostic> = located.into_iter().cloned().collect();
-        let _ = err.write_all(render_human(&owned, map, color).as_bytes());
-    }
-    for d in loose {
-        let _ = err.write_all(short(d).as_bytes());
-    }
-}
-
-/// A diagnostic without a source location, in a few lines.
-pub fn short(d: &Diagnostic) -> String {
-    let mut s = format!(
-        "{}[{}]: {}\n",
-        if d.is_error() { "error" } else { "warning" },
-        d.code,
-        d.message
-    );
-    for n in &d.notes {
-        s.push_str(&format!("  = note: {n}\n"));
-    }
-    if let Some(h) = &d.help {
-        s.push_str(&format!("  = help: {h}\n"));
-    }
-    s
+    pub report: Reporter,
 }
 
 /// Loads the dictionary for export and recognition (E1002 when it cannot be read).
@@ -62,8 +30,7 @@ pub fn load_dictionary(flag: Option<&Path>) -> Result<robotc_speech::dict::Dicti
             format!(
                 "cannot read the recogniser's dictionary `{}`: {why}",
                 path.display()
-            ),
-            robotc_diagnostics::Span::default(),
+            ), None
         )
         .with_help(format!(
             "install Debian's pocketsphinx-en-us (apt-get install pocketsphinx-en-us), or give a CMUdict-format file with --dict FILE or ${}",
@@ -80,7 +47,7 @@ pub fn export_main(a: &ExportArgs) -> i32 {
     let c = driver::check_symbolic(&loaded, None);
     let mut map = loaded.map;
     if c.diagnostics.iter().any(|d| d.is_error()) {
-        print_diagnostics(&c.diagnostics, &map, a.color);
+        a.report.print(&c.diagnostics, &map);
         return 1;
     }
     let three_mg = match a.three_mg {
@@ -96,7 +63,7 @@ pub fn export_main(a: &ExportArgs) -> i32 {
     let dict = match load_dictionary(a.dict) {
         Ok(d) => d,
         Err(d) => {
-            print_diagnostics(&[d], &map, a.color);
+            a.report.print(&[d], &map);
             return 2;
         }
     };
@@ -106,7 +73,7 @@ pub fn export_main(a: &ExportArgs) -> i32 {
         three_mg.as_ref().map(|(n, t)| (n.as_str(), t.as_str())),
     );
     if gdiags.iter().any(|d| d.is_error()) {
-        print_diagnostics(&gdiags, &map, a.color);
+        a.report.print(&gdiags, &map);
         return 1;
     }
     let name = a
@@ -125,12 +92,12 @@ pub fn export_main(a: &ExportArgs) -> i32 {
     };
     let (sg, mut diags) = robotc_speech::speech_grammar(&c.program, &graph, &spans, &dict, &name);
     let Some(sg) = sg else {
-        print_diagnostics(&diags, &map, a.color);
+        a.report.print(&diags, &map);
         return 1;
     };
     let (text, more) = robotc_speech::render(&sg, a.format);
     diags.extend(more);
-    print_diagnostics(&diags, &map, a.color);
+    a.report.print(&diags, &map);
     match a.out {
         None => {
             let mut out = std::io::stdout().lock();

@@ -3,9 +3,12 @@
 //!
 //! Exit codes: 0 success, 1 no IK solution (unreachable, or the numeric solver found none),
 //! 2 usage errors (unknown robot, bad numbers, wrong counts, a malformed URDF).
-//! Diagnostics on stderr read `error[E08xx]: …`; the codes are listed in [`codes`].
+//! Diagnostics on stderr read `error[E08xx]: …` (one JSON array on a line with `--format
+//! json`); the codes are listed in [`codes`].
 
 use clap::{Args, Subcommand, ValueEnum};
+use robotc::report::{Format, Reporter};
+use robotc_diagnostics::{registry::Code, render_human, Diagnostic, SourceMap};
 use robotc_geometry::ik::{format_limits, IkOptions, IkOutcome};
 use robotc_geometry::model::{suggest_robot_name, RobotModel, SolverSpec};
 use robotc_geometry::{pose, shipped_robot_names, shipped_tool_names, Configuration, ToolModel};
@@ -16,21 +19,25 @@ use std::path::Path;
 /// The diagnostics this module emits.
 pub mod codes {
     /// Unknown robot model name (with the nearest shipped name as help).
-    pub const UNKNOWN_ROBOT: &str = robotc_diagnostics::registry::KIN_UNKNOWN_ROBOT.0;
+    pub const UNKNOWN_ROBOT: robotc_diagnostics::Code =
+        robotc_diagnostics::registry::KIN_UNKNOWN_ROBOT;
     /// A value of `--joints`, `--pose` or `--seed` is not a finite number.
-    pub const BAD_NUMBER: &str = robotc_diagnostics::registry::KIN_BAD_NUMBER.0;
+    pub const BAD_NUMBER: robotc_diagnostics::Code = robotc_diagnostics::registry::KIN_BAD_NUMBER;
     /// `--joints` or `--seed` has the wrong number of values, or `--pose` not 7.
-    pub const WRONG_COUNT: &str = robotc_diagnostics::registry::KIN_WRONG_COUNT.0;
+    pub const WRONG_COUNT: robotc_diagnostics::Code = robotc_diagnostics::registry::KIN_WRONG_COUNT;
     /// `--pose` has a quaternion that is not of unit length.
-    pub const BAD_QUATERNION: &str = robotc_diagnostics::registry::KIN_BAD_QUATERNION.0;
+    pub const BAD_QUATERNION: robotc_diagnostics::Code =
+        robotc_diagnostics::registry::KIN_BAD_QUATERNION;
     /// The target pose is proven unreachable (the reason says why).
-    pub const UNREACHABLE: &str = robotc_diagnostics::registry::KIN_UNREACHABLE.0;
+    pub const UNREACHABLE: robotc_diagnostics::Code = robotc_diagnostics::registry::KIN_UNREACHABLE;
     /// The numeric IK solver found no solution (the target may still be reachable).
-    pub const NO_SOLUTION_FOUND: &str = robotc_diagnostics::registry::KIN_NO_SOLUTION.0;
+    pub const NO_SOLUTION_FOUND: robotc_diagnostics::Code =
+        robotc_diagnostics::registry::KIN_NO_SOLUTION;
     /// A user's URDF file could not be loaded.
-    pub const BAD_MODEL: &str = robotc_diagnostics::registry::KIN_BAD_MODEL.0;
+    pub const BAD_MODEL: robotc_diagnostics::Code = robotc_diagnostics::registry::KIN_BAD_MODEL;
     /// Warning: `fk` was given joints outside their limits.
-    pub const OUTSIDE_LIMITS: &str = robotc_diagnostics::registry::KIN_OUTSIDE_LIMITS.0;
+    pub const OUTSIDE_LIMITS: robotc_diagnostics::Code =
+        robotc_diagnostics::registry::KIN_OUTSIDE_LIMITS;
 }
 
 /// Output format of `robots` and `kin`.
@@ -104,45 +111,75 @@ pub struct IkArgs {
     pub format: KinFormat,
 }
 
-/// What a command produced: exit code and the text for stdout and stderr.
+/// What a command produced: exit code, the text for stdout, and its diagnostics (none has
+/// a place in a source file).
 #[derive(Debug, Default, PartialEq)]
 pub struct CmdOutput {
     /// Exit code.
     pub code: i32,
     /// Text for stdout.
     pub stdout: String,
-    /// Text for stderr.
+    /// The diagnostics in the human form (what stderr shows with `--format human`).
     pub stderr: String,
+    /// The diagnostics themselves.
+    pub diagnostics: Vec<Diagnostic>,
 }
 
 impl CmdOutput {
-    fn print(self) -> i32 {
+    /// Prints stdout, and the diagnostics on stderr in `format` (the JSON form when the
+    /// command's own `--format` or the global one is `json`).
+    fn print(self, format: Format) -> i32 {
         let _ = std::io::stdout().write_all(self.stdout.as_bytes());
-        let _ = std::io::stderr().write_all(self.stderr.as_bytes());
+        let reporter = Reporter {
+            format,
+            color: false,
+        };
+        reporter.print(&self.diagnostics, &SourceMap::new());
         self.code
     }
 
-    fn error(code: i32, diag: &str, message: &str, help: Option<String>) -> Self {
-        let mut stderr = format!("error[{diag}]: {message}\n");
-        if let Some(h) = help {
-            stderr.push_str(&format!("  = help: {h}\n"));
-        }
-        CmdOutput {
+    fn push(&mut self, d: Diagnostic) {
+        self.stderr.push_str(&render_human(
+            std::slice::from_ref(&d),
+            &SourceMap::new(),
+            false,
+        ));
+        self.diagnostics.push(d);
+    }
+
+    fn error(code: i32, diag: Code, message: &str, help: Option<String>) -> Self {
+        let mut out = CmdOutput {
             code,
-            stdout: String::new(),
-            stderr,
+            ..CmdOutput::default()
+        };
+        out.push(Diagnostic::error(diag, message, None).with_help_opt(help));
+        out
+    }
+}
+
+impl KinFormat {
+    /// The diagnostics' format: JSON when this output is JSON or the global `--format` is.
+    fn diagnostics(self, global: Format) -> Format {
+        match self {
+            KinFormat::Json => Format::Json,
+            KinFormat::Human => global,
         }
     }
 }
 
-/// Entry point of `robotc robots`; returns the exit code.
-pub fn robots_main(args: &RobotsArgs) -> i32 {
-    run_robots(args).print()
+/// Entry point of `robotc robots`; returns the exit code. `global` is the `--format`
+/// given before the command.
+pub fn robots_main(args: &RobotsArgs, global: Format) -> i32 {
+    run_robots(args).print(args.format.diagnostics(global))
 }
 
 /// Entry point of `robotc kin`; returns the exit code.
-pub fn kin_main(args: &KinArgs) -> i32 {
-    run_kin(args).print()
+pub fn kin_main(args: &KinArgs, global: Format) -> i32 {
+    let format = match &args.command {
+        KinCommand::Fk(a) => a.format,
+        KinCommand::Ik(a) => a.format,
+    };
+    run_kin(args).print(format.diagnostics(global))
 }
 
 /// `robotc robots` without printing.
@@ -236,7 +273,7 @@ pub fn run_robots(args: &RobotsArgs) -> CmdOutput {
     CmdOutput {
         code: 0,
         stdout,
-        stderr: String::new(),
+        ..CmdOutput::default()
     }
 }
 
@@ -341,7 +378,7 @@ fn robot_details(m: &RobotModel, format: KinFormat) -> CmdOutput {
     CmdOutput {
         code: 0,
         stdout,
-        stderr: String::new(),
+        ..CmdOutput::default()
     }
 }
 
@@ -446,15 +483,18 @@ fn run_fk(a: &FkArgs) -> CmdOutput {
         Ok(q) => q,
         Err(e) => return e,
     };
-    let mut stderr = String::new();
+    let mut out = CmdOutput::default();
     for (i, (j, v)) in model.joints.iter().zip(&q).enumerate() {
         if !j.limits.contains(*v, 1e-12) {
-            stderr.push_str(&format!(
-                "warning[{}]: joint {} at {:.1}° is outside its limit {}\n",
+            out.push(Diagnostic::warning(
                 codes::OUTSIDE_LIMITS,
-                i + 1,
-                v.to_degrees(),
-                format_limits(j.limits.lower, j.limits.upper)
+                format!(
+                    "joint {} at {:.1}° is outside its limit {}",
+                    i + 1,
+                    v.to_degrees(),
+                    format_limits(j.limits.lower, j.limits.upper)
+                ),
+                None,
             ));
         }
     }
@@ -490,11 +530,8 @@ fn run_fk(a: &FkArgs) -> CmdOutput {
             s
         }
     };
-    CmdOutput {
-        code: 0,
-        stdout,
-        stderr,
-    }
+    out.stdout = stdout;
+    out
 }
 
 /// The pose as the robot's controller writes it.
@@ -633,11 +670,11 @@ fn run_ik(a: &IkArgs) -> CmdOutput {
         IkOutcome::Solved { .. } => {}
         IkOutcome::Unreachable { reason } => {
             out.code = 1;
-            out.stderr = format!(
-                "error[{}]: the pose is out of reach for {}: {reason}\n",
+            out.push(Diagnostic::error(
                 codes::UNREACHABLE,
-                model.name()
-            );
+                format!("the pose is out of reach for {}: {reason}", model.name()),
+                None,
+            ));
         }
         IkOutcome::NoSolutionFound {
             attempts,
@@ -652,12 +689,18 @@ fn run_ik(a: &IkArgs) -> CmdOutput {
             } else {
                 "the search was exhausted"
             };
-            out.stderr = format!(
-                "error[{}]: no IK solution found for {} after {attempts} start(s); {why} (closest: {:.3} mm, {:.3}°)\n  = note: the numeric solver proves nothing: the pose may still be reachable; try --seed near the expected configuration\n",
-                codes::NO_SOLUTION_FOUND,
-                model.name(),
-                best_position_error_m * 1000.0,
-                best_orientation_error_rad.to_degrees()
+            out.push(
+                Diagnostic::error(
+                    codes::NO_SOLUTION_FOUND,
+                    format!(
+                        "no IK solution found for {} after {attempts} start(s); {why} (closest: {:.3} mm, {:.3}°)",
+                        model.name(),
+                        best_position_error_m * 1000.0,
+                        best_orientation_error_rad.to_degrees()
+                    ),
+                    None,
+                )
+                .with_note("the numeric solver proves nothing: the pose may still be reachable; try --seed near the expected configuration"),
             );
         }
     }

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use robotc::driver;
-use robotc_diagnostics::{render_human, to_json};
+use robotc::report::{self, Reporter};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -22,6 +22,10 @@ mod serve;
     about = "Compiler and interpreter for an object-based robot programming language"
 )]
 struct Cli {
+    /// How diagnostics are printed, for every command: human (default) or json (one
+    /// array; docs/diagnostics.md, *Output*).
+    #[arg(long, value_enum)]
+    format: Option<DiagFormat>,
     #[command(subcommand)]
     command: Command,
 }
@@ -30,6 +34,16 @@ struct Cli {
 enum DiagFormat {
     Human,
     Json,
+}
+
+impl DiagFormat {
+    /// The command's own `--format`, else the global one, else human.
+    fn pick(own: Option<DiagFormat>, global: Option<DiagFormat>) -> report::Format {
+        match own.or(global) {
+            Some(DiagFormat::Json) => report::Format::Json,
+            Some(DiagFormat::Human) | None => report::Format::Human,
+        }
+    }
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -50,8 +64,9 @@ enum Command {
     Check {
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        #[arg(long, value_enum, default_value = "human")]
-        format: DiagFormat,
+        /// human (default) or json: each file's diagnostics as one array on stdout.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
         /// Verify for another robot model than the cell's.
         #[arg(long)]
         robot: Option<String>,
@@ -94,6 +109,9 @@ enum Command {
         /// Pace the simulation to the wall clock.
         #[arg(long)]
         realtime: bool,
+        /// How diagnostics are printed: human (default) or json.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
     },
     /// Verify a program and write vendor code for its robot.
     Build {
@@ -109,13 +127,21 @@ enum Command {
         /// Output directory (default: the current directory).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
+        /// How diagnostics are printed: human (default) or json.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
     },
     /// List the shipped robot models.
     Robots(kin_cmd::RobotsArgs),
     /// Forward and inverse kinematics of a shipped robot.
     Kin(kin_cmd::KinArgs),
     /// Explain a diagnostic code, e.g. `robotc explain E0501`.
-    Explain { code: String },
+    Explain {
+        code: String,
+        /// human (default) or json: `{"code", "title", "explanation"}` on stdout.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
+    },
     /// Run the language server on stdio.
     Lsp,
     /// Write a view of the verified plan: a self-contained HTML page (3-D, timeline) or SVG.
@@ -143,6 +169,9 @@ enum Command {
         /// Address to listen on (default: 127.0.0.1, this machine only).
         #[arg(long, default_value = "127.0.0.1")]
         host: String,
+        /// How diagnostics are printed: human (default) or json.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
     },
     /// Command the robot interactively: statements, multimodal events and queue commands.
     Repl {
@@ -160,6 +189,9 @@ enum Command {
         /// The recogniser's pronunciation dictionary (default: Debian's cmudict-en-us.dict).
         #[arg(long)]
         dict: Option<PathBuf>,
+        /// How diagnostics are printed: human (default) or json.
+        #[arg(long, value_enum)]
+        format: Option<DiagFormat>,
     },
     /// Speech grammars: `robotc grammar export FILE --format srgs|jsgf`.
     #[command(subcommand)]
@@ -201,6 +233,8 @@ fn main() {
             std::process::exit(code);
         }
     };
+    let global = cli.format;
+    let reporter = |own| Reporter::new(DiagFormat::pick(own, global));
     let code = match cli.command {
         Command::Check {
             files,
@@ -208,29 +242,42 @@ fn main() {
             robot,
             target,
             quiet,
-        } => check(&files, format, robot.as_deref(), target.as_deref(), quiet),
+        } => check(
+            &files,
+            reporter(format),
+            robot.as_deref(),
+            target.as_deref(),
+            quiet,
+        ),
         Command::Ir {
             file,
             task,
             format,
             robot,
-        } => ir(&file, task.as_deref(), format, robot.as_deref()),
+        } => ir(
+            &file,
+            task.as_deref(),
+            format,
+            robot.as_deref(),
+            reporter(None),
+        ),
         Command::Build {
             file,
             target,
             robot,
             task,
             out,
+            format,
         } => build_cmd::build_main(&build_cmd::BuildArgs {
             file: &file,
             target: target.as_deref(),
             robot: robot.as_deref(),
             task: task.as_deref(),
             out_dir: out.as_deref(),
-            color: use_color(),
+            report: reporter(format),
         }),
-        Command::Robots(args) => kin_cmd::robots_main(&args),
-        Command::Kin(args) => kin_cmd::kin_main(&args),
+        Command::Robots(args) => kin_cmd::robots_main(&args, DiagFormat::pick(None, global)),
+        Command::Kin(args) => kin_cmd::kin_main(&args, DiagFormat::pick(None, global)),
         Command::Run {
             file,
             task,
@@ -239,6 +286,7 @@ fn main() {
             trace,
             faults,
             realtime,
+            format,
         } => run(&RunArgs {
             file: &file,
             task: task.as_deref(),
@@ -247,8 +295,9 @@ fn main() {
             trace: trace.as_deref(),
             faults: faults.as_deref(),
             realtime,
+            report: reporter(format),
         }),
-        Command::Explain { code } => explain(&code),
+        Command::Explain { code, format } => explain(&code, DiagFormat::pick(format, global)),
         Command::Preview {
             file,
             task,
@@ -264,13 +313,18 @@ fn main() {
                 PreviewFormat::Svg => preview::Format::Svg,
             },
             out: out.as_deref(),
-            color: use_color(),
+            report: reporter(None),
         }),
-        Command::Serve { file, port, host } => serve::serve_main(&serve::ServeArgs {
+        Command::Serve {
+            file,
+            port,
+            host,
+            format,
+        } => serve::serve_main(&serve::ServeArgs {
             file: &file,
             host: &host,
             port,
-            color: use_color(),
+            report: reporter(format),
         }),
         Command::Lsp => lsp::lsp_main(),
         Command::Repl {
@@ -279,10 +333,20 @@ fn main() {
             world_out,
             audio,
             dict,
-        } => match audio::Options::new(audio.as_deref(), dict.as_deref()) {
-            Ok(speech) => repl::repl_main(&file, events.as_deref(), world_out.as_deref(), speech),
-            Err(code) => code,
-        },
+            format,
+        } => {
+            let report = reporter(format);
+            match audio::Options::new(audio.as_deref(), dict.as_deref(), report) {
+                Ok(speech) => repl::repl_main(
+                    &file,
+                    events.as_deref(),
+                    world_out.as_deref(),
+                    speech,
+                    report,
+                ),
+                Err(code) => code,
+            }
+        }
         Command::Grammar(GrammarCommand::Export {
             file,
             format,
@@ -298,13 +362,13 @@ fn main() {
             out: out.as_deref(),
             dict: dict.as_deref(),
             three_mg: three_mg.as_deref(),
-            color: use_color(),
+            report: reporter(None),
         }),
     };
     std::process::exit(code);
 }
 
-use driver::{load_or_exit as load, use_color};
+use driver::load_or_exit as load;
 
 /// `robotc check`: each file is its own program, checked symbolically and geometrically
 /// and then through the code generator for the target `build` would use (or `--target`;
@@ -312,7 +376,7 @@ use driver::{load_or_exit as load, use_color};
 /// summary line per file on standard output (not with `--quiet` or `--format json`).
 fn check(
     files: &[PathBuf],
-    format: DiagFormat,
+    report: Reporter,
     robot: Option<&str>,
     target: Option<&str>,
     quiet: bool,
@@ -336,19 +400,19 @@ fn check(
                 Ok((t, _)) => built_for = Some(t.name()),
                 Err(driver::BuildError::Program(diags)) => c.diagnostics.extend(diags),
                 Err(driver::BuildError::Usage(msg, exit)) => {
-                    report(&c.diagnostics, &loaded.map, format);
+                    report.print_check(&c.diagnostics, &loaded.map);
                     eprintln!("error: {msg}");
                     code = code.max(exit);
                     continue;
                 }
             }
         }
-        report(&c.diagnostics, &loaded.map, format);
+        report.print_check(&c.diagnostics, &loaded.map);
         if c.diagnostics.iter().any(|d| d.is_error()) {
             code = code.max(1);
             continue;
         }
-        if !quiet && matches!(format, DiagFormat::Human) {
+        if !quiet && report.format == report::Format::Human {
             println!("{}", summary(file, &c, robot, built_for));
         }
     }
@@ -422,22 +486,13 @@ fn run_task<'t>(
     }
 }
 
-fn report(
-    diags: &[robotc_diagnostics::Diagnostic],
-    map: &robotc_diagnostics::SourceMap,
-    format: DiagFormat,
-) {
-    match format {
-        DiagFormat::Human => {
-            let text = render_human(diags, map, use_color());
-            let mut err = anstream::stderr();
-            let _ = err.write_all(text.as_bytes());
-        }
-        DiagFormat::Json => println!("{}", to_json(diags, map)),
-    }
-}
-
-fn ir(file: &PathBuf, task: Option<&str>, format: IrFormat, robot: Option<&str>) -> i32 {
+fn ir(
+    file: &PathBuf,
+    task: Option<&str>,
+    format: IrFormat,
+    robot: Option<&str>,
+    report: Reporter,
+) -> i32 {
     let loaded = match load(std::slice::from_ref(file)) {
         Ok(l) => l,
         Err(c) => return c,
@@ -454,11 +509,10 @@ fn ir(file: &PathBuf, task: Option<&str>, format: IrFormat, robot: Option<&str>)
             return 2;
         }
     }
+    report.print(&c.diagnostics, &loaded.map);
     if c.diagnostics.iter().any(|d| d.is_error()) {
-        report(&c.diagnostics, &loaded.map, DiagFormat::Human);
         return 1;
     }
-    report(&c.diagnostics, &loaded.map, DiagFormat::Human);
     match format {
         IrFormat::Text => print!(
             "{}",
@@ -472,8 +526,17 @@ fn ir(file: &PathBuf, task: Option<&str>, format: IrFormat, robot: Option<&str>)
     0
 }
 
-fn explain(code: &str) -> i32 {
+fn explain(code: &str, format: report::Format) -> i32 {
     match robotc_diagnostics::lookup(code) {
+        Some(info) if format == report::Format::Json => {
+            let entry = serde_json::json!({
+                "code": info.code.0,
+                "title": info.title,
+                "explanation": info.explanation,
+            });
+            println!("{entry}");
+            0
+        }
         Some(info) => {
             println!("{}: {}\n\n{}", info.code, info.title, info.explanation);
             0
@@ -493,6 +556,7 @@ struct RunArgs<'a> {
     trace: Option<&'a std::path::Path>,
     faults: Option<&'a std::path::Path>,
     realtime: bool,
+    report: Reporter,
 }
 
 /// Prints progress lines, writes trace records, and with `--realtime` sleeps so that
@@ -551,7 +615,7 @@ fn run(a: &RunArgs) -> i32 {
             return 2;
         }
     }
-    report(&c.diagnostics, &loaded.map, DiagFormat::Human);
+    a.report.print(&c.diagnostics, &loaded.map);
     if c.diagnostics.iter().any(|d| d.is_error()) {
         return 1;
     }

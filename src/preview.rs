@@ -8,7 +8,7 @@
 //! 2 when nothing was written (unreadable file, unknown task, unwritable output).
 
 use robotc::driver;
-use robotc_diagnostics::{registry as codes, render_human, Diagnostic};
+use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_sema::ir::TaskIr;
 use robotc_view::scene::{RobotSetup, ViewDoc};
 use std::io::Write;
@@ -26,7 +26,7 @@ pub struct PreviewArgs<'a> {
     pub robot: Option<&'a str>,
     pub format: Format,
     pub out: Option<&'a Path>,
-    pub color: bool,
+    pub report: robotc::report::Reporter,
 }
 
 /// What a preview produced: the page or the SVG, and whether the program has errors.
@@ -68,12 +68,11 @@ pub fn build_doc(
             .collect();
     let mut diags = c.diagnostics.clone();
     if !symbolic_ok {
-        let span = tasks.first().map(|t| t.span).unwrap_or_else(|| {
+        let span = tasks.first().map(|t| t.span).or_else(|| {
             c.diagnostics
                 .iter()
                 .find(|d| d.is_error())
-                .map(|d| d.primary_span())
-                .unwrap_or_default()
+                .and_then(|d| d.primary_span())
         });
         diags.push(
             Diagnostic::warning(
@@ -124,9 +123,7 @@ pub fn build(a: &PreviewArgs) -> Result<Built, String> {
         Format::Html => robotc_view::html::preview_html(&doc),
         Format::Svg => robotc_view::svg::svg(&doc, (!doc.plans.is_empty()).then_some(doc.selected)),
     };
-    if !diags.is_empty() {
-        let _ = anstream::stderr().write_all(render_human(&diags, &loaded.map, a.color).as_bytes());
-    }
+    a.report.print(&diags, &loaded.map);
     Ok(Built {
         text,
         has_errors: diags.iter().any(|d| d.is_error()),

@@ -7,7 +7,7 @@
 //! time, so a `stop` typed (or piped) during it halts the robot where it is.
 
 use robotc::driver;
-use robotc_diagnostics::render_human;
+use robotc::report::Reporter;
 use robotc_fusion::session::{Input, Session};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::Path;
@@ -26,24 +26,24 @@ pub fn repl_main(
     events: Option<&Path>,
     world_out: Option<&Path>,
     speech: crate::audio::Options,
+    report: Reporter,
 ) -> i32 {
     let loaded = match driver::load_or_exit(&[file.to_path_buf()]) {
         Ok(l) => l,
         Err(code) => return code,
     };
-    let color = driver::use_color();
     let c = driver::check_symbolic(&loaded, None);
-    if !c.diagnostics.is_empty() {
-        let _ = anstream::stderr()
-            .write_all(render_human(&c.diagnostics, &loaded.map, color).as_bytes());
-    }
+    report.print(&c.diagnostics, &loaded.map);
     if c.diagnostics.iter().any(|d| d.is_error()) {
         return 1;
     }
     let mut session = match Session::new(c.program, loaded.map, None) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            // The sources went into the session: the error is shown without its place
+            // (symbolic checking has already placed an unknown model name).
+            let no_sources = robotc_diagnostics::SourceMap::new();
+            report.print(&[e.diagnostic()], &no_sources);
             return 1;
         }
     };
@@ -161,7 +161,7 @@ pub fn repl_main(
                 let trimmed = l.trim();
                 match trimmed.strip_prefix("grammar ") {
                     Some(path) if !session.is_running() => {
-                        load_grammar(&mut session, path.trim(), color)
+                        load_grammar(&mut session, path.trim(), report)
                     }
                     _ => match trimmed.strip_prefix("audio ") {
                         Some(path) if !session.is_running() => {
@@ -201,15 +201,13 @@ fn print_lines(out: &mut dyn Write, lines: &[String]) {
 }
 
 /// `grammar FILE.3mg`: replaces the session's grammar; diagnostics are printed.
-fn load_grammar(session: &mut Session, path: &str, color: bool) -> Vec<String> {
+fn load_grammar(session: &mut Session, path: &str, report: Reporter) -> Vec<String> {
     let text = match std::fs::read(path) {
         Ok(b) => driver::decode(&b).0,
         Err(e) => return vec![format!("error: cannot read `{path}`: {e}")],
     };
     let diags = session.load_3mg(path, &text);
-    if !diags.is_empty() {
-        let _ = anstream::stderr().write_all(render_human(&diags, &session.map, color).as_bytes());
-    }
+    report.print(&diags, &session.map);
     let errors = diags.iter().filter(|d| d.is_error()).count();
     let warnings = diags.len() - errors;
     if errors > 0 {

@@ -10,7 +10,7 @@
 //! of at most 64 KiB. Bad requests get a 4xx reply with a diagnostic code, never a panic.
 
 use robotc::driver;
-use robotc_diagnostics::{registry as codes, render_human};
+use robotc_diagnostics::registry as codes;
 use robotc_fusion::session::{Input, Session};
 use robotc_sema::ir::Step;
 use robotc_sema::world::World;
@@ -31,7 +31,7 @@ pub struct ServeArgs<'a> {
     pub file: &'a Path,
     pub host: &'a str,
     pub port: u16,
-    pub color: bool,
+    pub report: robotc::report::Reporter,
 }
 
 /// A parsed HTTP request.
@@ -725,10 +725,7 @@ pub fn serve_main(a: &ServeArgs) -> i32 {
         Err(code) => return code,
     };
     let c = driver::check_symbolic(&loaded, None);
-    if !c.diagnostics.is_empty() {
-        let _ = anstream::stderr()
-            .write_all(render_human(&c.diagnostics, &loaded.map, a.color).as_bytes());
-    }
+    a.report.print(&c.diagnostics, &loaded.map);
     drop(c);
     let mut app = match App::new(loaded, &a.file.display().to_string()) {
         Ok(app) => app,

@@ -241,7 +241,7 @@ fn when_no_earlier_choice_helps_the_first_failure_is_reported() {
     // The failure of the first try (with lowering's choice), not of a later one.
     assert_eq!(d.code.0, "E0705");
     assert!(d.message.starts_with("the tool hits tall"), "{}", d.message);
-    assert_eq!(loaded.map.line_col(d.primary_span()).line, 37);
+    assert_eq!(loaded.map.line_col(d.primary_span().unwrap()).line, 37);
     assert!(
         d.notes
             .iter()

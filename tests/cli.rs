@@ -420,3 +420,78 @@ fn check_fails_exactly_when_build_fails() {
         String::from_utf8_lossy(&sim.stderr)
     );
 }
+
+/// One renderer and one `--format` for every command (docs/diagnostics.md, *Output*): the
+/// global flag before the command, the command's own after it, JSON lines on stderr for
+/// the commands whose stdout is their product, and diagnostics without a place in a file
+/// (`null` file, span, line and column; the short human form).
+#[test]
+fn every_command_reports_diagnostics_in_the_chosen_format() {
+    check!(
+        "global_json_build",
+        ["--format", "json", "build", "tests/cli/bad.robo"]
+    );
+    check!(
+        "run_json",
+        ["run", "--format", "json", "tests/cli/bad.robo"]
+    );
+    check!(
+        "global_json_ir",
+        ["--format", "json", "ir", "tests/cli/bad.robo"]
+    );
+    check!(
+        "global_json_check",
+        ["--format", "json", "check", "tests/cli/bad.robo"]
+    );
+    check!(
+        "global_json_kin_unknown_robot",
+        [
+            "--format",
+            "json",
+            "kin",
+            "fk",
+            "--robot",
+            "ur5",
+            "--joints",
+            "0,0,0,0,0,0"
+        ]
+    );
+    check!(
+        "human_kin_unknown_robot",
+        ["kin", "fk", "--robot", "ur5", "--joints", "0,0,0,0,0,0"]
+    );
+    check!("explain_json", ["explain", "--format", "json", "E0201"]);
+    // Each line of a JSON stderr is one array; an unlocated diagnostic has null places.
+    let out = robotc(&[
+        "--format",
+        "json",
+        "kin",
+        "ik",
+        "--robot",
+        "ur5e",
+        "--pose",
+        "1,2,3,1,0,0,1",
+    ]);
+    let text = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1, "{text}");
+    let v: serde_json::Value = serde_json::from_str(lines[0]).expect("one JSON array");
+    let d = &v.as_array().expect("an array")[0];
+    assert_eq!(d["code"], "E0804");
+    for key in ["file", "span", "line", "column"] {
+        assert!(
+            d[key].is_null(),
+            "{key} of an unlocated diagnostic: {}",
+            d[key]
+        );
+    }
+    assert_eq!(d["labels"], serde_json::json!([]));
+    // A command that reports nothing prints nothing on stderr, in either format.
+    let out = robotc(&["--format", "json", "ir", "examples/palette/main.robo"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -17,7 +17,9 @@ fn codes(c: &robotc_sema::Compilation) -> Vec<&'static str> {
 }
 
 fn line_of(text: &str, c: &robotc_sema::Compilation) -> usize {
-    let span = c.diagnostics[0].primary_span();
+    let span = c.diagnostics[0]
+        .primary_span()
+        .expect("a located diagnostic");
     text[..span.start as usize].lines().count()
 }
 

@@ -9,10 +9,12 @@ mod examples;
 pub mod registry;
 mod render;
 mod source;
+pub mod suggest;
 
 pub use registry::{lookup, Code, CodeInfo, CODES};
 pub use render::{render_human, to_json, to_json_value};
 pub use source::{FileId, LineCol, SourceFile, SourceMap, Span};
+pub use suggest::did_you_mean;
 
 use serde::Serialize;
 
@@ -32,7 +34,10 @@ pub struct Label {
     pub primary: bool,
 }
 
-/// One finding of the compiler.
+/// One finding of the compiler. Most point into a source file (their primary label);
+/// some concern no place in any file (a dictionary that cannot be read, a robot model name
+/// on the command line) and have no primary label: [`Diagnostic::primary_span`] is `None`
+/// and the renderers print them without a snippet.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
     pub severity: Severity,
@@ -44,30 +49,35 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub fn error(code: Code, message: impl Into<String>, span: Span) -> Self {
-        Self::new(Severity::Error, code, message, span)
+    /// An error at `span`, or (with `None`) an error about no place in the sources.
+    pub fn error(code: Code, message: impl Into<String>, span: impl Into<Option<Span>>) -> Self {
+        Self::new(Severity::Error, code, message, span.into())
     }
 
-    pub fn warning(code: Code, message: impl Into<String>, span: Span) -> Self {
-        Self::new(Severity::Warning, code, message, span)
+    /// A warning at `span`, or (with `None`) a warning about no place in the sources.
+    pub fn warning(code: Code, message: impl Into<String>, span: impl Into<Option<Span>>) -> Self {
+        Self::new(Severity::Warning, code, message, span.into())
     }
 
-    fn new(severity: Severity, code: Code, message: impl Into<String>, span: Span) -> Self {
+    fn new(severity: Severity, code: Code, message: impl Into<String>, span: Option<Span>) -> Self {
         Diagnostic {
             severity,
             code,
             message: message.into(),
-            labels: vec![Label {
-                span,
-                message: String::new(),
-                primary: true,
-            }],
+            labels: span
+                .map(|span| Label {
+                    span,
+                    message: String::new(),
+                    primary: true,
+                })
+                .into_iter()
+                .collect(),
             notes: Vec::new(),
             help: None,
         }
     }
 
-    /// Sets the message shown under the primary span.
+    /// Sets the message shown under the primary span (nothing without one).
     pub fn with_primary_message(mut self, message: impl Into<String>) -> Self {
         if let Some(l) = self.labels.iter_mut().find(|l| l.primary) {
             l.message = message.into();
@@ -101,48 +111,12 @@ impl Diagnostic {
         self
     }
 
-    pub fn primary_span(&self) -> Span {
-        self.labels
-            .iter()
-            .find(|l| l.primary)
-            .map(|l| l.span)
-            .unwrap_or_default()
+    /// Where the diagnostic is, if it is anywhere in the sources.
+    pub fn primary_span(&self) -> Option<Span> {
+        self.labels.iter().find(|l| l.primary).map(|l| l.span)
     }
 
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
-    }
-}
-
-/// The closest of `candidates` to `name`, if it is close enough to be a plausible typo.
-pub fn did_you_mean<'a>(
-    name: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
-    let mut best: Option<(&str, f64)> = None;
-    for c in candidates {
-        if c == name {
-            continue;
-        }
-        let score = strsim::jaro_winkler(&name.to_lowercase(), &c.to_lowercase());
-        let lev = strsim::levenshtein(name, c);
-        let plausible = score >= 0.82 || (lev <= 2 && name.len() > 2) || (lev <= 1);
-        if plausible && best.is_none_or(|(_, s)| score > s) {
-            best = Some((c, score));
-        }
-    }
-    best.map(|(c, _)| c)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn suggestions_find_typos_and_ignore_strangers() {
-        let names = ["block1", "block2", "palette", "table"];
-        assert_eq!(did_you_mean("blok1", names), Some("block1"));
-        assert_eq!(did_you_mean("palete", names), Some("palette"));
-        assert_eq!(did_you_mean("gripper", names), None);
     }
 }

@@ -1,10 +1,13 @@
-//! Rendering: ariadne for people, JSON for scripts.
+//! Rendering: ariadne for people, JSON for scripts. Every command prints its diagnostics
+//! through these two functions (docs/diagnostics.md, *Output*).
 
 use crate::{Diagnostic, Severity, SourceMap};
 use ariadne::{Color, Config, IndexType, Label, Report, ReportKind};
 use serde_json::{json, Value};
 
-/// Renders diagnostics for a terminal (or, with `color == false`, as plain text).
+/// Renders diagnostics for a terminal (or, with `color == false`, as plain text): with a
+/// source snippet when the diagnostic has a place in a file of `map`, else as
+/// `error[CODE]: message` followed by its `= note:` and `= help:` lines.
 pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> String {
     let mut out = Vec::new();
     let sources: Vec<(String, String)> = map
@@ -13,7 +16,10 @@ pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> Strin
         .collect();
     let mut cache = ariadne::sources(sources);
     for d in diags {
-        let primary = d.primary_span();
+        let Some(primary) = d.primary_span().filter(|s| map.try_get(s.file).is_some()) else {
+            out.extend(unlocated(d).into_bytes());
+            continue;
+        };
         let file_name = |span: crate::Span| {
             map.try_get(span.file)
                 .map(|f| f.name.clone())
@@ -90,8 +96,29 @@ fn clamp(map: &SourceMap, span: crate::Span) -> std::ops::Range<usize> {
     start..end
 }
 
+/// A diagnostic without a place in the sources, in a few lines.
+fn unlocated(d: &Diagnostic) -> String {
+    let mut s = format!("{}[{}]: {}\n", severity_word(d), d.code, d.message);
+    for n in &d.notes {
+        s.push_str(&format!("  = note: {n}\n"));
+    }
+    if let Some(h) = &d.help {
+        s.push_str(&format!("  = help: {h}\n"));
+    }
+    s
+}
+
+fn severity_word(d: &Diagnostic) -> &'static str {
+    match d.severity {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
+    }
+}
+
 fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
-    let span = d.primary_span();
+    let Some(span) = d.primary_span() else {
+        return unlocated(d);
+    };
     let lc = map.line_col(span);
     let name = map
         .try_get(span.file)
@@ -99,10 +126,7 @@ fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
         .unwrap_or("?");
     format!(
         "{}[{}]: {} at {}:{}:{}\n",
-        match d.severity {
-            Severity::Error => "error",
-            Severity::Warning => "warning",
-        },
+        severity_word(d),
         d.code,
         d.message,
         name,
@@ -111,11 +135,14 @@ fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
     )
 }
 
-/// One diagnostic as the JSON object documented in docs/diagnostics.md.
+/// One diagnostic as the JSON object documented in docs/diagnostics.md (*Output*): a
+/// diagnostic with no place in the sources has `null` file, span, line and column.
 pub fn to_json_value(d: &Diagnostic, map: &SourceMap) -> Value {
-    let span = d.primary_span();
-    let lc = map.line_col(span);
-    let file = map.try_get(span.file).map(|f| f.name.clone());
+    let span = d.primary_span().filter(|s| map.try_get(s.file).is_some());
+    let file = span
+        .and_then(|s| map.try_get(s.file))
+        .map(|f| f.name.clone());
+    let lc = span.map(|s| map.line_col(s));
     let labels: Vec<Value> = d
         .labels
         .iter()
@@ -136,16 +163,16 @@ pub fn to_json_value(d: &Diagnostic, map: &SourceMap) -> Value {
         "code": d.code.0,
         "message": d.message,
         "file": file,
-        "span": { "start": span.start, "end": span.end },
-        "line": lc.line,
-        "column": lc.column,
+        "span": span.map(|s| json!({ "start": s.start, "end": s.end })),
+        "line": lc.map(|lc| lc.line),
+        "column": lc.map(|lc| lc.column),
         "labels": labels,
         "notes": d.notes,
         "help": d.help,
     })
 }
 
-/// All diagnostics as a JSON array (the `--format json` output of `robotc check`).
+/// All diagnostics as a JSON array (the `--format json` output of every command).
 pub fn to_json(diags: &[Diagnostic], map: &SourceMap) -> String {
     let list: Vec<Value> = diags.iter().map(|d| to_json_value(d, map)).collect();
     serde_json::to_string_pretty(&Value::Array(list)).unwrap_or_else(|_| "[]".into())

@@ -330,26 +330,9 @@ pub fn suggest_robot_name(name: &str) -> Option<&'static str> {
     suggest(name, &shipped_robot_names())
 }
 
-/// The candidate closest to `name` by Jaro–Winkler similarity, if it is close enough to be a
-/// plausible typo (or `name` is a prefix of it).
+/// The candidate closest to `name` (the rule of `robotc_diagnostics::suggest`).
 pub(crate) fn suggest(name: &str, candidates: &[&'static str]) -> Option<&'static str> {
-    let lower = name.to_ascii_lowercase();
-    candidates
-        .iter()
-        .map(|c| {
-            let prefix = c.starts_with(&lower) || c.contains(&lower) && lower.len() >= 3;
-            (
-                if prefix {
-                    1.0
-                } else {
-                    strsim::jaro_winkler(&lower, c)
-                },
-                *c,
-            )
-        })
-        .filter(|(score, _)| *score >= 0.75)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c)
+    robotc_diagnostics::did_you_mean(name, candidates.iter().copied())
 }
 
 impl RobotModel {

@@ -31,7 +31,8 @@ impl Analysis {
 
     fn place_one(&self, d: &Diagnostic) -> DocDiagnostic {
         let doc = self.doc();
-        let primary = d.primary_span();
+        // A diagnostic about no place in the sources is shown at the document's start.
+        let primary = d.primary_span().unwrap_or(Span::new(doc, 0, 0));
         let mut message = d.message.clone();
         let span = if primary.file == doc {
             primary

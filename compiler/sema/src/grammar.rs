@@ -276,7 +276,7 @@ fn terms(
                                 name.span,
                             )
                             .with_primary_message("no rule of this name")
-                            .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                            .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                         );
                     }
                     Some((n, _)) if *n != args.len() => diags.push(Diagnostic::error(
@@ -372,7 +372,7 @@ fn actions(
                                     format!("the action calls `{n}`, which is not a skill"),
                                     name.span,
                                 )
-                                .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                                .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                             );
                         }
                         Some(s) if p.skills[s].params.len() != args.len() => {

@@ -446,7 +446,7 @@ impl<'a> Lowerer<'a> {
                             format!("unknown kind `{}`", k.name),
                             k.span,
                         )
-                        .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                        .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                     );
                     None
                 }

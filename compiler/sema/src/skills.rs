@@ -79,7 +79,7 @@ impl CondReader<'_> {
                         n.span,
                     )
                     .with_primary_message("not a parameter, object or region")
-                    .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                    .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                 );
                 None
             }
@@ -470,7 +470,7 @@ impl SkillChecker<'_> {
                     c.name.span,
                 )
                 .with_primary_message("not a skill or motion primitive")
-                .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                .with_help_opt(robotc_diagnostics::suggest::help(hint)),
             );
             return None;
         };

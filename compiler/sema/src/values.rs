@@ -225,21 +225,10 @@ impl Values<'_> {
     }
 }
 
-/// The unit a misspelling most likely meant: fewest edits, then the most similar length
-/// (`mn` is `mm`, not `m`).
+/// The unit a misspelling most likely meant (the rule of `robotc_diagnostics::suggest`:
+/// `mn` is `mm`, not `m`).
 pub fn closest_unit(word: &str) -> Option<&'static str> {
-    UNITS
-        .iter()
-        .map(|u| {
-            (
-                strsim::levenshtein(word, u.name),
-                u.name.len().abs_diff(word.len()),
-                u.name,
-            )
-        })
-        .filter(|(d, _, _)| *d <= 2 && *d < word.len().max(2))
-        .min()
-        .map(|(_, _, n)| n)
+    robotc_diagnostics::did_you_mean(word, UNITS.iter().map(|u| u.name))
 }
 
 /// A single-name path argument (`top`, `at`, `block1`).

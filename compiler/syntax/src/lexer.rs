@@ -328,11 +328,10 @@ impl<'t> Tokens<'t> {
                     };
                     // Merge a run of bad characters into one diagnostic.
                     if let Some(last) = self.raw_diags.last_mut() {
-                        let prev = last.primary_span();
-                        if last.code == codes::UNKNOWN_CHARACTER
-                            && prev.file == file
-                            && prev.end as usize == r.start
-                        {
+                        let adjacent = last
+                            .primary_span()
+                            .is_some_and(|prev| prev.file == file && prev.end as usize == r.start);
+                        if last.code == codes::UNKNOWN_CHARACTER && adjacent {
                             last.labels[0].span.end = r.end as u32;
                             continue;
                         }

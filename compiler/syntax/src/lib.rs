@@ -54,7 +54,7 @@ pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
     // Keep the first syntax error of each line.
     let mut last_line_start = usize::MAX;
     for d in syntax {
-        let start = d.primary_span().start as usize;
+        let start = d.primary_span().map_or(0, |s| s.start as usize);
         let line_start = text[..start.min(text.len())]
             .rfind('\n')
             .map_or(0, |i| i + 1);
@@ -277,13 +277,10 @@ fn hint(tok: &Tok, expected: &[String], text: &str, at: usize) -> Option<String>
         Tok::Ident(w) if expected.iter().any(|e| e == "\";\"") => {
             let before = text[..at].trim_end();
             if before.ends_with(|c: char| c.is_ascii_digit()) || before.ends_with(']') {
-                let closest = robotc_units::UNITS
-                    .iter()
-                    .map(|u| (strsim::levenshtein(w, u.name), u.name))
-                    .min()
-                    .filter(|(d, _)| *d <= 2);
+                let closest =
+                    robotc_diagnostics::did_you_mean(w, robotc_units::UNITS.iter().map(|u| u.name));
                 return Some(match closest {
-                    Some((_, u)) => format!("`{w}` is not a unit; did you mean `{u}`?"),
+                    Some(u) => format!("`{w}` is not a unit; did you mean `{u}`?"),
                     None => "put one statement on each line".to_string(),
                 });
             }

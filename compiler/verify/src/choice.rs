@@ -51,7 +51,7 @@ impl Lowering<'_> {
         match lw.diags.iter().find(|d| d.is_error()) {
             Some(d) => Err(format!(
                 "then line {} fails: {}",
-                self.map.line_col(d.primary_span()).line,
+                d.primary_span().map_or(0, |s| self.map.line_col(s).line),
                 d.message
             )),
             None => Ok(ir),
@@ -224,7 +224,7 @@ impl TaskVerifier<'_> {
         backtracks: &mut usize,
         d: &Diagnostic,
     ) -> Option<usize> {
-        let line = l.map.line_col(d.primary_span()).line;
+        let line = d.primary_span().map_or(0, |s| l.map.line_col(s).line);
         while let Some(mut cp) = points.pop() {
             if *backtracks >= MAX_BACKTRACKS {
                 return None;

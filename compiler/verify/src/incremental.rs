@@ -9,7 +9,7 @@
 
 use crate::choice::{Lowering, Priorities};
 use crate::scene::Scene;
-use crate::TaskVerifier;
+use crate::{RobotError, TaskVerifier};
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::Pose;
 use robotc_geometry::{RobotModel, ToolModel};
@@ -60,9 +60,9 @@ impl VerifyState {
 impl Incremental {
     /// The verifier for the cell's first robot (or `robot_override`); `Err` says why there
     /// is none.
-    pub fn new(p: &Program, robot_override: Option<&str>) -> Result<Incremental, String> {
+    pub fn new(p: &Program, robot_override: Option<&str>) -> Result<Incremental, RobotError> {
         let Some(robot) = p.robots.first() else {
-            return Err("the cell has no robot".into());
+            return Err(RobotError::NoRobot);
         };
         let (model, tool) = crate::robot_models(robot, robot_override)?;
         Ok(Incremental {

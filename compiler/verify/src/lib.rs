@@ -91,7 +91,7 @@ pub fn verify_with_scenes(
     let (model, tool) = match robot_models(robot, robot_override) {
         Ok(m) => m,
         Err(e) => {
-            diags.push(Diagnostic::error(codes::NO_ROBOT, e, robot.model_span));
+            diags.push(e.diagnostic());
             return (diags, scenes);
         }
     };
@@ -192,15 +192,66 @@ fn name_list(names: &[String]) -> String {
 pub fn robot_models(
     robot: &robotc_sema::model::Robot,
     robot_override: Option<&str>,
-) -> Result<(RobotModel, Option<ToolModel>), String> {
+) -> Result<(RobotModel, Option<ToolModel>), RobotError> {
     let name = robot_override.unwrap_or(&robot.model);
-    let model = RobotModel::shipped(name)
-        .map_err(|e| format!("robot model `{name}` cannot be loaded: {e}"))?;
+    let model = RobotModel::shipped(name).map_err(|e| RobotError::Model {
+        name: name.to_string(),
+        reason: e.to_string(),
+        span: robot.model_span,
+    })?;
     let tool = robot
         .tool
         .as_ref()
         .and_then(|t| ToolModel::shipped(&t.model).ok());
     Ok((model, tool))
+}
+
+/// Why a program has no robot to verify, simulate or show with: a diagnostic (E0708) for
+/// whoever asked, with the robot's model name as its place when there is one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotError {
+    /// The cell declares no robot.
+    NoRobot,
+    /// The robot's model (or `--robot`'s) cannot be loaded.
+    Model {
+        name: String,
+        reason: String,
+        /// The model name in the robot's declaration.
+        span: robotc_diagnostics::Span,
+    },
+}
+
+impl RobotError {
+    /// The error as the diagnostic every command reports.
+    pub fn diagnostic(&self) -> Diagnostic {
+        match self {
+            RobotError::NoRobot => Diagnostic::error(codes::NO_ROBOT, self.to_string(), None)
+                .with_help("declare a robot in the cell: `robot arm: ur5e at [0, 0, 0] mm`"),
+            RobotError::Model { span, .. } => {
+                Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for RobotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RobotError::NoRobot => f.write_str("the cell has no robot"),
+            RobotError::Model { name, reason, .. } => {
+                write!(f, "robot model `{name}` cannot be loaded: {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RobotError {}
+
+/// The simulator's machine still reports its setup errors as text (runtime/src/sim.rs).
+impl From<RobotError> for String {
+    fn from(e: RobotError) -> String {
+        e.to_string()
+    }
 }
 
 struct TaskVerifier<'a> {

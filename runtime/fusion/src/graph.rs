@@ -577,7 +577,7 @@ impl<'a> Compiler<'a> {
                                         name.span,
                                     )
                                     .with_primary_message("no rule of this name")
-                                    .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                                    .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                                 );
                             }
                         }
@@ -838,7 +838,7 @@ impl<'a> Compiler<'a> {
                         format!("the action calls `{n}`, which is not a skill"),
                         name.span,
                     )
-                    .with_help_opt(hint.map(|h| format!("did you mean `{h}`?"))),
+                    .with_help_opt(robotc_diagnostics::suggest::help(hint)),
                 );
                 continue;
             };

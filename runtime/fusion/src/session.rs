@@ -119,7 +119,7 @@ impl Session {
         program: Program,
         mut map: SourceMap,
         robot: Option<&str>,
-    ) -> Result<Session, String> {
+    ) -> Result<Session, robotc_verify::RobotError> {
         let verifier = Incremental::new(&program, robot)?;
         let robot_model = robot
             .map(String::from)
@@ -1134,7 +1134,7 @@ fn reading_says_stop(r: &Reading) -> bool {
 }
 
 /// `"blue block" 0.6 | "brown block" 0.4`, or unquoted `move it`.
-pub fn parse_say(rest: &str) -> Result<Vec<Reading>, String> {
+pub(crate) fn parse_say(rest: &str) -> Result<Vec<Reading>, String> {
     let rest = rest.trim();
     if rest.is_empty() {
         return Err("say what? e.g. `say \"move it\"`".into());
@@ -1185,8 +1185,10 @@ pub fn render_short(d: &Diagnostic, map: &SourceMap) -> Vec<String> {
         d.code,
         d.message
     )];
-    let span = d.primary_span();
-    if let Some(f) = map.try_get(span.file) {
+    let placed = d
+        .primary_span()
+        .and_then(|span| Some((span, map.try_get(span.file)?)));
+    if let Some((span, f)) = placed {
         if !f.name.starts_with(COMMAND_FILE) {
             out.push(format!("    at {}", map.location(span)));
         }

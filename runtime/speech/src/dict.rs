@@ -25,15 +25,35 @@ pub fn dict_path(flag: Option<&Path>) -> PathBuf {
     }
 }
 
+/// Why a dictionary cannot be used (reported as E1002 by whoever loads it).
+#[derive(Debug)]
+pub enum DictError {
+    /// The file cannot be read.
+    Unreadable(std::io::Error),
+    /// The file has no `word PHONES` line.
+    Empty,
+}
+
+impl std::fmt::Display for DictError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DictError::Unreadable(e) => write!(f, "{e}"),
+            DictError::Empty => f.write_str("it has no `word PHONES` entries"),
+        }
+    }
+}
+
+impl std::error::Error for DictError {}
+
 impl Dictionary {
     /// Reads a dictionary file. Lines that are not `word phones…` are ignored; an
     /// unreadable file or one without a single entry is an error (with the reason).
-    pub fn load(path: &Path) -> Result<Dictionary, String> {
-        let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    pub fn load(path: &Path) -> Result<Dictionary, DictError> {
+        let bytes = std::fs::read(path).map_err(DictError::Unreadable)?;
         let text = String::from_utf8_lossy(&bytes);
         let d = Dictionary::parse(&text, path);
         if d.words.is_empty() {
-            return Err("it has no `word PHONES` entries".into());
+            return Err(DictError::Empty);
         }
         Ok(d)
     }

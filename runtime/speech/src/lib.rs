@@ -101,8 +101,7 @@ pub fn render(sg: &SpeechGrammar, format: Format) -> (String, Vec<Diagnostic>) {
                 diags.push(
                     Diagnostic::warning(
                         robotc_diagnostics::registry::SPEECH_WILDCARD,
-                        "JSGF has no wildcard: `*` is written as any word of the grammar, repeated",
-                        Span::default(),
+                        "JSGF has no wildcard: `*` is written as any word of the grammar, repeated", None
                     )
                     .with_help("SRGS keeps the wildcard (`<ruleref special=\"GARBAGE\"/>`): export with --format srgs where the recogniser takes it"),
                 );

@@ -116,8 +116,7 @@ pub fn project(pj: &Projection) -> (Option<SpeechGrammar>, Vec<Diagnostic>) {
         cx.diags.push(
             Diagnostic::error(
                 codes::SPEECH_EMPTY,
-                "the grammar has no rules: there is nothing to say",
-                Span::default(),
+                "the grammar has no rules: there is nothing to say", None
             )
             .with_help("add a `grammar` block, or leave the program without one to use the standard English grammar"),
         );
@@ -295,8 +294,7 @@ impl Ctx<'_> {
                     codes::SPEECH_LEXICON_WORD,
                     format!(
                         "the lexicon word `{w}` (rule `{rname}`) is not in the recogniser's dictionary: its commands are not exported"
-                    ),
-                    Span::default(),
+                    ), None
                 )
                 .with_note(format!("dictionary: {}", self.pj.dict.path.display()))
                 .with_help("say the verb in the recogniser's language, or add the word to the dictionary (--dict)")
@@ -504,8 +502,7 @@ impl Ctx<'_> {
                     codes::SPEECH_SCENE_WORD,
                     format!(
                         "`{token}` (describing `{entity}`) is not in the recogniser's dictionary: descriptions with it are not exported"
-                    ),
-                    Span::default(),
+                    ), None
                 )
                 .with_note(format!("dictionary: {}", self.pj.dict.path.display()))
                 .with_help("click or point at it instead, or give it a label of dictionary words"),
@@ -759,7 +756,7 @@ pub fn check(sg: &SpeechGrammar) -> Vec<Diagnostic> {
             diags.push(Diagnostic::error(
                 codes::SPEECH_BAD_REFERENCE,
                 format!("the exported grammar defines rule `{}` twice", r.name),
-                Span::default(),
+                None,
             ));
         }
     }
@@ -788,8 +785,7 @@ pub fn check(sg: &SpeechGrammar) -> Vec<Diagnostic> {
                 diags.push(
                     Diagnostic::error(
                         codes::SPEECH_BAD_REFERENCE,
-                        format!("rule `{}` refers to `<{n}>`, which the exported grammar does not define", r.name),
-                        Span::default(),
+                        format!("rule `{}` refers to `<{n}>`, which the exported grammar does not define", r.name), None
                     )
                     .with_help("this is a defect of the exporter: please report it with the program"),
                 );
@@ -878,8 +874,7 @@ pub fn check(sg: &SpeechGrammar) -> Vec<Diagnostic> {
                         format!(
                             "rule `{}` can begin with itself in its speech projection (an input before the recursion is optional when spoken)",
                             sg.rules[start].name
-                        ),
-                        Span::default(),
+                        ), None
                     )
                     .with_help("put a spoken word before the recursive reference"),
                 );

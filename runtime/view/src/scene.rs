@@ -299,12 +299,12 @@ pub struct DiagView {
 
 impl DiagView {
     pub fn of(d: &Diagnostic, map: &SourceMap) -> DiagView {
-        let span = d.primary_span();
+        let span = d.primary_span().filter(|s| map.try_get(s.file).is_some());
         DiagView {
             severity: if d.is_error() { "error" } else { "warning" },
             code: d.code.0.to_string(),
             message: d.message.clone(),
-            at: if map.try_get(span.file).is_some() {
+            at: if let Some(span) = span {
                 map.location(span)
             } else {
                 String::new()
@@ -344,8 +344,11 @@ pub struct RobotSetup {
 impl RobotSetup {
     /// The cell's first robot, loaded as `robotc_verify` loads it (`robot_override`:
     /// `--robot`). `Err` says why there is none.
-    pub fn of(p: &Program, robot_override: Option<&str>) -> Result<RobotSetup, String> {
-        let robot = p.robots.first().ok_or("the cell has no robot")?;
+    pub fn of(
+        p: &Program,
+        robot_override: Option<&str>,
+    ) -> Result<RobotSetup, robotc_verify::RobotError> {
+        let robot = p.robots.first().ok_or(robotc_verify::RobotError::NoRobot)?;
         let (model, tool) = robotc_verify::robot_models(robot, robot_override)?;
         let tcp = match &robot.tool {
             Some(t) => pose::from_xyz_rpy(t.tcp.xyz, t.tcp.rpy),
@@ -1027,7 +1030,7 @@ pub fn plan_view(
         for (i, step) in task.steps.iter().enumerate() {
             let diag = diags
                 .iter()
-                .find(|d| d.is_error() && d.primary_span() == step.span);
+                .find(|d| d.is_error() && d.primary_span() == Some(step.span));
             let diag = diag.or_else(|| diags.iter().find(|d| d.is_error()));
             if !rp.step(i, step, diag) {
                 break;

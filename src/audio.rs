@@ -8,7 +8,8 @@
 //! file with E1006/E1007. Nothing here panics on bad input.
 
 use robotc::report::Reporter;
-use robotc_diagnostics::{registry as codes, render_human, Diagnostic, SourceMap};
+use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap};
+use robotc_fusion::reply::Reply;
 use robotc_fusion::session::Session;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -86,11 +87,8 @@ pub struct Speech {
     pub failed: bool,
 }
 
-fn err_lines(d: &Diagnostic) -> Vec<String> {
-    render_human(std::slice::from_ref(d), &SourceMap::new(), false)
-        .lines()
-        .map(String::from)
-        .collect()
+fn err_replies(d: &Diagnostic) -> Vec<Reply> {
+    vec![Reply::diagnostic(d, &SourceMap::new())]
 }
 
 impl Speech {
@@ -104,13 +102,13 @@ impl Speech {
     }
 
     /// The `audio` event: `Some(reply lines)` when `v` is one, else `None` (not ours).
-    pub fn event(&mut self, session: &mut Session, t: f64, v: &Value) -> Option<Vec<String>> {
+    pub fn event(&mut self, session: &mut Session, t: f64, v: &Value) -> Option<Vec<Reply>> {
         if v.get("modality").and_then(Value::as_str) != Some("audio") {
             return None;
         }
         let Some(path) = v.get("path").and_then(Value::as_str) else {
             self.failed = true;
-            return Some(err_lines(
+            return Some(err_replies(
                 &Diagnostic::error(
                     codes::AUDIO_EVENT,
                     "an audio event needs a \"path\" (a WAV file)",
@@ -124,12 +122,12 @@ impl Speech {
 
     /// Decodes `path` as said from session time `t0` and feeds the session. Returns the
     /// reply lines and the session time at the end of the audio.
-    pub fn audio(&mut self, session: &mut Session, t0: f64, path: &Path) -> (Vec<String>, f64) {
+    pub fn audio(&mut self, session: &mut Session, t0: f64, path: &Path) -> (Vec<Reply>, f64) {
         match self.decode_and_feed(session, t0, path) {
             Ok(r) => r,
             Err(d) => {
                 self.failed = true;
-                (err_lines(&d), t0)
+                (err_replies(&d), t0)
             }
         }
     }
@@ -185,7 +183,7 @@ impl Speech {
         _session: &mut Session,
         _t0: f64,
         _path: &Path,
-    ) -> Result<(Vec<String>, f64), Diagnostic> {
+    ) -> Result<(Vec<Reply>, f64), Diagnostic> {
         let _ = (&self.loaded, self.utterances, Self::grammar);
         Err(not_built())
     }
@@ -196,7 +194,7 @@ impl Speech {
         session: &mut Session,
         t0: f64,
         path: &Path,
-    ) -> Result<(Vec<String>, f64), Diagnostic> {
+    ) -> Result<(Vec<Reply>, f64), Diagnostic> {
         use robotc_fusion::session::Input;
         let audio = read_wav(path)?;
         self.utterances += 1;
@@ -215,8 +213,8 @@ impl Speech {
         let end = t0 + decoded.audio_s;
         let mut out = Vec::new();
         let Some(text) = &decoded.text else {
-            out.push(format!(
-                "not understood: `{}` fits no command the grammar knows{}",
+            out.push(Reply::NotUnderstood { reason: format!(
+                "`{}` fits no command the grammar knows{}",
                 path.display(),
                 match &decoded.best {
                     Some(b) => format!(
@@ -225,24 +223,24 @@ impl Speech {
                     ),
                     None => String::new(),
                 }
-            ));
+            )});
             return Ok((out, end));
         };
         let span = match (decoded.words.first(), decoded.words.last()) {
             (Some(a), Some(b)) => format!(", {:.2}-{:.2} s", t0 + a.start, t0 + b.end),
             _ => String::new(),
         };
-        out.push(format!("  (heard \"{text}\"{span})"));
+        out.push(Reply::info(format!("  (heard \"{text}\"{span})")));
         for ev in robotc_speech::events::speech_events(&loaded.grammar, &decoded, t0, &id) {
             let t = ev.get("t").and_then(Value::as_f64).unwrap_or(end);
             let partial = ev.get("final").and_then(Value::as_bool) == Some(false);
-            let lines = session.input(t, Input::Event(ev));
+            let replies = session.input(t, Input::Event(ev));
             // A partial result may stop inside a phrase ("wooden" of "wooden block"):
             // what it does not fit is revised by the next result, so it is not reported.
             out.extend(
-                lines
+                replies
                     .into_iter()
-                    .filter(|l| !(partial && l.starts_with("not understood:"))),
+                    .filter(|r| !(partial && matches!(r, Reply::NotUnderstood { .. }))),
             );
         }
         Ok((out, end))

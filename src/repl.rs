@@ -7,7 +7,9 @@
 //! time, so a `stop` typed (or piped) during it halts the robot where it is.
 
 use robotc::driver;
+use robotc::report::Format;
 use robotc::report::Reporter;
+use robotc_fusion::reply::Reply;
 use robotc_fusion::session::{Input, Session};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::Path;
@@ -116,8 +118,8 @@ pub fn repl_main(
     // `--audio`: decoded first, from session time 0; the clock then starts at its end.
     let mut speech = crate::audio::Speech::new(speech);
     if let Some(path) = speech.opts.audio.clone() {
-        let (lines, end) = speech.audio(&mut session, 0.0, &path);
-        print_lines(&mut out, &lines);
+        let (replies, end) = speech.audio(&mut session, 0.0, &path);
+        print_replies(&mut out, &replies, report.format);
         start = Instant::now()
             .checked_sub(Duration::from_secs_f64(end.clamp(0.0, 1e6)))
             .unwrap_or(start);
@@ -137,8 +139,8 @@ pub fn repl_main(
                 match rx.recv_timeout(wait) {
                     Ok(m) => m,
                     Err(mpsc::RecvTimeoutError::Timeout) => {
-                        let lines = session.advance(start.elapsed().as_secs_f64());
-                        print_lines(&mut out, &lines);
+                        let replies = session.advance(start.elapsed().as_secs_f64());
+                        print_replies(&mut out, &replies, report.format);
                         if !session.is_running() {
                             prompt(&session, &mut out);
                         }
@@ -149,9 +151,9 @@ pub fn repl_main(
             }
             None => rx.recv().unwrap_or(Source::End),
         };
-        let lines = match msg {
+        let replies = match msg {
             Source::End => break,
-            Source::Bad(e) => vec![format!("error: {e}")],
+            Source::Bad(e) => vec![Reply::error(e)],
             Source::Event(t, v) => match speech.event(&mut session, t, &v) {
                 Some(lines) => lines,
                 None => session.input(t, Input::Event(v)),
@@ -172,14 +174,14 @@ pub fn repl_main(
                 }
             }
         };
-        print_lines(&mut out, &lines);
+        print_replies(&mut out, &replies, report.format);
         if session.quit {
             break;
         }
         prompt(&session, &mut out);
     }
-    let lines = session.finish();
-    print_lines(&mut out, &lines);
+    let replies = session.finish();
+    print_replies(&mut out, &replies, report.format);
     if interactive {
         println!();
     }
@@ -193,29 +195,34 @@ pub fn repl_main(
     i32::from(speech.failed)
 }
 
-fn print_lines(out: &mut dyn Write, lines: &[String]) {
-    for l in lines {
-        let _ = writeln!(out, "{l}");
+/// Prints the engine's replies: their text (`--format human`), or one JSON object per
+/// reply and line (`--format json`; docs/repl.md, *Replies*).
+fn print_replies(out: &mut dyn Write, replies: &[Reply], format: Format) {
+    for r in replies {
+        let _ = match format {
+            Format::Human => writeln!(out, "{}", r.text()),
+            Format::Json => writeln!(out, "{}", r.to_json()),
+        };
     }
     let _ = out.flush();
 }
 
 /// `grammar FILE.3mg`: replaces the session's grammar; diagnostics are printed.
-fn load_grammar(session: &mut Session, path: &str, report: Reporter) -> Vec<String> {
+fn load_grammar(session: &mut Session, path: &str, report: Reporter) -> Vec<Reply> {
     let text = match std::fs::read(path) {
         Ok(b) => driver::decode(&b).0,
-        Err(e) => return vec![format!("error: cannot read `{path}`: {e}")],
+        Err(e) => return vec![Reply::error(format!("cannot read `{path}`: {e}"))],
     };
     let diags = session.load_3mg(path, &text);
     report.print(&diags, &session.map);
     let errors = diags.iter().filter(|d| d.is_error()).count();
     let warnings = diags.len() - errors;
     if errors > 0 {
-        vec![format!(
+        vec![Reply::info(format!(
             "grammar {path} not loaded: {errors} error(s), {warnings} warning(s); the previous grammar stays"
-        )]
+        ))]
     } else {
-        vec![format!(
+        vec![Reply::info(format!(
             "grammar {path} loaded: {} rules, {warnings} warning(s)",
             session
                 .parser
@@ -224,7 +231,7 @@ fn load_grammar(session: &mut Session, path: &str, report: Reporter) -> Vec<Stri
                 .iter()
                 .filter(|r| !r.anonymous)
                 .count()
-        )]
+        ))]
     }
 }
 

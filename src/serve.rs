@@ -11,6 +11,7 @@
 
 use robotc::driver;
 use robotc_diagnostics::registry as codes;
+use robotc_fusion::reply::{self, Reply};
 use robotc_fusion::session::{Input, Session};
 use robotc_sema::ir::Step;
 use robotc_sema::world::World;
@@ -302,24 +303,6 @@ pub struct App {
     run: Option<Value>,
 }
 
-fn line_kind(l: &str) -> &'static str {
-    let t = l.trim_start();
-    if t.starts_with("queued") {
-        "queued"
-    } else if t.starts_with("rejected")
-        || t.starts_with("refused")
-        || t.starts_with("not understood")
-    {
-        "rejected"
-    } else if t.starts_with("error") {
-        "error"
-    } else if t.starts_with('?') {
-        "question"
-    } else {
-        "reply"
-    }
-}
-
 impl App {
     /// A session over a loaded program (`Err`: why there is none).
     pub fn new(loaded: driver::Loaded, title: &str) -> Result<App, String> {
@@ -359,23 +342,24 @@ impl App {
         for l in text.lines() {
             self.seq += 1;
             self.log
-                .push_back(json!({"seq": self.seq, "kind": if kind == "auto" { line_kind(l) } else { kind }, "text": l}));
+                .push_back(json!({"seq": self.seq, "kind": kind, "text": l}));
         }
         while self.log.len() > LOG_LINES {
             self.log.pop_front();
         }
     }
 
-    fn log_lines(&mut self, lines: &[String]) {
-        for l in lines {
-            self.push_log("auto", l);
+    /// Logs the engine's replies, each line under its reply's kind (`Reply::log_kind`).
+    fn log_replies(&mut self, replies: &[Reply]) {
+        for r in replies {
+            self.push_log(r.log_kind(), &r.text());
         }
     }
 
     /// Lets simulated time pass (the main loop's timer).
     pub fn advance(&mut self, t: f64) {
-        let lines = self.session.advance(t);
-        self.log_lines(&lines);
+        let replies = self.session.advance(t);
+        self.log_replies(&replies);
         self.after(t);
     }
 
@@ -487,9 +471,14 @@ impl App {
         })
     }
 
-    fn reply(&mut self, status: u16, lines: &[String], now: f64) -> Response {
+    /// A reply to a POST: the replies' text lines (`lines`, as the terminal shows them),
+    /// the replies themselves (`replies`, docs/repl.md *Replies*) and the new state.
+    fn reply(&mut self, status: u16, replies: &[Reply], now: f64) -> Response {
         let state = self.state(now);
-        Response::json(status, &json!({"lines": lines, "state": state}))
+        Response::json(
+            status,
+            &json!({"lines": reply::lines(replies), "replies": replies, "state": state}),
+        )
     }
 
     /// Whether an event asks to run the queue (typed `execute`/`run` with no target, an
@@ -613,60 +602,61 @@ impl App {
         }
         self.push_log("in", &format!("> {}", describe_event(&v)));
         let before = self.session.queue_len();
-        let lines = self.session.input(now, Input::Event(v.clone()));
-        self.log_lines(&lines);
+        let replies = self.session.input(now, Input::Event(v.clone()));
+        self.log_replies(&replies);
         // A spoken or intended `execute` is the user's approval of what it runs.
         if self.session.is_running() && before > 0 && self.session.queue_len() == 0 {
             self.approved = 0;
         }
         self.after(now);
-        let bad = lines.first().is_some_and(|l| l.starts_with("error:"));
-        if bad {
+        if let Some(Reply::Error { message }) = replies.first() {
             let state = self.state(now);
             return Response::json(
                 400,
-                &json!({"error": {"code": codes::SERVE_BAD_REQUEST.0, "message": lines[0].trim_start_matches("error:").trim()}, "lines": lines, "state": state}),
+                &json!({"error": {"code": codes::SERVE_BAD_REQUEST.0, "message": message}, "lines": reply::lines(&replies), "replies": replies, "state": state}),
             );
         }
-        self.reply(200, &lines, now)
+        self.reply(200, &replies, now)
     }
 
     fn approve(&mut self, now: f64) -> Response {
         let n = self.session.queue_len();
-        let lines = if self.approved >= n {
-            vec!["nothing to approve".to_string()]
+        let replies = if self.approved >= n {
+            vec![Reply::info("nothing to approve")]
         } else {
-            let texts: Vec<String> = self
+            let texts: Vec<Reply> = self
                 .session
                 .queue_texts()
                 .into_iter()
                 .enumerate()
                 .skip(self.approved)
-                .map(|(i, t)| format!("approved {}: {t}", i + 1))
+                .map(|(i, t)| Reply::info(format!("approved {}: {t}", i + 1)))
                 .collect();
             self.approved = n;
             texts
         };
-        self.log_lines(&lines);
-        self.reply(200, &lines, now)
+        self.log_replies(&replies);
+        self.reply(200, &replies, now)
     }
 
     fn reject(&mut self, now: f64) -> Response {
         if self.session.is_running() {
-            let lines = vec!["error: the queue is executing; `stop` halts it".to_string()];
-            self.log_lines(&lines);
-            return self.reply(409, &lines, now);
+            let replies = vec![Reply::error("the queue is executing; `stop` halts it")];
+            self.log_replies(&replies);
+            return self.reply(409, &replies, now);
         }
         if self.approved >= self.session.queue_len() {
-            let lines = vec!["nothing to reject: no command is waiting for approval".to_string()];
-            self.log_lines(&lines);
-            return self.reply(200, &lines, now);
+            let replies = vec![Reply::info(
+                "nothing to reject: no command is waiting for approval",
+            )];
+            self.log_replies(&replies);
+            return self.reply(200, &replies, now);
         }
-        let mut lines = vec!["rejected the proposed command".to_string()];
-        lines.extend(self.session.input(now, Input::Line("undo".into())));
-        self.log_lines(&lines);
+        let mut replies = vec![Reply::info("rejected the proposed command")];
+        replies.extend(self.session.input(now, Input::Line("undo".into())));
+        self.log_replies(&replies);
         self.after(now);
-        self.reply(200, &lines, now)
+        self.reply(200, &replies, now)
     }
 }
 

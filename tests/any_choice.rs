@@ -146,16 +146,18 @@ fn the_repl_queues_the_same_choice() {
     let loaded = driver::load(&[FAR_FIRST.into()]).expect("readable");
     let c = driver::check_symbolic(&loaded, None);
     let mut s = robotc_fusion::session::Session::new(c.program, loaded.map, None).unwrap();
-    let out = s.input(
+    let out = robotc_fusion::reply::lines(&s.input(
         0.0,
         robotc_fusion::session::Input::Line("move any cylinder to goal".into()),
-    );
+    ));
     assert_eq!(out[0], "queued 1: move any cylinder to goal", "{out:?}");
     assert!(
         out[1].starts_with("  any cylinder: can1 (passed over: far_can is out of reach"),
         "{out:?}"
     );
-    let world = s.input(0.1, robotc_fusion::session::Input::Line("world".into()));
+    let world = robotc_fusion::reply::lines(
+        &s.input(0.1, robotc_fusion::session::Input::Line("world".into())),
+    );
     assert!(
         world
             .iter()

@@ -506,3 +506,42 @@ fn a_rejection_cites_the_queued_command_that_made_it_so() {
     assert!(!s.out.contains("    at queued command"), "{}", s.out);
     assert_eq!(queue(&s), vec!["pick block1".to_string()]);
 }
+
+/// `robotc repl --format json`: each reply one JSON object on a line, the kinds and fields
+/// of docs/repl.md (*Replies*), the same session as the text replies.
+#[test]
+fn json_replies_follow_the_documented_contract() {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_robotc"));
+    let mut child = cmd
+        .args(["repl", "--format", "json", PALETTE])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("robotc runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"pick block3\npick nothing_here\npoint 1\nqueue\n")
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let replies: Vec<Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    let kinds: Vec<&str> = replies.iter().map(|r| r["kind"].as_str().unwrap()).collect();
+    assert_eq!(
+        kinds,
+        ["queued", "rejected", "diagnostic", "error", "info"],
+        "{replies:?}"
+    );
+    assert_eq!(replies[0]["position"], 1);
+    assert_eq!(replies[0]["text"], "pick block3");
+    assert_eq!(replies[1]["queue_len"], 1);
+    assert_eq!(replies[2]["code"], "E0201");
+    assert_eq!(replies[2]["severity"], "error");
+    assert!(replies[2]["at"].is_null(), "in the command's own text");
+    assert_eq!(replies[4]["text"], "  1. pick block3");
+}

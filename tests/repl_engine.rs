@@ -3,9 +3,15 @@
 
 use robotc::driver;
 use robotc_fusion::modality::{ModalityParser, Perceived, Reading, Token};
+use robotc_fusion::reply::{self, Reply};
 use robotc_fusion::scene::SceneIndex;
 use robotc_fusion::session::{Input, Session};
 use serde_json::{json, Value};
+
+/// The session's replies to one input, as the terminal prints them.
+fn input(s: &mut Session, t: f64, i: Input) -> Vec<String> {
+    reply::lines(&s.input(t, i))
+}
 
 fn session() -> Session {
     let loaded = driver::load(&["tests/repl/palette.robo".into()]).expect("readable");
@@ -45,12 +51,14 @@ impl ModalityParser for Gaze {
 fn a_new_modality_plugs_in_without_changing_the_parser() {
     let mut s = session();
     s.parser.modalities.register(Box::new(Gaze));
-    let mut out = s.input(
+    let mut out = input(
+        &mut s,
         0.0,
         Input::Event(json!({"modality": "gaze", "at": "block3"})),
     );
-    out.extend(s.input(0.5, Input::Line("say move it".into())));
-    out.extend(s.input(
+    out.extend(input(&mut s, 0.5, Input::Line("say move it".into())));
+    out.extend(input(
+        &mut s,
         1.0,
         Input::Event(json!({"modality": "gaze", "at": "palette.L10"})),
     ));
@@ -61,7 +69,8 @@ fn a_new_modality_plugs_in_without_changing_the_parser() {
     );
     // Unregistered, the same event is an error message.
     let mut plain = session();
-    let out = plain.input(
+    let out = input(
+        &mut plain,
         0.0,
         Input::Event(json!({"modality": "gaze", "at": "block3"})),
     );
@@ -84,7 +93,7 @@ fn the_same_inputs_at_the_same_times_give_the_same_replies() {
         let mut s = session();
         script
             .iter()
-            .flat_map(|(t, l)| s.input(*t, Input::Line(l.to_string())))
+            .flat_map(|(t, l)| input(&mut s, *t, Input::Line(l.to_string())))
             .collect::<Vec<_>>()
     };
     let a = run();
@@ -104,9 +113,9 @@ fn grammar_graph_checks_of_3mg_files() {
         assert!(codes.iter().any(|x| x == c), "{c} missing from {codes:?}");
     }
     // Errors keep the grammar that was in use.
-    let out = s.input(0.0, Input::Line("say move".into()));
-    let out2 = s.input(0.1, Input::Line("click block3".into()));
-    let out3 = s.input(0.2, Input::Line("click palette.L10".into()));
+    let out = input(&mut s, 0.0, Input::Line("say move".into()));
+    let out2 = input(&mut s, 0.1, Input::Line("click block3".into()));
+    let out3 = input(&mut s, 0.2, Input::Line("click palette.L10".into()));
     let all: Vec<String> = out.into_iter().chain(out2).chain(out3).collect();
     assert!(all.iter().any(|l| l.starts_with("queued 1")), "{all:?}");
 }
@@ -137,9 +146,13 @@ fn the_fig4_sample_compiles_to_a_graph_like_the_native_grammar() {
 #[test]
 fn execute_target_shares_the_build_path_and_its_vendor_check() {
     let mut s = session();
-    let mut out = s.input(0.0, Input::Line("move block3 to palette.L10".into()));
+    let mut out = input(
+        &mut s,
+        0.0,
+        Input::Line("move block3 to palette.L10".into()),
+    );
     assert!(out.iter().any(|l| l.starts_with("queued 1")), "{out:?}");
-    out = s.input(0.1, Input::Line("execute urscript".into()));
+    out = input(&mut s, 0.1, Input::Line("execute urscript".into()));
     assert_eq!(out[0], "cannot generate urscript:", "{out:?}");
     assert!(
         out.iter()
@@ -147,9 +160,49 @@ fn execute_target_shares_the_build_path_and_its_vendor_check() {
         "{out:?}"
     );
     assert!(!out.iter().any(|l| l.contains("movej(")), "{out:?}");
-    out = s.input(0.2, Input::Line("execute rapid".into()));
+    out = input(&mut s, 0.2, Input::Line("execute rapid".into()));
     assert!(out.iter().any(|l| l.ends_with(".mod ---")), "{out:?}");
     assert!(out.iter().any(|l| l.ends_with(".io.json ---")), "{out:?}");
     assert!(out.iter().any(|l| l.trim() == "SetDO do1, 1;"), "{out:?}");
     assert!(!out.iter().any(|l| l.contains("doGripper")), "{out:?}");
+}
+
+/// The replies are typed: the front ends render them (docs/repl.md, *Replies*), and their
+/// JSON form is `kind` plus the variant's fields.
+#[test]
+fn replies_are_typed_and_their_json_is_the_documented_shape() {
+    let mut s = session();
+    let r = s.input(0.0, Input::Line("move block3 to palette.L10".into()));
+    assert_eq!(
+        r[0],
+        Reply::Queued {
+            position: 1,
+            text: "move block3 to palette.L10".into()
+        }
+    );
+    assert_eq!(
+        r[0].to_json(),
+        json!({"kind": "queued", "position": 1, "text": "move block3 to palette.L10"})
+    );
+    assert_eq!(r[0].log_kind(), "queued");
+    let r = s.input(0.1, Input::Line("pick nothing_here".into()));
+    assert!(
+        matches!(r[0], Reply::Rejected { queue_len: 1, .. }),
+        "{r:?}"
+    );
+    assert_eq!(r[0].log_kind(), "rejected");
+    let Reply::Diagnostic { code, .. } = &r[1] else {
+        panic!("a diagnostic after the rejection: {r:?}");
+    };
+    assert_eq!(code, "E0201");
+    assert_eq!(r[1].to_json()["severity"], "error");
+    let r = s.input(0.2, Input::Line("point 1 2".into()));
+    assert!(matches!(r[0], Reply::Error { .. }), "{r:?}");
+    assert_eq!(r[0].to_json()["kind"], "error");
+    let r = s.input(0.3, Input::Line("queue".into()));
+    assert_eq!(r, vec![Reply::info("  1. move block3 to palette.L10")]);
+    assert_eq!(
+        r[0].to_json(),
+        json!({"kind": "info", "text": "  1. move block3 to palette.L10"})
+    );
 }

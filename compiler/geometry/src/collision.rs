@@ -132,7 +132,7 @@ impl Primitive {
     }
 
     /// Every size must be finite and positive (a capsule may have zero length).
-    pub fn validate(&self) -> Result<(), String> {
+    pub(crate) fn validate(&self) -> Result<(), String> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         let good = match *self {
             Primitive::Box { half_extents } => half_extents.iter().all(|v| ok(*v)),

@@ -18,6 +18,7 @@ use robotc_diagnostics::SourceMap;
 use robotc_fusion::lexicon::Lexicon;
 use robotc_fusion::modality::{Perceived, Reading, Token};
 use robotc_fusion::parser::{Context, Outcome, Parser};
+use robotc_fusion::reply::Reply;
 use robotc_fusion::scene::SceneIndex;
 use robotc_fusion::session::{Input, Session};
 use robotc_fusion::term::Entity;
@@ -144,7 +145,7 @@ fn bench(c: &mut Criterion) {
     // Some commands already queued: the new one is verified after them.
     for line in ["move b1 to palette.L101", "move b2 to palette.L102"] {
         let out = session.input(0.0, Input::Line(line.into()));
-        assert!(out[0].starts_with("queued"), "{out:?}");
+        assert!(matches!(out[0], Reply::Queued { .. }), "{out:?}");
     }
     for l in ["say move", "click b50", "click palette.L105"] {
         session.input(0.2, Input::Line(l.into()));
@@ -157,7 +158,8 @@ fn bench(c: &mut Criterion) {
         let out = session.input(1.0, Input::Line("say w7".into()));
         samples.push(t.elapsed().as_secs_f64() * 1e3);
         assert!(
-            out.iter().any(|l| l.starts_with("queued 3: move b50")),
+            out.iter()
+                .any(|r| r.text().starts_with("queued 3: move b50")),
             "{out:?}"
         );
         session.input(1.0, Input::Line("undo".into()));
@@ -171,7 +173,10 @@ fn bench(c: &mut Criterion) {
         let t = Instant::now();
         let out = session.input(1.0, Input::Line("move b50 to palette.L105".into()));
         samples.push(t.elapsed().as_secs_f64() * 1e3);
-        assert!(out[0].starts_with("queued 3"), "{out:?}");
+        assert!(
+            matches!(out[0], Reply::Queued { position: 3, .. }),
+            "{out:?}"
+        );
         session.input(1.0, Input::Line("undo".into()));
     }
     let (s50, s99) = percentiles(samples);

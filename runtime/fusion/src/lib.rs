@@ -9,11 +9,13 @@
 //! - [`scene`]: how objects and slots can be spoken of and pointed at.
 //! - [`lexicon`]: verb senses chosen by the target's relations (seed 002).
 //! - [`session`]: the REPL engine: queue, verification, undo, execution, code generation.
+//! - [`reply`]: what the engine answers (typed replies the front ends render).
 
 pub mod graph;
 pub mod lexicon;
 pub mod modality;
 pub mod parser;
+pub mod reply;
 pub mod scene;
 pub mod session;
 pub mod term;

@@ -12,6 +12,7 @@ use crate::graph::{self, GrammarGraph};
 use crate::lexicon::Lexicon;
 use crate::modality::{Perceived, Reading, Token, Utterance};
 use crate::parser::{show, Arg, Context, Effect, Outcome, Parser};
+use crate::reply::{Reply, COMMAND_FILE};
 use crate::scene::SceneIndex;
 use crate::term::Entity;
 use robotc_diagnostics::{Diagnostic, SourceMap, Span};
@@ -298,7 +299,7 @@ impl Session {
     }
 
     /// Takes one input at time `t` and returns the reply lines.
-    pub fn input(&mut self, t: f64, input: Input) -> Vec<String> {
+    pub fn input(&mut self, t: f64, input: Input) -> Vec<Reply> {
         let mut out = self.advance(t);
         if self.run.is_some() {
             if is_stop(&input) {
@@ -317,7 +318,7 @@ impl Session {
 
     /// Lets simulated time pass to `t`: motions that end by then are done; a run that ends
     /// is reported, and the inputs that waited for it are taken.
-    pub fn advance(&mut self, t: f64) -> Vec<String> {
+    pub fn advance(&mut self, t: f64) -> Vec<Reply> {
         let mut out = Vec::new();
         let Some(run) = &mut self.run else {
             return out;
@@ -340,12 +341,11 @@ impl Session {
             run.done_steps += 1;
             let (c, s) = locate(&run.batch, run.done_steps - 1);
             let step = &run.batch[c].steps[s];
-            out.push(format!(
-                "  done {}/{}: {}",
-                run.done_steps,
+            out.push(Reply::Progress {
+                done: run.done_steps,
                 total,
-                step_text(&self.program, step)
-            ));
+                step: step_text(&self.program, step),
+            });
         }
         if run.done_motions == run.timeline.len() {
             out.extend(self.finish_run(None));
@@ -358,7 +358,7 @@ impl Session {
     }
 
     /// Runs whatever is running to its end (the input has ended).
-    pub fn finish(&mut self) -> Vec<String> {
+    pub fn finish(&mut self) -> Vec<Reply> {
         let mut out = Vec::new();
         // Inputs that waited for a run may start another one: run until all is done.
         while let Some(end) = self
@@ -371,14 +371,14 @@ impl Session {
         out
     }
 
-    fn take(&mut self, t: f64, input: Input) -> Vec<String> {
+    fn take(&mut self, t: f64, input: Input) -> Vec<Reply> {
         match input {
             Input::Line(l) => self.line(t, &l),
             Input::Event(v) => self.event(t, &v),
         }
     }
 
-    fn line(&mut self, t: f64, line: &str) -> Vec<String> {
+    fn line(&mut self, t: f64, line: &str) -> Vec<Reply> {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') || line.starts_with("//") {
             return vec![];
@@ -411,7 +411,7 @@ impl Session {
                     };
                     self.perceived(t, p)
                 }
-                Err(e) => vec![format!("error: {e}")],
+                Err(e) => vec![Reply::error(e)],
             },
             "click" | "select" => self.event(t, &json!({"modality": "select", "target": rest})),
             "point" => {
@@ -421,9 +421,9 @@ impl Session {
                     .collect();
                 let vals: Vec<f64> = nums.iter().filter_map(|n| n.parse().ok()).collect();
                 if nums.len() != 3 || vals.len() != 3 {
-                    return vec![
-                        "error: write `point X Y Z` in mm, e.g. `point 450 -120 20`".into()
-                    ];
+                    return vec![Reply::error(
+                        "write `point X Y Z` in mm, e.g. `point 450 -120 20`",
+                    )];
                 }
                 self.event(
                     t,
@@ -438,16 +438,16 @@ impl Session {
                     }
                     self.event(t, &v)
                 }
-                Err(e) => vec![format!("error: the intent is not JSON: {e}")],
+                Err(e) => vec![Reply::error(format!("the intent is not JSON: {e}"))],
             },
             "queue" => {
                 if self.queue.is_empty() {
-                    vec!["queue: empty".into()]
+                    vec![Reply::info("queue: empty")]
                 } else {
                     self.queue
                         .iter()
                         .enumerate()
-                        .map(|(i, q)| format!("  {}. {}", i + 1, q.text))
+                        .map(|(i, q)| Reply::info(format!("  {}. {}", i + 1, q.text)))
                         .collect()
                 }
             }
@@ -459,25 +459,24 @@ impl Session {
                 self.quit = true;
                 vec![]
             }
-            "help" => vec![HELP.to_string()],
+            "help" => vec![Reply::info(HELP)],
             "window" => match rest.parse::<f64>() {
                 Ok(w) if w > 0.0 && w.is_finite() => {
                     self.parser.window_s = w;
-                    vec![format!("fusion window: {w} s")]
+                    vec![Reply::info(format!("fusion window: {w} s"))]
                 }
-                _ => vec!["error: write `window SECONDS`, e.g. `window 8`".into()],
+                _ => vec![Reply::error("write `window SECONDS`, e.g. `window 8`")],
             },
-            "grammar" => vec![
-                "error: `grammar FILE` is read by the REPL front end (it needs the file system)"
-                    .into(),
-            ],
+            "grammar" => vec![Reply::error(
+                "`grammar FILE` is read by the REPL front end (it needs the file system)",
+            )],
             _ => self.statement(line),
         }
     }
 
-    fn event(&mut self, t: f64, v: &Value) -> Vec<String> {
+    fn event(&mut self, t: f64, v: &Value) -> Vec<Reply> {
         let Some(modality) = v.get("modality").and_then(Value::as_str) else {
-            return vec!["error: an event needs a \"modality\"".into()];
+            return vec![Reply::error("an event needs a \"modality\"")];
         };
         match modality {
             "command" => {
@@ -500,27 +499,27 @@ impl Session {
                 .iter()
                 .map(|p| p.name())
                 .collect();
-            return vec![format!(
-                "error: unknown modality `{modality}` (known: {}, command, statement)",
+            return vec![Reply::error(format!(
+                "unknown modality `{modality}` (known: {}, command, statement)",
                 known.join(", ")
-            )];
+            ))];
         };
         match parser.parse(v, &scene) {
             Ok(p) => {
                 let mut out = Vec::new();
                 if let Some(Token::Entity(e)) = p.readings.first().and_then(|r| r.tokens.first()) {
                     if modality == "point" {
-                        out.push(format!("  (pointing at {})", scene.name(*e)));
+                        out.push(Reply::info(format!("  (pointing at {})", scene.name(*e))));
                     }
                 }
                 out.extend(self.perceived(t, p));
                 out
             }
-            Err(e) => vec![format!("error: {modality}: {e}")],
+            Err(e) => vec![Reply::error(format!("{modality}: {e}"))],
         }
     }
 
-    fn perceived(&mut self, t: f64, p: Perceived) -> Vec<String> {
+    fn perceived(&mut self, t: f64, p: Perceived) -> Vec<Reply> {
         self.scene();
         let scene = self.scene.clone().unwrap_or_default();
         let world = self.predicted_world().clone();
@@ -532,10 +531,13 @@ impl Session {
         };
         let outcome = self.parser.feed(t, &p, &cx);
         match outcome {
-            Outcome::Listening { hint, .. } => hint.map(|h| format!("? {h}")).into_iter().collect(),
-            Outcome::Question(q) => vec![format!("? {q}")],
-            Outcome::Refused(r) => vec![format!("refused: {r}")],
-            Outcome::NotUnderstood(r) => vec![format!("not understood: {r}")],
+            Outcome::Listening { hint, .. } => hint
+                .map(|text| Reply::Question { text })
+                .into_iter()
+                .collect(),
+            Outcome::Question(text) => vec![Reply::Question { text }],
+            Outcome::Refused(reason) => vec![Reply::Refused { reason }],
+            Outcome::NotUnderstood(reason) => vec![Reply::NotUnderstood { reason }],
             Outcome::Command(effects) => {
                 let text = show(&effects, &cx);
                 self.command(t, effects, &text)
@@ -543,7 +545,7 @@ impl Session {
         }
     }
 
-    fn command(&mut self, t: f64, effects: Vec<Effect>, _text: &str) -> Vec<String> {
+    fn command(&mut self, t: f64, effects: Vec<Effect>, _text: &str) -> Vec<Reply> {
         let mut skills = Vec::new();
         let mut out = Vec::new();
         for e in effects {
@@ -563,7 +565,7 @@ impl Session {
         out
     }
 
-    fn control(&mut self, t: f64, c: &str) -> Vec<String> {
+    fn control(&mut self, t: f64, c: &str) -> Vec<Reply> {
         match c {
             "execute" => self.execute(t, ""),
             "undo" => self.undo(),
@@ -572,10 +574,10 @@ impl Session {
                 if self.run.is_some() {
                     self.halt(t)
                 } else {
-                    vec!["stopped (nothing was running)".into()]
+                    vec![Reply::info("stopped (nothing was running)")]
                 }
             }
-            other => vec![format!("error: unknown control action `{other}`")],
+            other => vec![Reply::error(format!("unknown control action `{other}`"))],
         }
     }
 
@@ -600,7 +602,7 @@ impl Session {
         parts.join(" ")
     }
 
-    fn statements(&mut self, skills: Vec<(String, Vec<Arg>)>) -> Vec<String> {
+    fn statements(&mut self, skills: Vec<(String, Vec<Arg>)>) -> Vec<Reply> {
         let texts: Vec<String> = skills
             .iter()
             .map(|(n, a)| self.statement_text(n, a))
@@ -610,10 +612,11 @@ impl Session {
 
     /// Verifies statements (one command) against the world after the queue and queues
     /// them, or says why not.
-    pub fn statement(&mut self, text: &str) -> Vec<String> {
+    pub fn statement(&mut self, text: &str) -> Vec<Reply> {
         self.lines += 1;
         // Named as the command it becomes, so that a later rejection can say what made
         // its state so ("… since queued command 1"); one line when the text is one line.
+        // (The name is `reply::COMMAND_FILE`: a diagnostic's place is not repeated for it.)
         let name = format!("{COMMAND_FILE}{}", self.queue.len() + 1);
         let src = if text.contains('\n') {
             format!("task repl {{\n{text}\n}}\n")
@@ -632,9 +635,9 @@ impl Session {
             .unwrap_or_default();
         if diags.iter().any(|d| d.is_error()) || body.is_empty() {
             if diags.is_empty() {
-                return vec![format!(
-                    "not understood: `{text}` is no statement, event or command (try `help`)"
-                )];
+                return vec![Reply::NotUnderstood {
+                    reason: format!("`{text}` is no statement, event or command (try `help`)"),
+                }];
             }
             diags.retain(|d| d.is_error());
             return self.rejection(text, &diags);
@@ -652,7 +655,7 @@ impl Session {
             return self.rejection(text, &errs);
         }
         if ir.steps.is_empty() {
-            return vec![format!("nothing to do: `{text}` has no steps")];
+            return vec![Reply::info(format!("nothing to do: `{text}` has no steps"))];
         }
         let mut state = self.predicted_state().clone();
         let lowering = robotc_verify::Lowering {
@@ -679,63 +682,64 @@ impl Session {
             world,
         });
         self.scene = None;
-        let mut out = vec![format!("queued {}: {shown}", self.queue.len())];
+        let mut out = vec![Reply::Queued {
+            position: self.queue.len(),
+            text: shown,
+        }];
         out.extend(chosen);
         out
     }
 
     /// What each `any KIND` of a queued command chose, and the candidates verification
     /// passed over: `  any cylinder: can1 (passed over: far_can is out of reach: …)`.
-    fn choice_lines(&self, steps: &[Step]) -> Vec<String> {
+    fn choice_lines(&self, steps: &[Step]) -> Vec<Reply> {
         let p = &self.program;
         let mut out = Vec::new();
         for st in steps {
-            let over: Vec<String> = st.rejected.iter().map(|r| r.reason.clone()).collect();
             for (k, c) in st.choices.iter().enumerate() {
-                let mut line = format!(
-                    "  any {}: {}",
-                    p.kinds[c.kind].name, p.objects[c.object].name
-                );
-                if k + 1 == st.choices.len() && !over.is_empty() {
-                    line.push_str(&format!(" (passed over: {})", over.join("; ")));
-                }
-                out.push(line);
+                // The step's rejected candidates are told with its last choice.
+                let passed_over = if k + 1 == st.choices.len() {
+                    st.rejected.iter().map(|r| r.reason.clone()).collect()
+                } else {
+                    Vec::new()
+                };
+                out.push(Reply::Choice {
+                    of_kind: p.kinds[c.kind].name.clone(),
+                    chosen: p.objects[c.object].name.clone(),
+                    passed_over,
+                });
             }
         }
         out
     }
 
-    fn rejection(&self, text: &str, diags: &[Diagnostic]) -> Vec<String> {
-        let mut out = vec![format!(
-            "rejected: {} (the queue is unchanged, {} command{})",
-            text.replace('\n', "; "),
-            self.queue.len(),
-            if self.queue.len() == 1 { "" } else { "s" }
-        )];
-        for d in diags {
-            out.extend(render_short(d, &self.map));
-        }
+    fn rejection(&self, text: &str, diags: &[Diagnostic]) -> Vec<Reply> {
+        let mut out = vec![Reply::Rejected {
+            text: text.replace('\n', "; "),
+            queue_len: self.queue.len(),
+        }];
+        out.extend(diags.iter().map(|d| Reply::diagnostic(d, &self.map)));
         out
     }
 
-    fn undo(&mut self) -> Vec<String> {
+    fn undo(&mut self) -> Vec<Reply> {
         match self.queue.pop() {
             Some(q) => {
                 self.scene = None;
-                vec![format!(
+                vec![Reply::info(format!(
                     "undone: {} ({} left in the queue)",
                     q.text,
                     self.queue.len()
-                )]
+                ))]
             }
-            None => vec!["nothing to undo: the queue is empty".into()],
+            None => vec![Reply::info("nothing to undo: the queue is empty")],
         }
     }
 
-    fn world_lines(&self) -> Vec<String> {
+    fn world_lines(&self) -> Vec<Reply> {
         let p = &self.program;
         let w = self.predicted_world();
-        let mut out = vec![format!(
+        let mut out = vec![Reply::info(format!(
             "world{}: holding {}",
             if self.queue.is_empty() {
                 ""
@@ -745,14 +749,18 @@ impl Session {
             w.holding
                 .map(|o| p.objects[o].name.clone())
                 .unwrap_or_else(|| "nothing".into())
-        )];
+        ))];
         for (i, o) in p.objects.iter().enumerate() {
             if matches!(
                 o.category,
                 robotc_sema::model::Category::Part | robotc_sema::model::Category::Tool
             ) && !o.human
             {
-                out.push(format!("  {} {}", o.name, w.describe_loc(p, i)));
+                out.push(Reply::info(format!(
+                    "  {} {}",
+                    o.name,
+                    w.describe_loc(p, i)
+                )));
             }
         }
         out
@@ -768,15 +776,15 @@ impl Session {
         }
     }
 
-    fn execute(&mut self, t: f64, target: &str) -> Vec<String> {
+    fn execute(&mut self, t: f64, target: &str) -> Vec<Reply> {
         if !target.is_empty() {
             let Some(tg) = robotc_codegen::Target::from_name(target) else {
-                return vec![format!(
-                    "error: unknown target `{target}` (rapid, urscript or sunrise)"
-                )];
+                return vec![Reply::error(format!(
+                    "unknown target `{target}` (rapid, urscript or sunrise)"
+                ))];
             };
             if self.queue.is_empty() {
-                return vec!["nothing to generate: the queue is empty".into()];
+                return vec![Reply::info("nothing to generate: the queue is empty")];
             }
             let task = self.queue_task(&self.queue);
             // The one build path of `robotc build`: the same vendor and capability checks.
@@ -787,28 +795,28 @@ impl Session {
                 &self.robot_model,
                 Some(tg),
             ) {
-                Ok(build) => {
-                    let mut out = Vec::new();
-                    for f in build.files {
-                        out.push(format!("--- {} ---", f.name));
-                        out.extend(f.contents.lines().map(String::from));
-                    }
-                    out
+                Ok(build) => build
+                    .files
+                    .into_iter()
+                    .map(|f| Reply::Code {
+                        file: f.name,
+                        contents: f.contents,
+                    })
+                    .collect(),
+                Err(robotc_codegen::BuildError::NoTarget { robot_model }) => {
+                    vec![Reply::info(format!(
+                        "cannot generate {target}: robot model `{robot_model}` has no language"
+                    ))]
                 }
-                Err(robotc_codegen::BuildError::NoTarget { robot_model }) => vec![format!(
-                    "cannot generate {target}: robot model `{robot_model}` has no language"
-                )],
                 Err(robotc_codegen::BuildError::Diagnostics(diags)) => {
-                    let mut out = vec![format!("cannot generate {target}:")];
-                    for d in &diags {
-                        out.extend(render_short(d, &self.map));
-                    }
+                    let mut out = vec![Reply::info(format!("cannot generate {target}:"))];
+                    out.extend(diags.iter().map(|d| Reply::diagnostic(d, &self.map)));
                     out
                 }
             };
         }
         if self.queue.is_empty() {
-            return vec!["nothing to execute: the queue is empty".into()];
+            return vec![Reply::info("nothing to execute: the queue is empty")];
         }
         let batch = std::mem::take(&mut self.queue);
         self.scene = None;
@@ -821,10 +829,10 @@ impl Session {
             done_motions: 0,
             done_steps: 0,
         });
-        let mut out = vec![format!(
+        let mut out = vec![Reply::info(format!(
             "executing {n} step{} ({total:.1} s simulated)",
             if n == 1 { "" } else { "s" }
-        )];
+        ))];
         out.extend(self.advance(t));
         out
     }
@@ -908,7 +916,7 @@ impl Session {
         out
     }
 
-    fn halt(&mut self, t: f64) -> Vec<String> {
+    fn halt(&mut self, t: f64) -> Vec<Reply> {
         let mut out = self.advance_without_finishing(t);
         let Some(run) = &self.run else {
             return out;
@@ -917,7 +925,7 @@ impl Session {
             .timeline
             .get(run.done_motions)
             .map(|m| (m.cmd, m.step, m.motion));
-        out.push(match at {
+        out.push(Reply::info(match at {
             Some((c, s, m)) => format!(
                 "STOP at {t:.2} s: halted during {} (motion {} of {})",
                 step_text(&self.program, &run.batch[c].steps[s]),
@@ -925,21 +933,21 @@ impl Session {
                 run.batch[c].steps[s].motions.len()
             ),
             None => format!("STOP at {t:.2} s"),
-        });
+        }));
         out.extend(self.finish_run(at));
         // What waited for the run is dropped: it was meant for a world that did not come.
         let dropped = self.waiting.len();
         self.waiting.clear();
         if dropped > 0 {
-            out.push(format!(
+            out.push(Reply::info(format!(
                 "  {dropped} input(s) given during the run were dropped"
-            ));
+            )));
         }
         self.parser.reset();
         out
     }
 
-    fn advance_without_finishing(&mut self, t: f64) -> Vec<String> {
+    fn advance_without_finishing(&mut self, t: f64) -> Vec<Reply> {
         let mut out = Vec::new();
         let Some(run) = &mut self.run else {
             return out;
@@ -961,19 +969,18 @@ impl Session {
         while run.done_steps < steps_done {
             run.done_steps += 1;
             let (c, s) = locate(&run.batch, run.done_steps - 1);
-            out.push(format!(
-                "  done {}/{}: {}",
-                run.done_steps,
+            out.push(Reply::Progress {
+                done: run.done_steps,
                 total,
-                step_text(&self.program, &run.batch[c].steps[s])
-            ));
+                step: step_text(&self.program, &run.batch[c].steps[s]),
+            });
         }
         out
     }
 
     /// Runs the executed part of the batch in the interpreter: all of it, or up to a
     /// motion (`cut`: command, step, motion not done) when stopped.
-    fn finish_run(&mut self, cut: Option<(usize, usize, usize)>) -> Vec<String> {
+    fn finish_run(&mut self, cut: Option<(usize, usize, usize)>) -> Vec<Reply> {
         let Some(run) = self.run.take() else {
             return vec![];
         };
@@ -1007,9 +1014,9 @@ impl Session {
         let map = &self.map;
         let (rep, world) = robotc_runtime::run(&self.program, &task, &|s| map.location(s.span));
         self.history = all;
-        let mut out: Vec<String> = Vec::new();
+        let mut out: Vec<Reply> = Vec::new();
         if let Some(why) = &rep.stopped {
-            out.push(format!("  the interpreter stopped: {why}"));
+            out.push(Reply::info(format!("  the interpreter stopped: {why}")));
         }
         let world = Arc::new(world);
         match cut {
@@ -1019,12 +1026,12 @@ impl Session {
                     .last()
                     .map(|q| q.state.clone())
                     .unwrap_or_else(|| self.state.clone());
-                out.push(format!(
+                out.push(Reply::info(format!(
                     "done: {} step{} ({} executed in this session)",
                     steps.len(),
                     if steps.len() == 1 { "" } else { "s" },
                     rep.steps,
-                ));
+                )));
             }
             _ => {
                 // The robot stopped between the verified states: verify what it did to know
@@ -1040,9 +1047,9 @@ impl Session {
                     .verify_steps(&self.program, &mut st, &mut steps);
                 self.state = st;
                 if discarded > 0 {
-                    out.push(format!(
+                    out.push(Reply::info(format!(
                         "  {discarded} step(s) not executed were dropped from the queue; give them again"
-                    ));
+                    )));
                 }
             }
         }
@@ -1170,36 +1177,6 @@ pub(crate) fn parse_say(rest: &str) -> Result<Vec<Reading>, String> {
         });
     }
     Ok(out)
-}
-
-/// The source name of a REPL command's text: "queued command 3" (its queue position if
-/// it is accepted); messages about later commands cite it by that name.
-const COMMAND_FILE: &str = "queued command ";
-
-/// A diagnostic in a few lines: message, the user's text under it when the span is in a
-/// REPL line, help and notes.
-pub fn render_short(d: &Diagnostic, map: &SourceMap) -> Vec<String> {
-    let mut out = vec![format!(
-        "  {}[{}]: {}",
-        if d.is_error() { "error" } else { "warning" },
-        d.code,
-        d.message
-    )];
-    let placed = d
-        .primary_span()
-        .and_then(|span| Some((span, map.try_get(span.file)?)));
-    if let Some((span, f)) = placed {
-        if !f.name.starts_with(COMMAND_FILE) {
-            out.push(format!("    at {}", map.location(span)));
-        }
-    }
-    if let Some(h) = &d.help {
-        out.push(format!("    help: {h}"));
-    }
-    for n in &d.notes {
-        out.push(format!("    note: {n}"));
-    }
-    out
 }
 
 pub const HELP: &str = "\

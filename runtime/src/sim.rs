@@ -21,7 +21,7 @@ use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
 use robotc_geometry::{CollisionWorld, JointPath, PartId, Primitive, RobotModel, ToolModel};
 use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Step, Target, TaskIr, Value};
-use robotc_sema::lower::{apply, eval, show_cond};
+use robotc_sema::conditions::{apply, eval, show_cond};
 use robotc_sema::model::{CondExpr, Pred, Program};
 use robotc_sema::world::{FactEntry, Loc, World};
 

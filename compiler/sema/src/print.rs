@@ -2,7 +2,7 @@
 
 use crate::ir::PoseRecord;
 use crate::ir::*;
-use crate::lower::show_pred;
+use crate::conditions::show_pred;
 use crate::model::Program;
 use crate::world::{Loc, World};
 use robotc_diagnostics::SourceMap;

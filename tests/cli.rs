@@ -420,3 +420,46 @@ fn check_fails_exactly_when_build_fails() {
         String::from_utf8_lossy(&sim.stderr)
     );
 }
+
+/// `run --task T` and `build --task T` verify exactly the same tasks: an error in another
+/// task stops neither, and an error in T stops both with the same code.
+#[test]
+fn run_and_build_verify_the_same_tasks() {
+    let text = std::fs::read_to_string("examples/palette/main.robo")
+        .unwrap()
+        .replace(
+            "task warmup {",
+            "task broken {\n    pick block6\n    pick block5\n}\n\ntask warmup {",
+        );
+    let src = write("two_tasks.robo", text.as_bytes());
+    let out = std::env::temp_dir().join(format!("robotc-cli-tasks-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    let outcome = |args: &[&str]| {
+        let o = robotc(args);
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    for task in ["warmup", "sort", "main"] {
+        let (run, run_err) = outcome(&["run", &src, "--task", task]);
+        let (build, build_err) = outcome(&["build", &src, "--task", task, "-o", out]);
+        assert_eq!(run, Some(0), "run --task {task}: {run_err}");
+        assert_eq!(build, Some(0), "build --task {task}: {build_err}");
+    }
+    let (run, run_err) = outcome(&["run", &src, "--task", "broken"]);
+    let (build, build_err) = outcome(&["build", &src, "--task", "broken", "-o", out]);
+    assert_eq!((run, build), (Some(1), Some(1)), "{run_err}\n{build_err}");
+    let codes = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter_map(|l| l.trim_start().strip_prefix('['))
+            .filter_map(|l| l.split_once("] Error"))
+            .map(|(code, _)| code.to_string())
+            .collect()
+    };
+    assert!(!codes(&run_err).is_empty(), "{run_err}");
+    assert_eq!(codes(&run_err), codes(&build_err), "{run_err}\n{build_err}");
+    // Without --task, both take the whole program, which holds the broken task.
+    let (check, _) = outcome(&["check", &src]);
+    assert_eq!(check, Some(1));
+}

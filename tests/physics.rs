@@ -74,6 +74,39 @@ fn fixed_objects_need_no_support_but_still_must_not_overlap() {
 }
 
 #[test]
+fn a_fixed_part_is_never_picked_and_any_passes_over_it() {
+    let cell = "    object jig1: block on table at [0, 120, 20] mm { fixed }
+    object b: block on table at [0, -120, 20] mm
+}
+";
+    let task = |body: &str| format!("{LAB}{cell}\ntask t {{\n    {body}\n}}\n");
+    assert_eq!(codes(&task("pick jig1")), ["E0728"]);
+    // Through a user skill that picks, too.
+    let via = format!(
+        "{LAB}{cell}\nskill lift(o: part) {{\n    requires hand_empty\n    ensures holding(o)\n    pick o\n}}\n\ntask t {{\n    lift jig1\n}}\n"
+    );
+    assert_eq!(codes(&via), ["E0728"]);
+    // `any` takes the loose block, whichever order the candidates come in.
+    let loaded = driver::load_str("physics.robo", &task("pick any block"));
+    let c = driver::check(&loaded, None);
+    assert!(
+        c.diagnostics.iter().all(|d| !d.is_error()),
+        "{:?}",
+        c.diagnostics
+    );
+    let steps = &c.ir.tasks[0].steps;
+    let b = c.program.object_named("b").unwrap();
+    assert!(
+        steps[0].motions.iter().any(|m| matches!(
+            m.motion,
+            robotc_sema::ir::Motion::Attach { object } if object == b
+        )),
+        "{:?}",
+        steps[0].motions
+    );
+}
+
+#[test]
 fn a_stable_stack_and_a_bridge_are_accepted() {
     let stack = "    object a: block on table at [0, 0, 20] mm
     object b: block on a at [10, 0, 0] mm

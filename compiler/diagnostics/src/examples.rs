@@ -1015,6 +1015,22 @@ task take_bolt {
 Fix: `unscrew bolt_a` first: it undoes the fastening and leaves the bolt in the gripper."#,
     ),
     (
+        FIXED_OBJECT,
+        r#"Wrong (from `tests/corpus/verify_pick_fixed.robo`):
+
+```robo
+    object locator: jig on bench1 at [0, 100, 100] mm { fixed }
+    object spare: jig on bench1 at [0, -100, 100] mm
+}
+
+task tidy {
+    pick locator
+}
+```
+
+Fix: pick the loose part (`pick spare`, or `pick any jig`, which passes over the fixed one), or remove `fixed` if the locator only rests on the bench."#,
+    ),
+    (
         LAYOUT_OVERLAP,
         r#"Wrong (from `tests/corpus/geo_robot_inside_table.robo`, the README's tour before it was fixed):
 

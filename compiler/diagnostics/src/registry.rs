@@ -269,6 +269,12 @@ codes! {
          `initially`) cannot be picked, nor can the object something is fastened to: undo \
          the fastening first (`unscrew bolt`). The message names the fastening and where \
          it was made.";
+    FIXED_OBJECT = "E0728", "a fixed object cannot be picked",
+        "An object declared `fixed` is mounted where the cell declares it (a shelf on a \
+         wall, a fixture bolted to the table): it needs no support, and for the same reason \
+         the robot cannot lift it. A step whose skill attaches it to the gripper (`pick`, \
+         and every skill that picks) is an error at the statement, with the declaration \
+         in a label. If the object is loose, remove `fixed` and let it rest on its support.";
     LAYOUT_OVERLAP = "E0750", "the robot overlaps an object of the cell",
         "Every task starts with the robot at its home pose in the declared cell. Its base, \
          or another of its links at the home pose, lies inside an object (a robot placed \

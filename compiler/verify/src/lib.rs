@@ -467,7 +467,26 @@ impl<'a> TaskVerifier<'a> {
                 Some(self.linear_move(&t, describe, involved)?)
             }
             Motion::Attach { object } => {
-                let m = self.p.objects[*object].mass();
+                let obj = &self.p.objects[*object];
+                if obj.fixed() {
+                    // Mounted in the cell: it needs no support, and cannot be lifted either.
+                    return Err(Failure {
+                        code: codes::FIXED_OBJECT,
+                        message: format!(
+                            "the gripper would lift `{}`, which is declared `fixed` (mounted in the cell)",
+                            obj.name
+                        ),
+                        help: Some(format!(
+                            "if `{}` is loose, remove `fixed` so it rests on its support; otherwise pick another object",
+                            obj.name
+                        )),
+                        notes: vec![format!(
+                            "`{}` is declared `fixed`: it stays where the cell declares it",
+                            obj.name
+                        )],
+                    });
+                }
+                let m = obj.mass();
                 let rated = self.model.info.rated_payload_kg;
                 if self.tool_mass + m > rated + 1e-9 {
                     return Err(Failure::new(

@@ -161,3 +161,30 @@ fn repeated_calls_share_one_motion_list_until_verification_writes_it() {
         );
     }
 }
+
+/// A region written like an object (`region out: on table`) says that a region has no
+/// kind, at the word after the colon, instead of reading `table` as the region's name.
+#[test]
+fn a_region_with_a_colon_says_it_has_no_kind() {
+    let text = CELL.replace(
+        "    object operator:",
+        "    region out: on table at [0, 200, 20] mm { size [100, 100, 0] mm }\n    object operator:",
+    );
+    let c = check(&text);
+    let errors: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert_eq!(errors[0].code.0, "E0304");
+    assert!(
+        errors[0].message.contains("a region has no kind"),
+        "{errors:?}"
+    );
+    let ok = check(&CELL.replace(
+        "    object operator:",
+        "    region out on table at [0, 200, 20] mm { size [100, 100, 0] mm }\n    object operator:",
+    ));
+    assert!(
+        ok.diagnostics.iter().all(|d| !d.is_error()),
+        "{:?}",
+        ok.diagnostics
+    );
+}

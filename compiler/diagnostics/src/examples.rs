@@ -356,6 +356,19 @@ task tidy {
 Fix: Use the word the skill declares: `stack block3 on block2`."#,
     ),
     (
+        MISSING_SIZE,
+        r#"Wrong (from `tests/corpus/sema_part_without_size.robo`):
+
+```robo
+    kind widget: part { mass 60 g }
+    object w1: widget on table at [0, 0, 300] mm
+```
+
+Fix: give the kind its size, and the object will be checked by it (here it would hover
+280 mm above the table, E0720): `kind widget: part { size [40, 40, 20] mm; mass 60 g }` and
+`object w1: widget on table at [0, 0, 20] mm`."#,
+    ),
+    (
         CATEGORY_FORBIDS,
         r#"Wrong (from `tests/corpus/cat_pick_bench.robo`):
 

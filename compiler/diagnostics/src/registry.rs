@@ -129,6 +129,13 @@ codes! {
     WRONG_PREPOSITION = "E0308", "wrong preposition",
         "A skill parameter declares the word that introduces it (`stack X on Y`), and the \
          call uses a different word there.";
+    MISSING_SIZE = "E0309", "an object without a size",
+        "Every part, tool, bench and machine of a cell has a size (`size [x, y, z] mm`, from \
+         its kind or its own block): robotc checks what it rests on, what it may touch and \
+         whether the gripper can close on it by its true shape, and an object without one \
+         has none to check. A `misc` object may go without one: it is then a bare frame \
+         (a palette's pattern of slots) that takes no space. \
+         The built-in `human` needs no size either. Give the kind, or the object, a size.";
     CATEGORY_FORBIDS = "E0401", "the object's category forbids this",
         "Categories limit what may be done to an object: only parts and tools can be \
          picked, a bench or a machine cannot be moved, a machine cannot be stacked on. The \

@@ -89,6 +89,10 @@ pub enum Shape {
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Props {
     pub size: Option<[f64; 3]>,
+    /// A `size` clause was written, even one that did not resolve (whose error is said
+    /// already): an object without one is E0309.
+    #[serde(skip)]
+    pub size_written: bool,
     pub mass: Option<f64>,
     pub shape: Option<Shape>,
     pub grasps: Vec<Grasp>,

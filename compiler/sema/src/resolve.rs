@@ -420,6 +420,7 @@ impl<'a> Resolver<'a> {
         for c in body {
             match c.head.name.as_str() {
                 "size" => {
+                    p.size_written = true;
                     if let Some(e) = self.single_arg(c) {
                         if let Some(v) = self.values().vec3(e, Dimension::Length, "a size") {
                             if v.iter().any(|x| *x < 0.0) {
@@ -885,6 +886,29 @@ impl<'a> Resolver<'a> {
 
     /// Fills defaults that depend on the size and registers the object's slots.
     fn finish_object(&mut self, id: ObjectId) {
+        // A misc object may be a bare frame of slots (a palette's pattern); everything the
+        // robot handles or that carries things has a body to check.
+        if !self.p.objects[id].props.size_written
+            && !self.p.objects[id].human
+            && self.p.objects[id].category != Category::Misc
+        {
+            let obj = &self.p.objects[id];
+            let kind = &self.p.kinds[obj.kind];
+            let d = Diagnostic::error(
+                codes::MISSING_SIZE,
+                format!(
+                    "`{}` has no size: its support, collisions and grasp cannot be checked",
+                    obj.name
+                ),
+                obj.span,
+            )
+            .with_primary_message("declared without a size")
+            .with_help(format!(
+                "give the kind `{}` (or the object) a `size [x, y, z] mm`",
+                kind.name
+            ));
+            self.err(d);
+        }
         let size = self.p.objects[id].size();
         let obj = &mut self.p.objects[id];
         for g in &mut obj.props.grasps {
@@ -1279,6 +1303,26 @@ impl<'a> Resolver<'a> {
     }
 
     fn region(&mut self, cl: &Clause) {
+        if let Some((name, after)) = &cl.decl {
+            // `region out: on table`, by analogy with `object NAME: KIND`: a region has no
+            // kind, and the word after the colon is not its name.
+            self.err(
+                Diagnostic::error(
+                    codes::WRONG_SHAPE,
+                    format!(
+                        "a region has no kind: `{}` after the colon is not one",
+                        after.name
+                    ),
+                    after.span,
+                )
+                .with_primary_message("remove the colon")
+                .with_help(format!(
+                    "write `region {} on OBJECT at [x, y, z] mm {{ size [...] mm }}`",
+                    name.name
+                )),
+            );
+            return;
+        }
         let Some(name) = cl.args.first().and_then(word).cloned() else {
             self.err(Diagnostic::error(
                 codes::WRONG_SHAPE,
@@ -1375,6 +1419,7 @@ fn prev_is_std(std_names: &[String], name: &str) -> bool {
 }
 
 fn merge(out: &mut Props, own: &Props) {
+    out.size_written |= own.size_written;
     if own.size.is_some() {
         out.size = own.size;
     }

@@ -24,6 +24,10 @@ mod serve;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Show every diagnostic (by default each file shows its first 100, then how many
+    /// more there are).
+    #[arg(long, global = true)]
+    all_diagnostics: bool,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -201,6 +205,9 @@ fn main() {
             std::process::exit(code);
         }
     };
+    if cli.all_diagnostics {
+        robotc_diagnostics::set_limit(None);
+    }
     let code = match cli.command {
         Command::Check {
             files,

@@ -463,3 +463,55 @@ fn run_and_build_verify_the_same_tasks() {
     let (check, _) = outcome(&["check", &src]);
     assert_eq!(check, Some(1));
 }
+
+/// Hostile input costs its length: a spaced-out run of unknown characters is one
+/// diagnostic, a very long line is shown as an excerpt, and every output format shows at
+/// most 100 diagnostics per file, then one E0008 with the number left out
+/// (`--all-diagnostics` shows all; the exit code counts them all).
+#[test]
+fn hostile_input_is_bounded() {
+    let dollars = write("dollars.robo", "$ ".repeat(50_000).as_bytes());
+    let started = std::time::Instant::now();
+    let out = robotc(&["check", &dollars]);
+    let elapsed = started.elapsed();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        err.matches("E0002").count(),
+        1,
+        "{}",
+        &err[..err.len().min(2000)]
+    );
+    assert!(
+        err.contains("(a line of 100000 bytes: only this part is shown)"),
+        "{err}"
+    );
+    assert!(err.len() < 1000, "{} bytes of output", err.len());
+    // Quadratic rendering took minutes on a 20 KB line; linear takes milliseconds.
+    assert!(elapsed.as_secs_f64() < 10.0, "{elapsed:?}");
+
+    let mut text = String::from("cell c {\n");
+    for i in 0..250 {
+        text += &format!("    object o{i}: nosuch{i}\n");
+    }
+    text += "}\n";
+    let many = write("many.robo", text.as_bytes());
+    let human = robotc(&["check", &many]);
+    let err = String::from_utf8_lossy(&human.stderr);
+    assert_eq!(human.status.code(), Some(1));
+    assert_eq!(err.matches("] Error:").count(), 100);
+    assert!(
+        err.contains("[E0008] Warning: 150 more diagnostics in this file are not shown"),
+        "{err}"
+    );
+    let json = robotc(&["check", "--format", "json", &many]);
+    let list: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let list = list.as_array().unwrap();
+    assert_eq!(list.len(), 101);
+    assert_eq!(list[100]["code"], "E0008");
+    assert_eq!(list[100]["line"], 102);
+    let all = robotc(&["check", "--all-diagnostics", &many]);
+    let err = String::from_utf8_lossy(&all.stderr);
+    assert_eq!(err.matches("] Error:").count(), 250);
+    assert!(!err.contains("E0008"));
+}

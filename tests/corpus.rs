@@ -147,6 +147,9 @@ fn every_registry_code_is_exercised_by_the_corpus() {
         // E11xx/W11xx come from `robotc preview` and `robotc serve`: tests/view.rs
         // produces each of them.
         .filter(|c| !c[1..].starts_with("11"))
+        // E0008 is added by the renderers past 100 diagnostics in a file:
+        // tests/cli.rs (`hostile_input_is_bounded`) produces it.
+        .filter(|c| *c != "E0008")
         .collect();
     assert!(
         missing.is_empty(),

@@ -11,7 +11,7 @@ mod render;
 mod source;
 
 pub use registry::{lookup, Code, CodeInfo, CODES};
-pub use render::{render_human, to_json, to_json_value};
+pub use render::{capped, render_human, set_limit, to_json, to_json_value, DIAGNOSTICS_PER_FILE};
 pub use source::{FileId, LineCol, SourceFile, SourceMap, Span};
 
 use serde::Serialize;

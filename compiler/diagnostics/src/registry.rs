@@ -57,6 +57,12 @@ codes! {
          quote), `\\\\` (a backslash), `\\n` (a new line) and `\\t` (a tab). Any other \
          character after a backslash is an error rather than a silent guess; write `\\\\` \
          for a backslash itself.";
+    MORE_DIAGNOSTICS = "E0008", "more diagnostics than are shown",
+        "Every output shows at most 100 diagnostics per file (the first ones, in order), \
+         then this one line with the number left out, so a damaged or generated file \
+         cannot flood a terminal, a log or an editor. The exit code counts them all. \
+         `--all-diagnostics` shows every one. Usually the first errors are the cause of \
+         the rest: fix them and check again.";
     UNEXPECTED_TOKEN = "E0101", "unexpected token",
         "The parser found a token where the grammar does not allow it. The message lists \
          what would have been accepted. The parser recovers at the next line or block, so \

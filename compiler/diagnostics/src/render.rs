@@ -3,16 +3,84 @@
 use crate::{Diagnostic, Severity, SourceMap};
 use ariadne::{Color, Config, IndexType, Label, Report, ReportKind};
 use serde_json::{json, Value};
+use std::borrow::Cow;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How many diagnostics per file every output shows by default.
+pub const DIAGNOSTICS_PER_FILE: usize = 100;
+
+static LIMIT: AtomicUsize = AtomicUsize::new(DIAGNOSTICS_PER_FILE);
+
+/// Sets how many diagnostics per file the renderers show (`None`: all of them), for the
+/// whole process: the command line's `--all-diagnostics`.
+pub fn set_limit(limit: Option<usize>) {
+    LIMIT.store(limit.unwrap_or(usize::MAX), Ordering::Relaxed);
+}
+
+/// The diagnostics to show: the first ones of each file up to the limit, in order, and
+/// for each file with more, one E0008 at the first left out saying how many.
+pub fn capped(diags: &[Diagnostic]) -> Cow<'_, [Diagnostic]> {
+    capped_at(diags, LIMIT.load(Ordering::Relaxed))
+}
+
+fn capped_at(diags: &[Diagnostic], limit: usize) -> Cow<'_, [Diagnostic]> {
+    let mut per_file: Vec<(crate::FileId, usize, Option<crate::Span>)> = Vec::new();
+    let mut keep = Vec::with_capacity(diags.len().min(limit.saturating_mul(2)));
+    for (i, d) in diags.iter().enumerate() {
+        let span = d.primary_span();
+        let entry = match per_file.iter_mut().find(|(f, ..)| *f == span.file) {
+            Some(e) => e,
+            None => {
+                per_file.push((span.file, 0, None));
+                per_file.last_mut().expect("just pushed")
+            }
+        };
+        entry.1 += 1;
+        if entry.1 <= limit {
+            keep.push(i);
+        } else if entry.2.is_none() {
+            entry.2 = Some(span);
+        }
+    }
+    if keep.len() == diags.len() {
+        return Cow::Borrowed(diags);
+    }
+    let mut out: Vec<Diagnostic> = keep.into_iter().map(|i| diags[i].clone()).collect();
+    for (_, n, first_hidden) in per_file {
+        if let Some(span) = first_hidden {
+            let hidden = n - limit;
+            out.push(
+                Diagnostic::warning(
+                    crate::registry::MORE_DIAGNOSTICS,
+                    format!(
+                        "{hidden} more diagnostic{} in this file {} not shown",
+                        if hidden == 1 { "" } else { "s" },
+                        if hidden == 1 { "is" } else { "are" }
+                    ),
+                    span,
+                )
+                .with_primary_message("the first left out")
+                .with_help("fix the first errors and check again, or pass `--all-diagnostics`"),
+            );
+        }
+    }
+    Cow::Owned(out)
+}
 
 /// Renders diagnostics for a terminal (or, with `color == false`, as plain text).
 pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> String {
+    let diags = capped(diags);
     let mut out = Vec::new();
     let sources: Vec<(String, String)> = map
         .files()
         .map(|(_, f)| (f.name.clone(), f.text.clone()))
         .collect();
     let mut cache = ariadne::sources(sources);
-    for d in diags {
+    for d in diags.iter() {
+        if d.labels.iter().any(|l| line_len(map, l.span) > LONG_LINE) {
+            out.extend(excerpt(d, map).into_bytes());
+            continue;
+        }
         let primary = d.primary_span();
         let file_name = |span: crate::Span| {
             map.try_get(span.file)
@@ -72,6 +140,71 @@ pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> Strin
         .collect::<Vec<_>>()
         .join("\n")
         + if text.is_empty() { "" } else { "\n" }
+}
+
+/// Lines longer than this (bytes) are not printed whole under a diagnostic: it shows an
+/// excerpt around its span instead, so the output stays linear in the number of
+/// diagnostics and not in their product with the line's length.
+const LONG_LINE: usize = 1000;
+
+/// How far an excerpt reaches on each side of the span's start (characters).
+const EXCERPT: usize = 40;
+
+/// The length of the line `span` starts on (bytes; 0 for a span outside every file).
+fn line_len(map: &SourceMap, span: crate::Span) -> usize {
+    let Some(file) = map.try_get(span.file) else {
+        return 0;
+    };
+    let r = clamp(map, span);
+    let text = &file.text;
+    let start = text[..r.start].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[r.start..]
+        .find('\n')
+        .map_or(text.len(), |i| r.start + i);
+    end - start
+}
+
+/// A diagnostic on a very long line: the one-line form, an excerpt of the line around
+/// the primary span, and its notes and help.
+fn excerpt(d: &Diagnostic, map: &SourceMap) -> String {
+    let mut s = one_line(d, map);
+    if let Some(file) = map.try_get(d.primary_span().file) {
+        let r = clamp(map, d.primary_span());
+        let text = &file.text;
+        let line_start = text[..r.start].rfind('\n').map_or(0, |i| i + 1);
+        let before: Vec<char> = text[line_start..r.start]
+            .chars()
+            .rev()
+            .take(EXCERPT)
+            .collect();
+        let after: String = text[r.start..]
+            .chars()
+            .take_while(|c| *c != '\n')
+            .take(EXCERPT)
+            .collect();
+        let before: String = before.into_iter().rev().collect();
+        s += &format!(
+            "  | {}{before}{after}{}\n  | (a line of {} bytes: only this part is shown)\n",
+            if line_start + before.len() < r.start {
+                "…"
+            } else {
+                ""
+            },
+            if line_len(map, d.primary_span()) > r.start - line_start + after.len() {
+                "…"
+            } else {
+                ""
+            },
+            line_len(map, d.primary_span()),
+        );
+    }
+    for n in &d.notes {
+        s += &format!("  = note: {n}\n");
+    }
+    if let Some(h) = &d.help {
+        s += &format!("  = help: {h}\n");
+    }
+    s
 }
 
 fn clamp(map: &SourceMap, span: crate::Span) -> std::ops::Range<usize> {
@@ -147,6 +280,50 @@ pub fn to_json_value(d: &Diagnostic, map: &SourceMap) -> Value {
 
 /// All diagnostics as a JSON array (the `--format json` output of `robotc check`).
 pub fn to_json(diags: &[Diagnostic], map: &SourceMap) -> String {
-    let list: Vec<Value> = diags.iter().map(|d| to_json_value(d, map)).collect();
+    let list: Vec<Value> = capped(diags)
+        .iter()
+        .map(|d| to_json_value(d, map))
+        .collect();
     serde_json::to_string_pretty(&Value::Array(list)).unwrap_or_else(|_| "[]".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{registry, Span};
+
+    fn at(file: u32, start: u32) -> Diagnostic {
+        Diagnostic::error(
+            registry::UNKNOWN_NAME,
+            "x",
+            Span::new(crate::FileId(file), start as usize, start as usize + 1),
+        )
+    }
+
+    #[test]
+    fn each_file_shows_its_first_diagnostics_then_one_line_with_the_rest() {
+        let mut diags: Vec<Diagnostic> = (0..7).map(|i| at(0, i)).collect();
+        diags.extend((0..2).map(|i| at(1, i)));
+        let shown = capped_at(&diags, 3);
+        let codes: Vec<(&str, u32)> = shown
+            .iter()
+            .map(|d| (d.code.0, d.primary_span().start))
+            .collect();
+        assert_eq!(
+            codes,
+            [
+                ("E0201", 0),
+                ("E0201", 1),
+                ("E0201", 2),
+                ("E0201", 0),
+                ("E0201", 1),
+                ("E0008", 3)
+            ]
+        );
+        assert_eq!(
+            shown[5].message,
+            "4 more diagnostics in this file are not shown"
+        );
+        assert!(matches!(capped_at(&diags, 7), Cow::Borrowed(_)));
+    }
 }

@@ -326,12 +326,17 @@ impl<'t> Tokens<'t> {
                     } else {
                         format!("`{ch}`")
                     };
-                    // Merge a run of bad characters into one diagnostic.
+                    // Merge a run of bad characters, also one spaced out on a line
+                    // (`$ $ $`), into one diagnostic: the gap is read once, so the run
+                    // costs its length.
                     if let Some(last) = self.raw_diags.last_mut() {
                         let prev = last.primary_span();
+                        let gap = self.text.get(prev.end as usize..r.start).unwrap_or("\n");
                         if last.code == codes::UNKNOWN_CHARACTER
+                            && last.labels.len() == 1
                             && prev.file == file
-                            && prev.end as usize == r.start
+                            && prev.end as usize <= r.start
+                            && gap.bytes().all(|b| b == b' ' || b == b'\t')
                         {
                             last.labels[0].span.end = r.end as u32;
                             continue;

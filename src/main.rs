@@ -28,6 +28,10 @@ struct Cli {
     format: Option<DiagFormat>,
     #[command(subcommand)]
     command: Command,
+    /// Show every diagnostic (by default each file shows its first 100, then how many
+    /// more there are).
+    #[arg(long, global = true)]
+    all_diagnostics: bool,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -233,6 +237,9 @@ fn main() {
             std::process::exit(code);
         }
     };
+    if cli.all_diagnostics {
+        robotc_diagnostics::set_limit(None);
+    }
     let global = cli.format;
     let reporter = |own| Reporter::new(DiagFormat::pick(own, global));
     let code = match cli.command {

@@ -64,7 +64,7 @@ impl Reporter {
 
 /// The JSON array of [`to_json`] on one line, with a line break.
 fn to_json_line(diags: &[Diagnostic], map: &SourceMap) -> String {
-    let list: Vec<serde_json::Value> = diags
+    let list: Vec<serde_json::Value> = robotc_diagnostics::capped(diags)
         .iter()
         .map(|d| robotc_diagnostics::to_json_value(d, map))
         .collect();

@@ -495,3 +495,98 @@ fn every_command_reports_diagnostics_in_the_chosen_format() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// `run --task T` and `build --task T` verify exactly the same tasks: an error in another
+/// task stops neither, and an error in T stops both with the same code.
+#[test]
+fn run_and_build_verify_the_same_tasks() {
+    let text = std::fs::read_to_string("examples/palette/main.robo")
+        .unwrap()
+        .replace(
+            "task warmup {",
+            "task broken {\n    pick block6\n    pick block5\n}\n\ntask warmup {",
+        );
+    let src = write("two_tasks.robo", text.as_bytes());
+    let out = std::env::temp_dir().join(format!("robotc-cli-tasks-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    let outcome = |args: &[&str]| {
+        let o = robotc(args);
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    for task in ["warmup", "sort", "main"] {
+        let (run, run_err) = outcome(&["run", &src, "--task", task]);
+        let (build, build_err) = outcome(&["build", &src, "--task", task, "-o", out]);
+        assert_eq!(run, Some(0), "run --task {task}: {run_err}");
+        assert_eq!(build, Some(0), "build --task {task}: {build_err}");
+    }
+    let (run, run_err) = outcome(&["run", &src, "--task", "broken"]);
+    let (build, build_err) = outcome(&["build", &src, "--task", "broken", "-o", out]);
+    assert_eq!((run, build), (Some(1), Some(1)), "{run_err}\n{build_err}");
+    let codes = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter_map(|l| l.trim_start().strip_prefix('['))
+            .filter_map(|l| l.split_once("] Error"))
+            .map(|(code, _)| code.to_string())
+            .collect()
+    };
+    assert!(!codes(&run_err).is_empty(), "{run_err}");
+    assert_eq!(codes(&run_err), codes(&build_err), "{run_err}\n{build_err}");
+    // Without --task, both take the whole program, which holds the broken task.
+    let (check, _) = outcome(&["check", &src]);
+    assert_eq!(check, Some(1));
+}
+
+/// Hostile input costs its length: a spaced-out run of unknown characters is one
+/// diagnostic, a very long line is shown as an excerpt, and every output format shows at
+/// most 100 diagnostics per file, then one E0008 with the number left out
+/// (`--all-diagnostics` shows all; the exit code counts them all).
+#[test]
+fn hostile_input_is_bounded() {
+    let dollars = write("dollars.robo", "$ ".repeat(50_000).as_bytes());
+    let started = std::time::Instant::now();
+    let out = robotc(&["check", &dollars]);
+    let elapsed = started.elapsed();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        err.matches("E0002").count(),
+        1,
+        "{}",
+        &err[..err.len().min(2000)]
+    );
+    assert!(
+        err.contains("(a line of 100000 bytes: only this part is shown)"),
+        "{err}"
+    );
+    assert!(err.len() < 1000, "{} bytes of output", err.len());
+    // Quadratic rendering took minutes on a 20 KB line; linear takes milliseconds.
+    assert!(elapsed.as_secs_f64() < 10.0, "{elapsed:?}");
+
+    let mut text = String::from("cell c {\n");
+    for i in 0..250 {
+        text += &format!("    object o{i}: nosuch{i}\n");
+    }
+    text += "}\n";
+    let many = write("many.robo", text.as_bytes());
+    let human = robotc(&["check", &many]);
+    let err = String::from_utf8_lossy(&human.stderr);
+    assert_eq!(human.status.code(), Some(1));
+    assert_eq!(err.matches("] Error:").count(), 100);
+    assert!(
+        err.contains("[E0008] Warning: 150 more diagnostics in this file are not shown"),
+        "{err}"
+    );
+    let json = robotc(&["check", "--format", "json", &many]);
+    let list: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let list = list.as_array().unwrap();
+    assert_eq!(list.len(), 101);
+    assert_eq!(list[100]["code"], "E0008");
+    assert_eq!(list[100]["line"], 102);
+    let all = robotc(&["check", "--all-diagnostics", &many]);
+    let err = String::from_utf8_lossy(&all.stderr);
+    assert_eq!(err.matches("] Error:").count(), 250);
+    assert!(!err.contains("E0008"));
+}

@@ -531,7 +531,10 @@ fn json_replies_follow_the_documented_contract() {
         .lines()
         .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
         .collect();
-    let kinds: Vec<&str> = replies.iter().map(|r| r["kind"].as_str().unwrap()).collect();
+    let kinds: Vec<&str> = replies
+        .iter()
+        .map(|r| r["kind"].as_str().unwrap())
+        .collect();
     assert_eq!(
         kinds,
         ["queued", "rejected", "diagnostic", "error", "info"],

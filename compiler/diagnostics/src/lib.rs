@@ -12,7 +12,7 @@ mod source;
 pub mod suggest;
 
 pub use registry::{lookup, Code, CodeInfo, CODES};
-pub use render::{render_human, to_json, to_json_value};
+pub use render::{capped, render_human, set_limit, to_json, to_json_value, DIAGNOSTICS_PER_FILE};
 pub use source::{FileId, LineCol, SourceFile, SourceMap, Span};
 pub use suggest::did_you_mean;
 

@@ -383,7 +383,13 @@ pub(crate) fn explain(
     }
 }
 
-pub(crate) fn fix_hint(p: &Program, w: &World, c: &CondExpr, args: &[Value], skill: &Skill) -> Option<String> {
+pub(crate) fn fix_hint(
+    p: &Program,
+    w: &World,
+    c: &CondExpr,
+    args: &[Value],
+    skill: &Skill,
+) -> Option<String> {
     let pred = match c {
         CondExpr::Pred(pr, _) => pr,
         CondExpr::And(l) => {

@@ -2,11 +2,11 @@
 //! `requires` is evaluated against the world the previous statements left, its `ensures`
 //! produce the next world, and a failure is reported at the user's statement.
 
+use crate::conditions::{apply, eval, eval_pred, explain, fix_hint, show_cond, subst};
 use crate::ir::*;
 use crate::model::*;
 use crate::resolve::PREPOSITIONS;
 use crate::values::{expr, word, Values};
-use crate::conditions::{apply, eval, eval_pred, explain, fix_hint, show_cond, subst};
 use crate::world::World;
 use robotc_diagnostics::{did_you_mean, registry as codes, Diagnostic, SourceMap, Span};
 use robotc_syntax::ast::{self, Arg, ExprKind, Ident};

@@ -1,8 +1,8 @@
 //! The text form of the IR (`robotc ir`), meant to be read and snapshot-tested.
 
+use crate::conditions::show_pred;
 use crate::ir::PoseRecord;
 use crate::ir::*;
-use crate::conditions::show_pred;
 use crate::model::Program;
 use crate::world::{Loc, World};
 use robotc_diagnostics::SourceMap;

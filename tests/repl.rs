@@ -84,7 +84,7 @@ fn has(s: &Session, needle: &str) {
     );
 }
 
-// The seed's three orderings of "move", and the clicks given before the speech.
+// The three orderings of "move", and the clicks given before the speech.
 
 #[test]
 fn move_then_object_then_location() {
@@ -204,7 +204,7 @@ fn no_reading_at_all_is_not_understood_and_changes_nothing() {
     has(&s, "queue: empty");
 }
 
-// Knowledge: "remove" by the target's relations (seed 002).
+// Knowledge: "remove" by the target's relations (the die assembly).
 
 #[test]
 fn remove_the_burrs_where_the_operator_points_is_deburr() {
@@ -375,7 +375,7 @@ fn execute_by_voice() {
     assert_eq!(parent(&s, "block3"), "gripper");
 }
 
-// The seed's Fig. 4 grammar, as printed.
+// The published sample grammar (fig4.3mg), as printed.
 
 #[test]
 fn the_fig4_grammar_loads_with_warnings_and_drives_a_session() {
@@ -388,7 +388,7 @@ fn the_fig4_grammar_loads_with_warnings_and_drives_a_session() {
     assert!(s.err.contains("W0601"), "{}", s.err);
     has(&s, "queued 1: pick block3");
     has(&s, "queued 2: putin block3 in palette.L10");
-    // "a wooden block" names five: the seed's grammar leaves the choice to a question.
+    // "a wooden block" names five: the grammar leaves the choice to a question.
     has(&s, "? which one: block1, block2, block3, block4, block5");
     has(&s, "done: 2 steps");
     assert_eq!(parent(&s, "block3"), "palette.L10");
@@ -413,7 +413,7 @@ fn a_broken_3mg_file_keeps_the_previous_grammar() {
     has(&s, "queued 1: move block3 to palette.L10");
 }
 
-// Intents (seed 003).
+// Intents from an external NLU.
 
 #[test]
 fn an_intent_hands_object_4_to_the_operator() {

@@ -277,7 +277,7 @@ fn malformed_fault_files_are_usage_errors_with_the_line() {
     assert!(r.stderr.contains("cannot read"), "{}", r.stderr);
 }
 
-/// A skill's own reaction (`on failure …`, seed 004's predefined reaction) replaces the
+/// A skill's own reaction (`on failure …`, its predefined reaction) replaces the
 /// safe stop: after the jam the robot turns the screw back, lets go and backs off, then
 /// stops (exit 1). Without the fault the reaction never runs.
 #[test]

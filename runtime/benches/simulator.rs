@@ -1,4 +1,4 @@
-//! The simulator's speed: the palette sort (seed 000's main task, eleven moves) simulated
+//! The simulator's speed: the palette sort (examples/palette's main task, eleven moves) simulated
 //! with the trace off, as simulated seconds per wall second. The goal (issue 5) is at least
 //! 1 000× real time.
 //!

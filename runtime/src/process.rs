@@ -15,7 +15,7 @@ pub use robotc_geometry::speeds::{
 /// Contact stiffness of what a guarded move touches (N/m): 2 N per mm.
 pub const CONTACT_STIFFNESS: f64 = 2000.0;
 /// The simulated operator pulls with this force this long after the object reached the
-/// hand (seed 003's handover; the skill's threshold is 5 N).
+/// hand (the handover; the skill's threshold is 5 N).
 pub const OPERATOR_DELAY_S: f64 = 1.5;
 pub const OPERATOR_FORCE_N: f64 = 8.0;
 /// Spindle speed of screwing (rad/s): half a turn per second.

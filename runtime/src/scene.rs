@@ -1,5 +1,5 @@
 //! The runtime's scene graph: every object has a parent frame and a pose in it, so a child
-//! moves with its parent (seed 000). Attach re-parents a part to the gripper, a release to
+//! moves with its parent. Attach re-parents a part to the gripper, a release to
 //! the slot, object, region or hand it lands in, a fall to whatever it lands on.
 //!
 //! The frames themselves (a declared offset, a slot in its owner, the top of an object, a

@@ -446,7 +446,7 @@ codes! {
          bytes). The reply is HTTP 413 and the connection is closed.";
     SERVE_NOT_APPROVED = "E1115", "queued commands not approved",
         "In `robotc serve` each queued command is proposed with its verified path and \
-         must be approved before `execute` runs the queue (seed 001: the user approves \
+         must be approved before `execute` runs the queue (the user approves \
          the previewed plan or re-plans). Approve it, or reject it to take it off the \
          queue. The reply is HTTP 409; the queue is unchanged.";
 }

@@ -1,4 +1,4 @@
-//! The typed action IR (seed 004's three levels): task → skill steps → motion primitives.
+//! The typed action IR in three levels: task → skill steps → motion primitives.
 //! Every node keeps its source span and the symbolic world before and after it.
 
 use crate::model::*;

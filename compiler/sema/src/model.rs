@@ -12,7 +12,7 @@ pub type SkillId = usize;
 pub type TaskId = usize;
 pub type FactId = usize;
 
-/// The five categories of seed 000. They decide what may be done to an object.
+/// The five categories of objects. They decide what may be done to an object.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Category {

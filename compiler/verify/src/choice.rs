@@ -1,4 +1,4 @@
-//! `any KIND` choices resolved geometrically (seed 001).
+//! `any KIND` choices resolved geometrically.
 //!
 //! Lowering chooses the first candidate of an `any` argument whose conditions hold and
 //! records every such candidate on the step ([`Choice::candidates`]). When the chosen one
@@ -6,7 +6,7 @@
 //! task again with the next candidate forced at that argument
 //! ([`Lowerer::task_with_choices`]), so that every later step follows from the new choice,
 //! and verifies on from the same state; the steps before are not verified again. The
-//! candidates are tried in the order of their priority: seed 001 raises the priority of a
+//! candidates are tried in the order of their priority: verification raises the priority of a
 //! goal sample each time it works and lowers it each time it fails, and so do
 //! [`Priorities`], per `any` argument and object. The first combination that verifies is
 //! kept, with the ones rejected before it ([`Step::rejected`]); when none does, the

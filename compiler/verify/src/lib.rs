@@ -8,8 +8,10 @@
 //! attached, and resolves goal-region placements by sampling. The chosen solutions are
 //! written into the IR. Failures are diagnostics at the user's statement.
 //!
-//! Architecture invariant: the pass reads the symbolic IR and writes only the `solution`
-//! and `region_choice` fields; it never changes steps or world states.
+//! Architecture invariant: the pass writes a motion's `solution`, a step's
+//! `region_choice` and `rejected`; the only other change to the IR is replacing the steps
+//! of a task from an `any` choice on by sema's own lowering of the task with another
+//! candidate forced (`choice`), so every step and world state is still one sema made.
 
 mod catalog;
 /// `any KIND` choices resolved by geometric verification.

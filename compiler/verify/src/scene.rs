@@ -109,8 +109,8 @@ pub struct Scene {
     held: Option<usize>,
     loc: Vec<Loc>,
     gone: Vec<bool>,
-    /// The priority of each goal-region sample, by region and sample index (seed 001's
-    /// prioritisation): raised each time the sample worked, lowered each time it failed.
+    /// The priority of each goal-region sample, by region and sample index:
+    /// raised each time the sample worked, lowered each time it failed.
     region_priority: HashMap<(usize, usize), i64>,
 }
 

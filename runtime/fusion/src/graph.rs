@@ -2,7 +2,7 @@
 //! need the whole grammar (reachability, left recursion, variables, skills and kinds).
 //!
 //! Both notations reach it through one source form, [`GrammarSrc`]: native `grammar`
-//! blocks of `.robo` files ([`from_native`]) and the seed's `.3mg` notation
+//! blocks of `.robo` files ([`from_native`]) and the `.3mg` notation
 //! ([`crate::threemg`]). Groups `( a | b )` and optional phrases `[ … ]` longer than one
 //! word become anonymous rules, so the parser walks only words, wildcards, rule references
 //! and other-modality inputs.
@@ -148,7 +148,7 @@ pub const CONTROL_ACTIONS: &[&str] = &["execute", "stop", "undo"];
 /// `property(o, name, v)` restricts `o` to the objects whose name, kind, colour or label is `v`.
 pub const CONSTRAINTS: &[&str] = &["holding", "property"];
 
-/// Skill names of other grammars (the seed's Prolog predicates) and what they mean here.
+/// Skill names of other grammars (the Prolog predicates of `.3mg` files) and what they mean here.
 pub const SKILL_SYNONYMS: &[(&str, &str)] = &[
     ("pickup", "pick"),
     ("pick_up", "pick"),

@@ -1,4 +1,4 @@
-//! Knowledge for disambiguation (seed 002): verbs whose skill depends on the target's
+//! Knowledge for disambiguation (the die assembly's `remove`): verbs whose skill depends on the target's
 //! relations. "remove" on a bolt fastened to the die, or on a part with fastened bolts,
 //! means unscrew; on a part with burrs it means deburr. The lexicon is data
 //! (`stdlib/grammars/lexicon.txt`); each verb also becomes grammar rules, so a lexicon

@@ -2,12 +2,12 @@
 //!
 //! - [`graph`]: grammars (native `grammar` blocks and `.3mg` files) compiled to a graph,
 //!   with whole-grammar checks.
-//! - [`threemg`]: the seed's notation (Fig. 4).
+//! - [`threemg`]: the `.3mg` notation (stdlib/grammars/fig4.3mg is its sample).
 //! - [`parser`]: the central parser with its hypothesis pool.
 //! - [`modality`]: the modality-specific parsers (speech, select, point, gesture, intent)
 //!   behind one trait.
 //! - [`scene`]: how objects and slots can be spoken of and pointed at.
-//! - [`lexicon`]: verb senses chosen by the target's relations (seed 002).
+//! - [`lexicon`]: verb senses chosen by the target's relations (`remove` is unscrew or deburr).
 //! - [`session`]: the REPL engine: queue, verification, undo, execution, code generation.
 //! - [`reply`]: what the engine answers (typed replies the front ends render).
 

@@ -147,7 +147,7 @@ impl ModalityParser for Select {
     }
 }
 
-/// Pointing (seed 002): a 3D point in mm, `{"x":…, "y":…, "z":…}` or the seed's
+/// Pointing: a 3D point in mm, `{"x":…, "y":…, "z":…}` or a vision tracker's
 /// `{"points": [{"x":…}, …]}` (their centroid), resolved to the nearest object or slot
 /// within the tolerance.
 pub struct Point {
@@ -217,7 +217,7 @@ impl ModalityParser for Gesture {
     }
 }
 
-/// Structured intents from an external NLU (seed 003):
+/// Structured intents from an external NLU (the handover's `place_operator`, …):
 /// `{"action": "place_operator", "parameters": {"label": "Object 4"}}`.
 pub struct Intent;
 

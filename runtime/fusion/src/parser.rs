@@ -1,4 +1,4 @@
-//! The central incremental parser (seed 000, Fig. 5): a pool of hypotheses over the
+//! The central incremental parser of multimodal input: a pool of hypotheses over the
 //! grammar graph, extended by every event as it arrives.
 //!
 //! A hypothesis is a position in the graph (a stack of rule frames), its variable
@@ -522,7 +522,7 @@ impl Parser {
                         }
                     }
                 }
-                // The seed's fusion: the input is skipped for now and filled later.
+                // Fusion: the input is skipped for now and filled later.
                 if words.is_empty() || h.deferred.len() < 3 {
                     let mut h2 = h.clone();
                     h2.deferred.push(Deferred {
@@ -834,8 +834,8 @@ impl Parser {
         self.finish(complete, cx, t)
     }
 
-    /// Joins spoken words the grammar knows only as one (`pick up` → `pickup` for the
-    /// seed's grammar).
+    /// Joins spoken words the grammar knows only as one (`pick up` → `pickup` for
+    /// fig4.3mg).
     fn join_compounds(&self, toks: &[Token]) -> Vec<Token> {
         let v = &self.graph.vocabulary;
         let mut out: Vec<Token> = Vec::with_capacity(toks.len());
@@ -1286,7 +1286,7 @@ fn evaluate(g: &GrammarGraph, h: &Hyp, cx: &Context) -> Eval {
 }
 
 /// Arguments in the skill's parameter order: as given when their kinds fit, else the one
-/// permutation of them that fits (the seed's `putin(TargLoc, CurObj)` gives the place
+/// permutation of them that fits (fig4.3mg's `putin(TargLoc, CurObj)` gives the place
 /// first).
 fn order_args(p: &Program, skill: &str, args: Vec<Arg>) -> Vec<Arg> {
     let Some(sid) = p.skill_named(skill) else {

@@ -1,4 +1,4 @@
-//! The terms of semantic actions and their unification (the seed's grammar is a
+//! The terms of semantic actions and their unification (a 3MG grammar is a
 //! unification grammar: rule parameters and variables are unified, not assigned).
 
 use serde::Serialize;
@@ -23,7 +23,7 @@ pub enum SemTerm {
     /// A gesture or other symbol an input carried.
     Symbol(String),
     App(String, Vec<SemTerm>),
-    /// `(a, b)`: a conjunction, as in the seed's `Retval = (Props, pickup(TargObj))`.
+    /// `(a, b)`: a conjunction, as in fig4.3mg's `Retval = (Props, pickup(TargObj))`.
     Conj(Vec<SemTerm>),
 }
 

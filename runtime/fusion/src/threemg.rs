@@ -1,4 +1,4 @@
-//! The seed's 3MG notation (Fig. 4), read from standalone `.3mg` files:
+//! The published 3MG notation (its sample grammar is stdlib/grammars/fig4.3mg), read from standalone `.3mg` files:
 //!
 //! ```text
 //! pickup(TragObj, Retval) --> pickup:singleObjectSelect

@@ -5,7 +5,7 @@ use robotc_sema::Compilation;
 use robotc_syntax::ast;
 use std::path::{Path, PathBuf};
 
-pub use robotc_verify::ShippedCatalog;
+pub use robotc_cell::ShippedCatalog;
 
 /// A loaded program: its sources, their syntax trees, and everything found on the way.
 pub struct Loaded {

@@ -5,10 +5,10 @@
 //! runtime's own assertion and by an independent box-by-box oracle.
 
 use robotc::driver;
+use robotc_cell::physics;
 use robotc_geometry::rng::SplitMix64;
 use robotc_runtime::{simulate, Faults, Quiet, Setup, SourceLoc};
 use robotc_sema::model::Program;
-use robotc_verify::physics;
 
 fn codes(text: &str) -> Vec<&'static str> {
     let loaded = driver::load_str("physics.robo", text);

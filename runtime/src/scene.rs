@@ -3,13 +3,13 @@
 //! the slot, object, region or hand it lands in, a fall to whatever it lands on.
 //!
 //! The frames themselves (a declared offset, a slot in its owner, the top of an object, a
-//! region's centre) come from `robotc_verify::scene`, the one definition the verifier uses
+//! region's centre) come from `robotc_cell::poses`, the one definition the verifier uses
 //! too; this module only composes them.
 
+use robotc_cell::poses as frames;
 use robotc_geometry::pose::Pose;
 use robotc_sema::model::{Parent, Program};
 use robotc_sema::world::Loc;
-use robotc_verify::scene as frames;
 
 /// What an object's pose is relative to.
 #[derive(Copy, Clone, Debug, PartialEq)]

@@ -338,7 +338,7 @@ impl Machine<'_> {
     /// The world the conditions are evaluated against, read off the scene graph.
     /// The physical violations of the simulated world (poses from the scene graph; what
     /// was removed counts as gone).
-    fn physics(&self) -> Vec<robotc_verify::physics::Violation> {
+    fn physics(&self) -> Vec<robotc_cell::physics::Violation> {
         let n = self.p.objects.len();
         let poses: Vec<Pose> = (0..n).map(|o| self.scene.pose(self.p, o)).collect();
         let loc: Vec<Loc> = (0..n)
@@ -350,9 +350,9 @@ impl Machine<'_> {
                 }
             })
             .collect();
-        robotc_verify::physics::check(
+        robotc_cell::physics::check(
             self.p,
-            &robotc_verify::physics::State {
+            &robotc_cell::physics::State {
                 poses: &poses,
                 loc: &loc,
                 facts: &self.facts,
@@ -1246,13 +1246,11 @@ impl Machine<'_> {
     fn at_location(&self, f: Frame, location: &Value, at: &Pose) -> bool {
         let p = self.p;
         let expected = match (f, location) {
-            (Frame::Object(x), _) => {
-                self.scene.pose(p, x) * robotc_verify::scene::top_in_owner(p, x)
-            }
+            (Frame::Object(x), _) => self.scene.pose(p, x) * robotc_cell::poses::top_in_owner(p, x),
             (Frame::Region(r), _) => {
                 let region = &p.regions[r];
                 let centre =
-                    self.scene.frame_pose(p, f) * robotc_verify::scene::region_in_parent(region);
+                    self.scene.frame_pose(p, f) * robotc_cell::poses::region_in_parent(region);
                 let local =
                     centre.inverse_transform_point(&nalgebra::Point3::from(at.translation.vector));
                 let tol = process::PLACE_TOL_M;

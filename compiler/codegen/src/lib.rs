@@ -149,7 +149,7 @@ impl HeldLoad {
     /// the TCP at the object's frame). `None` when the object has no size.
     pub fn of(p: &Program, o: usize, grasp: Option<&str>) -> Option<HeldLoad> {
         let obj = &p.objects[o];
-        let (shape, centre) = robotc_verify::scene::shape_of(obj)?;
+        let (shape, centre) = robotc_cell::poses::shape_of(obj)?;
         let g = match grasp {
             Some(name) => obj.props.grasps.iter().find(|g| g.name == name),
             None => obj.props.grasps.first(),

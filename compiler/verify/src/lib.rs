@@ -13,17 +13,15 @@
 //! of a task from an `any` choice on by sema's own lowering of the task with another
 //! candidate forced (`choice`), so every step and world state is still one sema made.
 
-mod catalog;
 /// `any KIND` choices resolved by geometric verification.
 pub mod choice;
 /// Step-by-step verification from a saved state (the REPL verifies each new command only).
 pub mod incremental;
-/// Physical validity of a world state (support, stability, overlaps, regions).
-pub mod physics;
-pub mod scene;
 /// What the tool and the robot can do: stroke, grip, spindle, force sensing.
 pub mod tool_check;
 
+use robotc_cell::physics;
+use robotc_cell::poses::{self as scene, pose_record, Scene};
 use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap};
 use robotc_geometry::ik::{IkOptions, IkOutcome, Unreachable};
 use robotc_geometry::path::{LinearMoveFailure, LinearMoveOptions};
@@ -31,12 +29,9 @@ use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::{CollisionWorld, PartId, RobotModel, ToolModel};
 use robotc_sema::ir::{Ir, Motion, PoseRecord, Solution, Step, Target, TaskIr, Value};
 use robotc_sema::model::Program;
-use scene::Scene;
 use std::rc::Rc;
 
-pub use catalog::ShippedCatalog;
 pub use choice::Lowering;
-pub use scene::pose_record;
 
 /// Verifies every task of `ir` for the cell's robot (or `robot_override`). A step whose
 /// `any` choice cannot be executed is lowered again with another candidate (the task's

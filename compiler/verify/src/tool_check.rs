@@ -241,7 +241,7 @@ pub fn grasp_width(obj: &Object, g: Option<&Grasp>, axis: &Vector3<f64>) -> f64 
     if let Some(w) = g.and_then(|g| g.width) {
         return w;
     }
-    match crate::scene::shape_of(obj) {
+    match robotc_cell::poses::shape_of(obj) {
         Some((prim, centre)) => prim.width_along(&(centre.rotation.inverse() * axis)),
         None => 0.0,
     }

@@ -7,7 +7,7 @@
 //! * [`html`] — the self-contained viewer pages (renderer and scripts inlined).
 //!
 //! Invariants: pure (no IO); the plan shown is the verifier's — joint solutions come from
-//! the verified IR, object poses are composed with `robotc_verify::scene`, and the page
+//! the verified IR, object poses are composed with `robotc_cell::poses`, and the page
 //! checks its own forward kinematics against the verified TCP of every motion.
 
 pub mod html;

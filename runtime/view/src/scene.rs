@@ -4,13 +4,14 @@
 //! object is (or which it follows, held in the gripper) from which frame on, and the first
 //! target that failed verification with its diagnostic.
 //!
-//! The replay composes object poses exactly as the verifier does (`robotc_verify::scene`:
+//! The replay composes object poses exactly as the verifier does (`robotc_cell::poses`:
 //! declared frames, slots, attach keeps the object's pose relative to the TCP, detach
 //! releases it there), so the picture is the plan the verifier checked. Joint moves are
 //! interpolated in joint space (the controller's interpolation); linear and guarded moves
 //! are re-sampled with `check_linear_move` from the verified start joints, so the drawn
 //! TCP path is the straight line the verifier checked.
 
+use robotc_cell::poses::{self as vscene, Scene};
 use robotc_diagnostics::{Diagnostic, SourceMap};
 use robotc_geometry::model::JointKind;
 use robotc_geometry::pose::{self, Pose};
@@ -19,7 +20,6 @@ use robotc_runtime::timing;
 use robotc_sema::ir::{Motion, Step, Target, TaskIr, Value};
 use robotc_sema::model::{Category, Parent, Program};
 use robotc_sema::world::World;
-use robotc_verify::scene::{self as vscene, Scene};
 use serde::Serialize;
 
 /// Most animation samples per motion.

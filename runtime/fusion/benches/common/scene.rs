@@ -37,7 +37,7 @@ pub fn compile(text: &str) -> (robotc_sema::Compilation, SourceMap) {
     assert!(d.is_empty(), "{d:?}");
     files.push((id, f, false));
     let refs: Vec<_> = files.iter().map(|(i, f, s)| (*i, f, *s)).collect();
-    let c = robotc_sema::check(&refs, &map, &robotc_verify::ShippedCatalog, None);
+    let c = robotc_sema::check(&refs, &map, &robotc_cell::ShippedCatalog, None);
     let errors: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
     assert!(errors.is_empty(), "{errors:?}");
     (c, map)

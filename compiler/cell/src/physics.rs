@@ -15,7 +15,7 @@
 //! The checker is linear in the objects for its own work and uses a sweep over the objects'
 //! bounding boxes (sorted along x) for the pairs, so a state costs O(n log n + touching pairs).
 
-use crate::scene::{self, Scene};
+use crate::poses::{self as scene, Scene};
 use nalgebra::{Point3, Vector3};
 use robotc_diagnostics::{registry as codes, Code, Diagnostic, SourceMap, Span};
 use robotc_geometry::pose::Pose;

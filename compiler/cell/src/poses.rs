@@ -216,17 +216,17 @@ impl Scene {
 
     /// Records that a goal-region sample worked (`true`) or failed (out of reach, a joint
     /// limit, a collision on the way; not a place that was taken).
-    pub(crate) fn record_region_sample(&mut self, r: usize, s: &RegionSample, worked: bool) {
+    pub fn record_region_sample(&mut self, r: usize, s: &RegionSample, worked: bool) {
         *self.region_priority.entry((r, s.index)).or_insert(0) += if worked { 1 } else { -1 };
     }
 
     /// What was learnt about region samples, kept when the scene itself is set back to
     /// an earlier state (a rejected try).
-    pub(crate) fn take_region_priorities(&mut self) -> HashMap<(usize, usize), i64> {
+    pub fn take_region_priorities(&mut self) -> HashMap<(usize, usize), i64> {
         std::mem::take(&mut self.region_priority)
     }
 
-    pub(crate) fn set_region_priorities(&mut self, m: HashMap<(usize, usize), i64>) {
+    pub fn set_region_priorities(&mut self, m: HashMap<(usize, usize), i64>) {
         self.region_priority = m;
     }
 

@@ -10,7 +10,7 @@
 use robotc::driver;
 use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_sema::ir::TaskIr;
-use robotc_view::scene::{RobotSetup, ViewDoc};
+use robotc_view::doc::{RobotSetup, ViewDoc};
 use std::io::Write;
 use std::path::Path;
 

@@ -15,7 +15,7 @@ use robotc_fusion::reply::{self, Reply};
 use robotc_fusion::session::{Input, Session};
 use robotc_sema::ir::Step;
 use robotc_sema::world::World;
-use robotc_view::scene::{DiagView, PoseJ, Replay, RobotSetup, ViewDoc};
+use robotc_view::doc::{DiagView, PoseJ, Replay, RobotSetup, ViewDoc};
 use serde_json::{json, Value};
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Read, Write};
@@ -406,7 +406,7 @@ impl App {
             rp.step(i, s, None);
         }
         let current = json!({
-            "q": rp.joints().iter().map(|v| robotc_view::scene::r6(*v)).collect::<Vec<_>>(),
+            "q": rp.joints().iter().map(|v| robotc_view::doc::r6(*v)).collect::<Vec<_>>(),
             "objects": rp.object_poses().iter().map(PoseJ::of).collect::<Vec<_>>(),
         });
         rp.restart();

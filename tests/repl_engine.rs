@@ -3,8 +3,8 @@
 
 use robotc::driver;
 use robotc_fusion::modality::{ModalityParser, Perceived, Reading, Token};
+use robotc_fusion::referents::SceneIndex;
 use robotc_fusion::reply::{self, Reply};
-use robotc_fusion::scene::SceneIndex;
 use robotc_fusion::session::{Input, Session};
 use serde_json::{json, Value};
 

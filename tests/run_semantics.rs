@@ -141,11 +141,11 @@ fn preview_timeline_total_is_the_run_cycle_time() {
         let text = std::fs::read_to_string(&path).unwrap();
         let c = check(&name, &text);
         assert!(c.errors.is_empty(), "{name}: {:?}", c.errors);
-        let setup = robotc_view::scene::RobotSetup::of(&c.program, None).expect("robot setup");
+        let setup = robotc_view::doc::RobotSetup::of(&c.program, None).expect("robot setup");
         for t in &c.ir.tasks {
             let o = run(&c, t);
             assert!(o.report.stopped.is_none(), "{name} task {}", t.name);
-            let view = robotc_view::scene::plan_view(&c.program, &setup, &map, t, true, &[]);
+            let view = robotc_view::doc::plan_view(&c.program, &setup, &map, t, true, &[]);
             let (sim, preview) = (o.report.cycle_time_s, view.duration);
             assert!(
                 (sim - preview).abs() <= 1e-3 + 1e-9 * sim,

@@ -5,7 +5,7 @@
 //! * [`sim`] — the machine: joint and linear moves timed within the robot's limits and
 //!   checked against the scene before they run, the gripper, force at the TCP, the
 //!   operator, the screwdriver; the runtime checks of `requires` and `ensures`.
-//! * [`scene`] — the scene graph (every object has a parent frame; children move with it).
+//! * [`scene_graph`] — the scene graph (every object has a parent frame; children move with it).
 //! * [`checks`] — which skill's conditions apply at which point of a step.
 //! * [`process`] — process physics and timing constants (contact, operator, screw torque).
 //! * [`profile`] — trapezoidal velocity profiles.
@@ -27,7 +27,7 @@ pub mod checks;
 pub mod faults;
 pub mod process;
 pub mod profile;
-pub mod scene;
+pub mod scene_graph;
 pub mod sim;
 pub mod timing;
 pub mod trace;

@@ -13,7 +13,7 @@ use crate::checks::{segments, Segment};
 use crate::faults::{FaultKind, Faults};
 use crate::process::{self, Rotation};
 use crate::profile::{stretched_fraction, Trapezoid};
-use crate::scene::{Frame, Obstacle, SceneGraph};
+use crate::scene_graph::{Frame, Obstacle, SceneGraph};
 use crate::timing;
 use crate::trace::{Event, Observer, SourceLoc, TcpPose, TraceRecord};
 use robotc_geometry::path::LinearMoveOptions;

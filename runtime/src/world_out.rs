@@ -1,7 +1,7 @@
 //! The final world as JSON (`--world-out`): every object's parent and pose in the cell, and
 //! what the gripper holds. The format is documented in docs/runtime.md.
 
-use crate::scene::{Frame, SceneGraph};
+use crate::scene_graph::{Frame, SceneGraph};
 use robotc_geometry::pose;
 use robotc_sema::model::{Parent, Program};
 use serde_json::json;

@@ -10,16 +10,16 @@
 //! Criterion reports the mean of batches; the per-call p50/p99 are printed too (the
 //! issue's goal is on p99).
 
-#[path = "common/scene.rs"]
-mod scene;
+#[path = "common/bench_cell.rs"]
+mod bench_cell;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use robotc_diagnostics::SourceMap;
 use robotc_fusion::lexicon::Lexicon;
 use robotc_fusion::modality::{Perceived, Reading, Token};
 use robotc_fusion::parser::{Context, Outcome, Parser};
+use robotc_fusion::referents::SceneIndex;
 use robotc_fusion::reply::Reply;
-use robotc_fusion::scene::SceneIndex;
 use robotc_fusion::session::{Input, Session};
 use robotc_fusion::term::Entity;
 use robotc_sema::model::Program;
@@ -29,7 +29,7 @@ use std::time::Instant;
 /// The shared scene (100 blocks on a 10 x 11 palette: 102 objects) and a grammar of 200
 /// rules: 100 "move WORD_i" rules that all stay alive after "move", and 99 others.
 fn source() -> String {
-    let mut s = scene::cell();
+    let mut s = bench_cell::cell();
     s.push_str("\ngrammar big {\n    rule command = <m1>");
     for i in 2..=100 {
         s.push_str(&format!(" | <m{i}>"));
@@ -53,7 +53,7 @@ fn source() -> String {
 }
 
 fn program() -> (Program, SourceMap) {
-    let (c, map) = scene::compile(&source());
+    let (c, map) = bench_cell::compile(&source());
     (c.program, map)
 }
 

@@ -5,8 +5,8 @@
 //! `valgrind --tool=callgrind target/release/examples/verify_profile N`; N = 0 measures
 //! the set-up alone, to subtract). Instruction counts do not depend on machine load.
 
-#[path = "../benches/common/scene.rs"]
-mod scene;
+#[path = "../benches/common/bench_cell.rs"]
+mod bench_cell;
 
 use std::hint::black_box;
 
@@ -15,8 +15,9 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(1);
-    let (c, map) =
-        scene::compile(&(scene::cell() + "\ntask t {\n    move b50 to palette.L105\n}\n"));
+    let (c, map) = bench_cell::compile(
+        &(bench_cell::cell() + "\ntask t {\n    move b50 to palette.L105\n}\n"),
+    );
     for _ in 0..n {
         let mut ir = c.ir.clone();
         let diags = robotc_verify::verify(&c.program, &map, &mut ir, None);

@@ -6,7 +6,7 @@
 //! - [`parser`]: the central parser with its hypothesis pool.
 //! - [`modality`]: the modality-specific parsers (speech, select, point, gesture, intent)
 //!   behind one trait.
-//! - [`scene`]: how objects and slots can be spoken of and pointed at.
+//! - [`referents`]: how objects and slots can be spoken of and pointed at.
 //! - [`lexicon`]: verb senses chosen by the target's relations (`remove` is unscrew or deburr).
 //! - [`session`]: the REPL engine: queue, verification, undo, execution, code generation.
 //! - [`reply`]: what the engine answers (typed replies the front ends render).
@@ -15,8 +15,8 @@ pub mod graph;
 pub mod lexicon;
 pub mod modality;
 pub mod parser;
+pub mod referents;
 pub mod reply;
-pub mod scene;
 pub mod session;
 pub mod term;
 pub mod threemg;

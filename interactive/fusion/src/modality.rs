@@ -3,7 +3,7 @@
 //! complete command. A new modality is one more [`ModalityParser`] registered in
 //! [`Modalities`]; the central parser does not change.
 
-use crate::scene::SceneIndex;
+use crate::referents::SceneIndex;
 use crate::term::{Entity, SemTerm};
 use serde_json::Value;
 
@@ -228,7 +228,10 @@ fn intent_entity(scene: &SceneIndex, params: &Value, keys: &[&str]) -> Result<En
             if let Some(e) = scene.by_name(s) {
                 return Ok(e);
             }
-            let ws: Vec<String> = s.split_whitespace().map(crate::scene::normalize).collect();
+            let ws: Vec<String> = s
+                .split_whitespace()
+                .map(crate::referents::normalize)
+                .collect();
             let hits: Vec<Entity> = scene
                 .entries
                 .iter()

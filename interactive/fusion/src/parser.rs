@@ -21,7 +21,7 @@
 use crate::graph::{Action, GrammarGraph, Item, Role};
 use crate::lexicon::{Lexicon, Meaning, SENSE};
 use crate::modality::{Modalities, Perceived, Token};
-use crate::scene::{SceneIndex, FILLERS};
+use crate::referents::{SceneIndex, FILLERS};
 use crate::term::{Bindings, Entity, SemTerm, VarId};
 use robotc_sema::model::Program;
 use robotc_sema::world::World;

@@ -20,7 +20,7 @@ pub mod write;
 use robotc_diagnostics::{Diagnostic, SourceMap, Span};
 use robotc_fusion::graph::{self, GrammarGraph};
 use robotc_fusion::lexicon::Lexicon;
-use robotc_fusion::scene::SceneIndex;
+use robotc_fusion::referents::SceneIndex;
 use robotc_sema::model::Program;
 use std::collections::HashMap;
 

@@ -18,7 +18,7 @@
 use crate::dict::Dictionary;
 use robotc_diagnostics::{registry as codes, Diagnostic, Span};
 use robotc_fusion::graph::{Action, GrammarGraph, Item, Role};
-use robotc_fusion::scene::SceneIndex;
+use robotc_fusion::referents::SceneIndex;
 use robotc_fusion::term::{Entity, SemTerm};
 use robotc_sema::model::Program;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -451,7 +451,7 @@ impl Ctx<'_> {
                 // Every token must describe the entry as the parser sees it.
                 if phrase.is_empty()
                     || !phrase.iter().all(|t| SceneIndex::word_matches(entry, t))
-                    || robotc_fusion::scene::FILLERS.contains(&phrase[0].as_str())
+                    || robotc_fusion::referents::FILLERS.contains(&phrase[0].as_str())
                 {
                     continue;
                 }

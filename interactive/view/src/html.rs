@@ -2,7 +2,7 @@
 //! inlined (no network: `robotc preview`'s output opens from disk), and for
 //! `robotc preview` the scene document embedded as JSON.
 
-use crate::scene::ViewDoc;
+use crate::doc::ViewDoc;
 use serde::Serialize;
 
 /// The Canvas2D renderer, forward kinematics and picking (shared by both pages).

@@ -1,6 +1,6 @@
 //! Scene views of robotc programs (docs/view.md).
 //!
-//! * [`scene`] — the cell and each task's verified plan, replayed motion by motion, as a
+//! * [`doc`] — the cell and each task's verified plan, replayed motion by motion, as a
 //!   JSON document (robot chain and shapes, objects, slots, regions, joint frames, TCP
 //!   paths per move kind, gripper markers, object tracks, the first failed target).
 //! * [`svg`] — deterministic top and side views of that document.
@@ -10,8 +10,8 @@
 //! the verified IR, object poses are composed with `robotc_cell::poses`, and the page
 //! checks its own forward kinematics against the verified TCP of every motion.
 
+pub mod doc;
 pub mod html;
-pub mod scene;
 pub mod svg;
 
-pub use scene::{cell_view, plan_view, view_doc, PlanView, Replay, RobotSetup, ViewDoc};
+pub use doc::{cell_view, plan_view, view_doc, PlanView, Replay, RobotSetup, ViewDoc};

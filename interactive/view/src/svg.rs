@@ -3,7 +3,7 @@
 //! number is printed with one decimal, everything is drawn in declaration order, so the
 //! same program gives the same bytes (the snapshot tests rely on it).
 
-use crate::scene::{PlanView, PoseJ, RobotView, ShapeView, ViewDoc};
+use crate::doc::{PlanView, PoseJ, RobotView, ShapeView, ViewDoc};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::fmt::Write;
 
@@ -607,7 +607,7 @@ pub fn esc(t: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{robot_view, RobotSetup};
+    use crate::doc::{robot_view, RobotSetup};
     use robotc_geometry::{pose, RobotModel};
 
     /// The chain the document carries gives the same body poses as the model's own forward

@@ -15,7 +15,7 @@
 //!
 //! # Invariants
 //! * One kinematics: every pose, path and collision query goes through `robotc_geometry`,
-//!   with the verifier's sampling and collision pairs (`robotc_verify::cell_collision_world`),
+//!   with the verifier's sampling and collision pairs (`robotc_cell::cell_collision_world`),
 //!   so a program the verifier accepted never fails here for reachability or collision.
 //! * The simulator never reads the compiler's predicted world: locations come from its
 //!   scene graph, which only motions change. The tests compare the two for every example.

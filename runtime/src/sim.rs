@@ -156,7 +156,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         }
         (Some(r), _) => r,
     };
-    let (model, tool) = robotc_verify::robot_models(robot, setup.robot)?;
+    let (model, tool) = robotc_cell::robot_models(robot, setup.robot)?;
     let tcp = robot
         .tool
         .as_ref()
@@ -416,7 +416,7 @@ impl Machine<'_> {
         self.step_no = n;
         self.skill = step.skill.to_string();
         self.loc = loc;
-        self.involved = robotc_verify::involved_objects(self.p, step);
+        self.involved = robotc_cell::involved_objects(self.p, step);
         self.operator = OperatorState::default();
         self.place_target = None;
         self.attached_in_step = false;
@@ -736,7 +736,7 @@ impl Machine<'_> {
 
     fn collision_world(&self) -> (CollisionWorld<'_>, Vec<(PartId, PartId)>) {
         let objects = self.scene.obstacle_objects(self.p);
-        let (mut w, ignore) = robotc_verify::cell_collision_world(
+        let (mut w, ignore) = robotc_cell::cell_collision_world(
             self.p,
             &self.model,
             self.tool.as_ref(),
@@ -758,7 +758,7 @@ impl Machine<'_> {
 
     fn held_shape(&self) -> Option<robotc_geometry::Attached> {
         let o = self.scene.in_gripper()?;
-        robotc_verify::held_attached(self.p, o, &self.tcp, &self.scene.local(o))
+        robotc_cell::held_attached(self.p, o, &self.tcp, &self.scene.local(o))
     }
 
     /// A slip armed for motion `k` of this step (`None`: the safe stop's retract): the part

@@ -1,6 +1,9 @@
 //! The cell in space, for every pass that needs it: where each object is as a task
 //! proceeds and what shape it has ([`poses`]), whether a world state is physically valid
-//! ([`physics`]), and the shipped robot and tool models as sema's catalog ([`catalog`]).
+//! ([`physics`]), the shipped robot and tool models as sema's catalog, the models a cell's
+//! robot runs with ([`robot_models`]), the collision world of a step
+//! ([`cell_collision_world`], [`involved_objects`], [`held_attached`]) and the TCP pose a
+//! motion target asks for ([`target_pose`]).
 //!
 //! Invariant: one definition of where things are. The verifier, the simulator, the code
 //! generator and the scene view compose object poses and shapes only through this crate.
@@ -12,3 +15,259 @@ pub mod physics;
 pub mod poses;
 
 pub use catalog::ShippedCatalog;
+
+use poses::Scene;
+use robotc_diagnostics::{registry as codes, Diagnostic};
+use robotc_geometry::pose::{self, Pose};
+use robotc_geometry::{CollisionWorld, PartId, RobotModel, ToolModel};
+use robotc_sema::ir::{PoseRecord, Step, Target, Value};
+use robotc_sema::model::Program;
+
+/// The models a cell robot is verified and simulated with: its robot model (or
+/// `robot_override`, `--robot`) and its tool's shipped model, if the tool has one. The one
+/// loader, for the verifier, the simulator, the REPL and the scene view; `Err` says why the
+/// robot model cannot be loaded.
+pub fn robot_models(
+    robot: &robotc_sema::model::Robot,
+    robot_override: Option<&str>,
+) -> Result<(RobotModel, Option<ToolModel>), RobotError> {
+    let name = robot_override.unwrap_or(&robot.model);
+    let model = RobotModel::shipped(name).map_err(|e| RobotError::Model {
+        name: name.to_string(),
+        reason: e.to_string(),
+        span: robot.model_span,
+    })?;
+    let tool = robot
+        .tool
+        .as_ref()
+        .and_then(|t| ToolModel::shipped(&t.model).ok());
+    Ok((model, tool))
+}
+
+/// Why a program has no robot to verify, simulate or show with: a diagnostic (E0708) for
+/// whoever asked, with the robot's model name as its place when there is one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotError {
+    /// The cell declares no robot.
+    NoRobot,
+    /// The robot's model (or `--robot`'s) cannot be loaded.
+    Model {
+        name: String,
+        reason: String,
+        /// The model name in the robot's declaration.
+        span: robotc_diagnostics::Span,
+    },
+}
+
+impl RobotError {
+    /// The error as the diagnostic every command reports.
+    pub fn diagnostic(&self) -> Diagnostic {
+        match self {
+            RobotError::NoRobot => Diagnostic::error(codes::NO_ROBOT, self.to_string(), None)
+                .with_help("declare a robot in the cell: `robot arm: ur5e at [0, 0, 0] mm`"),
+            RobotError::Model { span, .. } => {
+                Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for RobotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RobotError::NoRobot => f.write_str("the cell has no robot"),
+            RobotError::Model { name, reason, .. } => {
+                write!(f, "robot model `{name}` cannot be loaded: {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RobotError {}
+
+/// The simulator's machine still reports its setup errors as text (runtime/src/sim.rs).
+impl From<RobotError> for String {
+    fn from(e: RobotError) -> String {
+        e.to_string()
+    }
+}
+
+/// The collision world of a step: the robot with its tool, and every object that can be hit
+/// (`objects`: object and its pose in the cell). Intended contacts are ignored pairs: tool
+/// and held part against the objects the step touches (`involved`), and the robot's base
+/// against what it stands on. Shared by the verifier and the runtime's path monitor, so
+/// both test the same pairs.
+pub fn cell_collision_world<'m>(
+    p: &Program,
+    model: &'m RobotModel,
+    tool: Option<&ToolModel>,
+    base: &Pose,
+    objects: &[(usize, Pose)],
+    involved: &[usize],
+) -> (CollisionWorld<'m>, Vec<(PartId, PartId)>) {
+    let mut w = CollisionWorld::new(model);
+    if let Some(t) = tool {
+        w.set_tool(&t.attached("tool"));
+    }
+    let mut ignore = Vec::new();
+    for (o, at) in objects {
+        let Some((prim, centre)) = poses::shape_of(&p.objects[*o]) else {
+            continue;
+        };
+        let Ok(idx) = w.add_obstacle(&p.objects[*o].name, prim, base.inverse() * at * centre)
+        else {
+            continue;
+        };
+        if involved.contains(o) {
+            // The contacts a skill intends: fingers and the grasped part, the part and
+            // its support at release.
+            ignore.push((PartId::Tool, PartId::Obstacle(idx)));
+            ignore.push((PartId::Held, PartId::Obstacle(idx)));
+        }
+        if poses::supports_robot(p, *o, at, base) {
+            ignore.push((PartId::Link(0), PartId::Obstacle(idx)));
+        }
+    }
+    (w, ignore)
+}
+
+/// The collision shape of a held object `o`, at `rel` in the TCP frame (`tcp`: the TCP in
+/// the flange frame).
+pub fn held_attached(
+    p: &Program,
+    o: usize,
+    tcp: &Pose,
+    rel: &Pose,
+) -> Option<robotc_geometry::Attached> {
+    let (prim, centre) = poses::shape_of(&p.objects[o])?;
+    Some(robotc_geometry::Attached {
+        name: p.objects[o].name.clone(),
+        shapes: vec![robotc_geometry::collision::LinkShape {
+            name: p.objects[o].name.clone(),
+            primitive: prim,
+            pose: tcp * rel * centre,
+        }],
+    })
+}
+
+/// Objects a step touches on purpose: its object arguments, the owners of its slot
+/// arguments, what they stand on, and what stands on its object arguments (a stack moves
+/// together). What else stands on a location's owner (the other blocks of a palette, a
+/// post on the table a region is on) is not touched on purpose, so it is an obstacle.
+pub fn involved_objects(p: &Program, step: &Step) -> Vec<usize> {
+    let mut out = Vec::new();
+    let moved: Vec<usize> = step
+        .args
+        .iter()
+        .filter_map(|a| match a {
+            Value::Object(o) => Some(*o),
+            _ => None,
+        })
+        .collect();
+    for a in &step.args {
+        match a {
+            Value::Object(o) => out.push(*o),
+            Value::Slot(s) => out.push(p.slots[*s].owner),
+            Value::Region(r) => match p.regions[*r].parent {
+                robotc_sema::model::Parent::Object(x) => out.push(x),
+                robotc_sema::model::Parent::Slot(s) => out.push(p.slots[s].owner),
+                robotc_sema::model::Parent::World => {}
+            },
+            _ => {}
+        }
+    }
+    let direct = out.clone();
+    for o in direct {
+        for w in [&step.pre, &step.post] {
+            match w.loc.get(o) {
+                Some(robotc_sema::world::Loc::Slot(s)) => out.push(p.slots[*s].owner),
+                Some(robotc_sema::world::Loc::On(x)) => out.push(*x),
+                // What a region lies on carries what stands in it: a can picked from a
+                // region on a table touches the table with its bottom face.
+                Some(robotc_sema::world::Loc::Region(r)) => match p.regions[*r].parent {
+                    robotc_sema::model::Parent::Object(x) => out.push(x),
+                    robotc_sema::model::Parent::Slot(s) => out.push(p.slots[s].owner),
+                    robotc_sema::model::Parent::World => {}
+                },
+                _ => {}
+            }
+        }
+        if !moved.contains(&o) {
+            continue;
+        }
+        // Objects standing on a moved object are touched too (a stack moves together).
+        for (i, l) in step.pre.loc.iter().enumerate() {
+            if matches!(l, robotc_sema::world::Loc::Slot(s) if p.slots[*s].owner == o)
+                || *l == robotc_sema::world::Loc::On(o)
+            {
+                out.push(i);
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// For callers that only need to know whether a pose record is a real pose.
+pub fn is_valid(p: &PoseRecord) -> bool {
+    p.position_m
+        .iter()
+        .chain(&p.quaternion_wxyz)
+        .all(|v| v.is_finite())
+}
+
+/// The TCP pose (cell frame) a target asks for in `scene`: a grasp on the object's frame,
+/// a place with the held object's pose in the TCP frame (`held`; else its first grasp),
+/// a height above another target, the operator's hand from above, or `here` (the current
+/// TCP, asked only then). `region_pose` is the object's pose in a goal region when the location is one.
+/// The one composition of targets, used by the verifier and the scene view.
+pub fn target_pose(
+    p: &Program,
+    scene: &Scene,
+    held: Option<(usize, Pose)>,
+    tcp_now: &dyn Fn() -> Pose,
+    t: &Target,
+    region_pose: Option<Pose>,
+) -> Pose {
+    match t {
+        Target::Grasp { object, grasp } => {
+            let g = p.objects[*object]
+                .props
+                .grasps
+                .iter()
+                .find(|g| *g.name == **grasp)
+                .map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                .unwrap_or_else(Pose::identity);
+            scene.pose(*object) * g
+        }
+        Target::Place { object, location } => {
+            let obj_at = match location {
+                Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
+                other => scene.location_pose(p, other),
+            };
+            let rel = match held {
+                Some((o, rel)) if o == *object => rel,
+                _ => {
+                    let g = p.objects[*object].props.grasps.first();
+                    g.map(|g| pose::from_xyz_rpy(g.pose.xyz, g.pose.rpy))
+                        .unwrap_or_else(Pose::identity)
+                        .inverse()
+                }
+            };
+            obj_at * rel.inverse()
+        }
+        Target::Above { target, height_m } => {
+            pose::from_xyz_rpy([0.0, 0.0, *height_m], [0.0; 3])
+                * target_pose(p, scene, held, tcp_now, target, region_pose)
+        }
+        Target::Hand { operator } => {
+            let at = scene.pose(*operator);
+            pose::from_xyz_rpy(
+                [at.translation.x, at.translation.y, at.translation.z],
+                [std::f64::consts::PI, 0.0, 0.0],
+            )
+        }
+        Target::Here => tcp_now(),
+    }
+}

@@ -8,8 +8,9 @@
 //! solutions as verifying them as one task with [`crate::verify`].
 
 use crate::choice::{Lowering, Priorities};
-use crate::{RobotError, TaskVerifier};
+use crate::TaskVerifier;
 use robotc_cell::poses::Scene;
+use robotc_cell::RobotError;
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::Pose;
 use robotc_geometry::{RobotModel, ToolModel};

@@ -120,7 +120,7 @@ impl Session {
         program: Program,
         mut map: SourceMap,
         robot: Option<&str>,
-    ) -> Result<Session, robotc_verify::RobotError> {
+    ) -> Result<Session, robotc_cell::RobotError> {
         let verifier = Incremental::new(&program, robot)?;
         let robot_model = robot
             .map(String::from)

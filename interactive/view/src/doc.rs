@@ -342,14 +342,14 @@ pub struct RobotSetup {
 }
 
 impl RobotSetup {
-    /// The cell's first robot, loaded as `robotc_verify` loads it (`robot_override`:
-    /// `--robot`). `Err` says why there is none.
+    /// The cell's first robot, loaded as the verifier loads it (`robotc_cell::robot_models`;
+    /// `robot_override`: `--robot`). `Err` says why there is none.
     pub fn of(
         p: &Program,
         robot_override: Option<&str>,
-    ) -> Result<RobotSetup, robotc_verify::RobotError> {
-        let robot = p.robots.first().ok_or(robotc_verify::RobotError::NoRobot)?;
-        let (model, tool) = robotc_verify::robot_models(robot, robot_override)?;
+    ) -> Result<RobotSetup, robotc_cell::RobotError> {
+        let robot = p.robots.first().ok_or(robotc_cell::RobotError::NoRobot)?;
+        let (model, tool) = robotc_cell::robot_models(robot, robot_override)?;
         let tcp = match &robot.tool {
             Some(t) => pose::from_xyz_rpy(t.tcp.xyz, t.tcp.rpy),
             None => Pose::identity(),
@@ -966,7 +966,7 @@ impl<'a> Replay<'a> {
 
     /// The TCP pose a target asks for, composed by the verifier's own function.
     fn target_pose(&self, t: &Target, region_pose: Option<Pose>) -> Pose {
-        robotc_verify::target_pose(
+        robotc_cell::target_pose(
             self.p,
             &self.scene,
             self.held,

@@ -37,7 +37,9 @@ pub struct Lowerer<'a> {
     motion_buf: Vec<MotionNode>,
     /// Argument lists of nested skill calls, reused so expanding a call does not allocate.
     value_pool: Vec<Vec<Value>>,
-    /// The argument buffers of [`Lowerer::call`], reused from call to call.
+    /// The argument buffers of [`Lowerer::call`], reused from call to call. These buffers
+    /// and `key_buf`, `motion_buf` and `value_pool` are measured: plain local vectors cost
+    /// 6 % more instructions on the 100 000-line `check` benchmark (docs/performance.md).
     vals_buf: Vec<(ArgVal, Span)>,
     args_buf: Vec<Option<Value>>,
     /// Set once a statement of the task could not be run at all (an unknown skill, a skill

@@ -188,3 +188,49 @@ fn a_region_with_a_colon_says_it_has_no_kind() {
         ok.diagnostics
     );
 }
+
+/// A thousand identical tool declarations on one robot: each repeat is a duplicate
+/// (E0202), found in linear time, and the first tool is the robot's.
+#[test]
+fn every_repeated_declaration_is_a_duplicate() {
+    let tools = "        tool gripper: pneumatic_gripper\n".repeat(1000);
+    let text = CELL.replace("        tool gripper: pneumatic_gripper\n", &tools);
+    let started = std::time::Instant::now();
+    let c = check(&text);
+    assert!(started.elapsed().as_secs_f64() < 10.0);
+    let dups = c
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.0 == "E0202" && d.message == "`tool` is given twice for robot `arm`")
+        .count();
+    assert_eq!(dups, 999);
+    for (prop, block) in [
+        (
+            "mass",
+            "kind block: part { size [40, 40, 40] mm; mass 60 g; stackable }",
+        ),
+        (
+            "color",
+            "kind block: part { size [40, 40, 40] mm; mass 60 g; stackable }",
+        ),
+    ] {
+        let twice = block.replace(
+            " }",
+            &format!(
+                "; {prop} {} }}",
+                if prop == "mass" { "70 g" } else { "\"red\"" }
+            ),
+        );
+        let c = check(
+            &CELL
+                .replace(block, &twice)
+                .replace("; color \"red\"", "; color \"red\"; color \"blue\""),
+        );
+        assert!(
+            c.diagnostics.iter().any(|d| d.code.0 == "E0202"
+                && d.message.starts_with(&format!("`{prop}` is given twice"))),
+            "{prop}: {:?}",
+            c.diagnostics
+        );
+    }
+}

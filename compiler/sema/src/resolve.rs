@@ -341,7 +341,7 @@ impl<'a> Resolver<'a> {
         }
         for (k, id) in kinds.iter().zip(&ids) {
             let Some(id) = *id else { continue };
-            let own = self.props(&k.body, "kind");
+            let own = self.props(&k.body, "kind", &k.name.name);
             self.p.kinds[id].props = own;
         }
     }
@@ -402,8 +402,30 @@ impl<'a> Resolver<'a> {
         );
     }
 
+    /// A property that takes one value, given a second time in the same block: a
+    /// duplicate (E0202) with the first in a label, and the second is skipped.
+    fn given_twice(&mut self, seen: &mut Vec<(String, Span)>, b: &Clause, whose: &str) -> bool {
+        let head = b.head.name.to_string();
+        if let Some((_, first)) = seen.iter().find(|(h, _)| *h == head) {
+            let first = *first;
+            self.err(
+                Diagnostic::error(
+                    codes::DUPLICATE,
+                    format!("`{head}` is given twice for {whose}"),
+                    b.head.span,
+                )
+                .with_primary_message("second value")
+                .with_label(first, "first given here")
+                .with_help("keep one of them"),
+            );
+            return true;
+        }
+        seen.push((head, b.head.span));
+        false
+    }
+
     /// Properties of kinds and objects.
-    fn props(&mut self, body: &[Clause], context: &str) -> Props {
+    fn props(&mut self, body: &[Clause], context: &str, name: &str) -> Props {
         const KNOWN: &[&str] = &[
             "size",
             "mass",
@@ -417,7 +439,22 @@ impl<'a> Resolver<'a> {
             "label",
         ];
         let mut p = Props::default();
+        let mut seen = Vec::new();
         for c in body {
+            const ONCE: &[&str] = &[
+                "size",
+                "mass",
+                "shape",
+                "stackable",
+                "fixed",
+                "color",
+                "label",
+            ];
+            if ONCE.contains(&c.head.name.as_str())
+                && self.given_twice(&mut seen, c, &format!("{context} `{name}`"))
+            {
+                continue;
+            }
             match c.head.name.as_str() {
                 "size" => {
                     p.size_written = true;
@@ -617,7 +654,14 @@ impl<'a> Resolver<'a> {
             width: None,
         };
         let mut has_pose = false;
+        let mut seen = Vec::new();
+        let whose = format!("grasp `{}`", g.name);
         for b in c.body.iter().flatten() {
+            if ["at", "rot", "approach", "width"].contains(&b.head.name.as_str())
+                && self.given_twice(&mut seen, b, &whose)
+            {
+                continue;
+            }
             match b.head.name.as_str() {
                 "at" => {
                     if let Some(e) = self.single_arg(b) {
@@ -786,7 +830,8 @@ impl<'a> Resolver<'a> {
                             continue;
                         };
                         let mut props = self.kind_props(k);
-                        let own = self.props(cl.body.as_deref().unwrap_or(&[]), "object");
+                        let own =
+                            self.props(cl.body.as_deref().unwrap_or(&[]), "object", &name.name);
                         merge(&mut props, &own);
                         let id = self.p.objects.len();
                         let kd = &self.p.kinds[k];
@@ -831,28 +876,54 @@ impl<'a> Resolver<'a> {
         for cl in regions {
             self.region(cl);
         }
+        // Each fact once: a repeat is a duplicate declaration (keyed by its value, so the
+        // check is linear in the number of facts).
+        let mut stated: std::collections::HashMap<String, Span> = std::collections::HashMap::new();
         for (cond, span) in initially {
             let mut sk = crate::skills::CondReader {
                 p: &self.p,
                 diags: &mut self.diags,
                 params: &[],
             };
-            if let Some(ce) = sk.cond(cond) {
-                match ce {
-                    CondExpr::Pred(pred, _) => self.p.initially.push((pred, span)),
-                    CondExpr::And(list) => {
-                        for c in list {
-                            if let CondExpr::Pred(pred, _) = c {
-                                self.p.initially.push((pred, span));
-                            }
-                        }
-                    }
-                    _ => self.err(Diagnostic::error(
+            let preds = match sk.cond(cond) {
+                Some(CondExpr::Pred(pred, _)) => vec![pred],
+                Some(CondExpr::And(list)) => list
+                    .into_iter()
+                    .filter_map(|c| match c {
+                        CondExpr::Pred(pred, _) => Some(pred),
+                        _ => None,
+                    })
+                    .collect(),
+                Some(_) => {
+                    self.err(Diagnostic::error(
                         codes::ENSURES_INVALID,
                         "`initially` takes facts joined by `and`",
                         span,
-                    )),
+                    ));
+                    Vec::new()
                 }
+                None => Vec::new(),
+            };
+            for pred in preds {
+                let key = format!("{pred:?}");
+                if let Some(first) = stated.get(&key) {
+                    self.err(
+                        Diagnostic::error(
+                            codes::DUPLICATE,
+                            format!(
+                                "the fact `{}` is stated twice",
+                                crate::lower::show_pred(&self.p, &pred, &[])
+                            ),
+                            span,
+                        )
+                        .with_primary_message("stated again here")
+                        .with_label(*first, "first stated here")
+                        .with_help("remove one of them"),
+                    );
+                    continue;
+                }
+                stated.insert(key, span);
+                self.p.initially.push((pred, span));
             }
         }
     }
@@ -1095,7 +1166,14 @@ impl<'a> Resolver<'a> {
             span: name.span,
             model_span: model.span,
         };
+        let mut seen = Vec::new();
+        let whose = format!("robot `{}`", robot.name);
         for b in cl.body.iter().flatten() {
+            if ["tool", "speed", "accel"].contains(&b.head.name.as_str())
+                && self.given_twice(&mut seen, b, &whose)
+            {
+                continue;
+            }
             match b.head.name.as_str() {
                 "tool" => robot.tool = self.tool(b),
                 "speed" => {
@@ -1162,7 +1240,16 @@ impl<'a> Resolver<'a> {
             spindle: base.spindle,
             span: name.span,
         };
+        let mut seen = Vec::new();
+        let mut own_signals: Vec<(String, Span)> = Vec::new();
+        let whose = format!("tool `{}`", t.name);
         for b in cl.body.iter().flatten() {
+            const ONCE: &[&str] = &[
+                "tcp", "mass", "cog", "stroke", "grip", "friction", "spindle",
+            ];
+            if ONCE.contains(&b.head.name.as_str()) && self.given_twice(&mut seen, b, &whose) {
+                continue;
+            }
             match b.head.name.as_str() {
                 "tcp" => t.tcp = self.pose_args_with_leading_vector(b),
                 "mass" => {
@@ -1203,6 +1290,24 @@ impl<'a> Resolver<'a> {
                         Some(e) => self.values().index(e, "a signal number").unwrap_or(0) as u32,
                         None => 0,
                     };
+                    if let Some(first) = own_signals.iter().find(|(n, _)| *n == sname.name) {
+                        let first = first.1;
+                        self.err(
+                            Diagnostic::error(
+                                codes::DUPLICATE,
+                                format!(
+                                    "signal `{}` is declared twice for tool `{}`",
+                                    sname.name, t.name
+                                ),
+                                sname.span,
+                            )
+                            .with_primary_message("second declaration")
+                            .with_label(first, "first declared here")
+                            .with_help("keep one of them"),
+                        );
+                        continue;
+                    }
+                    own_signals.push((sname.name.to_string(), sname.span));
                     t.signals.retain(|s| s.name != sname.name);
                     t.signals.push(Signal {
                         name: sname.name.to_string(),
@@ -1278,6 +1383,45 @@ impl<'a> Resolver<'a> {
                         "tcp", "mass", "cog", "signal", "stroke", "grip", "friction", "spindle",
                     ],
                 ),
+            }
+        }
+        // One wire, one meaning: two roles on the same output or input of the controller
+        // would drive or read each other's signal.
+        for (i, a) in t.signals.iter().enumerate() {
+            if let Some(b) = t.signals[..i].iter().find(|b| {
+                b.direction == a.direction
+                    && b.index == a.index
+                    && a.index != 0
+                    && (a.span != Span::default() || b.span != Span::default())
+            }) {
+                // The later one is the user's; a model's own signals have no span.
+                let model_default = |x: &Signal| x.span == Span::default();
+                let (first, second) =
+                    if model_default(a) || (!model_default(b) && a.span.start < b.span.start) {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
+                let mut d = Diagnostic::error(
+                    codes::DUPLICATE,
+                    format!(
+                        "`{} {}` is wired to both `{}` and `{}` on tool `{}`",
+                        a.direction, a.index, first.name, second.name, t.name
+                    ),
+                    second.span,
+                )
+                .with_primary_message(format!("`{}` here", second.name))
+                .with_help("give each role its own signal number");
+                d = if model_default(first) {
+                    d.with_note(format!(
+                        "the tool model `{}` wires `{}` to it",
+                        t.model, first.name
+                    ))
+                } else {
+                    d.with_label(first.span, format!("`{}` on the same signal", first.name))
+                };
+                self.err(d);
+                break;
             }
         }
         Some(t)
@@ -1357,7 +1501,12 @@ impl<'a> Resolver<'a> {
             rotation: [None; 3],
             span: name.span,
         };
+        let mut seen = Vec::new();
+        let whose = format!("region `{}`", region.name);
         for b in cl.body.iter().flatten() {
+            if b.head.name.as_str() == "size" && self.given_twice(&mut seen, b, &whose) {
+                continue;
+            }
             match b.head.name.as_str() {
                 "size" => {
                     if let Some(e) = self.single_arg(b) {

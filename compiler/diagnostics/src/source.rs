@@ -66,12 +66,19 @@ impl SourceFile {
             o -= 1;
         }
         let lc = self.index.line_col(TextSize::from(o as u32));
-        let line_start = self
-            .index
-            .line(lc.line)
-            .map(|r| u32::from(r.start()) as usize)
-            .unwrap_or(0);
-        let column = self.text[line_start..o].chars().count() as u32 + 1;
+        // Characters, not bytes: the index knows the line's multi-byte characters, so the
+        // column costs their number, not the line's length.
+        let column = match self.index.to_wide(line_index::WideEncoding::Utf32, lc) {
+            Some(w) => w.col,
+            None => {
+                let line_start = self
+                    .index
+                    .line(lc.line)
+                    .map(|r| u32::from(r.start()) as usize)
+                    .unwrap_or(0);
+                self.text[line_start..o].chars().count() as u32
+            }
+        } + 1;
         LineCol {
             line: lc.line + 1,
             column,
@@ -160,5 +167,21 @@ mod tests {
         let span = Span::new(f, 7, 8); // the `y` after a two-byte `±`
         assert_eq!(map.line_col(span), LineCol { line: 2, column: 4 });
         assert_eq!(map.snippet(span), "y");
+    }
+}
+
+#[cfg(test)]
+mod column_tests {
+    use super::*;
+
+    #[test]
+    fn columns_count_characters() {
+        let mut m = SourceMap::new();
+        let f = m.add("a.robo", "ab\nxéy€z\n");
+        let file = m.try_get(f).unwrap();
+        // Line 2 starts at byte 3: x 3, é 4..6, y 6, € 7..10, z 10, so `z` is column 5.
+        assert_eq!(file.line_col(10), LineCol { line: 2, column: 5 });
+        assert_eq!(file.line_col(6), LineCol { line: 2, column: 3 });
+        assert_eq!(file.line_col(0), LineCol { line: 1, column: 1 });
     }
 }

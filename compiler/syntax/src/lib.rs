@@ -51,13 +51,24 @@ pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
             ast::File::default()
         }
     };
-    // Keep the first syntax error of each line.
+    // Keep the first syntax error of each line. The errors come in text order, so the
+    // line starts are found by one scan forward (a long line with many errors is not
+    // scanned back once per error).
     let mut last_line_start = usize::MAX;
+    let (mut scanned, mut line_start) = (0usize, 0usize);
     for d in syntax {
-        let start = d.primary_span().start as usize;
-        let line_start = text[..start.min(text.len())]
-            .rfind('\n')
-            .map_or(0, |i| i + 1);
+        let start = (d.primary_span().start as usize).min(text.len());
+        if start >= scanned {
+            if let Some(i) = text.as_bytes()[scanned..start]
+                .iter()
+                .rposition(|b| *b == b'\n')
+            {
+                line_start = scanned + i + 1;
+            }
+        } else {
+            line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        }
+        scanned = start;
         if line_start != last_line_start {
             diags.push(d);
             last_line_start = line_start;

@@ -234,3 +234,32 @@ fn every_repeated_declaration_is_a_duplicate() {
         );
     }
 }
+
+/// A move's speed passed as a skill's parameter is checked at the call like a literal.
+#[test]
+fn a_speed_parameter_must_be_positive_at_the_call() {
+    let skill = "
+skill careful_pick(o: part, at s: speed) {
+    requires hand_empty
+    ensures holding(o)
+    approach grasp(o)
+    linear to grasp(o) speed s
+    close
+    attach o
+    retract
+}
+";
+    let errors = |v: &str| -> Vec<&'static str> {
+        check(&format!(
+            "{CELL}{skill}\ntask t {{\n    careful_pick block1 at {v}\n}}\n"
+        ))
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.code.0)
+        .collect()
+    };
+    assert_eq!(errors("-20 mm/s"), ["E0307"]);
+    assert_eq!(errors("0 mm/s"), ["E0307"]);
+    assert!(errors("20 mm/s").is_empty(), "{:?}", errors("20 mm/s"));
+}

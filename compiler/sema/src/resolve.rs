@@ -402,6 +402,26 @@ impl<'a> Resolver<'a> {
         );
     }
 
+    /// A motion setting must be a positive, finite quantity: zero or less is E0307 (and
+    /// the value is dropped, so nothing runs on it).
+    fn positive(&mut self, v: Option<f64>, span: Span, what: &str) -> Option<f64> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                self.err(
+                    Diagnostic::error(
+                        codes::OUT_OF_RANGE,
+                        format!("{what} must be positive"),
+                        span,
+                    )
+                    .with_primary_message("zero or less")
+                    .with_help("give a positive value, or leave it out for the default"),
+                );
+                None
+            }
+            v => v,
+        }
+    }
+
     /// A property that takes one value, given a second time in the same block: a
     /// duplicate (E0202) with the first in a label, and the second is skipped.
     fn given_twice(&mut self, seen: &mut Vec<(String, Span)>, b: &Clause, whose: &str) -> bool {
@@ -1179,6 +1199,7 @@ impl<'a> Resolver<'a> {
                 "speed" => {
                     if let Some(e) = self.single_arg(b) {
                         robot.speed = self.values().quantity(e, Dimension::LinearSpeed, "a speed");
+                        robot.speed = self.positive(robot.speed, e.span, "a speed");
                     }
                 }
                 "accel" => {
@@ -1188,6 +1209,7 @@ impl<'a> Resolver<'a> {
                             Dimension::LinearAcceleration,
                             "an acceleration",
                         );
+                        robot.accel = self.positive(robot.accel, e.span, "an acceleration");
                     }
                 }
                 _ => self.unknown_property(&b.head, "robot", &["tool", "speed", "accel"]),

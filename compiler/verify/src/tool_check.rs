@@ -57,8 +57,48 @@ fn check_step(
                 node.skill
             ))
     };
-    let (mut spindle_said, mut force_said) = (false, false);
+    let (mut spindle_said, mut force_said, mut setting_said) = (false, false, false);
     for node in step.motions.iter() {
+        // A move's speed and acceleration (literal or a skill's parameter) are positive:
+        // a controller rejects zero or less, or would run at its default instead.
+        let settings = match &node.motion {
+            Motion::MoveJoint {
+                speed_m_s,
+                accel_m_s2,
+                ..
+            }
+            | Motion::MoveLinear {
+                speed_m_s,
+                accel_m_s2,
+                ..
+            }
+            | Motion::GuardedMove {
+                speed_m_s,
+                accel_m_s2,
+                ..
+            } => [("speed", *speed_m_s), ("acceleration", *accel_m_s2)],
+            _ => [("speed", None), ("acceleration", None)],
+        };
+        for (what, v) in settings {
+            if v.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+                if setting_said {
+                    continue;
+                }
+                setting_said = true;
+                let d = Diagnostic::error(
+                    codes::OUT_OF_RANGE,
+                    format!(
+                        "the {what} of `{}` must be positive",
+                        robotc_sema::print::motion(p, &node.motion)
+                    ),
+                    step.span,
+                )
+                .with_help(format!(
+                    "give a positive {what}, or leave it out for the robot's default"
+                ));
+                out.push(here(d, node));
+            }
+        }
         match &node.motion {
             Motion::Rotate { .. }
                 if !spindle_said && !robot.tool.as_ref().is_some_and(|t| t.spindle) =>

@@ -116,11 +116,18 @@ fn a_stable_stack_and_a_bridge_are_accepted() {
     // its contact.
     let bridge = "    object a: block on table at [-60, 0, 20] mm
     object b: block on table at [60, 0, 20] mm
-    object plate: misc on table at [0, 0, 60] mm { size [160, 40, 10] mm; mass 200 g }";
+    object plate: misc on a at [60, 0, 0] mm { size [160, 40, 10] mm; mass 200 g }";
     assert!(codes(&lab(bridge)).is_empty());
+    // Declared on the table it does not touch, the plate is said to rest on a block: the
+    // symbolic checks would take both blocks for clear.
+    let on_table = bridge.replace(
+        "misc on a at [60, 0, 0] mm",
+        "misc on table at [0, 0, 60] mm",
+    );
+    assert_eq!(codes(&lab(&on_table)), ["E0729"]);
     // Without the second block the plate tips over the first.
     let lone = "    object a: block on table at [-60, 0, 20] mm
-    object plate: misc on table at [0, 0, 60] mm { size [160, 40, 10] mm; mass 200 g }";
+    object plate: misc on a at [60, 0, 0] mm { size [160, 40, 10] mm; mass 200 g }";
     assert_eq!(codes(&lab(lone)), ["E0723"]);
 }
 

@@ -1044,6 +1044,19 @@ task tidy {
 Fix: pick the loose part (`pick spare`, or `pick any jig`, which passes over the fixed one), or remove `fixed` if the locator only rests on the bench."#,
     ),
     (
+        RESTS_ELSEWHERE,
+        r#"Wrong (from `tests/corpus/phys_rests_on_another_part.robo`):
+
+```robo
+    object tray: tray_kind on table at [0, 200, 20] mm
+    object b: block on table at [0, 200, 30] mm
+```
+
+Fix: `object b: block on tray` (centred on its top face), or `on tray at [x, y, 10] mm` in
+the tray's frame: then `pick tray` is refused until `b` is moved, since the tray is not
+clear."#,
+    ),
+    (
         LAYOUT_OVERLAP,
         r#"Wrong (from `tests/corpus/geo_robot_inside_table.robo`, the README's tour before it was fixed):
 

@@ -288,6 +288,15 @@ codes! {
          the robot cannot lift it. A step whose skill attaches it to the gripper (`pick`, \
          and every skill that picks) is an error at the statement, with the declaration \
          in a label. If the object is loose, remove `fixed` and let it rest on its support.";
+    RESTS_ELSEWHERE = "E0729", "the object rests on another object than the one it is placed on",
+        "What an object is declared on or in (`on table`, `in tray.T1`, a region on a \
+         bench) is what the symbolic checks believe carries it: `clear(tray)` holds when \
+         nothing is on the tray, and picking the tray leaves what is on the table alone. \
+         An object whose bottom face rests on the top face of something else (a block \
+         declared on the table at the height of a tray lying there) would make them wrong: \
+         picking the tray would lift or topple it. Declare it on what carries it, with its \
+         position in that object's frame. A `misc` object without a size (a bare frame of \
+         slots) carries nothing itself and is exempt.";
     LAYOUT_OVERLAP = "E0750", "the robot overlaps an object of the cell",
         "Every task starts with the robot at its home pose in the declared cell. Its base, \
          or another of its links at the home pose, lies inside an object (a robot placed \

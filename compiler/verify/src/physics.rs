@@ -20,7 +20,7 @@ use nalgebra::{Point3, Vector3};
 use robotc_diagnostics::{registry as codes, Code, Diagnostic, SourceMap, Span};
 use robotc_geometry::pose::Pose;
 use robotc_geometry::{penetration_depth, Primitive};
-use robotc_sema::model::{Parent, Pred, Program, Term};
+use robotc_sema::model::{Category, Parent, Pred, Program, Term};
 use robotc_sema::world::{FactEntry, Loc, World};
 
 /// What an object rests on.
@@ -65,6 +65,14 @@ pub enum Violation {
         b: usize,
         depth: f64,
         slot: Option<usize>,
+    },
+    /// It rests on `on`, not on `declared`, what the symbolic world says carries it (a
+    /// block declared on the table that stands on a tray): `clear` and `on` would be
+    /// wrong about both.
+    RestsElsewhere {
+        object: usize,
+        declared: usize,
+        on: Support,
     },
     /// Its footprint reaches `by` beyond the region's box.
     OutsideRegion {
@@ -330,6 +338,29 @@ pub fn check(p: &Program, s: &State) -> Vec<Violation> {
             }
         }
         if !rests[i].is_empty() {
+            // Something the robot can move must not carry what the symbolic world puts
+            // elsewhere: `clear` would hold on it, and picking it would lift or topple
+            // the object. (Resting on furniture other than the declared parent, such as
+            // a slot beside a fixture on its bench, misleads no check.)
+            let movable = |o: usize| {
+                matches!(p.objects[o].category, Category::Part | Category::Tool) && !anchored(o)
+            };
+            if let Some(x) = declared {
+                let carrier = rests[i].iter().find_map(|(s, _)| match s {
+                    Support::Object(c) if *c != x && movable(*c) => Some(*c),
+                    _ => None,
+                });
+                // A bridge over its declared parent and another part is a stack the
+                // language can write (on one of them); only resting on neither is said.
+                let on_declared = rests[i].iter().any(|(s, _)| *s == Support::Object(x));
+                if let (Some(c), false) = (carrier, on_declared) {
+                    out.push(Violation::RestsElsewhere {
+                        object: b.object,
+                        declared: x,
+                        on: Support::Object(c),
+                    });
+                }
+            }
             continue;
         }
         // Nothing to rest on: hovering above the highest thing below (the floor at least).
@@ -745,6 +776,14 @@ impl Violation {
             Violation::NotOnFace { object, .. } | Violation::OutsideRegion { object, .. } => {
                 vec![*object]
             }
+            Violation::RestsElsewhere {
+                object,
+                declared,
+                on,
+            } => match on {
+                Support::Object(x) => vec![*object, *x, *declared],
+                Support::Floor => vec![*object, *declared],
+            },
             Violation::OverEdge {
                 object, supports, ..
             } => {
@@ -778,6 +817,7 @@ impl Violation {
             Violation::UnstableStack { .. } => codes::UNSTABLE_STACK,
             Violation::Overlap { .. } => codes::OVERLAP,
             Violation::OutsideRegion { .. } => codes::REGION_FOOTPRINT,
+            Violation::RestsElsewhere { .. } => codes::RESTS_ELSEWHERE,
         }
     }
 
@@ -849,6 +889,16 @@ impl Violation {
                 mm(*by),
                 p.regions[*region].name
             ),
+            Violation::RestsElsewhere {
+                object,
+                declared,
+                on,
+            } => format!(
+                "{} is placed on {}, but it rests on {}",
+                n(object),
+                n(declared),
+                support_name(p, on)
+            ),
         }
     }
 
@@ -880,6 +930,14 @@ impl Violation {
             Violation::OutsideRegion { .. } => {
                 "enlarge the region, or place a smaller object in it".to_string()
             }
+            Violation::RestsElsewhere { on, .. } => match on {
+                Support::Object(x) => format!(
+                    "declare it `on {}` (its position then in that object's frame), so the \
+                     checks know what carries it",
+                    p.objects[*x].name
+                ),
+                Support::Floor => "declare it without a parent, standing on the floor".into(),
+            },
         }
     }
 

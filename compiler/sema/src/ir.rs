@@ -213,7 +213,7 @@ pub struct Solution {
     pub flange_in_base: PoseRecord,
     /// The joint values at the end of the motion (rad).
     pub joints_rad: Vec<f64>,
-    pub config: robotc_geometry::Configuration,
+    pub config: robotc_configuration::Configuration,
     /// Samples checked along the path (IK and collisions).
     pub samples_checked: usize,
 }

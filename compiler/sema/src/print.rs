@@ -199,8 +199,8 @@ fn fixed(v: f64, decimals: i32) -> String {
     format!("{r:.prec$}", prec = decimals as usize)
 }
 
-pub fn config(c: &robotc_geometry::Configuration) -> String {
-    use robotc_geometry::Configuration as C;
+pub fn config(c: &robotc_configuration::Configuration) -> String {
+    use robotc_configuration::Configuration as C;
     match c {
         C::Abb { cf1, cf4, cf6, cfx } => format!("conf [{cf1}, {cf4}, {cf6}, {cfx}]"),
         C::KukaLbr {

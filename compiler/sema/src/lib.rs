@@ -4,7 +4,7 @@
 //! robot and tool models and returns a [`Compilation`]; it never reads files or prints.
 
 pub mod conditions;
-pub mod grammar;
+pub mod grammar_blocks;
 pub mod ir;
 pub mod lower;
 pub mod model;
@@ -83,7 +83,7 @@ pub fn check(
         })
         .collect();
     let (program, mut diagnostics) = resolve::Resolver::new(catalog).run(&units);
-    diagnostics.extend(grammar::check(&program));
+    diagnostics.extend(grammar_blocks::check(&program));
     let mut ir = ir::Ir::default();
     let mut lw = lower::Lowerer::new(&program, map);
     if !program.tasks.is_empty() && program.cell_name.is_none() {

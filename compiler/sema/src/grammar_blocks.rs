@@ -1,5 +1,6 @@
 //! Name checks of grammar blocks: rule references, modalities, actions and variables.
-//! (The grammar graph and the multimodal parser that walks it come with the runtime.)
+//! (The grammar graph and the multimodal parser that walks it are `robotc-fusion`, in
+//! interactive/fusion; the language's own syntax is compiler/syntax/src/grammar.lalrpop.)
 
 use crate::model::Program;
 use robotc_diagnostics::{did_you_mean, registry as codes, Diagnostic, Span};

@@ -81,10 +81,26 @@ pub struct Faults {
 /// Every fault kind the `--faults` file knows, as it names them (comma-separated).
 pub const KINDS: &str = "grasp_slip, object_removed, obstacle, operator_absent, touch_without_pull, hand_withdrawn, operator_pulls_early, screw_jam, missed_grasp, operator";
 
+/// A line of a faults file that cannot be used: where, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultsError {
+    /// The 1-based line.
+    pub line: usize,
+    pub reason: String,
+}
+
+impl std::fmt::Display for FaultsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}: {}", self.line, self.reason)
+    }
+}
+
+impl std::error::Error for FaultsError {}
+
 impl Faults {
     /// Parses a faults file. Object names are resolved against the program; the step
     /// numbers are checked against the task.
-    pub fn parse(text: &str, p: &Program, task: &TaskIr) -> Result<Faults, String> {
+    pub fn parse(text: &str, p: &Program, task: &TaskIr) -> Result<Faults, FaultsError> {
         let mut faults = Vec::new();
         for (i, raw) in text.lines().enumerate() {
             let line = i + 1;
@@ -92,17 +108,18 @@ impl Faults {
             if t.is_empty() || t.starts_with('#') {
                 continue;
             }
+            let at = |reason: String| FaultsError { line, reason };
             let v: Json = serde_json::from_str(t).map_err(|e| {
-                format!(
-                    "line {line}: not a JSON object ({e}); write one object per line, e.g. {{\"at_step\": 3, \"kind\": \"grasp_slip\"}}"
-                )
+                at(format!(
+                    "not a JSON object ({e}); write one object per line, e.g. {{\"at_step\": 3, \"kind\": \"grasp_slip\"}}"
+                ))
             })?;
             let Json::Object(obj) = v else {
-                return Err(format!(
-                    "line {line}: expected a JSON object like {{\"at_step\": 3, \"kind\": \"grasp_slip\"}}"
+                return Err(at(
+                    "expected a JSON object like {\"at_step\": 3, \"kind\": \"grasp_slip\"}".into(),
                 ));
             };
-            faults.push(parse_fault(line, &obj, p, task)?);
+            faults.push(parse_fault(line, &obj, p, task).map_err(at)?);
         }
         Ok(Faults { faults })
     }
@@ -144,12 +161,8 @@ fn parse_fault(
 ) -> Result<Fault, String> {
     let kind = match obj.get("kind") {
         Some(Json::String(k)) => k.as_str(),
-        Some(_) => {
-            return Err(format!(
-                "line {line}: `kind` must be a string (one of {KINDS})"
-            ))
-        }
-        None => return Err(format!("line {line}: missing `kind` (one of {KINDS})")),
+        Some(_) => return Err(format!("`kind` must be a string (one of {KINDS})")),
+        None => return Err(format!("missing `kind` (one of {KINDS})")),
     };
     let allowed: &[&str] = match kind {
         "grasp_slip" => &["motion"],
@@ -160,11 +173,7 @@ fn parse_fault(
         "screw_jam" => &["at_deg"],
         "missed_grasp" => &[],
         "operator" => &["delay_s", "force_n"],
-        other => {
-            return Err(format!(
-                "line {line}: unknown fault kind `{other}` (kinds: {KINDS})"
-            ))
-        }
+        other => return Err(format!("unknown fault kind `{other}` (kinds: {KINDS})")),
     };
     for key in obj.keys() {
         if key != "kind" && key != "at_step" && !allowed.contains(&key.as_str()) {
@@ -174,20 +183,26 @@ fn parse_fault(
                 allowed.join(", ")
             };
             return Err(format!(
-                "line {line}: unknown field `{key}` for `{kind}` (fields: at_step, {fields})"
+                "unknown field `{key}` for `{kind}` (fields: at_step, {fields})"
             ));
         }
     }
     let at_step = match obj.get("at_step") {
         None if kind == "operator" => None,
-        None => return Err(format!("line {line}: `{kind}` needs `at_step` (the 1-based step number that `robotc run` prints)")),
+        None => {
+            return Err(format!(
+                "`{kind}` needs `at_step` (the 1-based step number that `robotc run` prints)"
+            ))
+        }
         Some(v) => {
-            let n = v.as_u64().filter(|n| *n >= 1).ok_or_else(|| {
-                format!("line {line}: `at_step` must be a whole number from 1, got {v}")
-            })? as usize;
+            let n = v
+                .as_u64()
+                .filter(|n| *n >= 1)
+                .ok_or_else(|| format!("`at_step` must be a whole number from 1, got {v}"))?
+                as usize;
             if n > task.steps.len() {
                 return Err(format!(
-                    "line {line}: `at_step` is {n} but task `{}` has {} steps",
+                    "`at_step` is {n} but task `{}` has {} steps",
                     task.name,
                     task.steps.len()
                 ));
@@ -201,7 +216,7 @@ fn parse_fault(
             Some(v) => match v.as_f64() {
                 Some(x) if x.is_finite() && (min..=max).contains(&x) => Ok(Some(x)),
                 _ => Err(format!(
-                    "line {line}: `{key}` must be a number from {min} to {max}, got {v}"
+                    "`{key}` must be a number from {min} to {max}, got {v}"
                 )),
             },
         }
@@ -220,7 +235,7 @@ fn parse_fault(
                 Ok(Some([v[0], v[1], v[2]]))
             }
             Some(v) => Err(format!(
-                "line {line}: `{key}` must be three numbers from {min} to {max} (mm), got {v}"
+                "`{key}` must be three numbers from {min} to {max} (mm), got {v}"
             )),
         }
     };
@@ -231,7 +246,7 @@ fn parse_fault(
                 let n = task.steps[s - 1].motions.len();
                 if m > n || number("motion", 1.0, 1e6)?.is_some_and(|x| x.fract() != 0.0) {
                     return Err(format!(
-                        "line {line}: `motion` must be a whole number from 1 to {n} (the motions of step {s})"
+                        "`motion` must be a whole number from 1 to {n} (the motions of step {s})"
                     ));
                 }
             }
@@ -242,13 +257,9 @@ fn parse_fault(
                 None => None,
                 Some(Json::String(name)) => Some(
                     p.object_named(name)
-                        .ok_or_else(|| format!("line {line}: the cell has no object `{name}`"))?,
+                        .ok_or_else(|| format!("the cell has no object `{name}`"))?,
                 ),
-                Some(v) => {
-                    return Err(format!(
-                        "line {line}: `object` must be an object's name, got {v}"
-                    ))
-                }
+                Some(v) => return Err(format!("`object` must be an object's name, got {v}")),
             };
             if object.is_none() {
                 let s = at_step.unwrap_or(1);
@@ -258,7 +269,7 @@ fn parse_fault(
                     .any(|a| matches!(a, Value::Object(_)));
                 if !has {
                     return Err(format!(
-                        "line {line}: step {s} has no object argument; say which with `object`"
+                        "step {s} has no object argument; say which with `object`"
                     ));
                 }
             }
@@ -287,7 +298,7 @@ fn parse_fault(
                 .any(|m| matches!(m.motion, robotc_sema::ir::Motion::Close))
             {
                 return Err(format!(
-                    "line {line}: step {s} does not close the gripper, so it has no grasp to miss"
+                    "step {s} does not close the gripper, so it has no grasp to miss"
                 ));
             }
             FaultKind::MissedGrasp

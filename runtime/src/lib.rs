@@ -33,7 +33,7 @@ pub mod timing;
 pub mod trace;
 pub mod world_out;
 
-pub use faults::{Fault, FaultKind, Faults};
+pub use faults::{Fault, FaultKind, Faults, FaultsError};
 pub use sim::{simulate, Outcome, RunReport, Setup};
 pub use trace::{Collect, Event, Observer, Quiet, SourceLoc, TraceRecord};
 pub use world_out::world_json;

@@ -542,19 +542,27 @@ fn read_back(plan: &Plan, module: &Module) -> usize {
             .collect();
         assert_eq!(ops.len(), motions.len(), "motions of {proc_name}");
         for (i, (op, motion)) in ops.iter().zip(motions).enumerate() {
-            let (joints, want, config, speed, linear) = match op {
+            let (joints, want, config, speed, linear, via) = match op {
                 OpKind::MoveJoint {
                     joints_rad,
                     tcp_in_base,
                     config,
                     speed,
-                } => (joints_rad, tcp_in_base, config, Err(speed), false),
+                    via,
+                } => (joints_rad, tcp_in_base, config, Err(speed), false, *via),
                 OpKind::MoveLinear {
                     joints_rad,
                     tcp_in_base,
                     config,
                     speed,
-                } => (joints_rad, tcp_in_base, config, Ok(speed.speed_m_s), true),
+                } => (
+                    joints_rad,
+                    tcp_in_base,
+                    config,
+                    Ok(speed.speed_m_s),
+                    true,
+                    false,
+                ),
                 _ => unreachable!(),
             };
             let what = format!("{proc_name} motion {i} ({})", motion.target);
@@ -585,9 +593,14 @@ fn read_back(plan: &Plan, module: &Module) -> usize {
             if motion.instr != "MoveAbsJ" {
                 assert_eq!(motion.wobj.as_deref(), Some("wobj_base"), "{what}");
             }
+            // A planned path's via points are absolute joint moves with exact stops.
+            if via {
+                assert_eq!(motion.zone, "fine", "{what}");
+            }
             let expected_instr = match (linear, i) {
                 (true, _) => "MoveL",
                 (false, 0) => "MoveAbsJ",
+                (false, _) if via => "MoveAbsJ",
                 (false, _) => "MoveJ",
             };
             assert_eq!(motion.instr, expected_instr, "{what}");

@@ -87,6 +87,26 @@ fn visible(text: &str) -> String {
         .collect()
 }
 
+/// The milliseconds a planner searched (E0760's "gave up after N samples (T ms)") as
+/// `T`: the samples are the deterministic budget, the time is the machine's.
+fn without_planning_time(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("samples (") {
+        let (head, tail) = rest.split_at(i + "samples (".len());
+        out.push_str(head);
+        let digits = tail.len() - tail.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        if digits > 0 && tail[digits..].starts_with(" ms)") {
+            out.push('T');
+            rest = &tail[digits..];
+        } else {
+            rest = tail;
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 #[test]
 fn corpus_files_produce_their_expected_code() {
     for path in corpus_files() {
@@ -106,9 +126,9 @@ fn corpus_files_produce_their_expected_code() {
             continue;
         }
         let source = String::from_utf8_lossy(&bytes);
-        let snapshot = visible(&format!(
+        let snapshot = visible(&without_planning_time(&format!(
             "----- SOURCE CODE\n{source}\n----- DIAGNOSTICS\n{rendered}"
-        ));
+        )));
         let stem = name.trim_end_matches(".robo");
         insta::assert_snapshot!(stem, snapshot);
     }

@@ -635,6 +635,7 @@ impl Machine<'_> {
             Motion::Approach { target, .. } => {
                 let sol = need(&text)?;
                 self.note_target(target);
+                self.planned_vias(sol, JointSettings::FULL, k, &text)?;
                 self.joint_move(&sol.joints_rad.clone(), JointSettings::FULL, k, &text)?;
             }
             Motion::MoveJoint {
@@ -645,6 +646,7 @@ impl Machine<'_> {
                 let sol = need(&text)?;
                 self.note_target(target);
                 let settings = JointSettings::resolve(&self.model, *speed_m_s, *accel_m_s2);
+                self.planned_vias(sol, settings, k, &text)?;
                 self.joint_move(&sol.joints_rad.clone(), settings, k, &text)?;
             }
             Motion::MoveLinear {
@@ -775,6 +777,21 @@ impl Machine<'_> {
                     _ => false,
                 }
         })
+    }
+
+    /// The via configurations of a planned motion, each a joint move with an exact stop
+    /// (as every target emits them), checked like any joint move.
+    fn planned_vias(
+        &mut self,
+        sol: &robotc_sema::ir::Solution,
+        settings: JointSettings,
+        k: usize,
+        text: &str,
+    ) -> Result<(), Stop> {
+        for via in sol.planned.iter().flat_map(|p| &p.vias_rad) {
+            self.joint_move(via, settings, k, text)?;
+        }
+        Ok(())
     }
 
     fn joint_move(

@@ -80,6 +80,11 @@ pub enum OpKind {
         tcp_in_base: Pose,
         config: Configuration,
         speed: JointSpeed,
+        /// A via configuration of a planned path (docs/planning.md): every target emits
+        /// it as an absolute joint move (`MoveAbsJ`, `movej`, `ptp` of joint values) with
+        /// an exact stop, and the move before it stops exactly too, since only the
+        /// verified segments are known to be free.
+        via: bool,
     },
     /// A straight-line TCP move.
     MoveLinear {
@@ -294,6 +299,41 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                         s.config.clone(),
                     )
                 };
+                // A planned path's via configurations come first, each its own joint move.
+                if let (Some(s), Some(model)) = (sol, &model) {
+                    let vias = s.planned.iter().flat_map(|pl| &pl.vias_rad);
+                    let settings = match &m.motion {
+                        Motion::MoveJoint {
+                            speed_m_s,
+                            accel_m_s2,
+                            ..
+                        } => JointSettings::resolve(model, *speed_m_s, *accel_m_s2),
+                        _ => JointSettings::FULL,
+                    };
+                    let tcp_in_flange = tool.as_ref().map_or_else(Pose::identity, |t| t.tcp);
+                    for via in vias {
+                        let flange = model.fk(via).unwrap_or_else(|_| Pose::identity());
+                        ops.push(Op {
+                            kind: OpKind::MoveJoint {
+                                joints_rad: via.clone(),
+                                tcp_in_base: flange * tcp_in_flange,
+                                config: model.configuration(via),
+                                speed: JointSpeed {
+                                    settings,
+                                    profile: speeds::joint_profile(
+                                        model, &at_joints, via, settings,
+                                    ),
+                                },
+                                via: true,
+                            },
+                            source: source.clone(),
+                            describe: format!("{describe} (planned via point)"),
+                            skill: m.skill.to_string(),
+                        });
+                        spans.push(st.span);
+                        at_joints.clone_from(via);
+                    }
+                }
                 let joint_speed = |settings: JointSettings, to: &[f64]| JointSpeed {
                     settings,
                     profile: match &model {
@@ -314,6 +354,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                             joints_rad: j,
                             tcp_in_base: tcp,
                             config: c,
+                            via: false,
                         }
                     }
                     (
@@ -334,6 +375,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                             joints_rad: j,
                             tcp_in_base: tcp,
                             config: c,
+                            via: false,
                         }
                     }
                     (

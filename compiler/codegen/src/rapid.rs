@@ -707,7 +707,17 @@ impl<'a> Printer<'a> {
             let next_is_motion = task.ops.get(oi + 1).is_some_and(|n| {
                 matches!(n.kind, OpKind::MoveJoint { .. } | OpKind::MoveLinear { .. })
             });
-            let zone = if next_is_motion { BLEND_ZONE } else { "fine" };
+            // A planned path's via points, and the move before each, stop exactly: only
+            // the verified segments between them are known to be free.
+            let next_is_via = task
+                .ops
+                .get(oi + 1)
+                .is_some_and(|n| matches!(n.kind, OpKind::MoveJoint { via: true, .. }));
+            let zone = if next_is_motion && !next_is_via {
+                BLEND_ZONE
+            } else {
+                "fine"
+            };
             let where_ = format!(
                 "{} ({}): {}",
                 comment_text(&op.source),
@@ -715,6 +725,26 @@ impl<'a> Printer<'a> {
                 comment_text(&op.describe)
             );
             match &op.kind {
+                OpKind::MoveJoint {
+                    joints_rad,
+                    speed,
+                    via: true,
+                    ..
+                } => {
+                    let v = Self::joint_speed(speed);
+                    let id = targets.declare(
+                        &mut self.names,
+                        w,
+                        &where_,
+                        jointtarget(joints_rad),
+                        "jointtarget",
+                        "j",
+                    );
+                    accel.joint(b);
+                    comment(b, 2, &where_);
+                    line(b, 2, &format!("MoveAbsJ {id}, {v}, fine, {};", self.tool));
+                    first_motion = false;
+                }
                 OpKind::MoveJoint {
                     joints_rad, speed, ..
                 } if first_motion => {

@@ -403,11 +403,14 @@ fn resolve<'p>(
     };
     let tool = plan.tool.as_ref();
     Ok(match &op.kind {
+        // A planned path's via points are `ptp` moves like any other: Sunrise motions do
+        // not blend unless asked to.
         OpKind::MoveJoint {
             joints_rad,
             tcp_in_base,
             config,
             speed,
+            ..
         } => {
             seven(joints_rad)?;
             Action::Ptp {

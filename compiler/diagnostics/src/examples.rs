@@ -1029,6 +1029,23 @@ The table reaches from x = 150 mm to 750 mm, and the IRB 140's base is wider tha
 Fix: Move the robot or the object so that they do not overlap (`object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }`)."#,
     ),
     (
+        NO_PATH_PLANNED,
+        r#"Wrong (from `tests/corpus/geo_no_path_planned.robo`):
+
+```robo
+    planning budget 5
+    ...
+    object wall: misc on table at [0, 0, 20] mm { size [500, 40, 520] mm }
+    object side_wall: misc at [0, -450, 0] mm { size [40, 300, 1200] mm }
+```
+
+Every direct joint move from above the pick to above the place hits a wall, and five
+samples are too few to find the way over the one on the table.
+
+Fix: Leave the budget at its default (1500 samples), which finds the path over the wall, or
+give a larger one (`planning budget 6000`); or move the walls."#,
+    ),
+    (
         KIN_UNKNOWN_ROBOT,
         r#"Wrong:
 

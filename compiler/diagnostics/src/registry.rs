@@ -275,6 +275,15 @@ codes! {
          inside a table, a bench declared over the robot's foot). No motion could start, so \
          this is reported once, at the declarations, instead of a collision at 0 % of every \
          task's first move. Move the robot or the object.";
+    NO_PATH_PLANNED = "E0760", "no collision-free path found",
+        "A joint move (`joint to`, `approach`, the free move between a retract and the \
+         next approach) collides on its direct path to every joint solution of its target, \
+         so robotc planned a path around the obstacle (RRT-Connect in joint space over the \
+         step's collision world, docs/planning.md) and found none within the planning \
+         budget. The message says what the direct move hits and after how many samples \
+         (and milliseconds) planning gave up; the samples, not the time, bound the search, \
+         so the answer is the same on every machine. Move the obstacle or the target, or \
+         raise the cell's budget (`planning budget 6000`).";
     KIN_UNKNOWN_ROBOT = "E0801", "unknown robot (kin)",
         "`robotc kin` and `robotc robots` were given a robot name that is not a shipped model \
          nor a URDF file. The help line names the closest shipped model.";

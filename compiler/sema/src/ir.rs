@@ -216,6 +216,25 @@ pub struct Solution {
     pub config: robotc_geometry::Configuration,
     /// Samples checked along the path (IK and collisions).
     pub samples_checked: usize,
+    /// The path planned around an obstacle when the direct joint move collides; `None`
+    /// for a direct move (and for linear moves, which are never planned).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planned: Option<PlannedPath>,
+}
+
+/// A `planned` motion: the joint path verification found around what blocks the direct
+/// one (docs/planning.md). The robot goes from the previous joints through every via
+/// configuration to `Solution::joints_rad`, each a joint move with an exact stop.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlannedPath {
+    /// The via configurations between the start and the goal (rad), in order.
+    pub vias_rad: Vec<Vec<f64>>,
+    /// The object the direct joint move hits (or the robot's own link).
+    pub avoids: String,
+    /// What the direct move hits, as diagnostics say it ("the forearm hits wall at 40 %").
+    pub direct_contact: String,
+    /// Samples the planner drew before the trees met.
+    pub samples: usize,
 }
 
 /// One motion primitive with the statement (in the skill body) it came from.

@@ -428,6 +428,9 @@ pub struct Program {
     pub cell_name: Option<String>,
     /// The cell's `tolerance` (metres); `None`: [`DEFAULT_TOLERANCE_M`].
     pub tolerance: Option<f64>,
+    /// The cell's `planning budget N`: samples the motion planner may draw per blocked
+    /// joint move; `None`: the planner's default.
+    pub planning_budget: Option<usize>,
     pub kinds: Vec<Kind>,
     pub objects: Vec<Object>,
     pub slots: Vec<Slot>,

@@ -267,6 +267,18 @@ pub fn ir_text(p: &Program, ir: &Ir, map: &SourceMap) -> String {
                         joints_deg(&sol.joints_rad),
                         config(&sol.config)
                     );
+                    if let Some(plan) = &sol.planned {
+                        let _ = writeln!(
+                            s,
+                            "      planned around {}: {} via ({} samples)",
+                            plan.avoids,
+                            plan.vias_rad.len(),
+                            plan.samples
+                        );
+                        for v in &plan.vias_rad {
+                            let _ = writeln!(s, "        via [{}] deg", joints_deg(v));
+                        }
+                    }
                 }
             }
             for r in &st.reactions {

@@ -805,6 +805,7 @@ impl<'a> Resolver<'a> {
                     "region" => regions.push(cl),
                     "robot" => robots.push(cl),
                     "tolerance" => self.tolerance(cl),
+                    "planning" => self.planning(cl),
                     _ => self.unknown_property(
                         &cl.head,
                         "cell",
@@ -815,6 +816,7 @@ impl<'a> Resolver<'a> {
                             "kind",
                             "initially",
                             "tolerance",
+                            "planning",
                         ],
                     ),
                 },
@@ -880,6 +882,52 @@ impl<'a> Resolver<'a> {
             );
         } else {
             self.p.tolerance = Some(v);
+        }
+    }
+
+    /// `planning budget 3000`: the motion planner's samples per blocked joint move
+    /// (docs/planning.md). A whole number from 1 to 1 000 000.
+    fn planning(&mut self, cl: &Clause) {
+        let budget = match cl.args.as_slice() {
+            [first, Arg::Expr(e)] if word(first).is_some_and(|w| w.name == "budget") => {
+                match e.kind {
+                    ExprKind::Number { value, unit: None } => Some((value, e.span)),
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        let Some((value, span)) = budget else {
+            self.err(
+                Diagnostic::error(
+                    codes::WRONG_SHAPE,
+                    "`planning` takes `budget N`, the planner's samples per move",
+                    cl.span,
+                )
+                .with_primary_message("expected `planning budget 3000`"),
+            );
+            return;
+        };
+        if !(value.fract() == 0.0 && (1.0..=1_000_000.0).contains(&value)) {
+            self.err(
+                Diagnostic::error(
+                    codes::OUT_OF_RANGE,
+                    "a planning budget is a whole number of samples from 1 to 1000000",
+                    span,
+                )
+                .with_primary_message("not a whole number of samples in range"),
+            );
+        } else if self.p.planning_budget.is_some() {
+            self.err(
+                Diagnostic::error(
+                    codes::DUPLICATE,
+                    "the cell's planning budget is given twice",
+                    cl.span,
+                )
+                .with_primary_message("second planning budget"),
+            );
+        } else {
+            self.p.planning_budget = Some(value as usize);
         }
     }
 

@@ -18,6 +18,8 @@ pub mod choice;
 pub mod incremental;
 /// Physical validity of a world state (support, stability, overlaps, regions).
 pub mod physics;
+/// Collision-free joint paths for free motions blocked on the direct path.
+pub mod planning;
 pub mod scene;
 /// What the tool and the robot can do: stroke, grip, spindle, force sensing.
 pub mod tool_check;
@@ -635,8 +637,12 @@ impl<'a> TaskVerifier<'a> {
         // fail on the robot itself, the obstacle is the real cause.
         let mut blocked_by: Option<String> = None;
         let mut self_hit = false;
-        // Nearest first; the first collision-free joint path wins.
-        for s in solutions.iter().take(8) {
+        // What the nearest direct move hits (an obstacle rather than the robot itself
+        // when any does): what a planned path avoids.
+        let mut direct_hit: Option<robotc_geometry::PathContact> = None;
+        // Nearest first; the first collision-free joint path wins, unless a nearer
+        // solution was blocked and a path planned around the obstacle to it is quicker.
+        for (index, s) in solutions.iter().take(8).enumerate() {
             let path = match robotc_geometry::interpolate_joint_move(
                 self.model,
                 &self.q,
@@ -656,6 +662,21 @@ impl<'a> TaskVerifier<'a> {
             };
             match world.first_collision_along(&path.samples, held.as_ref(), ignore) {
                 Ok(None) => {
+                    if let (true, Some(hit)) = (index > 0, &direct_hit) {
+                        let alternative =
+                            planning::path_cost(self.model, &[self.q.clone(), s.joints.to_vec()]);
+                        if let Some(Ok(planned)) = self.plan_joint_move(
+                            &flange,
+                            tcp_world,
+                            &solutions[..index],
+                            Some(alternative),
+                            hit,
+                            describe,
+                            involved,
+                        ) {
+                            return Ok(planned);
+                        }
+                    }
                     self.q = s.joints.to_vec();
                     return Ok(Solution {
                         tcp_world: pose_record(tcp_world),
@@ -663,10 +684,18 @@ impl<'a> TaskVerifier<'a> {
                         joints_rad: s.joints.to_vec(),
                         config: s.config.clone(),
                         samples_checked: path.samples.len(),
+                        planned: None,
                     });
                 }
                 Ok(Some(hit)) => {
                     let pct = path.fractions[hit.index] * 100.0;
+                    let obstacle = matches!(hit.contact.b, PartId::Obstacle(_));
+                    if direct_hit
+                        .as_ref()
+                        .is_none_or(|d| obstacle && !matches!(d.contact.b, PartId::Obstacle(_)))
+                    {
+                        direct_hit = Some(hit.clone());
+                    }
                     match hit.contact.b {
                         PartId::Obstacle(_) => {
                             blocked_by.get_or_insert_with(|| {
@@ -699,6 +728,14 @@ impl<'a> TaskVerifier<'a> {
                         notes: Vec::new(),
                     })
                 }
+            }
+        }
+        if let Some(hit) = &direct_hit {
+            // Every direct move collides: plan a path around what blocks it.
+            if let Some(planned) =
+                self.plan_joint_move(&flange, tcp_world, solutions, None, hit, describe, involved)
+            {
+                return planned;
             }
         }
         let mut f = last_err.unwrap_or_else(|| self.ik_fail(&outcome, describe));
@@ -750,6 +787,7 @@ impl<'a> TaskVerifier<'a> {
                     config: self.model.configuration(&end),
                     joints_rad: end,
                     samples_checked: path.samples.len(),
+                    planned: None,
                 })
             }
             Err(e) => {

@@ -241,6 +241,7 @@ impl<'a> Controller<'a> {
             joints_rad: q.to_vec(),
             config: self.m.model.configuration(q),
             samples_checked: 0,
+            planned: None,
         }));
         node
     }

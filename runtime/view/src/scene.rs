@@ -731,14 +731,23 @@ impl<'a> Replay<'a> {
             match (&node.motion, &node.solution) {
                 (Motion::Approach { .. } | Motion::MoveJoint { .. }, Some(s)) => {
                     let to = s.joints_rad.clone();
-                    let path = robotc_geometry::interpolate_joint_move(
-                        &self.r.model,
-                        &self.q,
-                        &to,
-                        2f64.to_radians(),
-                    )
-                    .map(|p| p.samples)
-                    .unwrap_or_else(|_| vec![self.q.clone(), to.clone()]);
+                    // A planned motion goes through its via configurations, a joint move
+                    // from each to the next.
+                    let mut corners = vec![self.q.clone()];
+                    corners.extend(s.planned.iter().flat_map(|p| p.vias_rad.iter().cloned()));
+                    corners.push(to.clone());
+                    let mut path = vec![self.q.clone()];
+                    for w in corners.windows(2) {
+                        let piece = robotc_geometry::interpolate_joint_move(
+                            &self.r.model,
+                            &w[0],
+                            &w[1],
+                            2f64.to_radians(),
+                        )
+                        .map(|p| p.samples)
+                        .unwrap_or_else(|_| vec![w[0].clone(), w[1].clone()]);
+                        path.extend(piece.into_iter().skip(1));
+                    }
                     let settings = match node.motion {
                         Motion::MoveJoint {
                             speed_m_s,
@@ -751,8 +760,13 @@ impl<'a> Replay<'a> {
                         ),
                         _ => robotc_geometry::speeds::JointSettings::FULL,
                     };
-                    let d =
-                        timing::joint_move_s(&self.r.model, &self.q, &to, settings).unwrap_or(0.0);
+                    let d = corners
+                        .windows(2)
+                        .map(|w| {
+                            timing::joint_move_s(&self.r.model, &w[0], &w[1], settings)
+                                .unwrap_or(0.0)
+                        })
+                        .sum();
                     let end = s.tcp_world.position_m.map(r6);
                     self.motion_samples(path, d, "joint", index, text, end);
                 }

@@ -38,6 +38,7 @@ fn joint_move(tcp: Pose) -> OpKind {
                 duration_s: 1.5,
             },
         },
+        via: false,
     }
 }
 

@@ -1,0 +1,307 @@
+//! Collision-free joint paths for the free motions of a skill (`joint to`, `approach`):
+//! when the direct joint move to every goal configuration collides, a path around the
+//! obstacle is planned in joint space over the step's own collision world (robot links,
+//! tool, held object, cell objects) and verified like any other motion. docs/planning.md
+//! argues the choices; this module is the whole planner.
+//!
+//! * [`plan`] — RRT-Connect from the current joints to the goal configurations (one goal
+//!   tree rooted at all of them), then shortcutting ([`rrt`]).
+//! * [`check_path`] — the verification of a planned path: every segment sampled so that
+//!   no joint moves more than 1° and the TCP no more than 1 mm between samples.
+//! * [`path_cost`] — the cost the goal choice compares: joint travel weighted by the
+//!   joints' speeds (the time at full speed).
+//!
+//! Invariant: deterministic. The only randomness is a [`SplitMix64`] seeded with
+//! [`SEED`]; the budget counts samples, never time, so a loaded machine plans the same path.
+
+mod rrt;
+mod verify;
+
+use robotc_geometry::rng::SplitMix64;
+use robotc_geometry::{Attached, CollisionWorld, PartId, PathContact, Pose, RobotModel};
+
+/// The planner's samples per motion when the cell does not say (`planning budget N`).
+pub const DEFAULT_BUDGET: usize = 1500;
+
+/// The seed of every plan (the same program, the same path).
+pub const SEED: u64 = 0x726f_626f_7463_2d70;
+
+/// The joint step (rad) at which the planner checks its edges: the verifier's joint-move
+/// resolution.
+const EDGE_STEP_RAD: f64 = std::f64::consts::PI / 180.0;
+
+/// The TCP step (m) of the final check of a planned path.
+const TCP_STEP_M: f64 = 0.001;
+
+/// What a path is planned in: the step's collision world, what the robot holds, the
+/// intended contacts, and the TCP in the flange frame (for the 1 mm check).
+pub struct Problem<'a, 'm> {
+    pub world: &'a CollisionWorld<'m>,
+    pub held: Option<&'a Attached>,
+    pub ignore: &'a [(PartId, PartId)],
+    pub tcp: Pose,
+}
+
+/// A planned path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    /// Start, via configurations, goal (rad).
+    pub path: Vec<Vec<f64>>,
+    /// Which of the goals it reaches.
+    pub goal: usize,
+    /// Samples the search drew.
+    pub samples: usize,
+    /// Configurations collision-checked while planning, shortcutting and checking.
+    pub checks: usize,
+    /// The samples of its final 1° / 1 mm check ([`check_path`]).
+    pub checked: usize,
+}
+
+/// No path within the budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exhausted {
+    pub samples: usize,
+    pub checks: usize,
+}
+
+/// The joint-space view of a problem the search works in, counting its checks.
+pub(crate) struct Space<'p, 'a, 'm> {
+    problem: &'p Problem<'a, 'm>,
+    model: &'m RobotModel,
+    /// 1 / v² per joint: the nearest-neighbour weights (time, squared).
+    weights: Vec<f64>,
+    /// 1 / v per joint: the cost weights.
+    inv_velocity: Vec<f64>,
+    checks: usize,
+    /// Whether edges are checked at the final check's 1° / 1 mm (else at 1° only).
+    fine: bool,
+}
+
+impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
+    fn new(problem: &'p Problem<'a, 'm>) -> Self {
+        let model = problem.world.model();
+        let inv_velocity: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                let v = j.limits.velocity;
+                if v.is_finite() && v > 0.0 {
+                    1.0 / v
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Space {
+            problem,
+            model,
+            weights: inv_velocity.iter().map(|w| w * w).collect(),
+            inv_velocity,
+            checks: 0,
+            fine: false,
+        }
+    }
+
+    fn sample(&self, rng: &mut SplitMix64) -> Vec<f64> {
+        self.model.random_joints(rng)
+    }
+
+    fn nn_distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&self.weights)
+            .map(|((x, y), w)| (x - y) * (x - y) * w)
+            .sum()
+    }
+
+    /// The time of a joint move from `a` to `b` at full joint speed, ignoring
+    /// acceleration: the length the shortcutting minimises (a norm, so a shortcut never
+    /// lengthens the path).
+    fn cost_distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&self.inv_velocity)
+            .map(|((x, y), w)| (x - y).abs() * w)
+            .fold(0.0, f64::max)
+    }
+
+    /// Whether the joint move from `a` (known free) to `b` is free at the verifier's 1°.
+    fn edge_free(&mut self, a: &[f64], b: &[f64]) -> bool {
+        let samples = if self.fine {
+            fine_samples(self.model, &self.problem.tcp, &[a.to_vec(), b.to_vec()])
+        } else {
+            joint_samples(a, b, EDGE_STEP_RAD)
+        };
+        self.checks += samples.len() - 1;
+        matches!(
+            self.problem.world.first_collision_along(
+                &samples[1..],
+                self.problem.held,
+                self.problem.ignore
+            ),
+            Ok(None)
+        )
+    }
+}
+
+/// Joint vectors from `a` to `b` (both included), no joint moving more than `step`
+/// between two.
+fn joint_samples(a: &[f64], b: &[f64], step: f64) -> Vec<Vec<f64>> {
+    let span = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let n = ((span / step).ceil() as usize).max(1);
+    (0..=n)
+        .map(|i| {
+            let t = i as f64 / n as f64;
+            a.iter().zip(b).map(|(x, y)| x + (y - x) * t).collect()
+        })
+        .collect()
+}
+
+/// A collision-free path from `start` to one of `goals` within `budget` samples, which
+/// passes [`check_path`]. The start and the goals must be collision-free themselves (the
+/// caller reports them otherwise); the goals are tried together, as the roots of one tree.
+///
+/// The search first checks its edges at 1° (the verifier's joint-move resolution); when
+/// the path it finds then fails the 1 mm check (a tool grazing an obstacle between two
+/// 1° samples), it searches again with every edge checked at 1° / 1 mm.
+pub fn plan(
+    problem: &Problem,
+    start: &[f64],
+    goals: &[Vec<f64>],
+    budget: usize,
+    seed: u64,
+) -> Result<Planned, Exhausted> {
+    let mut space = Space::new(problem);
+    let mut samples = 0;
+    for fine in [false, true] {
+        space.fine = fine;
+        let mut rng = SplitMix64::new(seed);
+        let (found, drawn) = rrt::rrt_connect(&mut space, start, goals, budget, &mut rng);
+        samples += drawn;
+        let Some(path) = found else {
+            break;
+        };
+        let path = rrt::shortcut(&mut space, path, &mut rng);
+        let checked = match check_path(problem, &path) {
+            Ok(n) => n,
+            Err(_) => continue,
+        };
+        let last = path.last().cloned().unwrap_or_default();
+        let goal = goals.iter().position(|g| *g == last).unwrap_or(0);
+        return Ok(Planned {
+            path,
+            goal,
+            samples,
+            checks: space.checks + checked,
+            checked,
+        });
+    }
+    Err(Exhausted {
+        samples,
+        checks: space.checks,
+    })
+}
+
+/// The samples of a path (start first) at which it is checked: every segment sampled so
+/// that no joint moves more than 1° and the TCP no more than 1 mm between two.
+fn fine_samples(model: &RobotModel, tcp: &Pose, path: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let mut samples: Vec<Vec<f64>> = vec![path[0].clone()];
+    for w in path.windows(2) {
+        let coarse = joint_samples(&w[0], &w[1], EDGE_STEP_RAD);
+        for pair in coarse.windows(2) {
+            refine(model, tcp, &pair[0], &pair[1], 0, &mut samples);
+        }
+    }
+    samples
+}
+
+/// The verification of a path (start first): every segment sampled so that no joint moves
+/// more than 1° and the TCP no more than 1 mm between two samples, each sample checked for
+/// joint limits and collisions. The samples checked, or the first contact with its
+/// fraction along the whole path.
+pub fn check_path(problem: &Problem, path: &[Vec<f64>]) -> Result<usize, CheckFailure> {
+    let model = problem.world.model();
+    let samples = fine_samples(model, &problem.tcp, path);
+    for (i, q) in samples.iter().enumerate() {
+        if let Some((j, v)) = model.first_limit_violation(q, 1e-9) {
+            return Err(CheckFailure::Limit {
+                joint: j,
+                value: v,
+                fraction: i as f64 / (samples.len() - 1).max(1) as f64,
+            });
+        }
+    }
+    match problem
+        .world
+        .first_collision_along(&samples, problem.held, problem.ignore)
+    {
+        Ok(None) => Ok(samples.len()),
+        Ok(Some(hit)) => Err(CheckFailure::Collision(hit)),
+        Err(e) => Err(CheckFailure::Kinematics(e.to_string())),
+    }
+}
+
+/// Why a planned path failed its check.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CheckFailure {
+    Collision(PathContact),
+    Limit {
+        joint: usize,
+        value: f64,
+        fraction: f64,
+    },
+    Kinematics(String),
+}
+
+/// Appends the samples after `a` up to `b`, halving the segment until the TCP moves at
+/// most 1 mm per sample (at most 2⁸ pieces per 1° segment).
+fn refine(
+    model: &RobotModel,
+    tcp: &Pose,
+    a: &[f64],
+    b: &[f64],
+    depth: u32,
+    out: &mut Vec<Vec<f64>>,
+) {
+    let at = |q: &[f64]| model.fk(q).map(|f| (f * tcp).translation.vector);
+    let far = match (at(a), at(b)) {
+        (Ok(x), Ok(y)) => (x - y).norm() > TCP_STEP_M,
+        _ => false,
+    };
+    if far && depth < 8 {
+        let mid: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x + y) / 2.0).collect();
+        refine(model, tcp, a, &mid, depth + 1, out);
+        refine(model, tcp, &mid, b, depth + 1, out);
+    } else {
+        out.push(b.to_vec());
+    }
+}
+
+/// The cost of a path (start first): its joint travel weighted by the joints' speeds, the
+/// time at full joint speed, segment by segment (`Σ maxᵢ |Δqᵢ| / vᵢ`). Acceleration is left
+/// out: it would charge every via point a stop, which blending removes, and a norm keeps
+/// the bound the goal choice relies on (no path is cheaper than the direct move to the
+/// same goal).
+pub fn path_cost(model: &RobotModel, path: &[Vec<f64>]) -> f64 {
+    path.windows(2)
+        .map(|w| {
+            model
+                .joints
+                .iter()
+                .zip(w[0].iter().zip(&w[1]))
+                .map(|(j, (a, b))| {
+                    let v = j.limits.velocity;
+                    let v = if v.is_finite() && v > 0.0 { v } else { 1.0 };
+                    (b - a).abs() / v
+                })
+                .fold(0.0, f64::max)
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests;

@@ -57,6 +57,12 @@ codes! {
          quote), `\\\\` (a backslash), `\\n` (a new line) and `\\t` (a tab). Any other \
          character after a backslash is an error rather than a silent guess; write `\\\\` \
          for a backslash itself.";
+    MORE_DIAGNOSTICS = "E0008", "more diagnostics than are shown",
+        "Every output shows at most 100 diagnostics per file (the first ones, in order), \
+         then this one line with the number left out, so a damaged or generated file \
+         cannot flood a terminal, a log or an editor. The exit code counts them all. \
+         `--all-diagnostics` shows every one. Usually the first errors are the cause of \
+         the rest: fix them and check again.";
     UNEXPECTED_TOKEN = "E0101", "unexpected token",
         "The parser found a token where the grammar does not allow it. The message lists \
          what would have been accepted. The parser recovers at the next line or block, so \
@@ -129,6 +135,13 @@ codes! {
     WRONG_PREPOSITION = "E0308", "wrong preposition",
         "A skill parameter declares the word that introduces it (`stack X on Y`), and the \
          call uses a different word there.";
+    MISSING_SIZE = "E0309", "an object without a size",
+        "Every part, tool, bench and machine of a cell has a size (`size [x, y, z] mm`, from \
+         its kind or its own block): robotc checks what it rests on, what it may touch and \
+         whether the gripper can close on it by its true shape, and an object without one \
+         has none to check. A `misc` object may go without one: it is then a bare frame \
+         (a palette's pattern of slots) that takes no space. \
+         The built-in `human` needs no size either. Give the kind, or the object, a size.";
     CATEGORY_FORBIDS = "E0401", "the object's category forbids this",
         "Categories limit what may be done to an object: only parts and tools can be \
          picked, a bench or a machine cannot be moved, a machine cannot be stacked on. The \
@@ -269,6 +282,12 @@ codes! {
          `initially`) cannot be picked, nor can the object something is fastened to: undo \
          the fastening first (`unscrew bolt`). The message names the fastening and where \
          it was made.";
+    FIXED_OBJECT = "E0728", "a fixed object cannot be picked",
+        "An object declared `fixed` is mounted where the cell declares it (a shelf on a \
+         wall, a fixture bolted to the table): it needs no support, and for the same reason \
+         the robot cannot lift it. A step whose skill attaches it to the gripper (`pick`, \
+         and every skill that picks) is an error at the statement, with the declaration \
+         in a label. If the object is loose, remove `fixed` and let it rest on its support.";
     LAYOUT_OVERLAP = "E0750", "the robot overlaps an object of the cell",
         "Every task starts with the robot at its home pose in the declared cell. Its base, \
          or another of its links at the home pose, lies inside an object (a robot placed \

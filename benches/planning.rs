@@ -4,7 +4,8 @@
 //! each (the direct joint move collides; start and goal are free). It prints, per family
 //! and scene, the success rate within the default budget, the median and 95th percentile
 //! of the planning time per query, and the path quality (median ratio of the path's cost
-//! to the best of 20 runs with other seeds and a 20× budget), beside the same figures of
+//! to the best of 20 runs with other seeds and a 20× budget, over the first 20 queries
+//! of each scene), beside the same figures of
 //! a peer: the `rrt` crate's RRT-Connect (`dual_rrt_connect` + `smooth_path`) over the
 //! same collision check. Then criterion times the first query of each scene.
 //!
@@ -19,6 +20,9 @@ use robotc_geometry::rng::SplitMix64;
 use robotc_geometry::{CollisionWorld, Primitive, RobotModel, ToolModel};
 use robotc_verify::planning::{self, Problem};
 use std::time::Instant;
+
+/// The queries per scene whose path quality is measured (each costs 20 more plans).
+const QUALITY_QUERIES: usize = 20;
 
 /// One robot of each kinematic family (docs/robots.md).
 const FAMILIES: &[(&str, &str)] = &[
@@ -330,7 +334,7 @@ fn main() {
             let mut ratios = Vec::new();
             let mut found = 0;
             let (mut peer_times, mut peer_ratios, mut peer_found) = (Vec::new(), Vec::new(), 0);
-            for (start, goal) in &st.queries {
+            for (qi, (start, goal)) in st.queries.iter().enumerate() {
                 let t = Instant::now();
                 let r = planning::plan(
                     &problem,
@@ -362,7 +366,7 @@ fn main() {
                 if peer_cost.is_some() {
                     peer_found += 1;
                 }
-                if quick {
+                if quick || qi >= QUALITY_QUERIES {
                     continue;
                 }
                 // The best of 20 runs with other seeds and twenty times the budget.

@@ -75,6 +75,8 @@ pub(crate) struct Space<'p, 'a, 'm> {
     checks: usize,
     /// Whether edges are checked at the final check's 1° / 1 mm (else at 1° only).
     fine: bool,
+    /// Whether the shortcuts' edges are (they hug obstacles).
+    shortcut_fine: bool,
 }
 
 impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
@@ -99,6 +101,7 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
             inv_velocity,
             checks: 0,
             fine: false,
+            shortcut_fine: false,
         }
     }
 
@@ -125,23 +128,70 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
             .fold(0.0, f64::max)
     }
 
-    /// Whether the joint move from `a` (known free) to `b` is free at the verifier's 1°.
-    fn edge_free(&mut self, a: &[f64], b: &[f64]) -> bool {
-        let samples = if self.fine {
-            fine_samples(self.model, &self.problem.tcp, &[a.to_vec(), b.to_vec()])
-        } else {
-            joint_samples(a, b, EDGE_STEP_RAD)
-        };
-        self.checks += samples.len() - 1;
-        matches!(
-            self.problem.world.first_collision_along(
-                &samples[1..],
-                self.problem.held,
-                self.problem.ignore
-            ),
-            Ok(None)
-        )
+    /// Whether the joint move from `a` (known free) to `b` is free: at 1°, or at the final
+    /// check's 1° / 1 mm when `fine` or `always_fine`. The samples are checked in bisection order (the end, the middle,
+    /// the quarters, …), so a blocked edge is usually found blocked after a few checks.
+    fn edge_free_at(&mut self, a: &[f64], b: &[f64], always_fine: bool) -> bool {
+        // The 1° samples first: most blocked edges are blocked there, and they cost no
+        // forward kinematics to make.
+        let coarse = joint_samples(a, b, EDGE_STEP_RAD);
+        if !self.free_in_bisection_order(&coarse) {
+            return false;
+        }
+        if !(self.fine || always_fine) {
+            return true;
+        }
+        let fine = fine_samples(self.model, &self.problem.tcp, &[a.to_vec(), b.to_vec()]);
+        fine.len() == coarse.len() || self.free_in_bisection_order(&fine)
     }
+
+    /// Whether `samples[1..]` are all free, checked in bisection order.
+    fn free_in_bisection_order(&mut self, samples: &[Vec<f64>]) -> bool {
+        let ordered: Vec<Vec<f64>> = bisection_order(samples.len() - 1)
+            .into_iter()
+            .map(|i| samples[i].clone())
+            .collect();
+        let hit = self.problem.world.first_collision_along(
+            &ordered,
+            self.problem.held,
+            self.problem.ignore,
+        );
+        self.checks += match &hit {
+            Ok(Some(c)) => c.index + 1,
+            _ => ordered.len(),
+        };
+        matches!(hit, Ok(None))
+    }
+
+    /// [`Self::edge_free_at`] at the search's resolution.
+    fn edge_free(&mut self, a: &[f64], b: &[f64]) -> bool {
+        self.edge_free_at(a, b, false)
+    }
+
+    /// [`Self::edge_free_at`] for a shortcut.
+    fn edge_free_shortcut(&mut self, a: &[f64], b: &[f64]) -> bool {
+        let fine = self.shortcut_fine;
+        self.edge_free_at(a, b, fine)
+    }
+}
+
+/// The indices 1..=n in bisection order: n, then the midpoints of ever finer halves.
+fn bisection_order(n: usize) -> Vec<usize> {
+    let mut out = Vec::with_capacity(n);
+    if n == 0 {
+        return out;
+    }
+    out.push(n);
+    let mut queue = std::collections::VecDeque::from([(0, n)]);
+    while let Some((lo, hi)) = queue.pop_front() {
+        if hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            out.push(mid);
+            queue.push_back((lo, mid));
+            queue.push_back((mid, hi));
+        }
+    }
+    out
 }
 
 /// Joint vectors from `a` to `b` (both included), no joint moving more than `step`
@@ -165,9 +215,11 @@ fn joint_samples(a: &[f64], b: &[f64], step: f64) -> Vec<Vec<f64>> {
 /// passes [`check_path`]. The start and the goals must be collision-free themselves (the
 /// caller reports them otherwise); the goals are tried together, as the roots of one tree.
 ///
-/// The search first checks its edges at 1° (the verifier's joint-move resolution); when
-/// the path it finds then fails the 1 mm check (a tool grazing an obstacle between two
-/// 1° samples), it searches again with every edge checked at 1° / 1 mm.
+/// The search checks its edges at 1° (the verifier's joint-move resolution), and so does
+/// the first shortcutting. When the shortened path then fails the 1 mm check (a tool
+/// corner grazing an obstacle between two 1° samples: shortcuts hug obstacles), the raw
+/// path is shortened again with every new edge checked at 1° / 1 mm; when even the raw
+/// path fails, the search runs again with every edge checked at 1° / 1 mm.
 pub fn plan(
     problem: &Problem,
     start: &[f64],
@@ -182,23 +234,28 @@ pub fn plan(
         let mut rng = SplitMix64::new(seed);
         let (found, drawn) = rrt::rrt_connect(&mut space, start, goals, budget, &mut rng);
         samples += drawn;
-        let Some(path) = found else {
+        let Some(raw) = found else {
             break;
         };
-        let path = rrt::shortcut(&mut space, path, &mut rng);
-        let checked = match check_path(problem, &path) {
-            Ok(n) => n,
-            Err(_) => continue,
-        };
-        let last = path.last().cloned().unwrap_or_default();
-        let goal = goals.iter().position(|g| *g == last).unwrap_or(0);
-        return Ok(Planned {
-            path,
-            goal,
-            samples,
-            checks: space.checks + checked,
-            checked,
-        });
+        for fine_shortcuts in [false, true] {
+            if fine_shortcuts && fine {
+                break;
+            }
+            space.shortcut_fine = fine_shortcuts;
+            let mut shortcut_rng = rng.clone();
+            let path = rrt::shortcut(&mut space, raw.clone(), &mut shortcut_rng);
+            if let Ok(checked) = check_path(problem, &path) {
+                let last = path.last().cloned().unwrap_or_default();
+                let goal = goals.iter().position(|g| *g == last).unwrap_or(0);
+                return Ok(Planned {
+                    path,
+                    goal,
+                    samples,
+                    checks: space.checks + checked,
+                    checked,
+                });
+            }
+        }
     }
     Err(Exhausted {
         samples,
@@ -267,17 +324,30 @@ fn refine(
     depth: u32,
     out: &mut Vec<Vec<f64>>,
 ) {
-    let at = |q: &[f64]| model.fk(q).map(|f| (f * tcp).translation.vector);
-    let far = match (at(a), at(b)) {
-        (Ok(x), Ok(y)) => (x - y).norm() > TCP_STEP_M,
+    let at = |q: &[f64]| model.fk(q).ok().map(|f| (f * tcp).translation.vector);
+    refine_between((a, at(a)), (b, at(b)), depth, out, &at);
+}
+
+type TcpAt<'a> = dyn Fn(&[f64]) -> Option<nalgebra::Vector3<f64>> + 'a;
+
+fn refine_between(
+    a: (&[f64], Option<nalgebra::Vector3<f64>>),
+    b: (&[f64], Option<nalgebra::Vector3<f64>>),
+    depth: u32,
+    out: &mut Vec<Vec<f64>>,
+    at: &TcpAt,
+) {
+    let far = match (a.1, b.1) {
+        (Some(x), Some(y)) => (x - y).norm() > TCP_STEP_M,
         _ => false,
     };
     if far && depth < 8 {
-        let mid: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x + y) / 2.0).collect();
-        refine(model, tcp, a, &mid, depth + 1, out);
-        refine(model, tcp, &mid, b, depth + 1, out);
+        let mid: Vec<f64> = a.0.iter().zip(b.0).map(|(x, y)| (x + y) / 2.0).collect();
+        let pm = at(&mid);
+        refine_between(a, (&mid, pm), depth + 1, out, at);
+        refine_between((&mid, pm), b, depth + 1, out, at);
     } else {
-        out.push(b.to_vec());
+        out.push(b.0.to_vec());
     }
 }
 

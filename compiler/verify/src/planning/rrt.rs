@@ -11,8 +11,11 @@ use robotc_geometry::rng::SplitMix64;
 /// The joint-space step of one extension (rad, the largest joint's).
 pub(super) const STEP_RAD: f64 = 0.35;
 
-/// Shortcut attempts after a path is found.
-pub(super) const SHORTCUTS: usize = 120;
+/// Shortcut attempts after a path is found, at most.
+pub(super) const SHORTCUTS: usize = 100;
+
+/// Shortcutting stops after this many attempts in a row that changed nothing.
+const SHORTCUT_PATIENCE: usize = 30;
 
 /// One search tree: configurations and each one's parent (the root's is itself).
 struct Tree {
@@ -155,19 +158,23 @@ pub(super) fn rrt_connect(
 }
 
 /// Shortens a collision-free path: first every vertex that the one before can see past
-/// is dropped (greedy, from the start), then [`SHORTCUTS`] random shortcuts between two
-/// points anywhere on the path (not only vertices) replace the piece between them when
-/// the straight joint move is free. Every edge of the result is collision-free.
+/// is dropped (greedy, from the start), then up to [`SHORTCUTS`] random shortcuts between
+/// two points anywhere on the path (not only vertices) replace the piece between them
+/// when the straight joint move is free (stopping after [`SHORTCUT_PATIENCE`] in a row
+/// that were not), then the greedy pass again. Every new edge is checked like the
+/// search's (at 1°), or at the final check's 1° / 1 mm when the space says so.
 pub(super) fn shortcut(
     space: &mut Space,
     path: Vec<Vec<f64>>,
     rng: &mut SplitMix64,
 ) -> Vec<Vec<f64>> {
     let mut path = greedy(space, path);
+    let mut idle = 0;
     for _ in 0..SHORTCUTS {
-        if path.len() < 3 {
+        if path.len() < 3 || idle >= SHORTCUT_PATIENCE {
             break;
         }
+        idle += 1;
         let lengths: Vec<f64> = path
             .windows(2)
             .map(|w| space.cost_distance(&w[0], &w[1]))
@@ -186,9 +193,10 @@ pub(super) fn shortcut(
         if j <= i {
             continue;
         }
-        if !space.edge_free(&qa, &qb) {
+        if !space.edge_free_shortcut(&qa, &qb) {
             continue;
         }
+        idle = 0;
         // path[..=i], qa, qb, path[j+1..]: qa lies on edge (i, i+1), qb on edge (j, j+1).
         let mut next = path[..=i].to_vec();
         next.push(qa);
@@ -210,7 +218,7 @@ fn greedy(space: &mut Space, path: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
     while i < path.len() - 1 {
         // The farthest vertex visible from i (i + 1 always is: the path is free).
         let mut j = path.len() - 1;
-        while j > i + 1 && !space.edge_free(&path[i], &path[j]) {
+        while j > i + 1 && !space.edge_free_shortcut(&path[i], &path[j]) {
             j -= 1;
         }
         out.push(path[j].clone());

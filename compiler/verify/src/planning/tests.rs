@@ -95,3 +95,63 @@ fn a_budget_too_small_gives_up_after_its_samples() {
         Ok(p) => panic!("a path in two samples: {:?}", p.path),
     }
 }
+
+/// A wall across the whole reach with one 400 mm square window: the goal lies behind it,
+/// so the only way there is through the window, with the forearm in it (at 320 mm no
+/// joint solution of the goal fits: the UR5e's forearm crosses the wall plane at a slant).
+#[test]
+fn a_path_through_a_narrow_window_is_found() {
+    let model = RobotModel::shipped("ur5e").unwrap();
+    let mut world = CollisionWorld::new(&model);
+    let (x, zc, half_window) = (0.55, 0.3, 0.2);
+    for (name, centre, half) in [
+        (
+            "below",
+            [x, 0.0, (zc - half_window - 0.5) / 2.0],
+            [0.01, 1.0, (zc - half_window + 0.5) / 2.0],
+        ),
+        (
+            "above",
+            [x, 0.0, zc + half_window + 0.75],
+            [0.01, 1.0, 0.75],
+        ),
+        (
+            "left",
+            [x, -0.5 - half_window, zc],
+            [0.01, 0.5, half_window],
+        ),
+        (
+            "right",
+            [x, 0.5 + half_window, zc],
+            [0.01, 0.5, half_window],
+        ),
+    ] {
+        world
+            .add_obstacle(
+                name,
+                Primitive::Box { half_extents: half },
+                pose::from_xyz_rpy(centre, [0.0; 3]),
+            )
+            .unwrap();
+    }
+    let forward = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
+    let ik = |xyz: [f64; 3], seed: &[f64]| -> Vec<Vec<f64>> {
+        match model.ik(&pose::from_xyz_rpy(xyz, forward), &IkOptions::seeded(seed)) {
+            IkOutcome::Solved { solutions } => solutions
+                .iter()
+                .map(|s| s.joints.to_vec())
+                .filter(|q| world.first_collision(q, None, &[]).unwrap().is_none())
+                .collect(),
+            other => panic!("no IK at {xyz:?}: {other:?}"),
+        }
+    };
+    let start = ik([0.3, -0.3, 0.2], &model.home())[0].clone();
+    let goals = ik([0.72, 0.0, zc], &start);
+    assert!(!goals.is_empty(), "the goal behind the window is reachable");
+    let pr = problem(&world);
+    for g in &goals {
+        assert!(check_path(&pr, &[start.clone(), g.clone()]).is_err());
+    }
+    let planned = plan(&pr, &start, &goals, DEFAULT_BUDGET, SEED).expect("through the window");
+    check_path(&pr, &planned.path).expect("the path is free");
+}

@@ -33,7 +33,8 @@ fn there_is_one_example_per_seed_scenario() {
             "handover",
             "palette",
             "regions",
-            "screw_nut"
+            "screw_nut",
+            "wall_transfer"
         ]
     );
     for p in examples() {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::robotc;
 
-const WALL: &str = "tests/planning/wall.robo";
+const WALL: &str = "examples/wall_transfer/main.robo";
 const LOW_WALL: &str = "tests/planning/low_wall.robo";
 
 /// The robot of each target that the wall scene is built and run for.

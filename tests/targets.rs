@@ -59,6 +59,11 @@ const KNOWN_DIVERGENT: &[(&str, &str, &str, &str)] = &[
     ("screw_nut", "sunrise", "object_removed", "outcome: robotc run stopped at step 1 (step 1 pick(screw1) at examples/screw_nut/main.robo:48: the gripper closed on nothing: scr), the program stopped at step 3 (examples/screw_nut/main.robo:50: reached the target of `guarded linear to place(screw1, nu); motion end poses: robotc run 2, the program 8 (the same first 2); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program [\"contact\"]; cycle time: robotc run 3.12 s, the program 13.42 s (+329 %)"),
     ("screw_nut", "sunrise", "obstacle", "events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.75 s, the program 0.00 s (-100 %)"),
     ("screw_nut", "sunrise", "screw_jam", "events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\"]; payloads (kg): robotc run [0.015], the program []; final world: robotc run `screw1: gripper at [450.00, -150.00, 226.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 10.77 s, the program 13.42 s (+25 %)"),
+    ("wall_transfer", "rapid", "grasp_slip", "interpreter: line 64: the instruction `PathAccLim` is outside the subset"),
+    ("wall_transfer", "rapid", "missed_grasp", "interpreter: line 64: the instruction `PathAccLim` is outside the subset"),
+    ("wall_transfer", "rapid", "none", "interpreter: line 64: the instruction `PathAccLim` is outside the subset"),
+    ("wall_transfer", "rapid", "object_removed", "interpreter: line 64: the instruction `PathAccLim` is outside the subset"),
+    ("wall_transfer", "rapid", "obstacle", "interpreter: line 64: the instruction `PathAccLim` is outside the subset"),
 ];
 
 /// Keeps the records that carry events (no samples inside motions).

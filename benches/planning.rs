@@ -21,7 +21,8 @@ use robotc_geometry::{CollisionWorld, Primitive, RobotModel, ToolModel};
 use robotc_verify::planning::{self, Problem};
 use std::time::Instant;
 
-/// The queries per scene whose path quality is measured (each costs 20 more plans).
+/// The queries per scene whose path quality is measured (each costs 20 more plans), unless
+/// `ROBOTC_PLANNING_QUALITY` says how many.
 const QUALITY_QUERIES: usize = 20;
 
 /// One robot of each kinematic family (docs/robots.md).
@@ -312,8 +313,15 @@ fn main() {
     } else {
         100
     };
+    // `ROBOTC_PLANNING_ROBOT=ur5e` measures one family only.
+    let only = std::env::var("ROBOTC_PLANNING_ROBOT").ok();
+    let quality_queries = std::env::var("ROBOTC_PLANNING_QUALITY")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(QUALITY_QUERIES);
     let models: Vec<(&str, RobotModel)> = FAMILIES
         .iter()
+        .filter(|(_, m)| only.as_deref().is_none_or(|o| o == *m))
         .map(|(f, m)| (*f, RobotModel::shipped(m).expect("shipped model")))
         .collect();
     if !one {
@@ -366,7 +374,7 @@ fn main() {
                 if peer_cost.is_some() {
                     peer_found += 1;
                 }
-                if quick || qi >= QUALITY_QUERIES {
+                if quick || qi >= quality_queries {
                     continue;
                 }
                 // The best of 20 runs with other seeds and twenty times the budget.

@@ -534,6 +534,7 @@ fn check_read_back(b: &Built) {
                         tcp_in_base,
                         force_n,
                         speed,
+                        direction,
                         ..
                     },
                     Motion::Guarded {
@@ -544,11 +545,18 @@ fn check_read_back(b: &Built) {
                     },
                 ) => {
                     assert_redundancy(&what, redundancy, joints_rad);
-                    assert_pose_close(&what, frame, tcp_in_base);
-                    assert_pose_close(
-                        &format!("{what} (FK of the verified joints)"),
-                        frame,
-                        &(model.fk(joints_rad).unwrap() * tcp),
+                    // The frame is the overshoot past the nominal contact (FK of the
+                    // verified joints) along the travel (robotc_geometry::contact).
+                    let mut past = model.fk(joints_rad).unwrap() * tcp;
+                    past.translation.vector += nalgebra::Vector3::from(*direction)
+                        * robotc_geometry::contact::GUARD_OVERSHOOT_M;
+                    assert_pose_close(&format!("{what} (overshoot)"), frame, &past);
+                    let at = nalgebra::Vector3::new(frame[0], frame[1], frame[2]) / 1000.0;
+                    let d = (at - tcp_in_base.translation.vector).norm();
+                    assert!(
+                        (d - 0.015).abs() < 2e-6,
+                        "{what}: the frame is {} mm from the nominal contact",
+                        d * 1000.0
                     );
                     assert!((force_n - f).abs() < 1e-9, "{what}: force {f}");
                     assert!(

@@ -291,17 +291,27 @@ fn screwing_drives_the_spindle_signals_and_polls_the_torque_input() {
     let (_, plan) = plan_of("die_assembly", None);
     let s = &generate(&plan)[0].contents;
     // do 0..3 and di 0 exceed the tool connector (2 + 2): the control box's standard I/O.
-    assert!(s.contains(
-        "    set_standard_digital_out(3, reverse)\n    set_standard_digital_out(2, True)\n"
+    // Tightening waits for the torque input within the turn at 30 rpm plus 5 s.
+    let tighten = s.split("def rc_tighten").nth(1).unwrap();
+    assert!(tighten.starts_with(
+        "(timeout, message):\n    set_standard_digital_out(2, True)\n    rc_waited = 0.0\n    while not get_standard_digital_in(0):\n"
     ));
-    assert!(s.contains("    while not get_standard_digital_in(0):\n"));
     assert!(
-        s.contains("rc_spindle(True, 11.000000, "),
-        "unscrew 1080 deg reverses"
+        s.contains("rc_tighten(11.000000, "),
+        "screw 1080 deg runs forward for at most 6 s + 5 s"
     );
+    // The one loosening rule: backwards for the turn at 30 rpm; the torque input meanwhile
+    // is a stuck screw, which stops the program (the old rule waited for it as the end).
+    let loosen = s.split("def rc_loosen").nth(1).unwrap();
+    assert!(loosen.starts_with(
+        "(duration, message):\n    set_standard_digital_out(3, True)\n    set_standard_digital_out(2, True)\n    rc_waited = 0.0\n    while rc_waited < duration:\n      if get_standard_digital_in(0):\n"
+    ));
+    assert!(loosen.contains("halt"));
     assert!(
-        s.contains("rc_spindle(False, 11.000000, "),
-        "screw 1080 deg runs forward"
+        s.contains(
+            "rc_loosen(6.000000, \"robotc: the loosening at examples/die_assembly/main.robo:"
+        ),
+        "unscrew 1080 deg runs backwards for 6 s"
     );
     assert!(!s.contains("set_tool_digital_out"));
     // Gripper: close is do 0, open is do 1, always one off before the other on.
@@ -401,17 +411,40 @@ fn every_joint_and_pose_target_reads_back_within_tolerance() {
                         joints_rad,
                         tcp_in_base,
                         ..
-                    }
-                    | OpKind::GuardedMove {
-                        joints_rad,
-                        tcp_in_base,
-                        ..
                     } => {
-                        assert_ne!(call.name, "movej", "{what}");
+                        assert_eq!(call.name, "movel", "{what}");
                         assert_pose_close(&nums, tcp_in_base, &what);
                         // And FK of the verifier's joints reaches the printed pose.
                         let fk = model.fk(joints_rad).unwrap() * tcp;
                         assert_pose_close(&nums, &fk, &format!("{what} (FK)"));
+                    }
+                    OpKind::GuardedMove {
+                        joints_rad,
+                        tcp_in_base,
+                        direction,
+                        ..
+                    } => {
+                        assert_eq!(call.name, "rc_guarded_movel", "{what}");
+                        // FK of the verifier's joints is the nominal contact, and the
+                        // printed target is the overshoot past it along the travel
+                        // (robotc_geometry::contact), with its orientation.
+                        let fk = model.fk(joints_rad).unwrap() * tcp;
+                        let mut past = fk;
+                        past.translation.vector += nalgebra::Vector3::from(*direction)
+                            * robotc_geometry::contact::GUARD_OVERSHOOT_M;
+                        assert_pose_close(&nums, &past, &format!("{what} (overshoot)"));
+                        let nominal = tcp_in_base.translation.vector;
+                        let printed = nalgebra::Vector3::new(nums[0], nums[1], nums[2]);
+                        assert!(
+                            ((printed - nominal).norm() - 0.015).abs() < 2e-6,
+                            "{what}: the target is {} mm from the nominal contact",
+                            (printed - nominal).norm() * 1000.0
+                        );
+                        // The direction printed is the one the target moves along.
+                        let dir = literal_numbers(&call.args[4].1).expect("a literal direction");
+                        for k in 0..3 {
+                            assert!((dir[k] - direction[k]).abs() < 1e-6, "{what}: {dir:?}");
+                        }
                     }
                     _ => unreachable!(),
                 }

@@ -164,7 +164,12 @@ fn an_obstacle_in_the_path_stops_the_robot_before_the_hit() {
 fn an_absent_operator_makes_the_handover_time_out() {
     let r = robotc_run(HANDOVER, &["--task", "give_four"], Some("operator_absent"));
     assert_eq!(r.code, Some(1), "{}", r.stdout);
-    assert_has(&r, "reached its target without feeling 5.0 N");
+    // The descent goes on past the nominal contact by the guarded move's overshoot
+    // (robotc_geometry::contact) and ends there, measured from where the arm stopped.
+    assert_has(
+        &r,
+        "reached its end 15 mm past the nominal contact without feeling 5.0 N",
+    );
     assert_has(
         &r,
         "stopped: the handover timed out: operator did not take box4 within 20.0 s",

@@ -88,13 +88,15 @@ fn the_trace_and_the_world_file_have_the_documented_shape() {
     ] {
         assert!(kinds.contains(&k), "no {k} event in {kinds:?}");
     }
-    // The guarded descent's force reaches the skill's 5 N at the hand; the operator pulls
+    // The guarded descent's force passes the skill's 5 N at the hand, at the first guard
+    // cycle after it (2 ms at 30 mm/s and 2 N/mm: at most 0.12 N more); the operator pulls
     // with the default 8 N.
     let reached = events
         .iter()
         .find(|e| e["kind"] == "force_reached")
         .unwrap();
-    assert_eq!(reached["force_n"], 5.0);
+    let f = reached["force_n"].as_f64().unwrap();
+    assert!(f > 5.0 && f <= 5.12 + 1e-9, "{f}");
     assert_eq!(reached["threshold_n"], 5.0);
     let pull = events
         .iter()

@@ -18,8 +18,9 @@ pub const CONTACT_STIFFNESS: f64 = 2000.0;
 /// hand (seed 003's handover; the skill's threshold is 5 N).
 pub const OPERATOR_DELAY_S: f64 = 1.5;
 pub const OPERATOR_FORCE_N: f64 = 8.0;
-/// Spindle speed of screwing (rad/s): half a turn per second.
-pub const SPINDLE_SPEED: f64 = PI;
+/// Spindle speed of screwing (rad/s): half a turn per second, the screwing rule of every
+/// target (`robotc_geometry::speeds::SPINDLE_SPEED`).
+pub use robotc_geometry::speeds::SPINDLE_SPEED;
 /// The last part of a screw's travel over which its head seats and the torque rises.
 pub const SEAT_ANGLE: f64 = PI / 2.0;
 /// Run-down torque, as a fraction of the limit, before the head touches.
@@ -35,12 +36,22 @@ pub const GRASP_TOL_RAD: f64 = 1.0 * PI / 180.0;
 /// How close a released part must be to its target to count as placed there.
 pub const PLACE_TOL_M: f64 = 0.002;
 
-/// The force (N) a guarded move feels at `remaining` metres before its target, when the
-/// contact is set so that the threshold is reached exactly at the target: the surface is
-/// `threshold / stiffness` before it, and the force rises linearly from there.
+/// The force (N) a guarded move feels at `remaining` metres before its nominal contact
+/// (negative: past it), when the contact is set so that the threshold is reached exactly
+/// at the nominal contact: the surface is `threshold / stiffness` before it, and the force
+/// rises linearly from there, past the nominal contact too.
 pub fn contact_force(threshold_n: f64, remaining_m: f64) -> f64 {
     let engage = threshold_n / CONTACT_STIFFNESS;
-    (CONTACT_STIFFNESS * (engage - remaining_m.max(0.0))).max(0.0)
+    (CONTACT_STIFFNESS * (engage - remaining_m)).max(0.0)
+}
+
+/// The resolution of the simulated force sensor (N): a reading is the force truncated
+/// toward zero to it, on every axis.
+pub const FORCE_RESOLUTION_N: f64 = 0.01;
+
+/// A force sensor's reading of the force `f` (N): [`FORCE_RESOLUTION_N`] steps, toward zero.
+pub fn force_reading(f: f64) -> f64 {
+    (f / FORCE_RESOLUTION_N).trunc() * FORCE_RESOLUTION_N
 }
 
 /// The handover's release rule, the same on every target (docs/runtime.md, "Contact"):
@@ -117,6 +128,8 @@ mod tests {
         assert_eq!(contact_force(5.0, 0.01), 0.0);
         // Half-way through the 2.5 mm of compression.
         assert!((contact_force(5.0, 0.00125) - 2.5).abs() < 1e-9);
+        // Past the nominal contact the surface goes on pushing back.
+        assert!((contact_force(5.0, -0.001) - 7.0).abs() < 1e-9);
     }
 
     #[test]

@@ -16,6 +16,7 @@ use crate::profile::{stretched_fraction, Trapezoid};
 use crate::scene::{Frame, Obstacle, SceneGraph};
 use crate::timing;
 use crate::trace::{Event, Observer, SourceLoc, TcpPose, TraceRecord};
+use robotc_geometry::contact;
 use robotc_geometry::path::LinearMoveOptions;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
@@ -129,6 +130,9 @@ struct Machine<'a> {
     loc: SourceLoc,
     involved: Vec<usize>,
     operator: OperatorState,
+    /// How far past its nominal contact the last guarded move pressed (cell frame), until
+    /// the next motion: a part released there rests at the contact.
+    pressed: Option<nalgebra::Vector3<f64>>,
     /// The last place or hand target of the step: where a released part should land.
     place_target: Option<Target>,
     attached_in_step: bool,
@@ -194,6 +198,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         },
         involved: Vec::new(),
         operator: OperatorState::default(),
+        pressed: None,
         place_target: None,
         attached_in_step: false,
         slip_done: false,
@@ -290,7 +295,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
     })
 }
 
-fn pose_of(r: &PoseRecord) -> Pose {
+pub(crate) fn pose_of(r: &PoseRecord) -> Pose {
     pose::from_xyz_quat_wxyz(r.position_m, r.quaternion_wxyz).unwrap_or_else(|_| Pose::identity())
 }
 
@@ -320,6 +325,60 @@ fn touched(t: &Target) -> Option<usize> {
         Target::Hand { operator } => Some(*operator),
         Target::Here => None,
     }
+}
+
+/// A guarded move's contact as the simulator models it: what it touches pushes back with
+/// [`process::CONTACT_STIFFNESS`] from `threshold / stiffness` before the nominal contact
+/// on (so the force reaches the threshold there and goes on rising past it), unless a
+/// fault took it away; an operator who grabs early pulls once the TCP is that close.
+pub(crate) struct Guard {
+    /// What the move goes to (the operator's hand starts the operator's pull).
+    pub target: Target,
+    pub threshold: f64,
+    /// The nominal contact (the verified target) in the cell.
+    pub contact: Pose,
+    /// The direction of travel toward it (unit, cell frame).
+    pub dir: nalgebra::Vector3<f64>,
+    pub present: bool,
+    /// An early pull at this step: (fault index, distance before the contact, force).
+    pub early: Option<(usize, f64, f64)>,
+}
+
+impl Guard {
+    /// How far the nominal contact still is ahead of `p` along the travel (m; negative
+    /// past it).
+    pub fn ahead(&self, p: &Pose) -> f64 {
+        (self.contact.translation.vector - p.translation.vector).dot(&self.dir)
+    }
+
+    /// What the force sensor reads along the direction of travel at `p` (N).
+    pub fn reading(&self, p: &Pose) -> f64 {
+        process::force_reading(self.force_along(p))
+    }
+
+    /// The force on the TCP along the direction of travel at `p` (N): negative where the
+    /// contact pushes back, positive where the operator pulls.
+    pub fn force_along(&self, p: &Pose) -> f64 {
+        let ahead = self.ahead(p);
+        if let Some((_, before, force)) = self.early {
+            if ahead <= before + 1e-9 {
+                return force;
+            }
+        }
+        if self.present {
+            -process::contact_force(self.threshold, ahead)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The pose a fraction `f` of the way along a straight move (position interpolated,
+/// orientation slerped).
+pub(crate) fn interpolate(from: &Pose, to: &Pose, f: f64) -> Pose {
+    let t = from.translation.vector + (to.translation.vector - from.translation.vector) * f;
+    let r = from.rotation.slerp(&to.rotation, f);
+    Pose::from_parts(nalgebra::Translation3::from(t), r)
 }
 
 impl Machine<'_> {
@@ -655,7 +714,7 @@ impl Machine<'_> {
                 let sol = need(&text)?;
                 self.note_target(target);
                 let settings = self.cartesian(*speed_m_s, *accel_m_s2);
-                self.linear_move(&pose_of(&sol.tcp_world), settings, None, k, &text)?;
+                self.linear_move(&pose_of(&sol.tcp_world), settings, k, &text)?;
             }
             Motion::GuardedMove {
                 target,
@@ -666,18 +725,20 @@ impl Machine<'_> {
                 let sol = need(&text)?;
                 self.note_target(target);
                 let settings = self.cartesian(*speed_m_s, *accel_m_s2);
-                self.linear_move(
-                    &pose_of(&sol.tcp_world),
-                    settings,
-                    Some((target.clone(), *force_n)),
-                    k,
-                    &text,
-                )?;
+                let guard = self.guard(target, *force_n, &pose_of(&sol.tcp_world));
+                self.guarded_move(guard, settings, k, &text)?;
             }
             Motion::Retract { distance_m } => {
-                let to = self.tcp_world() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
+                // To the verified target (what every target's program is sent to), else
+                // back along the tool axis from here.
+                let to = match node.solution.as_deref() {
+                    Some(sol) => pose_of(&sol.tcp_world),
+                    None => {
+                        self.tcp_world() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3])
+                    }
+                };
                 let settings = self.cartesian(None, None);
-                self.linear_move(&to, settings, None, k, &text)?;
+                self.linear_move(&to, settings, k, &text)?;
             }
             Motion::Open => self.open(),
             Motion::Close => self.close()?,
@@ -834,14 +895,80 @@ impl Machine<'_> {
         Ok(())
     }
 
-    fn linear_move(
+    /// What a guarded move from the TCP now toward the nominal contact `contact` (world)
+    /// touches: the object of `target` unless a fault took it away, and an operator who
+    /// grabs early at this step.
+    fn guard(&self, target: &Target, threshold: f64, contact: &Pose) -> Guard {
+        let present = touched(target).is_none_or(|o| !self.scene.removed(o))
+            && !(matches!(target, Target::Hand { .. }) && self.operator_absent());
+        Guard {
+            target: target.clone(),
+            threshold,
+            contact: *contact,
+            dir: contact::travel_direction(&self.tcp_world(), contact),
+            present,
+            early: self
+                .early_pull()
+                .filter(|(_, _, force)| *force >= threshold),
+        }
+    }
+
+    /// The simulator's own guarded move: sent [`contact::GUARD_OVERSHOOT_M`] past the
+    /// nominal contact, it stops at the first reading of the guard cycle at which the
+    /// force along the travel changed by more than the threshold since the start
+    /// (robotc_geometry::contact, the rule every target's program follows).
+    fn guarded_move(
         &mut self,
-        to: &Pose,
+        guard: Guard,
         settings: CartesianSettings,
-        guard: Option<(Target, f64)>,
         k: usize,
         text: &str,
     ) -> Result<(), Stop> {
+        let start = self.tcp_world();
+        let to = contact::overshoot_target(&start, &guard.contact);
+        // The whole way to the overshoot must be reachable; only the part travelled is
+        // checked for collisions (by `linear_segment`), as a controller meets them.
+        let opts = LinearMoveOptions {
+            tcp: self.tcp,
+            ..LinearMoveOptions::default()
+        };
+        let path = robotc_geometry::check_linear_move(
+            &self.model,
+            &self.q,
+            &(self.base.inverse() * to),
+            &opts,
+        )
+        .map_err(|e| Stop::new(format!("`{text}` cannot be executed: {e}")))?;
+        let timed = timing::linear_move(&self.model, &path.samples, settings, &|q| self.tcp_at(q));
+        let (cart, rot) = (timed.cart, timed.rot);
+        let shape = if cart.duration() > 0.0 { cart } else { rot };
+        let (nominal, duration) = (shape.duration(), timed.duration_s);
+        let at = |t: f64| stretched_fraction(&shape, nominal, duration, t);
+        let f0 = guard.reading(&start);
+        let mut n = 0.0;
+        while n * contact::GUARD_CYCLE_S < duration {
+            let p = interpolate(&start, &to, at(n * contact::GUARD_CYCLE_S));
+            if contact::guard_trips(guard.reading(&p) - f0, guard.threshold) {
+                let stop_t = n * contact::GUARD_CYCLE_S;
+                let f_stop = at(stop_t);
+                let end = interpolate(&start, &to, f_stop);
+                let fraction = move |t: f64| (at(t) / f_stop.max(1e-12)).min(1.0);
+                return self.linear_segment(
+                    &end,
+                    settings,
+                    Some(&guard),
+                    Some((stop_t, &fraction)),
+                    k,
+                    text,
+                );
+            }
+            n += 1.0;
+        }
+        self.linear_segment(&to, settings, Some(&guard), None, k, text)
+    }
+
+    /// The straight-line path to `to` (world), checked for collisions.
+    fn plan_linear(&self, to: &Pose, text: &str) -> Result<JointPath, Stop> {
         let opts = LinearMoveOptions {
             tcp: self.tcp,
             ..LinearMoveOptions::default()
@@ -859,47 +986,55 @@ impl Machine<'_> {
                 &ignore,
             )
         };
-        let mut path = match path {
-            Ok(p) => p,
-            Err(e) => {
-                return Err(Stop::new(match &e.failure {
-                    robotc_geometry::LinearMoveFailure::Collision { contact } => format!(
-                        "the path check of `{text}` found that the {} would hit {} at {:.0} % of the move; the robot stopped before it",
-                        contact.a_name, contact.b_name, e.fraction * 100.0
-                    ),
-                    _ => format!("`{text}` cannot be executed: {e}"),
-                }))
-            }
-        };
+        path.map_err(|e| {
+            Stop::new(match &e.failure {
+                robotc_geometry::LinearMoveFailure::Collision { contact } => format!(
+                    "the path check of `{text}` found that the {} would hit {} at {:.0} % of the move; the robot stopped before it",
+                    contact.a_name, contact.b_name, e.fraction * 100.0
+                ),
+                _ => format!("`{text}` cannot be executed: {e}"),
+            })
+        })
+    }
+
+    fn linear_move(
+        &mut self,
+        to: &Pose,
+        settings: CartesianSettings,
+        k: usize,
+        text: &str,
+    ) -> Result<(), Stop> {
+        self.linear_segment(to, settings, None, None, k, text)
+    }
+
+    /// A straight-line move to `to` (world). With a guard, the contact model gives the
+    /// force along the way and at the end, and the events say whether the guard tripped
+    /// there. `timed`: the duration and progress of a move cut short by its guard (else
+    /// the time model's for the whole path).
+    fn linear_segment(
+        &mut self,
+        to: &Pose,
+        settings: CartesianSettings,
+        guard: Option<&Guard>,
+        timed: Option<(f64, &dyn Fn(f64) -> f64)>,
+        k: usize,
+        text: &str,
+    ) -> Result<(), Stop> {
+        let path = self.plan_linear(to, text)?;
         let start = self.tcp_world();
-        let total_len = (to.translation.vector - start.translation.vector).norm();
-        let mut end_force = 0.0;
         let mut events = Vec::new();
         // Lines about the move are said when it ends, at the time they happen.
         let mut said = Vec::new();
-        let mut contact_at: Option<f64> = None;
-        if let Some((target, threshold)) = &guard {
-            let present = touched(target).is_none_or(|o| !self.scene.removed(o))
-                && !(matches!(target, Target::Hand { .. }) && self.operator_absent());
-            let early = self.early_pull();
-            match early {
-                Some((index, before, force)) if force >= *threshold && before < total_len => {
+        let mut end_force = 0.0;
+        if let Some(g) = guard {
+            let f_end = g.force_along(to);
+            let tripped = contact::guard_trips(g.reading(to) - g.reading(&start), g.threshold);
+            end_force = -f_end;
+            match g.early {
+                Some((index, before, force)) if g.ahead(to) <= before + 1e-9 => {
                     // The operator grabs the object while the robot still descends: the
-                    // guard sees the pull and stops the move there.
-                    let keep = path
-                        .fractions
-                        .iter()
-                        .position(|f| total_len * (1.0 - f) <= before + 1e-9)
-                        .unwrap_or(path.samples.len() - 1)
-                        .max(1);
-                    path.samples.truncate(keep + 1);
-                    path.fractions.truncate(keep + 1);
-                    let last = path.fractions[keep].max(1e-9);
-                    for f in &mut path.fractions {
-                        *f /= last;
-                    }
+                    // guard sees the pull.
                     self.operator.pulling = Some(force);
-                    end_force = -force;
                     self.fault_used[index] = true;
                     let msg = format!(
                         "the operator pulled with {force:.1} N while the robot was {:.0} mm above the hand: the guarded move stopped there",
@@ -915,56 +1050,55 @@ impl Machine<'_> {
                         message: msg,
                     });
                     events.push(Event::OperatorPull { force_n: force });
-                    events.push(Event::ForceReached {
-                        force_n: force,
-                        threshold_n: *threshold,
-                    });
+                    if tripped {
+                        events.push(Event::ForceReached {
+                            force_n: force,
+                            threshold_n: g.threshold,
+                        });
+                    }
                 }
-                _ if present => {
-                    end_force = process::contact_force(*threshold, 0.0);
-                    contact_at = Some(*threshold / process::CONTACT_STIFFNESS);
+                _ if tripped => {
+                    events.push(Event::Contact { force_n: end_force });
                     events.push(Event::ForceReached {
                         force_n: end_force,
-                        threshold_n: *threshold,
+                        threshold_n: g.threshold,
                     });
                 }
                 _ => {
                     said.push(format!(
-                        "  `{text}` reached its target without feeling {threshold:.1} N"
+                        "  `{text}` reached its end {:.0} mm past the nominal contact without feeling {:.1} N",
+                        -g.ahead(to) * 1000.0,
+                        g.threshold
                     ));
                     events.push(Event::NoContact {
-                        threshold_n: *threshold,
+                        threshold_n: g.threshold,
                     });
                 }
             }
         }
         // Path length, rotation and duration: the time model's (runtime/src/timing.rs).
-        let timed = timing::linear_move(&self.model, &path.samples, settings, &|q| self.tcp_at(q));
-        let len = timed.length_m;
-        let (cart, rot) = (timed.cart, timed.rot);
+        let whole = timing::linear_move(&self.model, &path.samples, settings, &|q| self.tcp_at(q));
+        let (cart, rot) = (whole.cart, whole.rot);
         let nominal = cart.duration();
-        let duration = timed.duration_s;
         let shape = if nominal > 0.0 { cart } else { rot };
         let shape_nominal = shape.duration();
-        let guard_force = guard.as_ref().map(|(_, th)| *th);
-        let force_of = move |remaining: f64| -> f64 {
-            match (guard_force, contact_at) {
-                (Some(th), Some(_)) => process::contact_force(th, remaining),
-                _ => 0.0,
-            }
+        let full = whole.duration_s;
+        let duration = timed.map(|(d, _)| d).unwrap_or(full);
+        let force_of = |f: f64| -> f64 {
+            guard
+                .map(|g| -g.force_along(&interpolate(&start, to, f)))
+                .unwrap_or(0.0)
         };
-        self.follow(
-            &path,
-            duration,
-            &|t| stretched_fraction(&shape, shape_nominal, duration, t),
-            Some(k),
-            Some(&|f: f64| force_of(len * (1.0 - f))),
-        );
+        let progress = |t: f64| match timed {
+            Some((_, fr)) => fr(t),
+            None => stretched_fraction(&shape, shape_nominal, full, t),
+        };
+        self.follow(&path, duration, &progress, Some(k), Some(&force_of));
+        self.pressed = guard
+            .filter(|g| end_force > 0.0 && g.ahead(to) < 0.0)
+            .map(|g| g.dir * -g.ahead(to));
         for line in said {
             self.say(line);
-        }
-        if contact_at.is_some() {
-            events.insert(0, Event::Contact { force_n: end_force });
         }
         self.force_n = end_force;
         if !events.is_empty() {
@@ -1019,6 +1153,7 @@ impl Machine<'_> {
         k: Option<usize>,
         force: Option<&dyn Fn(f64) -> f64>,
     ) {
+        self.pressed = None;
         self.path_length_m += self.path_length(path).0;
         let slip = self.slip_armed(k);
         let t0 = self.t;
@@ -1186,7 +1321,11 @@ impl Machine<'_> {
             part: None,
         }];
         if let Some(o) = self.scene.in_gripper() {
-            let at = self.scene.pose(self.p, o);
+            let mut at = self.scene.pose(self.p, o);
+            // Pressed against what the guarded move touched, the part is at the contact.
+            if let Some(p) = self.pressed {
+                at.translation.vector -= p;
+            }
             let (frame, rest, fell) = self.resting_place(o, &at);
             self.scene.place(self.p, o, frame, &rest);
             let parent = self.frame_name(frame);

@@ -7,6 +7,7 @@
 
 use crate::process;
 use crate::profile::Trapezoid;
+use robotc_geometry::contact;
 use robotc_geometry::pose::Pose;
 use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
 use robotc_geometry::RobotModel;
@@ -94,6 +95,28 @@ pub fn linear_settings(
     robot_accel: Option<f64>,
 ) -> CartesianSettings {
     CartesianSettings::resolve(move_speed, move_accel, robot_speed, robot_accel)
+}
+
+/// The time a guarded move takes in an accurate cell (s): sent
+/// [`contact::GUARD_OVERSHOOT_M`] past its nominal contact, `to_contact_m` away, it stops
+/// at the first guard cycle at which the contact's reading changed by more than the
+/// threshold (robotc_geometry::contact; the simulator's contact model, docs/runtime.md
+/// "Contact").
+pub fn guarded_move_s(to_contact_m: f64, settings: CartesianSettings, threshold_n: f64) -> f64 {
+    let total = to_contact_m + contact::GUARD_OVERSHOOT_M;
+    let shape = Trapezoid::new(total, settings.speed_m_s, settings.accel_m_s2);
+    let d = shape.duration();
+    let mut n = 0.0;
+    while n * contact::GUARD_CYCLE_S < d {
+        let t = n * contact::GUARD_CYCLE_S;
+        let s = total * shape.fraction_at(t);
+        let f = process::force_reading(process::contact_force(threshold_n, to_contact_m - s));
+        if contact::guard_trips(f, threshold_n) {
+            return t;
+        }
+        n += 1.0;
+    }
+    d
 }
 
 /// Opening or closing the gripper (s).

@@ -35,7 +35,7 @@ fn tokenize(src: &str) -> Result<Vec<(Tok, usize)>, String> {
     let (mut i, mut line) = (0, 1);
     let mut out = Vec::new();
     const OPS: &[&str] = &[
-        ":=", "[", "]", ",", ";", "(", ")", "\\", "-", "+", "*", "/", ":",
+        ":=", "=", "[", "]", ",", ";", "(", ")", "\\", "-", "+", "*", "/", ":",
     ];
     while i < b.len() {
         let c = b[i];
@@ -122,6 +122,22 @@ pub enum Stmt {
         line: u32,
         text: String,
     },
+    If {
+        cond: Cond,
+        then: Vec<Stmt>,
+        line: usize,
+    },
+    /// Ends the program (after an `ErrWrite`, its message is the reason).
+    Exit { line: usize },
+}
+
+/// An `IF` condition of the subset.
+#[derive(Clone, Debug)]
+pub enum Cond {
+    /// A `VAR bool` is TRUE (`true`) or FALSE (`NOT`).
+    Flag(String, bool),
+    /// `DInput(signal) = 1` (`true`) or `= 0`.
+    Input(String, bool),
 }
 
 pub struct Module {
@@ -143,7 +159,17 @@ const DATA_TYPES: &[&str] = &[
     "bool",
 ];
 const INSTRUCTIONS: &[&str] = &[
-    "MoveAbsJ", "MoveJ", "MoveL", "SetDO", "WaitDI", "WaitTime", "GripLoad", "ConfJ", "ConfL",
+    "MoveAbsJ",
+    "MoveJ",
+    "MoveL",
+    "SetDO",
+    "WaitDI",
+    "WaitTime",
+    "GripLoad",
+    "ConfJ",
+    "ConfL",
+    "PathAccLim",
+    "ErrWrite",
 ];
 
 struct P {
@@ -247,6 +273,94 @@ fn marker(c: &str) -> Option<(String, u32, String)> {
     Some((file, line, c[close + 3..].to_string()))
 }
 
+/// Statements up to the word `end` (`ENDPROC`, `ENDIF`), which is consumed.
+fn stmts(p: &mut P, end: &str) -> Result<Vec<Stmt>, String> {
+    let mut body = Vec::new();
+    loop {
+        let line = p.line();
+        if let Some(Tok::Comment(c)) = p.peek().cloned() {
+            p.i += 1;
+            if let Some((file, l, text)) = marker(&c) {
+                body.push(Stmt::Marker {
+                    file,
+                    line: l,
+                    text,
+                });
+            }
+            continue;
+        }
+        let w = p.word()?;
+        if w == end {
+            break;
+        }
+        match w.as_str() {
+            "IF" => {
+                // `IF flag THEN`, `IF NOT flag THEN`, `IF DInput(signal) = 0|1 THEN`; no
+                // ELSE in the subset.
+                let cond = match p.word()?.as_str() {
+                    "NOT" => Cond::Flag(p.word()?, false),
+                    "DInput" => {
+                        p.expect("(")?;
+                        let sig = p.word()?;
+                        p.expect(")")?;
+                        p.expect("=")?;
+                        match p.value()? {
+                            Val::Num(v) if v == 0.0 || v == 1.0 => Cond::Input(sig, v == 1.0),
+                            v => return Err(format!("line {line}: `DInput(…) = {v:?}`")),
+                        }
+                    }
+                    flag => Cond::Flag(flag.to_string(), true),
+                };
+                if p.word()? != "THEN" {
+                    return Err(format!("line {line}: `IF` without `THEN`"));
+                }
+                let then = stmts(p, "ENDIF")?;
+                body.push(Stmt::If { cond, then, line });
+                continue;
+            }
+            "EXIT" => {
+                p.expect(";")?;
+                body.push(Stmt::Exit { line });
+                continue;
+            }
+            "ELSE" | "ELSEIF" | "WHILE" | "FOR" | "TEST" | "GOTO" | "RETURN" | "ERROR"
+            | "RAISE" | "TRAP" | "Stop" | "ENDPROC" | "ENDIF" => {
+                return Err(format!(
+                    "line {line}: `{w}` is outside the subset robotc emits"
+                ))
+            }
+            _ => {}
+        }
+        let mut args = Vec::new();
+        let mut first = true;
+        while !p.op(";") {
+            if !first && !matches!(p.peek(), Some(Tok::Op("\\"))) {
+                p.expect(",")?;
+            }
+            first = false;
+            if p.op("\\") {
+                let n = p.word()?;
+                let value = if p.op(":=") { Some(p.expr()?) } else { None };
+                args.push(Arg {
+                    name: Some(n),
+                    value,
+                });
+            } else {
+                args.push(Arg {
+                    name: None,
+                    value: Some(p.expr()?),
+                });
+            }
+        }
+        body.push(Stmt::Call {
+            name: w,
+            args,
+            line,
+        });
+    }
+    Ok(body)
+}
+
 pub fn parse(src: &str) -> Result<Module, String> {
     let mut p = P {
         t: tokenize(src)?,
@@ -289,58 +403,7 @@ pub fn parse(src: &str) -> Result<Module, String> {
                         "line {line}: PROC `{name}` with parameters is outside the subset"
                     ));
                 }
-                let mut body = Vec::new();
-                loop {
-                    let line = p.line();
-                    if let Some(Tok::Comment(c)) = p.peek().cloned() {
-                        p.i += 1;
-                        if let Some((file, l, text)) = marker(&c) {
-                            body.push(Stmt::Marker {
-                                file,
-                                line: l,
-                                text,
-                            });
-                        }
-                        continue;
-                    }
-                    let w = p.word()?;
-                    match w.as_str() {
-                        "ENDPROC" => break,
-                        "IF" | "WHILE" | "FOR" | "TEST" | "GOTO" | "RETURN" | "ERROR" | "RAISE"
-                        | "TRAP" | "EXIT" | "Stop" => {
-                            return Err(format!(
-                                "line {line}: `{w}` is outside the subset robotc emits"
-                            ))
-                        }
-                        _ => {}
-                    }
-                    let mut args = Vec::new();
-                    let mut first = true;
-                    while !p.op(";") {
-                        if !first && !matches!(p.peek(), Some(Tok::Op("\\"))) {
-                            p.expect(",")?;
-                        }
-                        first = false;
-                        if p.op("\\") {
-                            let n = p.word()?;
-                            let value = if p.op(":=") { Some(p.expr()?) } else { None };
-                            args.push(Arg {
-                                name: Some(n),
-                                value,
-                            });
-                        } else {
-                            args.push(Arg {
-                                name: None,
-                                value: Some(p.expr()?),
-                            });
-                        }
-                    }
-                    body.push(Stmt::Call {
-                        name: w,
-                        args,
-                        line,
-                    });
-                }
+                let body = stmts(&mut p, "ENDPROC")?;
                 m.procs.insert(name, body);
             }
             other => {
@@ -355,16 +418,24 @@ pub fn parse(src: &str) -> Result<Module, String> {
         return Err(format!("line {}: text after ENDMODULE", p.line()));
     }
     // Every call names an instruction of the subset or a PROC of the module.
-    for body in m.procs.values() {
+    fn known(m: &Module, body: &[Stmt]) -> Result<(), String> {
         for s in body {
-            if let Stmt::Call { name, line, .. } = s {
-                if !INSTRUCTIONS.contains(&name.as_str()) && !m.procs.contains_key(name) {
+            match s {
+                Stmt::Call { name, line, .. }
+                    if !INSTRUCTIONS.contains(&name.as_str()) && !m.procs.contains_key(name) =>
+                {
                     return Err(format!(
                         "line {line}: the instruction `{name}` is outside the subset"
                     ));
                 }
+                Stmt::If { then, .. } => known(m, then)?,
+                _ => {}
             }
         }
+        Ok(())
+    }
+    for body in m.procs.values() {
+        known(&m, body)?;
     }
     if !m.procs.contains_key("main") {
         return Err("the module has no PROC main".into());
@@ -379,6 +450,13 @@ struct Run<'c, 'a> {
     conf_l: bool,
     statements: u64,
     depth: usize,
+    /// The module's `VAR bool`s.
+    flags: HashMap<String, bool>,
+    /// The last `ErrWrite`: header and reason.
+    err_write: Option<String>,
+    /// The path acceleration of linear moves set by `PathAccLim` (m/s²), else the
+    /// default.
+    path_accel: Option<f64>,
 }
 
 fn nums(v: &Val) -> Result<Vec<f64>, String> {
@@ -425,6 +503,10 @@ fn agg(v: &Val, i: usize) -> Result<&Val, String> {
 
 /// The predefined speeddata `vN`: N mm/s, 500°/s reorientation.
 fn predefined_speed(name: &str) -> Option<(f64, f64)> {
+    // The system's `vmax`: [5000, 500, 5000, 1000].
+    if name == "vmax" {
+        return Some((5000.0, 500.0));
+    }
     let n: f64 = name.strip_prefix('v')?.parse().ok()?;
     Some((n, 500.0))
 }
@@ -468,18 +550,19 @@ impl Run<'_, '_> {
 
     /// The tool's TCP (flange frame) and, for `\WObj`, the work object's frames.
     fn frames(&self, args: &[Arg]) -> Result<(Pose, Pose), String> {
-        let tool = args
-            .get(3)
-            .and_then(|a| a.value.as_ref())
-            .ok_or("the move has no tool")?;
-        let td = self.data(tool, "tooldata")?;
+        let tool = self
+            .positional(args, 3)
+            .map_err(|_| "the move has no tool".to_string())?;
+        let td = self.data(&tool, "tooldata")?;
         if agg(&td, 0)? != &Val::Bool(true) {
             return Err("a stationary tool (robhold FALSE) is outside the subset".into());
         }
         let tcp = pose(agg(&td, 1)?)?;
         let mut wobj = Pose::identity();
-        for a in args.iter().skip(4) {
+        for a in args.iter().filter(|a| a.name.is_some()) {
             match (a.name.as_deref(), &a.value) {
+                // The move's time, read by the move itself.
+                (Some("T"), Some(Expr::Lit(Val::Num(_)))) => {}
                 (Some("WObj"), Some(e)) => {
                     let w = self.data(e, "wobjdata")?;
                     if agg(&w, 0)? != &Val::Bool(false) {
@@ -580,7 +663,13 @@ impl Run<'_, '_> {
             .get(name)
             .cloned()
             .ok_or_else(|| Err(format!("no PROC `{name}`")))?;
-        for s in &body {
+        self.exec(&body)?;
+        self.depth -= 1;
+        Ok(())
+    }
+
+    fn exec(&mut self, body: &[Stmt]) -> Result<(), Result<String, String>> {
+        for s in body {
             self.statements += 1;
             match s {
                 Stmt::Marker { file, line, text } => {
@@ -589,9 +678,32 @@ impl Run<'_, '_> {
                 Stmt::Call { name, args, line } => self
                     .call(name, args)
                     .map_err(|e| e.map_err(|m| format!("line {line}: {m}")))?,
+                Stmt::If { cond, then, line } => {
+                    let holds = match cond {
+                        Cond::Flag(f, want) => {
+                            *self.flags.get(f).ok_or_else(|| {
+                                Err(format!("line {line}: `{f}` is not a VAR bool"))
+                            })? == *want
+                        }
+                        Cond::Input(sig, want) => {
+                            self.ctl
+                                .input(sig)
+                                .map_err(|e| Ok(format!("line {line}: {sig}: {e}")))?
+                                == *want
+                        }
+                    };
+                    if holds {
+                        self.exec(then)?;
+                    }
+                }
+                Stmt::Exit { line } => {
+                    return Err(Ok(self
+                        .err_write
+                        .clone()
+                        .unwrap_or_else(|| format!("EXIT at line {line}"))))
+                }
             }
         }
-        self.depth -= 1;
         Ok(())
     }
 
@@ -605,6 +717,13 @@ impl Run<'_, '_> {
                 let speed = self
                     .speed(&self.positional(args, 1).map_err(bad)?)
                     .map_err(bad)?;
+                // `\T:=t` on the speed: the move takes t seconds.
+                let time = args
+                    .iter()
+                    .find_map(|a| match (a.name.as_deref(), &a.value) {
+                        (Some("T"), Some(Expr::Lit(Val::Num(t)))) if *t > 0.0 => Some(*t),
+                        _ => None,
+                    });
                 self.zone_ok(&self.positional(args, 2).map_err(bad)?)
                     .map_err(bad)?;
                 if name == "MoveAbsJ" {
@@ -627,7 +746,10 @@ impl Run<'_, '_> {
                     if self.positional(args, 3).is_err() {
                         return Err(bad("MoveAbsJ has no tool".into()));
                     }
-                    let d = self.joint_time(&q, speed).map_err(bad)?;
+                    let d = match time {
+                        Some(t) => t,
+                        None => self.joint_time(&q, speed).map_err(bad)?,
+                    };
                     return self
                         .ctl
                         .move_joint(&q, d)
@@ -638,7 +760,10 @@ impl Run<'_, '_> {
                     let q = self
                         .solve(&target, cf)
                         .map_err(|e| stop(format!("MoveJ: {e}")))?;
-                    let d = self.joint_time(&q, speed).map_err(bad)?;
+                    let d = match time {
+                        Some(t) => t,
+                        None => self.joint_time(&q, speed).map_err(bad)?,
+                    };
                     self.ctl
                         .move_joint(&q, d)
                         .map_err(|e| stop(format!("protective stop: {e}")))
@@ -646,11 +771,12 @@ impl Run<'_, '_> {
                     let from = self.ctl.tcp_in_base();
                     let len = (target.translation.vector - from.translation.vector).norm();
                     let ang = from.rotation.angle_to(&target.rotation);
-                    let d = Trapezoid::new(len, speed.0 / 1000.0, PATH_ACCEL)
-                        .duration()
-                        .max(
+                    let accel = self.path_accel.unwrap_or(PATH_ACCEL);
+                    let d = time.unwrap_or_else(|| {
+                        Trapezoid::new(len, speed.0 / 1000.0, accel).duration().max(
                             Trapezoid::new(ang, speed.1.to_radians(), PATH_ACCEL * 10.0).duration(),
-                        );
+                        )
+                    });
                     self.ctl
                         .move_linear(&target, d)
                         .map_err(|e| stop(format!("protective stop: {e}")))
@@ -695,9 +821,13 @@ impl Run<'_, '_> {
                 };
                 let want = matches!(self.positional(args, 1).map_err(bad)?, Expr::Lit(Val::Num(v)) if v == 1.0);
                 let mut max = f64::INFINITY;
+                let mut time_flag = None;
                 for a in args.iter().filter(|a| a.name.is_some()) {
                     match (a.name.as_deref(), &a.value) {
                         (Some("MaxTime"), Some(Expr::Lit(Val::Num(t)))) => max = *t,
+                        (Some("TimeFlag"), Some(Expr::Name(f))) if self.flags.contains_key(f) => {
+                            time_flag = Some(f.clone())
+                        }
                         (n, _) => {
                             return Err(bad(format!(
                                 "WaitDI \\{} is outside the subset",
@@ -713,21 +843,66 @@ impl Run<'_, '_> {
                         .input(&sig)
                         .map_err(|e| stop(format!("WaitDI {sig}: {e}")))?;
                     if v == want {
+                        if let Some(f) = &time_flag {
+                            self.flags.insert(f.clone(), false);
+                        }
                         return Ok(());
                     }
                     if waited >= max {
+                        // With \TimeFlag the time running out sets the flag and the
+                        // program goes on; without it the wait fails.
+                        if let Some(f) = &time_flag {
+                            self.flags.insert(f.clone(), true);
+                            return Ok(());
+                        }
                         return Err(stop(format!(
                             "ERR_WAIT_MAXTIME: {sig} did not become {} within {max} s",
                             want as u8
                         )));
                     }
-                    self.ctl.wait(POLL_S);
+                    self.ctl.wait(POLL_S).map_err(stop)?;
                     waited += POLL_S;
                 }
             }
+            "ErrWrite" => {
+                let text = |k: usize| match self.positional(args, k) {
+                    Ok(Expr::Lit(Val::Str(s))) => Ok(s),
+                    e => Err(bad(format!("ErrWrite argument {k}: {e:?}"))),
+                };
+                let (header, reason) = (text(0)?, text(1)?);
+                self.err_write = Some(format!("{header}: {reason}"));
+                Ok(())
+            }
+            "PathAccLim" => {
+                // `PathAccLim TRUE\AccMax:=a, TRUE\DecelMax:=d;` limits the path
+                // acceleration (m/s²); `FALSE, FALSE` gives the controller's own back. The
+                // subset takes one figure for both.
+                let on = |k: usize| match self.positional(args, k) {
+                    Ok(Expr::Lit(Val::Bool(b))) => Ok(b),
+                    e => Err(bad(format!("PathAccLim argument {k}: {e:?}"))),
+                };
+                let (acc_on, dec_on) = (on(0)?, on(1)?);
+                let named = |n: &str| {
+                    args.iter()
+                        .find_map(|a| match (a.name.as_deref(), &a.value) {
+                            (Some(x), Some(Expr::Lit(Val::Num(v)))) if x == n => Some(*v),
+                            _ => None,
+                        })
+                };
+                self.path_accel = match (acc_on, dec_on, named("AccMax"), named("DecelMax")) {
+                    (false, false, None, None) => None,
+                    (true, true, Some(a), Some(d)) if a == d && a > 0.0 => Some(a),
+                    _ => {
+                        return Err(bad(
+                            "PathAccLim other than both limits equal, or both off".into()
+                        ))
+                    }
+                };
+                Ok(())
+            }
             "WaitTime" => {
                 match self.positional(args, 0).map_err(bad)? {
-                    Expr::Lit(Val::Num(t)) if t >= 0.0 => self.ctl.wait(t),
+                    Expr::Lit(Val::Num(t)) if t >= 0.0 => self.ctl.wait(t).map_err(stop)?,
                     e => return Err(bad(format!("WaitTime {e:?}"))),
                 }
                 Ok(())
@@ -761,6 +936,16 @@ pub fn run(src: &str, ctl: &mut Controller) -> Result<Exec, String> {
         conf_l: true,
         statements: 0,
         depth: 0,
+        flags: m
+            .data
+            .iter()
+            .filter_map(|(n, (ty, v))| match (ty.as_str(), v) {
+                ("bool", Val::Bool(b)) => Some((n.clone(), *b)),
+                _ => None,
+            })
+            .collect(),
+        err_write: None,
+        path_accel: None,
     };
     let stopped = match r.proc("main") {
         Ok(()) => None,
@@ -783,10 +968,19 @@ mod tests {
         let ok = "MODULE m\n    CONST speeddata v_50 := [50,500,5000,1000];\n    PROC main()\n        ! m.robo:3 (pick): close\n        SetDO doClose, 1;\n        WaitDI diOpen, 1\\MaxTime:=2;\n        WaitTime 0.5;\n        ConfJ\\On;\n        other;\n    ENDPROC\n    PROC other()\n    ENDPROC\nENDMODULE\n";
         let m = parse(ok).expect("in the subset");
         assert_eq!(m.procs["main"].len(), 6);
-        let e = parse("MODULE m\n PROC main()\n  IF TRUE THEN\n ENDPROC\nENDMODULE\n")
+        let e = parse("MODULE m\n PROC main()\n  WHILE TRUE DO\n ENDPROC\nENDMODULE\n")
             .err()
             .unwrap();
-        assert!(e.contains("`IF` is outside the subset"), "{e}");
+        assert!(e.contains("`WHILE` is outside the subset"), "{e}");
+        // IF … THEN … ENDIF on a flag or an input, and EXIT, are in it; ELSE is not.
+        let m = parse("MODULE m\n VAR bool f := FALSE;\n PROC main()\n  IF NOT f THEN\n   ErrWrite \"a\", \"b\";\n   EXIT;\n  ENDIF\n  IF DInput(di1) = 1 THEN\n  ENDIF\n ENDPROC\nENDMODULE\n")
+            .expect("in the subset");
+        assert_eq!(m.procs["main"].len(), 2);
+        let e =
+            parse("MODULE m\n PROC main()\n  IF f THEN\n  ELSE\n  ENDIF\n ENDPROC\nENDMODULE\n")
+                .err()
+                .unwrap();
+        assert!(e.contains("`ELSE` is outside the subset"), "{e}");
         let e = parse("MODULE m\n PROC main()\n  TPWrite \"x\";\n ENDPROC\nENDMODULE\n")
             .err()
             .unwrap();

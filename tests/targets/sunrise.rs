@@ -16,6 +16,9 @@ use robotc_runtime::sim::controller::Controller;
 use std::collections::HashMap;
 
 const POLL_S: f64 = 0.001;
+/// How often the controller model evaluates a motion's break condition (s): the one
+/// cycle of the controller's guards (docs/targets/interpreters.md).
+const CYCLE_S: f64 = 0.002;
 const PATH_ACCEL: f64 = robotc_geometry::speeds::DEFAULT_LINEAR_ACCEL;
 
 /// The RoboticsAPI methods and constructors of the subset.
@@ -42,6 +45,8 @@ pub const API: &[&str] = &[
     "Frame",
     "BooleanIOCondition",
     "IllegalStateException",
+    "LBRE1Redundancy",
+    "setRedundancyInformation",
 ];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -537,19 +542,29 @@ enum Val {
     Tool,
     Io(String),
     Anchor,
-    Frame(Pose),
+    /// A frame and the redundancy set on it (E1, status, turn).
+    Frame(Pose, Option<[f64; 3]>),
     Joints(Vec<f64>),
-    Motion {
-        joints: Option<Vec<f64>>,
-        frame: Option<Pose>,
-        jvel: Option<f64>,
-        cvel: Option<f64>,
-        brk: Option<Cond>,
-    },
+    Redundancy([f64; 3]),
+    Motion(Box<Spec>),
     Cond(Cond),
     Container(bool),
     Input(String),
     Service,
+}
+
+/// A motion as the program builds it: its target and its settings.
+#[derive(Clone, Debug, Default)]
+struct Spec {
+    joints: Option<Vec<f64>>,
+    frame: Option<(Pose, Option<[f64; 3]>)>,
+    /// `setJointVelocityRel`, `setJointAccelerationRel` (fractions of the limits).
+    jvel: Option<f64>,
+    jacc: Option<f64>,
+    /// `setCartVelocity` (mm/s), `setCartAcceleration` (mm/s²).
+    cvel: Option<f64>,
+    cacc: Option<f64>,
+    brk: Option<Cond>,
 }
 
 enum Fail {
@@ -637,7 +652,10 @@ impl Run<'_, '_> {
                         if n.len() != 6 {
                             return bad("a Frame takes six numbers");
                         }
-                        Val::Frame(frame_pose(&n))
+                        Val::Frame(frame_pose(&n), None)
+                    }
+                    ("LBRE1Redundancy", [Val::Num(e1), Val::Num(status), Val::Num(turn)]) => {
+                        Val::Redundancy([*e1, *status, *turn])
                     }
                     ("BooleanIOCondition", [Val::Input(i), Val::Bool(b)]) => {
                         Val::Cond(Cond::Io(i.clone(), *b))
@@ -671,67 +689,51 @@ impl Run<'_, '_> {
                 return Ok(r?.unwrap_or(Val::Void));
             }
             return Ok(match (name, a.as_slice()) {
-                ("ptp", [Val::Joints(q)]) => Val::Motion {
+                ("ptp", [Val::Joints(q)]) => Val::Motion(Box::new(Spec {
                     joints: Some(q.clone()),
-                    frame: None,
-                    jvel: None,
-                    cvel: None,
-                    brk: None,
-                },
-                ("lin", [Val::Frame(f)]) => Val::Motion {
-                    joints: None,
-                    frame: Some(*f),
-                    jvel: None,
-                    cvel: None,
-                    brk: None,
-                },
+                    ..Spec::default()
+                })),
+                ("lin", [Val::Frame(f, red)]) => Val::Motion(Box::new(Spec {
+                    frame: Some((*f, *red)),
+                    ..Spec::default()
+                })),
                 ("getObserverManager" | "getLogger", []) => Val::Service,
                 (n, v) => return bad(format!("`{n}({v:?})` is outside the subset")),
             });
         };
+        // A frame's redundancy is set on the variable that holds it.
+        if let (Expr::Name(var), "setRedundancyInformation", [Val::Robot, Val::Redundancy(r)]) =
+            (recv, name, a.as_slice())
+        {
+            let slot = self
+                .locals
+                .last_mut()
+                .and_then(|l| l.get_mut(var))
+                .ok_or_else(|| Fail::Error(format!("`{var}` is not a local")))?;
+            let Val::Frame(f, _) = slot else {
+                return bad(format!("setRedundancyInformation on {slot:?}"));
+            };
+            *slot = Val::Frame(*f, Some(*r));
+            return Ok(Val::Void);
+        }
         let r = self.eval(recv)?;
         Ok(match (r, name, a.as_slice()) {
-            (
-                Val::Motion {
-                    joints,
-                    frame,
-                    jvel,
-                    cvel,
-                    brk,
-                },
-                m,
-                [x],
-            ) => {
-                let (mut jvel, mut cvel, mut brk) = (jvel, cvel, brk);
+            (Val::Motion(spec), m, [x]) => {
+                let mut spec = spec;
+                let rel = |v: f64| v > 0.0 && v <= 1.0;
                 match (m, x) {
-                    ("setJointVelocityRel", Val::Num(v)) if *v > 0.0 && *v <= 1.0 => {
-                        jvel = Some(*v)
-                    }
-                    ("setCartVelocity", Val::Num(v)) if *v > 0.0 => cvel = Some(*v),
-                    ("breakWhen", Val::Cond(c)) => brk = Some(c.clone()),
+                    ("setJointVelocityRel", Val::Num(v)) if rel(*v) => spec.jvel = Some(*v),
+                    ("setJointAccelerationRel", Val::Num(v)) if rel(*v) => spec.jacc = Some(*v),
+                    ("setCartVelocity", Val::Num(v)) if *v > 0.0 => spec.cvel = Some(*v),
+                    ("setCartAcceleration", Val::Num(v)) if *v > 0.0 => spec.cacc = Some(*v),
+                    ("breakWhen", Val::Cond(c)) => spec.brk = Some(c.clone()),
                     (m, x) => {
                         return bad(format!("`{m}({x:?})` on a motion is outside the subset"))
                     }
                 }
-                Val::Motion {
-                    joints,
-                    frame,
-                    jvel,
-                    cvel,
-                    brk,
-                }
+                Val::Motion(spec)
             }
-            (
-                Val::Robot | Val::Tool,
-                "move",
-                [Val::Motion {
-                    joints,
-                    frame,
-                    jvel,
-                    cvel,
-                    brk,
-                }],
-            ) => self.motion(joints.clone(), *frame, *jvel, *cvel, brk.clone())?,
+            (Val::Robot | Val::Tool, "move", [Val::Motion(spec)]) => self.motion(spec)?,
             (Val::Robot, "getFlange" | "getRootFrame", []) => Val::Anchor,
             (Val::Tool, "attachTo", [Val::Anchor]) => Val::Void,
             (Val::Tool, "getDefaultMotionFrame", []) => Val::Anchor,
@@ -748,13 +750,17 @@ impl Run<'_, '_> {
                     if waited >= ms / 1000.0 {
                         break Val::Bool(false);
                     }
-                    self.ctl.wait(POLL_S);
+                    self.ctl
+                        .wait(POLL_S)
+                        .map_err(|e| Fail::Stop(format!("protective stop: {e}")))?;
                     waited += POLL_S;
                 }
             }
             (Val::Service, "error", [Val::Str(_)]) => Val::Void,
             (Val::Service, "milliSleep", [Val::Num(ms)]) => {
-                self.ctl.wait(ms / 1000.0);
+                self.ctl
+                    .wait(ms / 1000.0)
+                    .map_err(|e| Fail::Stop(format!("protective stop: {e}")))?;
                 Val::Void
             }
             (Val::Io(g), "getInput", [Val::Str(n)]) => Val::Input(format!("{g}.{n}")),
@@ -771,7 +777,11 @@ impl Run<'_, '_> {
 
     fn holds(&mut self, c: &Cond) -> R<bool> {
         Ok(match c {
-            Cond::Force(f) => self.ctl.tcp_force_tool_z().abs() > *f,
+            // A spatial force condition: the magnitude of the force at the TCP.
+            Cond::Force(f) => {
+                let v = self.ctl.tcp_force_base();
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() > *f
+            }
             Cond::Io(i, want) => {
                 self.ctl
                     .input(i)
@@ -781,17 +791,11 @@ impl Run<'_, '_> {
         })
     }
 
-    fn motion(
-        &mut self,
-        joints: Option<Vec<f64>>,
-        frame: Option<Pose>,
-        jvel: Option<f64>,
-        cvel: Option<f64>,
-        brk: Option<Cond>,
-    ) -> R<Val> {
+    fn motion(&mut self, spec: &Spec) -> R<Val> {
         let stop = |e: String| Fail::Stop(format!("protective stop: {e}"));
-        if let Some(q) = joints {
-            let rel = jvel.unwrap_or(1.0);
+        if let Some(q) = spec.joints.clone() {
+            let rel = spec.jvel.unwrap_or(1.0);
+            let rel_a = spec.jacc.unwrap_or(1.0);
             let from = self.ctl.joints().to_vec();
             if q.len() != from.len() {
                 return bad(format!(
@@ -811,7 +815,7 @@ impl Run<'_, '_> {
                     Trapezoid::new(
                         (b - a).abs(),
                         j.limits.velocity * rel,
-                        j.limits.acceleration,
+                        j.limits.acceleration * rel_a,
                     )
                     .duration()
                 })
@@ -819,20 +823,41 @@ impl Run<'_, '_> {
             self.ctl.move_joint(&q, d).map_err(stop)?;
             return Ok(Val::Container(false));
         }
-        let Some(to) = frame else {
+        let Some((to, red)) = spec.frame else {
             return bad("a motion without a target");
         };
-        let Some(v) = cvel else {
+        let Some(v) = spec.cvel else {
             return bad("a lin without setCartVelocity is outside the subset");
         };
+        let brk = spec.brk.clone();
+        let accel = spec.cacc.map_or(PATH_ACCEL, |a| a / 1000.0);
         let from = self.ctl.tcp_in_base();
         let len = (to.translation.vector - from.translation.vector).norm();
-        let d = Trapezoid::new(len, v / 1000.0, PATH_ACCEL).duration();
-        self.ctl.move_linear(&to, d).map_err(stop)?;
-        let fired = match brk {
-            Some(c) => self.holds(&c)?,
-            None => false,
-        };
+        let profile = Trapezoid::new(len, v / 1000.0, accel);
+        let d = profile.duration();
+        self.ctl.begin_linear(&to, profile, d).map_err(stop)?;
+        // The controller evaluates a break condition while the motion runs, every cycle,
+        // and stops the motion where it first holds.
+        let mut fired = false;
+        while self.ctl.moving() {
+            if let Some(c) = &brk {
+                if self.holds(c)? {
+                    self.ctl.stop_motion().map_err(stop)?;
+                    fired = true;
+                    break;
+                }
+            }
+            self.ctl.wait(CYCLE_S).map_err(stop)?;
+        }
+        // The target's redundancy is the arm angle (joint A3) the LBR ends at.
+        if let (Some([e1, _, _]), false) = (red, fired) {
+            let a3 = self.ctl.joints().get(2).copied().unwrap_or(f64::NAN);
+            if (a3 - e1).abs() > 1e-4 {
+                return bad(format!(
+                    "the lin ends with the arm angle {a3:.5} rad where its frame's redundancy is {e1:.5} rad"
+                ));
+            }
+        }
         Ok(Val::Container(fired))
     }
 

@@ -594,6 +594,8 @@ struct Interp<'c, 'a> {
     /// A started thread whose motion has ended: its remaining statements run at the
     /// main thread's next `sync()`.
     pending: Option<(usize, Vec<Stmt>)>,
+    /// A thread's statements are running (its `movel` does not wait for the motion).
+    in_thread: bool,
     next_handle: usize,
     /// The TCP the program set (flange frame) and the force sensor's zero.
     tcp: Pose,
@@ -700,8 +702,9 @@ impl Interp<'_, '_> {
         }
     }
 
-    /// Runs a thread's statements until one of its motions ended; the rest waits for the
-    /// main thread's next `sync()`. A thread's body is straight-line code.
+    /// Runs a thread's statements until one of its motions began (`movel` runs on while the
+    /// main thread goes on; `movej` ends first); the rest runs at the main thread's first
+    /// `sync()` after the motion ended. A thread's body is straight-line code.
     fn thread_from(&mut self, h: usize, body: Vec<Stmt>) -> R<()> {
         for (i, s) in body.iter().enumerate() {
             if !matches!(s, Stmt::Assign { .. } | Stmt::Expr(_) | Stmt::Marker { .. }) {
@@ -710,7 +713,9 @@ impl Interp<'_, '_> {
             self.statements += 1;
             let moves = matches!(s, Stmt::Expr(Expr::Call(n, _)) if n == "movel" || n == "movej");
             self.locals.push(HashMap::new());
+            self.in_thread = true;
             let r = self.exec(s);
+            self.in_thread = false;
             self.locals.pop();
             r?;
             if moves {
@@ -722,7 +727,11 @@ impl Interp<'_, '_> {
     }
 
     fn sync(&mut self, d: f64) -> R<()> {
-        self.ctl.wait(d);
+        let r = self.ctl.wait(d);
+        self.stop_on(r)?;
+        if self.ctl.moving() {
+            return Ok(());
+        }
         if let Some((h, rest)) = self.pending.take() {
             self.thread_from(h, rest)?;
         }
@@ -841,11 +850,27 @@ impl Interp<'_, '_> {
                 } else {
                     Trapezoid::new(ang, v, a).duration()
                 };
-                let r = self.ctl.move_linear(&to, dur);
+                let profile = if len > 1e-9 {
+                    Trapezoid::new(len, v, a)
+                } else {
+                    Trapezoid::new(ang, v, a)
+                };
+                // In a thread the motion runs on while the other thread goes on (each
+                // `sync()` is one cycle of it); elsewhere `movel` returns when it ended.
+                let r = self.ctl.begin_linear(&to, profile, dur);
+                self.stop_on(r)?;
+                if !self.in_thread {
+                    let r = self.ctl.wait(dur);
+                    self.stop_on(r)?;
+                }
+                Value::None
+            }
+            "stopl" | "stopj" => {
+                // The robot stops where it is (the braking distance is not modelled).
+                let r = self.ctl.stop_motion();
                 self.stop_on(r)?;
                 Value::None
             }
-            "stopl" | "stopj" => Value::None,
             "set_tcp" => match self.arg(args, 0, "pose")? {
                 Some(Value::Pose(p)) => {
                     self.tcp = pose_of(&p);
@@ -1018,6 +1043,9 @@ impl Interp<'_, '_> {
                 if let Some(Value::Thread(h)) = self.locals.last().and_then(|l| l.get(n)).cloned() {
                     if self.pending.as_ref().is_some_and(|(p, _)| *p == h) {
                         self.pending = None;
+                        // The thread's motion ends with it, where the arm is now.
+                        let r = self.ctl.stop_motion();
+                        self.stop_on(r)?;
                     }
                 } else {
                     return err(format!("`kill {n}`: not a thread"));
@@ -1045,6 +1073,7 @@ pub fn run(src: &str, ctl: &mut Controller) -> Result<Exec, String> {
         locals: Vec::new(),
         defs: HashMap::new(),
         threads: HashMap::new(),
+        in_thread: false,
         pending: None,
         next_handle: 0,
         zero: [0.0; 3],

@@ -88,13 +88,20 @@ pub enum OpKind {
         config: Configuration,
         speed: CartesianSettings,
     },
-    /// A linear move that stops when the contact force exceeds `force_n`.
+    /// A linear move toward the nominal contact `tcp_in_base` (the verified target, with
+    /// its joints and configuration) that stops when the force along the direction of
+    /// travel changed by more than `force_n` since its start; the controller is sent to
+    /// `commanded_in_base`, [`robotc_geometry::contact::GUARD_OVERSHOOT_M`] past the
+    /// nominal contact (robotc_geometry::contact, the rule of every target).
     GuardedMove {
         joints_rad: Vec<f64>,
         tcp_in_base: Pose,
         config: Configuration,
         force_n: f64,
         speed: CartesianSettings,
+        commanded_in_base: Pose,
+        /// The direction of travel, a unit vector in the robot base frame.
+        direction: [f64; 3],
     },
     /// Wait until the external force at the TCP exceeds `force_n` (a handover), at most
     /// `timeout_s`.
@@ -276,6 +283,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         // Where the arm is: the model's home at the start of every task, as in the
         // simulator.
         let mut at_joints: Vec<f64> = model.as_ref().map(|m| m.home()).unwrap_or_default();
+        let mut at_tcp: Option<Pose> = None;
         for st in &t.steps {
             let source = map.location(st.span);
             // The grasp each object was last approached with in this step.
@@ -371,12 +379,20 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                         Some(s),
                     ) => {
                         let (j, tcp, c) = at(s);
+                        // From the previous target of the task (the tool axis when the
+                        // task starts with the guarded move).
+                        let from = at_tcp.unwrap_or(tcp);
+                        let d = robotc_geometry::contact::travel_direction(&from, &tcp);
                         OpKind::GuardedMove {
                             joints_rad: j,
                             tcp_in_base: tcp,
                             config: c,
                             force_n: *force_n,
                             speed: cartesian(*speed_m_s, *accel_m_s2),
+                            commanded_in_base: robotc_geometry::contact::overshoot_target(
+                                &from, &tcp,
+                            ),
+                            direction: [d.x, d.y, d.z],
                         }
                     }
                     (Motion::WaitForce { force_n, timeout_s }, _) => OpKind::WaitForce {
@@ -414,11 +430,24 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                     // this does not happen for programs that passed it.
                     _ => continue,
                 };
-                if let OpKind::MoveJoint { joints_rad, .. }
-                | OpKind::MoveLinear { joints_rad, .. }
-                | OpKind::GuardedMove { joints_rad, .. } = &kind
+                if let OpKind::MoveJoint {
+                    joints_rad,
+                    tcp_in_base,
+                    ..
+                }
+                | OpKind::MoveLinear {
+                    joints_rad,
+                    tcp_in_base,
+                    ..
+                }
+                | OpKind::GuardedMove {
+                    joints_rad,
+                    tcp_in_base,
+                    ..
+                } = &kind
                 {
                     at_joints.clone_from(joints_rad);
+                    at_tcp = Some(*tcp_in_base);
                 }
                 ops.push(Op {
                     kind,

@@ -46,12 +46,6 @@ const JOINT_SPEED: &str = "vmax";
 /// a few millimetres of the verified segments.
 const BLEND_ZONE: &str = "z5";
 use crate::io::{GRIPPER_SETTLE_S, GRIPPER_TIMEOUT_S};
-/// Slowest spindle speed assumed for a screwing tool (deg/s, i.e. 60 rpm): a tightening
-/// turn must report `torque_reached` within the time the turn takes at this speed plus
-/// [`SCREW_MARGIN_S`], and a loosening turn runs for the time the turn takes at it.
-const SPINDLE_DEG_PER_S: f64 = 360.0;
-/// Run-up and final-torque phase of a tightening (s).
-const SCREW_MARGIN_S: f64 = 2.0;
 
 /// Prints a plan as one RAPID module, or every reason it cannot be printed.
 pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
@@ -359,6 +353,8 @@ struct Printer<'a> {
     /// The flag a grasp's `WaitDI … \TimeFlag` sets, when a grasp waits for an
     /// `object_detected` sensor.
     timed_out: Option<String>,
+    /// Set when a loosening ran its time without the torque signal (a stuck screw).
+    loosen_ran: Option<String>,
 }
 
 /// The longest user-derived stem inside a composed name (`p_<stem>_12`, `task_<stem>`).
@@ -420,6 +416,12 @@ impl<'a> Printer<'a> {
                 })
             });
         let timed_out = grasps_sensed.then(|| names.fresh("grasp_timed_out"));
+        let loosens = plan.tasks.iter().any(|t| {
+            t.ops
+                .iter()
+                .any(|o| matches!(o.kind, OpKind::Rotate { angle_rad, .. } if angle_rad < 0.0))
+        });
+        let loosen_ran = loosens.then(|| names.fresh("loosen_ran"));
         Printer {
             plan,
             io,
@@ -430,6 +432,7 @@ impl<'a> Printer<'a> {
             loads,
             speeds,
             timed_out,
+            loosen_ran,
         }
     }
 
@@ -662,6 +665,15 @@ impl<'a> Printer<'a> {
             );
             line(w, 1, &format!("VAR bool {flag} := FALSE;"));
         }
+        if let Some(flag) = &self.loosen_ran {
+            blank(w);
+            comment(
+                w,
+                1,
+                "Set when a loosening ran its time without the torque signal.",
+            );
+            line(w, 1, &format!("VAR bool {flag} := FALSE;"));
+        }
     }
 
     /// The speeddata of a linear move's TCP speed (declared in `data`).
@@ -828,7 +840,6 @@ impl<'a> Printer<'a> {
                     let Ok((start, reverse, torque)) = self.io.screwing(*angle_rad) else {
                         continue;
                     };
-                    let turn_s = angle_rad.to_degrees().abs() / SPINDLE_DEG_PER_S;
                     comment(b, 2, &where_);
                     comment(
                         b,
@@ -838,6 +849,8 @@ impl<'a> Printer<'a> {
                             num(*torque_nm, 3)
                         ),
                     );
+                    // The screwing rule of every target (robotc_geometry::speeds).
+                    let rpm = speeds::SPINDLE_SPEED.to_degrees() / 6.0;
                     if let Some(r) = reverse {
                         line(
                             b,
@@ -846,42 +859,69 @@ impl<'a> Printer<'a> {
                         );
                     }
                     line(b, 2, &format!("SetDO {start}, 1;"));
-                    if *angle_rad >= 0.0 {
-                        comment(
-                            b,
-                            2,
-                            &format!(
-                                "Tighten until the torque is reached; at {} deg/s or more that takes at most",
-                                num(SPINDLE_DEG_PER_S, 0)
-                            ),
-                        );
-                        comment(
-                            b,
-                            2,
-                            "the turn plus run-up; a timeout stops the program (ERR_WAIT_MAXTIME).",
-                        );
-                        line(
-                            b,
-                            2,
-                            &format!(
-                                "WaitDI {torque}, 1\\MaxTime:={};",
-                                num(turn_s + SCREW_MARGIN_S, SECONDS)
-                            ),
-                        );
-                    } else {
-                        comment(
-                            b,
-                            2,
-                            &format!(
-                                "Loosen for the time the turn takes at {} deg/s.",
-                                num(SPINDLE_DEG_PER_S, 0)
-                            ),
-                        );
-                        line(b, 2, &format!("WaitTime {};", num(turn_s, SECONDS)));
-                    }
-                    line(b, 2, &format!("SetDO {start}, 0;"));
-                    if let Some(r) = reverse {
-                        line(b, 2, &format!("SetDO {r}, 0;"));
+                    match (*angle_rad >= 0.0, &self.loosen_ran) {
+                        (true, _) | (false, None) => {
+                            comment(
+                                b,
+                                2,
+                                &format!(
+                                    "Tighten until the torque is reached: at {} rpm at most the turn plus {} s;",
+                                    num(rpm, 0),
+                                    num(speeds::SCREW_MARGIN_S, 0)
+                                ),
+                            );
+                            comment(b, 2, "a timeout stops the program (ERR_WAIT_MAXTIME).");
+                            line(
+                                b,
+                                2,
+                                &format!(
+                                    "WaitDI {torque}, 1\\MaxTime:={};",
+                                    num(speeds::tighten_timeout_s(*angle_rad), SECONDS)
+                                ),
+                            );
+                            line(b, 2, &format!("SetDO {start}, 0;"));
+                            if let Some(r) = reverse {
+                                line(b, 2, &format!("SetDO {r}, 0;"));
+                            }
+                        }
+                        (false, Some(ran)) => {
+                            comment(
+                                b,
+                                2,
+                                &format!(
+                                    "Loosen for the turn at {} rpm; the torque signal meanwhile means the screw is stuck.",
+                                    num(rpm, 0)
+                                ),
+                            );
+                            line(
+                                b,
+                                2,
+                                &format!(
+                                    "WaitDI {torque}, 1\\MaxTime:={}\\TimeFlag:={ran};",
+                                    num(speeds::loosen_s(*angle_rad), SECONDS)
+                                ),
+                            );
+                            line(b, 2, &format!("SetDO {start}, 0;"));
+                            if let Some(r) = reverse {
+                                line(b, 2, &format!("SetDO {r}, 0;"));
+                            }
+                            let line_no: String = op
+                                .source
+                                .rsplit(':')
+                                .next()
+                                .unwrap_or_default()
+                                .chars()
+                                .filter(char::is_ascii_digit)
+                                .collect();
+                            line(b, 2, &format!("IF NOT {ran} THEN"));
+                            line(
+                                b,
+                                3,
+                                &format!("ErrWrite \"robotc: stuck screw\", \"the loosening at source line {line_no} met the torque setting\";"),
+                            );
+                            line(b, 3, "EXIT;");
+                            line(b, 2, "ENDIF");
+                        }
                     }
                 }
                 // Refused by `check`.

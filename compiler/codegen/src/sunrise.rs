@@ -31,13 +31,11 @@ use io::{Direction, Signal};
 use java::Names;
 use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_geometry::pose::{self, Pose};
-use robotc_geometry::speeds::{CartesianSettings, JointSettings};
+use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
 use robotc_geometry::Configuration;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
 
-/// How long (ms) the screwdriver may take to report its torque.
-const SCREW_TIMEOUT_MS: u64 = 10_000;
 /// How long (ms) a gripper sensor may take to confirm an open or a grasp.
 const GRIPPER_TIMEOUT_MS: u64 = (crate::io::GRIPPER_TIMEOUT_S * 1000.0) as u64;
 /// How often (ms) a handover reads the external force while it waits for the pull.
@@ -154,8 +152,6 @@ enum Action<'p> {
         config: &'p Configuration,
         force_n: f64,
         speed: CartesianSettings,
-        /// A force wait follows: it takes over when the move met nothing.
-        then_force_wait: bool,
     },
     WaitForce {
         force_n: f64,
@@ -438,17 +434,19 @@ fn resolve<'p>(
             config,
             force_n,
             speed,
+            commanded_in_base,
+            ..
         } => {
             seven(joints_rad)?;
             finite_pose(tcp_in_base)?;
+            finite_pose(commanded_in_base)?;
             lbr(config)?;
             payload(*force_n)?;
             Action::Guarded {
-                tcp: tcp_in_base,
+                tcp: commanded_in_base,
                 config,
                 force_n: *force_n,
                 speed: *speed,
-                then_force_wait: matches!(next, Some(OpKind::WaitForce { .. })),
             }
         }
         OpKind::WaitForce { force_n, timeout_s } => {
@@ -627,7 +625,6 @@ struct Uses {
     wait_input: bool,
     abort: bool,
     sleep: bool,
-    screw_timeout: bool,
     gripper_timeout: bool,
     gripper_settle: bool,
 }
@@ -747,7 +744,6 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
             config,
             force_n,
             speed,
-            then_force_wait,
         } => {
             uses.lin = true;
             uses.guarded = true;
@@ -763,26 +759,15 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
                 frame(tcp, config),
                 java::double(*force_n, 3)
             );
-            if *then_force_wait {
-                let _ = writeln!(
-                    out,
-                    "{I}// No contact on the way is not an error here: the force wait that follows decides."
-                );
-                let _ = writeln!(out, "{I}{call};");
-            } else {
-                uses.abort = true;
-                let _ = writeln!(out, "{I}if (!{call}) {{");
-                let _ = writeln!(
-                    out,
-                    "{I}    abort({});",
-                    at(&format!(
-                        "reached the target of `{}` without contact above {} N",
-                        op.describe,
-                        java::double(*force_n, 3)
-                    ))
-                );
-                let _ = writeln!(out, "{I}}}");
-            }
+            // One rule on every target (docs/targets/sunrise.md, "Contact"): the move goes
+            // past the nominal contact, and reaching its end without contact is not an
+            // error; the operation that follows decides.
+            let _ = writeln!(
+                out,
+                "{I}// To {} mm past the nominal contact; no contact there is not an error: what follows decides.",
+                java::double(robotc_geometry::contact::GUARD_OVERSHOOT_M * 1000.0, 3)
+            );
+            let _ = writeln!(out, "{I}{call};");
         }
         Action::WaitForce {
             force_n,
@@ -825,7 +810,6 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
         } => {
             uses.wait_input = true;
             uses.abort = true;
-            uses.screw_timeout = true;
             let backwards = *angle_rad < 0.0;
             let _ = writeln!(
                 out,
@@ -846,23 +830,45 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
                 let _ = writeln!(out, "{I}{}.set{}({backwards});", ctx.io(r), r.name);
             }
             let _ = writeln!(out, "{I}{}.set{}(true);", ctx.io(start), start.name);
+            // The screwing rule of every target (robotc_geometry::speeds): a tightening
+            // waits for the torque signal within its timeout; a loosening runs for its turn
+            // at the spindle speed, and the torque signal meanwhile is a stuck screw.
+            let stop_spindle = |out: &mut String, indent: &str| {
+                let _ = writeln!(out, "{indent}{}.set{}(false);", ctx.io(start), start.name);
+                if let (true, Some(r)) = (backwards, reverse) {
+                    let _ = writeln!(out, "{indent}{}.set{}(false);", ctx.io(r), r.name);
+                }
+            };
+            let (ms, fail, why) = if backwards {
+                (
+                    speeds::loosen_s(*angle_rad),
+                    "",
+                    format!(
+                        "the screwdriver reported {}.{} while loosening: the screw is stuck",
+                        done.group, done.name
+                    ),
+                )
+            } else {
+                (
+                    speeds::tighten_timeout_s(*angle_rad),
+                    "!",
+                    format!(
+                        "the screwdriver did not report {}.{} in time",
+                        done.group, done.name
+                    ),
+                )
+            };
             let _ = writeln!(
                 out,
-                "{I}if (!waitForInput({}.getInput({}), SCREW_TIMEOUT_MS)) {{",
+                "{I}if ({fail}waitForInput({}.getInput({}), {}L)) {{",
                 ctx.io(done),
-                java::string_literal(&done.name)
+                java::string_literal(&done.name),
+                (ms * 1000.0).round() as u64
             );
-            let _ = writeln!(out, "{I}    {}.set{}(false);", ctx.io(start), start.name);
-            let _ = writeln!(
-                out,
-                "{I}    abort({});",
-                at(&format!(
-                    "the screwdriver did not report {}.{} in time",
-                    done.group, done.name
-                ))
-            );
+            stop_spindle(out, &format!("{I}    "));
+            let _ = writeln!(out, "{I}    abort({});", at(&why));
             let _ = writeln!(out, "{I}}}");
-            let _ = writeln!(out, "{I}{}.set{}(false);", ctx.io(start), start.name);
+            stop_spindle(out, I);
         }
         Action::Grip {
             close,
@@ -1127,12 +1133,6 @@ fn constants(uses: &Uses, out: &mut String) {
         let _ = writeln!(out, "    /** {doc} */\n    private static final {decl};");
         any = true;
     };
-    if uses.screw_timeout {
-        c(
-            "How long (ms) the screwdriver may take to reach its torque.",
-            format!("long SCREW_TIMEOUT_MS = {SCREW_TIMEOUT_MS}L"),
-        );
-    }
     if uses.wait_force {
         c(
             "How often (ms) a handover reads the force while it waits for the pull.",

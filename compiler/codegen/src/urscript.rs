@@ -30,6 +30,7 @@ mod builtins;
 use crate::{capability_error, HeldLoad, OpKind, OutputFile, Plan, Target, ToolData};
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
+use robotc_geometry::speeds;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
@@ -41,10 +42,6 @@ pub const CONTACT_STOP_DECELERATION: f64 = 1.5;
 /// open or close, and how long a sensor may take to confirm (s): the one I/O model's. The
 /// Hand-E's URCap functions wait for the motion themselves.
 pub use crate::io::{GRIPPER_SETTLE_S, GRIPPER_TIMEOUT_S};
-/// The slowest spindle the screwing timeout allows for, rad/s (30 rpm), and the time added
-/// for the run-up: a screwing that takes longer stops the program.
-pub const SPINDLE_MIN_SPEED_RAD_S: f64 = std::f64::consts::PI;
-pub const SPINDLE_TIMEOUT_MARGIN_S: f64 = 5.0;
 
 /// URScript keywords. Identifiers are compared with these case-insensitively, so no name
 /// can differ from a keyword by case alone.
@@ -303,7 +300,6 @@ fn program_body(
             io,
             payload: Payload::new(plan.tool.as_ref()),
             tcp,
-            last_tcp: None,
             grasp: None,
             withdrawal: [0.0, 0.0, -1.0],
         };
@@ -338,10 +334,11 @@ fn line(out: &mut String, depth: usize, text: &str) {
 fn guarded_helper(out: &mut String) {
     let text = format!(
         "
-  # Guarded linear move: runs movel to `target` at `speed` (m/s) and `accel` (m/s^2) in a
-  # thread and stops early
-  # when the contact force along the direction of travel `dir` (a unit vector in the base
-  # frame) exceeds `limit` (N). The sensor is zeroed first, while the robot stands still.
+  # Guarded linear move: runs movel to `target` (past the nominal contact) at `speed` (m/s)
+  # and `accel` (m/s^2) in a thread, and stops at the first cycle at which the force along
+  # the direction of travel `dir` (a unit vector in the base frame) changed by more than
+  # `limit` (N) since the start: the sensor is zeroed first, while the robot stands still.
+  # Reaching `target` without that is no contact, and the program goes on.
   global rc_guard_target = p[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   global rc_guard_speed = 0.0
   global rc_guard_accel = 0.0
@@ -436,22 +433,14 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
     };
     let set = io.set_fn();
     let get = io.get_fn();
-    let mut text = String::from(
-        "
-  # Screwing: runs the tool's spindle (in reverse when `reverse` is True) until the tool
-  # reports the set torque on its input, at most `timeout` (s); then the program stops with
-  # `message`. The tightening torque is set on the tool itself.
-  def rc_spindle(reverse, timeout, message):
-",
-    );
-    if reverse {
-        if let Some(rev) = io.output("reverse") {
-            let _ = writeln!(text, "    {set}({rev}, reverse)");
-        }
-    }
     let _ = write!(
-        text,
-        "    {set}({start}, True)
+        out,
+        "
+  # Tightening: runs the tool's spindle forwards until the tool reports the set torque on
+  # its input, at most `timeout` (s); then the program stops with `message`. The
+  # tightening torque is set on the tool itself.
+  def rc_tighten(timeout, message):
+    {set}({start}, True)
     rc_waited = 0.0
     while not {get}({done}):
       if rc_waited >= timeout:
@@ -463,15 +452,40 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
       rc_waited = rc_waited + get_steptime()
     end
     {set}({start}, False)
+  end
 "
     );
-    if reverse {
-        if let Some(rev) = io.output("reverse") {
-            let _ = writeln!(text, "    {set}({rev}, False)");
-        }
+    if !reverse {
+        return;
     }
-    text.push_str("  end\n");
-    out.push_str(&text);
+    let Some(rev) = io.output("reverse") else {
+        return;
+    };
+    let _ = write!(
+        out,
+        "
+  # Loosening: runs the tool's spindle backwards for `duration` (s), the turn at the
+  # spindle speed. The tool reporting its set torque meanwhile means the screw is stuck:
+  # the spindle stops and the program stops with `message`.
+  def rc_loosen(duration, message):
+    {set}({rev}, True)
+    {set}({start}, True)
+    rc_waited = 0.0
+    while rc_waited < duration:
+      if {get}({done}):
+        {set}({start}, False)
+        {set}({rev}, False)
+        popup(message, title=\"robotc\", error=True)
+        halt
+      end
+      sync()
+      rc_waited = rc_waited + get_steptime()
+    end
+    {set}({start}, False)
+    {set}({rev}, False)
+  end
+"
+    );
 }
 
 struct TaskPrinter<'a> {
@@ -481,8 +495,6 @@ struct TaskPrinter<'a> {
     grasp: Option<String>,
     payload: Payload,
     tcp: Pose,
-    /// The TCP target of the previous motion of this task (where the robot is).
-    last_tcp: Option<Pose>,
     /// The withdrawal direction of a force wait at the op being printed
     /// ([`crate::withdrawal_direction`]).
     withdrawal: [f64; 3],
@@ -507,10 +519,7 @@ impl TaskPrinter<'_> {
         ));
         match &op.kind {
             OpKind::MoveJoint {
-                joints_rad,
-                tcp_in_base,
-                speed,
-                ..
+                joints_rad, speed, ..
             } => {
                 // `v` and `a` of movej are the leading joint's: the simulator's profile.
                 self.emit(&format!(
@@ -519,7 +528,6 @@ impl TaskPrinter<'_> {
                     num(speed.profile.accel_rad_s2),
                     num(speed.profile.velocity_rad_s)
                 ));
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::MoveLinear {
                 tcp_in_base, speed, ..
@@ -530,18 +538,23 @@ impl TaskPrinter<'_> {
                     num(speed.accel_m_s2),
                     num(speed.speed_m_s)
                 ));
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::GuardedMove {
                 tcp_in_base,
                 force_n,
                 speed,
+                commanded_in_base,
+                direction: dir,
                 ..
             } => {
-                let dir = travel_direction(self.last_tcp.as_ref(), tcp_in_base);
+                self.emit(&format!(
+                    "# to {} mm past the nominal contact {}",
+                    short_num(robotc_geometry::contact::GUARD_OVERSHOOT_M * 1000.0),
+                    pose_literal(tcp_in_base)
+                ));
                 self.emit(&format!(
                     "rc_guarded_movel({}, {}, {}, {}, [{}, {}, {}])",
-                    pose_literal(tcp_in_base),
+                    pose_literal(commanded_in_base),
                     num(speed.speed_m_s),
                     num(speed.accel_m_s2),
                     num(*force_n),
@@ -549,9 +562,6 @@ impl TaskPrinter<'_> {
                     num(dir[1]),
                     num(dir[2])
                 ));
-                // Where the robot stopped is not known at compile time; the next guarded
-                // move measures along its own target's direction from here.
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::WaitForce { force_n, timeout_s } => {
                 let msg = format!(
@@ -575,21 +585,32 @@ impl TaskPrinter<'_> {
                 angle_rad,
                 torque_nm,
             } => {
-                let timeout = angle_rad.abs() / SPINDLE_MIN_SPEED_RAD_S + SPINDLE_TIMEOUT_MARGIN_S;
+                // The screwing rule of every target (robotc_geometry::speeds).
                 self.emit(&format!(
-                    "# the tool's torque setting must be {} Nm; the spindle turns until it is reached",
+                    "# the tool's torque setting must be {} Nm",
                     short_num(*torque_nm)
                 ));
-                let msg = format!(
-                    "robotc: the screwing at {} did not reach its torque in time",
-                    op.source
-                );
-                self.emit(&format!(
-                    "rc_spindle({}, {}, {})",
-                    if *angle_rad < 0.0 { "True" } else { "False" },
-                    num(timeout),
-                    string_literal(&msg)
-                ));
+                if *angle_rad < 0.0 {
+                    let msg = format!(
+                        "robotc: the loosening at {} met the torque setting: the screw is stuck",
+                        op.source
+                    );
+                    self.emit(&format!(
+                        "rc_loosen({}, {})",
+                        num(speeds::loosen_s(*angle_rad)),
+                        string_literal(&msg)
+                    ));
+                } else {
+                    let msg = format!(
+                        "robotc: the screwing at {} did not reach its torque in time",
+                        op.source
+                    );
+                    self.emit(&format!(
+                        "rc_tighten({}, {})",
+                        num(speeds::tighten_timeout_s(*angle_rad)),
+                        string_literal(&msg)
+                    ));
+                }
             }
             OpKind::GripperOpen => self.gripper(false, None),
             OpKind::GripperClose => {
@@ -694,20 +715,6 @@ impl TaskPrinter<'_> {
             (true, None) => self.emit(&settle),
         }
     }
-}
-
-/// The unit direction from the previous target to this one, or the tool's z axis (the
-/// approach direction of a tool) when the task starts with this move or it does not move.
-fn travel_direction(from: Option<&Pose>, to: &Pose) -> [f64; 3] {
-    if let Some(f) = from {
-        let d = to.translation.vector - f.translation.vector;
-        if d.norm() > 1e-6 {
-            let u = d / d.norm();
-            return [u.x, u.y, u.z];
-        }
-    }
-    let z = to.rotation * nalgebra::Vector3::z();
-    [z.x, z.y, z.z]
 }
 
 /// The payload the controller must know: the tool plus whatever it holds.

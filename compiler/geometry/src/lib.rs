@@ -12,6 +12,8 @@
 //!   model (the UR family; ortho-parallel arms with a spherical wrist, OPW; the 7R S-R-S
 //!   arms at a given arm angle), with all branches, a numeric solver for any other chain,
 //!   and the typed outcome that separates a proof of unreachability from a numeric failure.
+//! * [`contact`] — the guarded move's rule: overshoot past the nominal contact, a stop on
+//!   the force change along the travel.
 //! * [`path`] — linear moves checked sample by sample, joint-move interpolation.
 //! * [`collision`] — [`CollisionWorld`]: links, tool and held object against obstacles and
 //!   the robot itself, with parry3d.
@@ -35,6 +37,7 @@
 //!   generator ([`rng::SplitMix64`]).
 
 pub mod collision;
+pub mod contact;
 pub mod ik;
 pub mod kinematics;
 pub mod model;

@@ -17,6 +17,26 @@
 use crate::RobotModel;
 use std::f64::consts::PI;
 
+/// The spindle speed of screwing (rad/s): 30 rpm. The simulator turns at it, and every
+/// target's screwing rule assumes it ([`tighten_timeout_s`], [`loosen_s`]).
+pub const SPINDLE_SPEED: f64 = PI;
+/// How much longer than its turn at [`SPINDLE_SPEED`] a tightening may take for the run-up
+/// and the seating (s).
+pub const SCREW_MARGIN_S: f64 = 5.0;
+
+/// The one tightening rule: the spindle runs forwards until the screwdriver reports its set
+/// torque, at most this long (s) for a turn of `angle_rad`; then the program stops.
+pub fn tighten_timeout_s(angle_rad: f64) -> f64 {
+    angle_rad.abs() / SPINDLE_SPEED + SCREW_MARGIN_S
+}
+
+/// The one loosening rule: the spindle runs backwards for the turn at [`SPINDLE_SPEED`]
+/// (s); the screwdriver reporting its torque meanwhile means the screw is stuck (its
+/// breakaway torque is above the setting), and the program stops.
+pub fn loosen_s(angle_rad: f64) -> f64 {
+    angle_rad.abs() / SPINDLE_SPEED
+}
+
 /// TCP speed when neither the move nor the robot gives one (m/s).
 pub const DEFAULT_LINEAR_SPEED: f64 = 0.25;
 /// TCP acceleration when neither the move nor the robot gives one (m/s²).

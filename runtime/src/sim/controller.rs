@@ -20,6 +20,7 @@
 
 use super::{Machine, Outcome, RunReport, Setup};
 use crate::process;
+use crate::profile::Trapezoid;
 use crate::trace::{Event, Observer, SourceLoc};
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::RobotModel;
@@ -51,14 +52,6 @@ enum Wire {
     Activate,
 }
 
-/// The end of a spindle run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SpindleEnd {
-    /// The torque signal came (the screwdriver's own controller stopped on its setting).
-    pub torque_reached: bool,
-    pub turned_deg: f64,
-}
-
 /// The controller. Every motion command returns `Err` when the robot could not make it
 /// (a path check failed: the controller stops before a collision or a limit).
 pub struct Controller<'a> {
@@ -80,6 +73,30 @@ pub struct Controller<'a> {
     io: Vec<IoEvent>,
     steps_begun: usize,
     activated: bool,
+    moving: Option<Moving>,
+}
+
+/// A linear motion under way.
+struct Moving {
+    /// Where it started and where it goes (cell frame).
+    from: Pose,
+    to: Pose,
+    profile: Trapezoid,
+    duration: f64,
+    elapsed: f64,
+    /// The contact of a guarded move.
+    guard: Option<super::Guard>,
+}
+
+impl Moving {
+    /// How far along its path it is (0 to 1): the profile's shape over its duration.
+    fn fraction(&self) -> f64 {
+        if self.elapsed >= self.duration || self.duration <= 0.0 {
+            return 1.0;
+        }
+        self.profile
+            .fraction_at(self.elapsed * self.profile.duration() / self.duration)
+    }
 }
 
 impl<'a> Controller<'a> {
@@ -109,6 +126,7 @@ impl<'a> Controller<'a> {
             io: Vec::new(),
             steps_begun: 0,
             activated: false,
+            moving: None,
         })
     }
 
@@ -138,12 +156,12 @@ impl<'a> Controller<'a> {
     pub fn joints(&self) -> &[f64] {
         &self.m.q
     }
-    /// The TCP in the robot base frame.
+    /// The TCP in the robot base frame (where a motion under way is now).
     pub fn tcp_in_base(&self) -> Pose {
-        self.m.base.inverse() * self.m.tcp_world()
+        self.m.base.inverse() * self.moving_tcp().unwrap_or_else(|| self.m.tcp_world())
     }
     pub fn time_s(&self) -> f64 {
-        self.m.t
+        self.m.t + self.moving.as_ref().map_or(0.0, |m| m.elapsed)
     }
     pub fn io_events(&self) -> &[IoEvent] {
         &self.io
@@ -156,6 +174,11 @@ impl<'a> Controller<'a> {
     /// A source marker: the next operation comes from the verified motion written `text`
     /// at `line` of `file`. Steps the marker passes begin (their faults apply).
     pub fn mark(&mut self, file: &str, line: u32, text: &str) -> Result<(), String> {
+        if self.moving.is_some() {
+            return Err(format!(
+                "the marker `{file}:{line}: {text}` comes while a motion runs"
+            ));
+        }
         let p = self.m.p;
         let task = self.task;
         let locate = self.locate;
@@ -261,6 +284,9 @@ impl<'a> Controller<'a> {
 
     /// A joint move to `q` (rad) taking `duration_s`.
     pub fn move_joint(&mut self, q: &[f64], duration_s: f64) -> Result<(), String> {
+        if self.moving.is_some() {
+            return Err("a motion was started while another one runs".into());
+        }
         let (step, k) = self.current("a joint move")?;
         let target = self.target(step, k);
         let tcp = self.m.tcp_at(q);
@@ -278,37 +304,136 @@ impl<'a> Controller<'a> {
         self.run(step, k, node, duration_s)
     }
 
-    /// A straight-line move of the TCP to `to` (robot base frame) taking `duration_s`.
-    /// Where the verified motion is a guarded move, what it touches is there (unless a
-    /// fault took it away): the simulator's contact model gives the force, which rises
-    /// over the last `threshold / stiffness` before the verified target and reaches the
-    /// verified threshold there; the program's own condition decides what it makes of it
-    /// (read it with [`Controller::tcp_force_tool_z`]). A move into the operator's hand
-    /// starts the operator's pull after the operator's delay.
+    /// A straight-line move of the TCP to `to` (robot base frame) taking `duration_s`,
+    /// to its end ([`Controller::begin_linear`] with the time spread evenly).
     pub fn move_linear(&mut self, to: &Pose, duration_s: f64) -> Result<(), String> {
-        let (step, k) = self.current("a linear move")?;
-        let target = self.target(step, k);
-        let w = self.m.base * to;
-        let q = self.m.q.clone();
-        let motion = match step.motions[k].motion {
-            Motion::GuardedMove { force_n, .. } => Motion::GuardedMove {
-                target: target.clone(),
-                force_n,
-                speed_m_s: None,
-                accel_m_s2: None,
-            },
-            _ => Motion::MoveLinear {
-                target: target.clone(),
-                speed_m_s: None,
-                accel_m_s2: None,
-            },
-        };
-        let guarded = matches!(motion, Motion::GuardedMove { .. });
-        let node = self.node(step, k, motion, &q, &w);
-        self.run(step, k, node, duration_s)?;
-        if !guarded {
-            return Ok(());
+        let d = duration_s.max(0.0);
+        self.begin_linear(to, Trapezoid::new(1.0, 1.0 / d.max(1e-9), f64::INFINITY), d)?;
+        self.wait(d)
+    }
+
+    /// Starts a straight-line move of the TCP to `to` (robot base frame) taking
+    /// `duration_s`, its progress shaped by `profile` (the vendor's velocity profile); it
+    /// moves while time passes ([`Controller::wait`]) and ends at its target or at
+    /// [`Controller::stop_motion`]. Where the verified motion is a guarded move, what it
+    /// touches is there (unless a fault took it away): the simulator's contact model gives
+    /// the force along the way ([`Controller::tcp_force_base`]), rising over the last
+    /// `threshold / stiffness` before the verified nominal contact and on past it; the
+    /// program's own condition decides when to stop. A move into the operator's hand
+    /// starts the operator's pull after the operator's delay.
+    pub fn begin_linear(
+        &mut self,
+        to: &Pose,
+        profile: Trapezoid,
+        duration_s: f64,
+    ) -> Result<(), String> {
+        if self.moving.is_some() {
+            return Err("a motion was started while another one runs".into());
         }
+        let (step, k) = self.current("a linear move")?;
+        let guard = match &step.motions[k].motion {
+            Motion::GuardedMove {
+                target, force_n, ..
+            } => {
+                let contact = step.motions[k]
+                    .solution
+                    .as_ref()
+                    .map(|s| super::pose_of(&s.tcp_world))
+                    .ok_or("the guarded move has no verified target")?;
+                Some(self.m.guard(target, *force_n, &contact))
+            }
+            _ => None,
+        };
+        self.moving = Some(Moving {
+            from: self.m.tcp_world(),
+            to: self.m.base * to,
+            profile,
+            duration: duration_s.max(0.0),
+            elapsed: 0.0,
+            guard,
+        });
+        Ok(())
+    }
+
+    /// Whether a motion is under way.
+    pub fn moving(&self) -> bool {
+        self.moving.is_some()
+    }
+
+    /// Stops the motion under way where it is now.
+    pub fn stop_motion(&mut self) -> Result<(), String> {
+        self.end_motion()
+    }
+
+    /// Where the motion under way is now (cell frame).
+    fn moving_tcp(&self) -> Option<Pose> {
+        let mv = self.moving.as_ref()?;
+        Some(super::interpolate(&mv.from, &mv.to, mv.fraction()))
+    }
+
+    /// Ends the motion under way at its current progress: the machine makes the move to
+    /// there in the time it took.
+    fn end_motion(&mut self) -> Result<(), String> {
+        let Some(mv) = self.moving.take() else {
+            return Ok(());
+        };
+        let (step, k) = self.current("a linear move")?;
+        let f_end = mv.fraction();
+        let end = super::interpolate(&mv.from, &mv.to, f_end);
+        let elapsed = mv.elapsed.min(mv.duration);
+        let t0 = self.m.t;
+        match &mv.guard {
+            Some(guard) => {
+                let text = robotc_sema::print::motion(self.m.p, &step.motions[k].motion);
+                let settings = self.m.cartesian(None, None);
+                let profile = mv.profile;
+                let duration = mv.duration;
+                let fraction = move |t: f64| {
+                    let f = if duration > 0.0 {
+                        profile.fraction_at(t * profile.duration() / duration)
+                    } else {
+                        1.0
+                    };
+                    (f / f_end.max(1e-12)).min(1.0)
+                };
+                self.m.note_target(&guard.target);
+                self.m
+                    .linear_segment(
+                        &end,
+                        settings,
+                        Some(guard),
+                        Some((elapsed, &fraction)),
+                        k,
+                        &text,
+                    )
+                    .map_err(|e| e.message)?;
+                self.m.t = t0 + elapsed;
+                self.m.record(vec![Event::MotionEnd { motion: text }]);
+                self.after_guarded(guard.target.clone());
+                Ok(())
+            }
+            None => {
+                let target = self.target(step, k);
+                let q = self.m.q.clone();
+                let node = self.node(
+                    step,
+                    k,
+                    Motion::MoveLinear {
+                        target,
+                        speed_m_s: None,
+                        accel_m_s2: None,
+                    },
+                    &q,
+                    &end,
+                );
+                self.run(step, k, node, elapsed)
+            }
+        }
+    }
+
+    /// After a guarded move into the operator's hand: the operator's pull begins after the
+    /// operator's delay (or already began, when the operator grabbed during the descent).
+    fn after_guarded(&mut self, target: Target) {
         if let Some(f) = self.m.operator.pulling {
             // The operator grabbed during the descent.
             self.pull = Some((self.m.t, f));
@@ -332,7 +457,6 @@ impl<'a> Controller<'a> {
                 self.pull = Some((self.m.t + delay, force));
             }
         }
-        Ok(())
     }
 
     /// The force along the tool axis now (N, positive pushes on the tool): the contact of
@@ -352,17 +476,37 @@ impl<'a> Controller<'a> {
         self.m.force_n
     }
 
-    /// The force on the TCP in the robot base frame (N).
+    /// The force on the TCP in the robot base frame (N): during a guarded move, the
+    /// contact model's at where the TCP is now.
     pub fn tcp_force_base(&mut self) -> [f64; 3] {
+        if let (Some(mv), Some(p)) = (self.moving.as_ref(), self.moving_tcp()) {
+            if let Some(g) = &mv.guard {
+                let f = self.m.base.rotation.inverse() * (g.dir * g.force_along(&p));
+                return [f.x, f.y, f.z].map(process::force_reading);
+            }
+        }
         let fz = self.tcp_force_tool_z();
         let z =
             self.m.base.rotation.inverse() * (self.m.tcp_world().rotation * nalgebra::Vector3::z());
         [-fz * z.x, -fz * z.y, -fz * z.z]
     }
 
-    /// Time passes with the arm still.
-    pub fn wait(&mut self, s: f64) {
-        self.m.dwell(s.max(0.0));
+    /// Time passes: the motion under way (if any) moves on, and ends when its time is up
+    /// (`Err`: it could not be made, a path check stopped it); the arm is still otherwise.
+    pub fn wait(&mut self, s: f64) -> Result<(), String> {
+        let mut s = s.max(0.0);
+        if let Some(mv) = self.moving.as_mut() {
+            let left = mv.duration - mv.elapsed;
+            if s + 1e-12 < left {
+                mv.elapsed += s;
+                return Ok(());
+            }
+            mv.elapsed = mv.duration;
+            s -= left.max(0.0);
+            self.end_motion()?;
+        }
+        self.m.dwell(s);
+        Ok(())
     }
 
     /// The jaws start their stroke; they finish [`process::GRIPPER_S`] later (what is at
@@ -467,23 +611,17 @@ impl<'a> Controller<'a> {
             })
     }
 
-    /// The spindle starts (forwards or, with the reverse output on, backwards) and runs the
-    /// marked rotation until its torque: the screw's thread and the step's jam fault decide
-    /// where the torque comes.
+    /// The spindle starts (forwards or, with the reverse output on, backwards) on the marked
+    /// rotation: the screw's thread and the step's jam fault decide what the screwdriver
+    /// reports. Tightening, its torque signal comes when the screw seated (or jammed);
+    /// loosening, only when the screw is stuck (the breakaway torque above the setting),
+    /// after the angle it turned. The turn's effect on the world is made at once; the time
+    /// the program spends on it is its own (its waits).
     fn spindle_start(&mut self) -> Result<(), String> {
         let reverse = self
             .outputs
             .iter()
             .any(|(s, on)| *on && self.wire(s).ok() == Some(Wire::SpindleReverse));
-        let end = self.spindle(reverse)?;
-        self.spindle_torque_at = Some(self.m.t);
-        let _ = end;
-        Ok(())
-    }
-
-    /// Runs the marked rotation (`reverse`: loosening) until the torque stops it; time
-    /// passes for the turn. Returns how far it turned.
-    pub fn spindle(&mut self, reverse: bool) -> Result<SpindleEnd, String> {
         let (step, k) = self.current("a spindle run")?;
         let (angle, limit) = match step.motions[k].motion {
             Motion::Rotate {
@@ -495,16 +633,20 @@ impl<'a> Controller<'a> {
         let angle = if reverse { -angle.abs() } else { angle.abs() };
         let t0 = self.m.t;
         // A jam is a stop for the simulator; for the controller it is the torque signal.
-        let _ = self.m.rotate(angle, limit);
-        let turned = (self.m.t - t0) * process::SPINDLE_SPEED;
-        Ok(SpindleEnd {
-            torque_reached: true,
-            turned_deg: turned.to_degrees(),
-        })
+        let jammed = self.m.rotate(angle, limit).is_err();
+        let turned_s = self.m.t - t0;
+        self.m.t = t0;
+        self.spindle_torque_at = (!reverse || jammed).then_some(t0 + turned_s);
+        Ok(())
     }
 
     /// The program ended (`stopped`: why it stopped early, `None` when it ran to its end).
     pub fn finish(mut self, stopped: Option<String>) -> Outcome {
+        // The program's end stops a motion still under way.
+        let stopped = match self.end_motion() {
+            Ok(()) => stopped,
+            Err(e) => stopped.or(Some(e)),
+        };
         if let Some(reason) = &stopped {
             self.m.say(format!("  stopped: {reason}"));
             self.m.record(vec![Event::Failure {

@@ -769,10 +769,9 @@ impl<'a> Replay<'a> {
                     },
                     Some(s),
                 ) => {
-                    let kind = if matches!(node.motion, Motion::GuardedMove { .. }) {
-                        "guarded"
-                    } else {
-                        "linear"
+                    let (kind, guard) = match node.motion {
+                        Motion::GuardedMove { force_n, .. } => ("guarded", Some(force_n)),
+                        _ => ("linear", None),
                     };
                     let speed = timing::linear_settings(
                         *speed_m_s,
@@ -780,11 +779,11 @@ impl<'a> Replay<'a> {
                         self.r.speed,
                         self.r.accel,
                     );
-                    self.linear(s, speed, kind, index, text);
+                    self.linear(s, speed, guard, kind, index, text);
                 }
                 (Motion::Retract { .. }, Some(s)) => {
                     let speed = timing::linear_settings(None, None, self.r.speed, self.r.accel);
-                    self.linear(s, speed, "linear", index, text);
+                    self.linear(s, speed, None, "linear", index, text);
                 }
                 (Motion::Open | Motion::Close, _) => {
                     let kind = if matches!(node.motion, Motion::Open) {
@@ -862,6 +861,7 @@ impl<'a> Replay<'a> {
         &mut self,
         s: &robotc_sema::ir::Solution,
         speed: robotc_geometry::speeds::CartesianSettings,
+        guard: Option<f64>,
         kind: &'static str,
         index: usize,
         text: String,
@@ -887,7 +887,12 @@ impl<'a> Replay<'a> {
         let end = s.tcp_world.position_m.map(r6);
         let r = self.r;
         let timed = timing::linear_move(&r.model, &samples, speed, &|q| r.tcp_world(q));
-        self.motion_samples(samples, timed.duration_s, kind, index, text, end);
+        // A guarded move stops where its contact trips the guard (the simulator's rule).
+        let d = match guard {
+            Some(threshold) => timing::guarded_move_s(timed.length_m, speed, threshold),
+            None => timed.duration_s,
+        };
+        self.motion_samples(samples, d, kind, index, text, end);
     }
 
     fn fail(

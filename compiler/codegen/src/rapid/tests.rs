@@ -207,6 +207,8 @@ fn force_skills_and_an_unequipped_screw_turn_are_all_reported_at_once() {
                 config: abb(),
                 force_n: 5.0,
                 speed: speeds::CartesianSettings::resolve(Some(0.03), None, None, None),
+                commanded_in_base: Pose::identity(),
+                direction: [0.0, 0.0, 1.0],
             },
             OpKind::WaitForce {
                 force_n: 5.0,
@@ -242,8 +244,9 @@ fn tightening_waits_for_the_torque_signal_with_a_time_limit() {
         [
             "SetDO doReverse, 0;",
             "SetDO doStart, 1;",
-            // 1080° at 360°/s is 3 s, plus 2 s run-up.
-            "WaitDI diTorqueOk, 1\\MaxTime:=5;",
+            // The one tightening rule (robotc_geometry::speeds): 1080° at 30 rpm is 6 s,
+            // plus 5 s for the run-up and the seating.
+            "WaitDI diTorqueOk, 1\\MaxTime:=11;",
             "SetDO doStart, 0;",
             "SetDO doReverse, 0;",
         ]
@@ -251,7 +254,7 @@ fn tightening_waits_for_the_torque_signal_with_a_time_limit() {
 }
 
 #[test]
-fn loosening_runs_reversed_for_the_turn_time() {
+fn loosening_runs_reversed_for_the_turn_time_and_stops_on_the_torque_signal() {
     let p = plan(
         Some(tool(SCREWDRIVER)),
         vec![OpKind::Rotate {
@@ -261,16 +264,24 @@ fn loosening_runs_reversed_for_the_turn_time() {
     );
     let s = statements(&print(&p));
     let i = s.iter().position(|l| l == "PROC task_main()").unwrap();
+    // The one loosening rule (robotc_geometry::speeds): backwards for the turn at 30 rpm
+    // (540° in 3 s); the torque signal before that is a stuck screw and stops the program
+    // (the old rule ran blind for the time).
     assert_eq!(
-        s[i + 1..i + 6],
+        s[i + 1..i + 10],
         [
             "SetDO doReverse, 1;",
             "SetDO doStart, 1;",
-            "WaitTime 1.5;",
+            "WaitDI diTorqueOk, 1\\MaxTime:=3\\TimeFlag:=loosen_ran;",
             "SetDO doStart, 0;",
             "SetDO doReverse, 0;",
+            "IF NOT loosen_ran THEN",
+            "ErrWrite \"robotc: stuck screw\", \"the loosening at source line 7 met the torque setting\";",
+            "EXIT;",
+            "ENDIF",
         ]
     );
+    assert!(s.iter().any(|l| l == "VAR bool loosen_ran := FALSE;"));
 }
 
 #[test]

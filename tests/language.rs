@@ -161,3 +161,76 @@ fn repeated_calls_share_one_motion_list_until_verification_writes_it() {
         );
     }
 }
+
+/// A region written like an object (`region out: on table`) says that a region has no
+/// kind, at the word after the colon, instead of reading `table` as the region's name.
+#[test]
+fn a_region_with_a_colon_says_it_has_no_kind() {
+    let text = CELL.replace(
+        "    object operator:",
+        "    region out: on table at [0, 200, 20] mm { size [100, 100, 0] mm }\n    object operator:",
+    );
+    let c = check(&text);
+    let errors: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert_eq!(errors[0].code.0, "E0304");
+    assert!(
+        errors[0].message.contains("a region has no kind"),
+        "{errors:?}"
+    );
+    let ok = check(&CELL.replace(
+        "    object operator:",
+        "    region out on table at [0, 200, 20] mm { size [100, 100, 0] mm }\n    object operator:",
+    ));
+    assert!(
+        ok.diagnostics.iter().all(|d| !d.is_error()),
+        "{:?}",
+        ok.diagnostics
+    );
+}
+
+/// A thousand identical tool declarations on one robot: each repeat is a duplicate
+/// (E0202), found in linear time, and the first tool is the robot's.
+#[test]
+fn every_repeated_declaration_is_a_duplicate() {
+    let tools = "        tool gripper: pneumatic_gripper\n".repeat(1000);
+    let text = CELL.replace("        tool gripper: pneumatic_gripper\n", &tools);
+    let started = std::time::Instant::now();
+    let c = check(&text);
+    assert!(started.elapsed().as_secs_f64() < 10.0);
+    let dups = c
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.0 == "E0202" && d.message == "`tool` is given twice for robot `arm`")
+        .count();
+    assert_eq!(dups, 999);
+    for (prop, block) in [
+        (
+            "mass",
+            "kind block: part { size [40, 40, 40] mm; mass 60 g; stackable }",
+        ),
+        (
+            "color",
+            "kind block: part { size [40, 40, 40] mm; mass 60 g; stackable }",
+        ),
+    ] {
+        let twice = block.replace(
+            " }",
+            &format!(
+                "; {prop} {} }}",
+                if prop == "mass" { "70 g" } else { "\"red\"" }
+            ),
+        );
+        let c = check(
+            &CELL
+                .replace(block, &twice)
+                .replace("; color \"red\"", "; color \"red\"; color \"blue\""),
+        );
+        assert!(
+            c.diagnostics.iter().any(|d| d.code.0 == "E0202"
+                && d.message.starts_with(&format!("`{prop}` is given twice"))),
+            "{prop}: {:?}",
+            c.diagnostics
+        );
+    }
+}

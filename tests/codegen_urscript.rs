@@ -280,7 +280,12 @@ fn handover_descends_guarded_then_waits_for_a_pull_with_a_timeout() {
     assert!(helper.contains(
         "rc_pull = rc_f[0] * dir[0] + rc_f[1] * dir[1] + rc_f[2] * dir[2] - rc_base - rc_press"
     ));
-    assert!(helper.contains("sync()") && helper.contains("halt"));
+    // After the timeout: the safe stop (retract, then halt), as the simulator's.
+    assert!(helper.contains("sync()") && helper.contains("rc_safe_stop(message)"));
+    let safe = s.split("def rc_safe_stop").nth(1).unwrap();
+    assert!(safe.contains(
+        "movel(pose_trans(get_actual_tcp_pose(), p[0.000000, 0.000000, -0.050000, 0.000000, 0.000000, 0.000000]), a=1.000000, v=0.250000)\n    halt\n"
+    ));
     let guard = s.split("def rc_guarded_movel").nth(1).unwrap();
     assert!(guard.find("zero_ftsensor()").unwrap() < guard.find("run rc_guard_motion()").unwrap());
     assert!(guard.contains("kill rc_motion") && guard.contains("stopl("));
@@ -627,9 +632,13 @@ fn hostile_strings_in_the_plan_cannot_break_out() {
         // line, and no comment or literal holds a control character.
         for l in f.contents.lines() {
             let t = l.trim_start();
-            // The backend's own halts: in its wait helpers, and after a missed grasp.
+            // The backend's own halts: in its wait helpers, after a missed grasp, and at
+            // the end of the safe stop.
             assert!(
-                !t.starts_with("halt") || l == "        halt" || l == "      halt",
+                !t.starts_with("halt")
+                    || l == "        halt"
+                    || l == "      halt"
+                    || l == "    halt",
                 "injected halt: {l:?}"
             );
             assert!(
@@ -717,7 +726,13 @@ task if {
     let plan = plan_of_text("keywords.robo", text);
     for f in generate(&plan) {
         let program = validate(&plan, &f);
-        assert_eq!(program.functions, ["if_task"]);
+        // The task's function, next to the backend's own `rc_` helpers.
+        let own: Vec<&String> = program
+            .functions
+            .iter()
+            .filter(|f| !f.starts_with("rc_"))
+            .collect();
+        assert_eq!(own, ["if_task"]);
         assert!(f.contents.contains("# attach def [pick]"));
         assert!(
             !f.contents.contains("quoted"),

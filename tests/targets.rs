@@ -28,36 +28,36 @@ use std::path::PathBuf;
 /// (example, target, fault, what differs). `fault` is a kind of the runtime's faults file
 /// or `none`.
 const KNOWN_DIVERGENT: &[(&str, &str, &str, &str)] = &[
-    ("die_assembly", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 unscrew(bolt_d) at examples/die_assembly/main.robo:60: `unscrew` ensures not fasten), the program ran to its end; motion end poses: robotc run 3, the program 31 (the same first 3); events from #4: robotc run [\"bolt_d dropped onto bolt_b\"], the program [\"gripper open\", \"bolt_d released onto tray.T1\"]; payloads (kg): robotc run [0.025], the program [0.025, 0.000, 0.025, 0.000, …]; final world: robotc run `bolt_d: bolt_b at [380.00, -150.00, 175.00]`, the program `bolt_d: die.side_d at [380.00, -100.00, 175.00]`; cycle time: robotc run 11.34 s, the program 73.67 s (+549 %)"),
-    ("die_assembly", "urscript", "object_removed", "outcome: robotc run stopped at step 1 (step 1 unscrew(bolt_d) at examples/die_assembly/main.robo:60: the gripper closed on nothin), the program ran to its end; motion end poses: robotc run 2, the program 31 (the same first 2); events from #4: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.025, 0.000, 0.025, 0.000, …]; cycle time: robotc run 10.69 s, the program 73.67 s (+589 %)"),
+    ("die_assembly", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 unscrew(bolt_d) at examples/die_assembly/main.robo:60: `unscrew` ensures not fasten), the program ran to its end; motion end pose 4 of 4: robotc run [380.00, -290.00, 175.00] mm, the program [385.00, -300.00, 310.00] mm; events from #4: robotc run [\"bolt_d dropped onto bolt_b\"], the program [\"gripper open\", \"bolt_d released onto tray.T1\"]; payloads (kg): robotc run [0.025], the program [0.025, 0.000, 0.025, 0.000, …]; final world: robotc run `bolt_d: bolt_b at [380.00, -150.00, 175.00]`, the program `bolt_d: die.side_d at [380.00, -100.00, 175.00]`; cycle time: robotc run 11.34 s, the program 73.67 s (+549 %)"),
+    ("die_assembly", "urscript", "object_removed", "outcome: robotc run stopped at step 1 (step 1 unscrew(bolt_d) at examples/die_assembly/main.robo:60: the gripper closed on nothin), the program ran to its end; motion end pose 3 of 3: robotc run [380.00, -190.00, 175.00] mm, the program [380.00, -240.00, 175.00] mm; events from #4: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.025, 0.000, 0.025, 0.000, …]; cycle time: robotc run 10.69 s, the program 73.67 s (+589 %)"),
     ("die_assembly", "urscript", "screw_jam", "cycle time: robotc run 6.25 s, the program 6.65 s (+6 %)"),
-    ("handover", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 pick(box4) at examples/handover/main.robo:36: `pick` ensures holding(box4) but afte), the program ran to its end; motion end poses: robotc run 3, the program 13 (the same first 3); events from #3: robotc run [\"box4 dropped onto counter\"], the program [\"contact\", \"operator pulls 8.0 N\"]; payloads (kg): robotc run [0.200], the program [0.200, 0.000, 0.200, 0.000]; final world: robotc run `box2: counter.P2 at [450.00, 60.00, 300.00]`, the program `box2: shelf.S1 at [-150.00, 420.00, 400.00]`; cycle time: robotc run 4.64 s, the program 23.47 s (+406 %)"),
-    ("handover", "urscript", "hand_withdrawn", "outcome: robotc run stopped at step 2 (step 2 handover(box4, operator) at examples/handover/main.robo:37: the handover timed out ), the program ran to its end; motion end poses: robotc run 5, the program 13 (the same first 5); events from #4: robotc run [], the program [\"operator pulls 8.0 N\", \"gripper open\"]; payloads (kg): robotc run [0.200], the program [0.200, 0.000, 0.200, 0.000]; final world: robotc run `box2: counter.P2 at [450.00, 60.00, 300.00]`, the program `box2: shelf.S1 at [-150.00, 420.00, 400.00]`; cycle time: robotc run 32.94 s, the program 23.47 s (-29 %)"),
-    ("handover", "urscript", "obstacle", "cycle time: robotc run 0.75 s, the program 0.90 s (+20 %)"),
-    ("handover", "urscript", "operator_absent", "final world: robotc run `box4: gripper at [300.00, -450.00, 305.00]`, the program `box4: gripper at [300.00, -450.00, 255.00]`"),
-    ("handover", "urscript", "operator_pulls_early", "outcome: robotc run ran to its end, the program stopped at step 2 (robotc: no pull above 5 N within 20 s at examples/handover/main.robo:37; the object was no); motion end poses: robotc run 13, the program 5 (the same first 5); events from #5: robotc run [\"gripper open\", \"box4 released onto operator\"], the program []; payloads (kg): robotc run [0.200, 0.000, 0.200, 0.000], the program [0.200]; final world: robotc run `box2: shelf.S1 at [-150.00, 420.00, 400.00]`, the program `box2: counter.P2 at [450.00, 60.00, 300.00]`; cycle time: robotc run 19.51 s, the program 31.43 s (+61 %)"),
-    ("handover", "urscript", "touch_without_pull", "outcome: robotc run stopped at step 2 (step 2 handover(box4, operator) at examples/handover/main.robo:37: the handover timed out ), the program ran to its end; motion end poses: robotc run 5, the program 13 (the same first 5); events from #4: robotc run [], the program [\"operator pulls 8.0 N\", \"gripper open\"]; payloads (kg): robotc run [0.200], the program [0.200, 0.000, 0.200, 0.000]; final world: robotc run `box2: counter.P2 at [450.00, 60.00, 300.00]`, the program `box2: shelf.S1 at [-150.00, 420.00, 400.00]`; cycle time: robotc run 32.94 s, the program 23.47 s (-29 %)"),
-    ("palette", "rapid", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: `pick` ensures holding(), the program ran to its end; motion end poses: robotc run 3, the program 77 (the same first 3); events from #3: robotc run [\"block3 dropped onto palette\"], the program [\"gripper open\", \"block3 released onto palette.L10\"]; payloads (kg): robotc run [0.060], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 2.73 s, the program 50.81 s (+1762 %)"),
-    ("palette", "rapid", "missed_grasp", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: missed grasp: nothing i), the program stopped at step 2 (protective stop: the path check of `linear to place(block1, palette.L1)` found that the bl); motion end poses: robotc run 2, the program 12 (the same first 2); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: gripper at [470.00, 20.00, 80.00]`; cycle time: robotc run 2.28 s, the program 7.98 s (+250 %)"),
+    ("handover", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 pick(box4) at examples/handover/main.robo:36: `pick` ensures holding(box4) but afte), the program ran to its end; motion end pose 4 of 4: robotc run [330.00, -60.00, 480.00] mm, the program [300.00, -450.00, 550.00] mm; events from #3: robotc run [\"box4 dropped onto counter\"], the program [\"contact\", \"operator pulls 8.0 N\"]; payloads (kg): robotc run [0.200], the program [0.200, 0.000, 0.200, 0.000]; final world: robotc run `box2: counter.P2 at [450.00, 60.00, 300.00]`, the program `box2: shelf.S1 at [-150.00, 420.00, 400.00]`; cycle time: robotc run 4.64 s, the program 23.47 s (+406 %)"),
+    ("handover", "urscript", "object_removed", "cycle time: robotc run 4.20 s, the program 4.80 s (+14 %)"),
+    ("handover", "urscript", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); cycle time: robotc run 0.75 s, the program 0.90 s (+20 %)"),
+    ("handover", "urscript", "operator_pulls_early", "outcome: robotc run ran to its end, the program stopped at step 2 (robotc: no pull above 5 N within 20 s at examples/handover/main.robo:37; the object was no); motion end pose 6 of 13: robotc run [300.00, -450.00, 450.00] mm, the program [300.00, -450.00, 449.97] mm; events from #5: robotc run [\"gripper open\", \"box4 released onto operator\"], the program []; payloads (kg): robotc run [0.200, 0.000, 0.200, 0.000], the program [0.200]; final world: robotc run `box2: shelf.S1 at [-150.00, 420.00, 400.00]`, the program `box2: counter.P2 at [450.00, 60.00, 300.00]`; cycle time: robotc run 19.51 s, the program 31.88 s (+63 %)"),
+    ("palette", "rapid", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: `pick` ensures holding(), the program ran to its end; motion end pose 4 of 4: robotc run [470.00, 20.00, 170.00] mm, the program [550.00, 200.00, 220.00] mm; events from #3: robotc run [\"block3 dropped onto palette\"], the program [\"gripper open\", \"block3 released onto palette.L10\"]; payloads (kg): robotc run [0.060], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 2.73 s, the program 50.81 s (+1762 %)"),
+    ("palette", "rapid", "missed_grasp", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: missed grasp: nothing i), the program stopped at step 2 (protective stop: the path check of `linear to place(block1, palette.L1)` found that the bl); motion end poses: robotc run 3, the program 12 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: gripper at [470.00, 20.00, 80.00]`; cycle time: robotc run 2.28 s, the program 7.98 s (+250 %)"),
     ("palette", "rapid", "none", "cycle time: robotc run 44.21 s, the program 50.81 s (+15 %)"),
-    ("palette", "rapid", "object_removed", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: the gripper closed on n), the program ran to its end; motion end poses: robotc run 2, the program 77 (the same first 2); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 2.28 s, the program 50.81 s (+2127 %)"),
-    ("palette", "rapid", "obstacle", "cycle time: robotc run 0.75 s, the program 0.50 s (-33 %)"),
-    ("palette", "sunrise", "grasp_slip", "motion end poses: robotc run 3, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed on block3\"], the program []; payloads (kg): robotc run [0.060], the program []; final world: robotc run `block3: palette at [470.00, 20.00, 30.00]`, the program `block3: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 3.71 s, the program 0.00 s (-100 %)"),
-    ("palette", "sunrise", "missed_grasp", "motion end poses: robotc run 2, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program []; cycle time: robotc run 3.26 s, the program 0.00 s (-100 %)"),
-    ("palette", "sunrise", "none", "outcome: robotc run ran to its end, the program stopped at step 1 (Gripper.Grip: the cell wires no signal `Gripper.Grip` (its signals: do1, grip, diGripperCl); motion end poses: robotc run 77, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed on block3\"], the program []; payloads (kg): robotc run [0.060, 0.000, 0.060, 0.000, …], the program []; final world: robotc run `block1: palette.L1 at [470.00, 20.00, 30.00]`, the program `block1: palette.L2 at [550.00, 20.00, 30.00]`; cycle time: robotc run 55.06 s, the program 0.00 s (-100 %)"),
-    ("palette", "sunrise", "object_removed", "motion end poses: robotc run 2, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program []; cycle time: robotc run 3.26 s, the program 0.00 s (-100 %)"),
-    ("palette", "sunrise", "obstacle", "events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.75 s, the program 0.00 s (-100 %)"),
-    ("palette", "urscript", "grasp_slip", "motion end poses: robotc run 3, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed on block3\"], the program []; payloads (kg): robotc run [0.060], the program []; final world: robotc run `block3: palette at [470.00, 20.00, 30.00]`, the program `block3: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 4.82 s, the program 0.00 s (-100 %)"),
-    ("palette", "urscript", "missed_grasp", "motion end poses: robotc run 2, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program []; cycle time: robotc run 4.37 s, the program 0.00 s (-100 %)"),
-    ("palette", "urscript", "none", "outcome: robotc run ran to its end, the program stopped at step 1 (protective stop: the cell wires no signal `tool_do1` (its signals: do1, grip, diGripperClo); motion end poses: robotc run 77, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed on block3\"], the program []; payloads (kg): robotc run [0.060, 0.000, 0.060, 0.000, …], the program []; final world: robotc run `block1: palette.L1 at [470.00, 20.00, 30.00]`, the program `block1: palette.L2 at [550.00, 20.00, 30.00]`; cycle time: robotc run 64.31 s, the program 0.00 s (-100 %)"),
-    ("palette", "urscript", "object_removed", "motion end poses: robotc run 2, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program []; cycle time: robotc run 4.37 s, the program 0.00 s (-100 %)"),
-    ("palette", "urscript", "obstacle", "events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.75 s, the program 0.00 s (-100 %)"),
-    ("regions", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(can1, goal) at examples/regions/main.robo:43: `pick` ensures holding(can1) but), the program ran to its end; motion end poses: robotc run 3, the program 14 (the same first 3); events from #3: robotc run [\"can1 dropped onto shelf\"], the program [\"gripper open\", \"can1 released onto goal\"]; payloads (kg): robotc run [0.150], the program [0.150, 0.000, 0.150, 0.000]; final world: robotc run `can1: shelf at [-225.00, 450.00, 250.00]`, the program `can1: goal at [450.00, 0.00, 200.00]`; cycle time: robotc run 4.73 s, the program 19.10 s (+304 %)"),
-    ("regions", "urscript", "obstacle", "cycle time: robotc run 0.75 s, the program 0.90 s (+20 %)"),
-    ("screw_nut", "sunrise", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 pick(screw1) at examples/screw_nut/main.robo:48: `pick` ensures holding(screw1) but), the program ran to its end; motion end poses: robotc run 3, the program 9 (the same first 3); events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015], the program []; final world: robotc run `screw1: screw_tray at [400.00, 150.00, 210.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 3.59 s, the program 16.47 s (+358 %)"),
+    ("palette", "rapid", "object_removed", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: the gripper closed on n), the program ran to its end; motion end poses: robotc run 3, the program 77 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 2.28 s, the program 50.81 s (+2127 %)"),
+    ("palette", "rapid", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); cycle time: robotc run 0.75 s, the program 0.50 s (-33 %)"),
+    ("palette", "sunrise", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: `pick` ensures holding(), the program ran to its end; motion end pose 4 of 4: robotc run [470.00, 20.00, 170.00] mm, the program [550.00, 200.00, 220.00] mm; events from #3: robotc run [\"block3 dropped onto palette\"], the program [\"gripper open\", \"block3 released onto palette.L10\"]; payloads (kg): robotc run [0.060], the program []; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 3.71 s, the program 61.70 s (+1565 %)"),
+    ("palette", "sunrise", "missed_grasp", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: missed grasp: nothing i), the program stopped at step 2 (protective stop: the path check of `linear to place(block1, palette.L1)` found that the bl); motion end poses: robotc run 3, the program 12 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: gripper at [470.00, 20.00, 80.00]`; cycle time: robotc run 3.26 s, the program 9.91 s (+204 %)"),
+    ("palette", "sunrise", "none", "payloads (kg): robotc run [0.060, 0.000, 0.060, 0.000, …], the program []; cycle time: robotc run 55.06 s, the program 61.70 s (+12 %)"),
+    ("palette", "sunrise", "object_removed", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: the gripper closed on n), the program ran to its end; motion end poses: robotc run 3, the program 77 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 3.26 s, the program 61.70 s (+1793 %)"),
+    ("palette", "sunrise", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); cycle time: robotc run 0.75 s, the program 0.50 s (-33 %)"),
+    ("palette", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: `pick` ensures holding(), the program ran to its end; motion end pose 4 of 4: robotc run [470.00, 20.00, 170.00] mm, the program [550.00, 200.00, 220.00] mm; events from #3: robotc run [\"block3 dropped onto palette\"], the program [\"gripper open\", \"block3 released onto palette.L10\"]; payloads (kg): robotc run [0.060], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 4.82 s, the program 70.91 s (+1372 %)"),
+    ("palette", "urscript", "missed_grasp", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: missed grasp: nothing i), the program stopped at step 2 (protective stop: the path check of `linear to place(block1, palette.L1)` found that the bl); motion end poses: robotc run 3, the program 12 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: gripper at [470.00, 20.00, 80.00]`; cycle time: robotc run 4.37 s, the program 12.86 s (+194 %)"),
+    ("palette", "urscript", "none", "cycle time: robotc run 64.31 s, the program 70.91 s (+10 %)"),
+    ("palette", "urscript", "object_removed", "outcome: robotc run stopped at step 1 (step 1 move(block3, palette.L10) at examples/palette/main.robo:53: the gripper closed on n), the program ran to its end; motion end poses: robotc run 3, the program 77 (the same first 3); events from #3: robotc run [], the program [\"gripper open\", \"gripper open\"]; payloads (kg): robotc run [], the program [0.060, 0.000, 0.060, 0.000, …]; final world: robotc run `block1: palette.L2 at [550.00, 20.00, 30.00]`, the program `block1: palette.L1 at [470.00, 20.00, 30.00]`; cycle time: robotc run 4.37 s, the program 70.91 s (+1522 %)"),
+    ("palette", "urscript", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); cycle time: robotc run 0.75 s, the program 0.50 s (-33 %)"),
+    ("regions", "urscript", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 move(can1, goal) at examples/regions/main.robo:43: `pick` ensures holding(can1) but), the program ran to its end; motion end pose 4 of 4: robotc run [-225.00, 450.00, 560.00] mm, the program [450.00, -0.00, 460.00] mm; events from #3: robotc run [\"can1 dropped onto shelf\"], the program [\"gripper open\", \"can1 released onto goal\"]; payloads (kg): robotc run [0.150], the program [0.150, 0.000, 0.150, 0.000]; final world: robotc run `can1: shelf at [-225.00, 450.00, 250.00]`, the program `can1: goal at [450.00, 0.00, 200.00]`; cycle time: robotc run 4.73 s, the program 19.10 s (+304 %)"),
+    ("regions", "urscript", "missed_grasp", "cycle time: robotc run 3.88 s, the program 4.48 s (+15 %)"),
+    ("regions", "urscript", "object_removed", "cycle time: robotc run 3.88 s, the program 4.48 s (+15 %)"),
+    ("regions", "urscript", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); cycle time: robotc run 0.75 s, the program 0.90 s (+20 %)"),
+    ("screw_nut", "sunrise", "grasp_slip", "outcome: robotc run stopped at step 1 (step 1 pick(screw1) at examples/screw_nut/main.robo:48: `pick` ensures holding(screw1) but), the program ran to its end; motion end pose 4 of 4: robotc run [400.00, 150.00, 340.00] mm, the program [450.00, -150.00, 311.00] mm; events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015], the program []; final world: robotc run `screw1: screw_tray at [400.00, 150.00, 210.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 3.59 s, the program 16.47 s (+358 %)"),
     ("screw_nut", "sunrise", "none", "events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015, 0.000], the program []; final world: robotc run `screw1: nut1 at [450.00, -150.00, 226.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 17.37 s, the program 16.47 s (-5 %)"),
-    ("screw_nut", "sunrise", "object_removed", "outcome: robotc run stopped at step 1 (step 1 pick(screw1) at examples/screw_nut/main.robo:48: the gripper closed on nothing: scr), the program ran to its end; motion end poses: robotc run 2, the program 9 (the same first 2); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program [\"contact\", \"spindle stopped\"]; cycle time: robotc run 3.15 s, the program 16.47 s (+423 %)"),
-    ("screw_nut", "sunrise", "obstacle", "events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.75 s, the program 0.00 s (-100 %)"),
+    ("screw_nut", "sunrise", "object_removed", "outcome: robotc run stopped at step 1 (step 1 pick(screw1) at examples/screw_nut/main.robo:48: the gripper closed on nothing: scr), the program ran to its end; motion end poses: robotc run 3, the program 9 (the same first 3); events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program [\"contact\", \"spindle stopped\"]; cycle time: robotc run 3.15 s, the program 16.47 s (+423 %)"),
+    ("screw_nut", "sunrise", "obstacle", "motion end poses: robotc run 1, the program 0 (the same first 0); events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.75 s, the program 0.00 s (-100 %)"),
     ("screw_nut", "sunrise", "screw_jam", "outcome: robotc run stopped at step 3 (step 3 screw(screw1, nut1) at examples/screw_nut/main.robo:50: screw jam: the torque reach), the program ran to its end; motion end poses: robotc run 8, the program 9 (the same first 8); events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped (jammed)\"]; payloads (kg): robotc run [0.015], the program []; final world: robotc run `screw1: gripper at [450.00, -150.00, 225.96]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`"),
 ];
 
@@ -237,6 +237,7 @@ fn interpret(
     faults: &Faults,
     target: Target,
     text: &str,
+    manifest: Option<&str>,
     stats: &mut Stats,
 ) -> Result<Summary, String> {
     let mut obs = Events::default();
@@ -249,6 +250,9 @@ fn interpret(
     };
     let (exec, stopped_at, outcome, io) = {
         let mut ctl = Controller::new(&setup, &mut obs)?;
+        if let Some(m) = manifest {
+            connect_as_the_manifest_says(&mut ctl, m)?;
+        }
         let exec = match target {
             Target::Rapid => rapid::run(text, &mut ctl),
             Target::UrScript => urscript::run(text, &mut ctl),
@@ -281,6 +285,37 @@ fn interpret(
         world: robotc_runtime::world_json(c.program, &outcome.scene),
         cycle_time_s: outcome.report.cycle_time_s,
     })
+}
+
+/// The controller's I/O configured as the build's PROGRAM.io.json tells the integrator:
+/// each signal the program names, connected to the cell's signal the manifest says it is
+/// (`declared: "cell: signal ROLE: do N"`). Signals of the tool model (no cell line) keep
+/// their own names.
+fn connect_as_the_manifest_says(ctl: &mut Controller, manifest: &str) -> Result<(), String> {
+    let m: serde_json::Value =
+        serde_json::from_str(manifest).map_err(|e| format!("PROGRAM.io.json: {e}"))?;
+    for s in m["signals"].as_array().into_iter().flatten() {
+        let Some(cell) = s["declared"]
+            .as_str()
+            .and_then(|d| d.strip_prefix("cell: signal "))
+            .and_then(|d| d.split(':').next())
+        else {
+            continue;
+        };
+        let n = s["number"].as_u64();
+        let name = match (s["type"].as_str(), n) {
+            (Some("tool_digital_out"), Some(n)) => format!("tool_do{n}"),
+            (Some("tool_digital_in"), Some(n)) => format!("tool_di{n}"),
+            (Some("standard_digital_out"), Some(n)) => format!("do{n}"),
+            (Some("standard_digital_in"), Some(n)) => format!("di{n}"),
+            _ => match s["name"].as_str() {
+                Some(name) => name.to_string(),
+                None => continue,
+            },
+        };
+        ctl.connect(&name, cell.trim())?;
+    }
+    Ok(())
 }
 
 /// What differs between the simulator's run and the program's, in words.
@@ -493,6 +528,8 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
             let Some(file) = files.iter().find(|f| !f.name.contains(".socket.")) else {
                 continue;
             };
+            // The integrator's wiring list the build writes next to the program.
+            let manifest = robotc_codegen::io::manifest(&plan, target, &file.name);
             stats.files += 1;
             let map = &loaded.map;
             let locate = |s: &Step| SourceLoc {
@@ -511,10 +548,12 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
             };
             for (fault, faults) in fault_cases(&case) {
                 let (sim, _) = simulate(&case, &faults);
-                let diffs = match interpret(&case, &faults, target, &file.contents, &mut stats) {
-                    Ok(prog) => differences(&sim, &prog),
-                    Err(e) => vec![format!("interpreter: {e}")],
-                };
+                let manifest = manifest.as_ref().map(|f| f.contents.as_str());
+                let diffs =
+                    match interpret(&case, &faults, target, &file.contents, manifest, &mut stats) {
+                        Ok(prog) => differences(&sim, &prog),
+                        Err(e) => vec![format!("interpreter: {e}")],
+                    };
                 let key = (ex.clone(), target_name(target).to_string(), fault.clone());
                 if diffs.is_empty() {
                     agreeing.push(key);

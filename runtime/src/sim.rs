@@ -1630,6 +1630,9 @@ impl Machine<'_> {
                 );
                 let d = cart.duration();
                 self.follow(&path, d, &|t| cart.fraction_at(t), None, None);
+                self.record(vec![Event::MotionEnd {
+                    motion: "retract (safe stop)".into(),
+                }]);
                 format!(
                     "retracted {:.0} mm along the tool axis and stopped",
                     process::SAFE_RETRACT_M * 1000.0

@@ -39,6 +39,8 @@ pub const BUILTINS: &[&str] = &[
     "get_standard_digital_in",
     "set_tool_digital_out",
     "get_tool_digital_in",
+    "get_actual_tcp_pose",
+    "pose_trans",
 ];
 
 const URCAP: &[&str] = &[
@@ -604,6 +606,13 @@ struct Interp<'c, 'a> {
     statements: u64,
 }
 
+/// A pose as URScript's `p[x, y, z, rx, ry, rz]` (metres, rotation vector).
+fn vec6(p: &Pose) -> [f64; 6] {
+    let t = p.translation.vector;
+    let r = p.rotation.scaled_axis();
+    [t.x, t.y, t.z, r.x, r.y, r.z]
+}
+
 fn pose_of(v: &[f64; 6]) -> Pose {
     let r = UnitQuaternion::from_scaled_axis(Vector3::new(v[3], v[4], v[5]));
     Pose::from_parts(nalgebra::Translation3::new(v[0], v[1], v[2]), r)
@@ -865,6 +874,20 @@ impl Interp<'_, '_> {
                 }
                 Value::None
             }
+            "get_actual_tcp_pose" => {
+                // The TCP the program set, where the arm is, in the base frame.
+                let p = self.ctl.tcp_in_base() * self.ctl.tool_tcp().inverse() * self.tcp;
+                Value::Pose(vec6(&p))
+            }
+            "pose_trans" => match (
+                self.arg(args, 0, "p_from")?,
+                self.arg(args, 1, "p_from_to")?,
+            ) {
+                (Some(Value::Pose(a)), Some(Value::Pose(b))) => {
+                    Value::Pose(vec6(&(pose_of(&a) * pose_of(&b))))
+                }
+                v => return err(format!("pose_trans{v:?}")),
+            },
             "stopl" | "stopj" => {
                 // The robot stops where it is (the braking distance is not modelled).
                 let r = self.ctl.stop_motion();

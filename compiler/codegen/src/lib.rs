@@ -240,6 +240,9 @@ pub struct Plan {
     pub op_spans: Vec<Vec<Span>>,
     /// The `on failure` reactions of the plan's steps: the skill and the user's statement.
     pub reactions: Vec<(String, Span)>,
+    /// The speed and acceleration of a linear move that states none (the robot's, else the
+    /// defaults): the safe stop's retract.
+    pub default_linear: CartesianSettings,
 }
 
 pub fn pose_of(r: &PoseRecord) -> Pose {
@@ -486,6 +489,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         robotc_version: env!("CARGO_PKG_VERSION").to_string(),
         task_spans,
         op_spans,
+        default_linear: cartesian(None, None),
         reactions: tasks
             .iter()
             .flat_map(|t| &t.steps)

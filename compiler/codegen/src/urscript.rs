@@ -42,6 +42,8 @@ pub const CONTACT_STOP_DECELERATION: f64 = 1.5;
 /// open or close, and how long a sensor may take to confirm (s): the one I/O model's. The
 /// Hand-E's URCap functions wait for the motion themselves.
 pub use crate::io::{GRIPPER_SETTLE_S, GRIPPER_TIMEOUT_S};
+/// How far a safe stop retracts along the tool axis (m): the simulator's.
+pub const SAFE_RETRACT_M: f64 = robotc_geometry::speeds::SAFE_RETRACT_M;
 
 /// URScript keywords. Identifiers are compared with these case-insensitively, so no name
 /// can differ from a keyword by case alone.
@@ -266,6 +268,9 @@ fn program_body(
     line(&mut out, 1, &format!("set_tcp({})", pose_literal(&tcp)));
     line(&mut out, 1, &payload.call(&[]));
 
+    if needs_safe_stop(uses, io) {
+        safe_stop_helper(&mut out, plan);
+    }
     if uses.guarded {
         guarded_helper(&mut out);
     }
@@ -331,6 +336,37 @@ fn line(out: &mut String, depth: usize, text: &str) {
     out.push('\n');
 }
 
+/// Whether the program has a failure that ends in a safe stop: a handover that times out,
+/// a gripper sensor that does not report, a missed grasp.
+fn needs_safe_stop(uses: &Uses, io: &ToolIo) -> bool {
+    uses.wait_force
+        || (uses.gripper
+            && (io.input("open_sensor").is_some()
+                || io.input("object_detected").is_some()
+                || io.input("closed_sensor").is_some()
+                || io.urcap_fn("object_detected").is_some()))
+}
+
+fn safe_stop_helper(out: &mut String, plan: &Plan) {
+    let _ = write!(
+        out,
+        "
+  # Safe stop, the simulator's (docs/runtime.md): shows `message`, retracts {mm} mm along
+  # the tool axis at the default linear speed and stops the program; a held part stays in
+  # the gripper. (A screwing stops where it is: the part is in the thread.)
+  def rc_safe_stop(message):
+    popup(message, title=\"robotc\", error=True)
+    movel(pose_trans(get_actual_tcp_pose(), p[0.000000, 0.000000, {d}, 0.000000, 0.000000, 0.000000]), a={a}, v={v})
+    halt
+  end
+",
+        mm = short_num(SAFE_RETRACT_M * 1000.0),
+        d = num(-SAFE_RETRACT_M),
+        a = num(plan.default_linear.accel_m_s2),
+        v = num(plan.default_linear.speed_m_s),
+    );
+}
+
 fn guarded_helper(out: &mut String) {
     let text = format!(
         "
@@ -392,8 +428,7 @@ fn wait_force_helper(out: &mut String) {
     rc_pull = 0.0
     while rc_pull < limit:
       if rc_waited >= timeout:
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
@@ -416,8 +451,7 @@ fn wait_input_helper(out: &mut String, io: &ToolIo) {
     rc_waited = 0.0
     while not {get}(n):
       if rc_waited >= timeout:
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
@@ -663,11 +697,7 @@ impl TaskPrinter<'_> {
                 if let (Some(at), Some(detected)) = (grasp, self.io.urcap_fn("object_detected")) {
                     let detected = detected.to_string();
                     self.emit(&format!("if not {detected}():"));
-                    self.emit(&format!(
-                        "  popup({}, title=\"robotc\", error=True)",
-                        missed(at)
-                    ));
-                    self.emit("  halt");
+                    self.emit(&format!("  rc_safe_stop({})", missed(at)));
                     self.emit("end");
                 }
                 return;
@@ -702,11 +732,7 @@ impl TaskPrinter<'_> {
                 } else if let Some(n) = self.io.input("closed_sensor") {
                     self.emit(&settle);
                     self.emit(&format!("if {get}({n}):"));
-                    self.emit(&format!(
-                        "  popup({}, title=\"robotc\", error=True)",
-                        missed(at)
-                    ));
-                    self.emit("  halt");
+                    self.emit(&format!("  rc_safe_stop({})", missed(at)));
                     self.emit("end");
                 } else {
                     self.emit(&settle);

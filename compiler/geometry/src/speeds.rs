@@ -17,6 +17,10 @@
 use crate::RobotModel;
 use std::f64::consts::PI;
 
+/// How far a safe stop retracts along the tool axis (m), at the default linear speed: the
+/// simulator's and every target's.
+pub const SAFE_RETRACT_M: f64 = 0.05;
+
 /// The spindle speed of screwing (rad/s): 30 rpm. The simulator turns at it, and every
 /// target's screwing rule assumes it ([`tighten_timeout_s`], [`loosen_s`]).
 pub const SPINDLE_SPEED: f64 = PI;

@@ -74,6 +74,8 @@ pub struct Controller<'a> {
     steps_begun: usize,
     activated: bool,
     moving: Option<Moving>,
+    /// When a withdrawn hand's press goes.
+    press_gone_at: Option<f64>,
 }
 
 /// A linear motion under way.
@@ -127,6 +129,7 @@ impl<'a> Controller<'a> {
             steps_begun: 0,
             activated: false,
             moving: None,
+            press_gone_at: None,
         })
     }
 
@@ -222,6 +225,7 @@ impl<'a> Controller<'a> {
         ));
         self.steps_begun = s + 1;
         self.pull = None;
+        self.press_gone_at = None;
         self.m.apply_step_faults(step).map_err(|e| e.message)
     }
 
@@ -451,6 +455,31 @@ impl<'a> Controller<'a> {
                 let who = self.m.name(operator);
                 self.m
                     .fault_seen(index, format!("{who} does not take {held}"));
+            } else if let Some((index, kind)) =
+                self.m.faults.faults.iter().enumerate().find_map(|(i, f)| {
+                    (f.at_step == Some(self.m.step_no)
+                        && matches!(
+                            f.kind,
+                            crate::faults::FaultKind::TouchWithoutPull
+                                | crate::faults::FaultKind::HandWithdrawn
+                        ))
+                    .then_some((i, f.kind.clone()))
+                })
+            {
+                // The hand touches and stays (the press stays), or is withdrawn after the
+                // operator's delay (the press goes); it never pulls.
+                let who = self.m.name(operator);
+                let what = match kind {
+                    crate::faults::FaultKind::TouchWithoutPull => {
+                        "touches the object but does not pull"
+                    }
+                    _ => {
+                        let (delay, _) = self.m.faults.operator_for(self.m.step_no);
+                        self.press_gone_at = Some(self.m.t + delay);
+                        "withdraws the hand without taking the object"
+                    }
+                };
+                self.m.fault_seen(index, format!("{who} {what}"));
             } else {
                 let (delay, force) = self.m.faults.operator_for(self.m.step_no);
                 self.m.mark_operator_settings_used();
@@ -462,6 +491,10 @@ impl<'a> Controller<'a> {
     /// The force along the tool axis now (N, positive pushes on the tool): the contact of
     /// the last guarded move, or the operator's pull once it began.
     pub fn tcp_force_tool_z(&mut self) -> f64 {
+        if self.press_gone_at.is_some_and(|t| self.m.t + 1e-12 >= t) {
+            self.press_gone_at = None;
+            self.m.force_n = 0.0;
+        }
         if let Some((from, f)) = self.pull {
             if self.m.t + 1e-12 >= from {
                 if self.m.operator.pulling.is_none() {
@@ -577,6 +610,17 @@ impl<'a> Controller<'a> {
             Wire::OpenSensor | Wire::ClosedSensor | Wire::TorqueReached => {
                 return Err(format!("`{signal}` is an input of the cell, not an output"))
             }
+        }
+        Ok(())
+    }
+
+    /// The integrator's I/O configuration: the program's signal `name` (an IO group's
+    /// `Group.Signal`, a UR bank's `tool_do1`) is connected to the cell's signal
+    /// `cell_signal` (its channel `do1` or its name `grip`), as PROGRAM.io.json asks.
+    pub fn connect(&mut self, name: &str, cell_signal: &str) -> Result<(), String> {
+        let wire = self.wire(cell_signal)?;
+        if self.wiring.iter().all(|(s, _)| s != name) {
+            self.wiring.push((name.to_string(), wire));
         }
         Ok(())
     }

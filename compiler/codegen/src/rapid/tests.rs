@@ -77,6 +77,7 @@ fn plan(tool: Option<ToolData>, ops: Vec<OpKind>) -> Plan {
         task_spans: vec![Default::default()],
         op_spans: vec![vec![Default::default(); n]],
         reactions: vec![],
+        default_linear: speeds::CartesianSettings::resolve(None, None, None, None),
     }
 }
 

@@ -343,7 +343,7 @@ fn execute_runs_the_queue_and_the_next_command_starts_from_its_result() {
 fn stop_during_execution_halts_it_where_it_is() {
     let s = repl(PALETTE, "", Some("tests/repl/stop.jsonl"), "s1");
     has(&s, "executing 2 steps");
-    has(&s, "STOP at 3.00 s: halted during move block3 palette.L10");
+    has(&s, "STOP at 3.50 s: halted during move block3 palette.L10");
     has(&s, "1 step(s) not executed were dropped");
     // Halted between the pick and the place: the block is still in the gripper, and the
     // second command never ran.

@@ -167,7 +167,8 @@ fn realtime_paces_a_tiny_program_to_the_wall_clock() {
     let dir = std::env::temp_dir().join(format!("robotc-run-rt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("wait.robo");
-    // One gripper cycle: open (0.3 s) and close (0.3 s) with a 0.4 s wait between.
+    // One gripper cycle: open (0.3 s: its open sensor reports the stroke's end) and close
+    // (0.5 s: nothing reports it, so the programs' settle time) with a 0.4 s wait between.
     std::fs::write(
         &file,
         "cell c {\n    robot arm: abb_irb140 at [0, 0, 0] mm {\n        tool gripper: pneumatic_gripper\n    }\n}\n\nskill blink() {\n    open\n    wait 0.4 s\n    close\n}\n\ntask main {\n    blink\n}\n",
@@ -184,13 +185,13 @@ fn realtime_paces_a_tiny_program_to_the_wall_clock() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("cycle time      1.00 s"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("cycle time      1.20 s"));
     let start = std::time::Instant::now();
     let out = robotc(&["run", &path, "--realtime"]);
     assert_eq!(out.status.code(), Some(0));
     let paced = start.elapsed();
     assert!(
-        paced.as_secs_f64() >= 0.95,
+        paced.as_secs_f64() >= 1.15,
         "{paced:?} (untimed {untimed:?})"
     );
 }

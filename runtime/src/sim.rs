@@ -1224,8 +1224,13 @@ impl Machine<'_> {
         crate::world_out::frame_name(self.p, f)
     }
 
+    /// The time the program gives a gripper stroke (`runtime::timing::gripper_s`).
+    fn gripper_time(&self, close: bool) -> f64 {
+        timing::gripper_s(self.p.robots.first().and_then(|r| r.tool.as_ref()), close)
+    }
+
     fn close(&mut self) -> Result<(), Stop> {
-        self.dwell(process::GRIPPER_S);
+        self.dwell(self.gripper_time(true));
         self.gripper_closed = true;
         self.gripper_cycles += 1;
         let missed = (!self.reacting)
@@ -1314,7 +1319,7 @@ impl Machine<'_> {
     }
 
     fn open(&mut self) {
-        self.dwell(timing::gripper_s());
+        self.dwell(self.gripper_time(false));
         self.gripper_closed = false;
         let mut events = vec![Event::Gripper {
             state: "open".into(),

@@ -119,9 +119,36 @@ pub fn guarded_move_s(to_contact_m: f64, settings: CartesianSettings, threshold_
     d
 }
 
-/// Opening or closing the gripper (s).
-pub fn gripper_s() -> f64 {
-    process::GRIPPER_S
+/// Opening (`close` false) or closing the gripper, as long as the emitted programs take
+/// (docs/targets/io.md): the stroke, [`process::GRIPPER_S`], when something reports its
+/// end — the sensor for that direction (`open_sensor`; `object_detected` for a close), or
+/// jaws driven by functions that wait for the stroke (a gripper with an `activate` role,
+/// the Hand-E's URCap) — else the settle time every program gives a stroke it cannot see
+/// end ([`speeds::GRIPPER_SETTLE_S`]). The tool's signals are the cell's when its tool
+/// block declares any, else the tool model's.
+pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64 {
+    let Some(t) = tool else {
+        return process::GRIPPER_S;
+    };
+    let roles: Vec<String> = if t.signals.is_empty() {
+        robotc_geometry::ToolModel::shipped(&t.model)
+            .map(|m| m.info.io.into_keys().collect())
+            .unwrap_or_default()
+    } else {
+        t.signals.iter().map(|s| s.name.clone()).collect()
+    };
+    let has = |r: &str| roles.iter().any(|x| x == r);
+    let sensed = has("activate")
+        || has(if close {
+            "object_detected"
+        } else {
+            "open_sensor"
+        });
+    if sensed {
+        process::GRIPPER_S
+    } else {
+        speeds::GRIPPER_SETTLE_S
+    }
 }
 
 /// Turning the spindle by `turned_rad` (s), at [`process::SPINDLE_SPEED`].

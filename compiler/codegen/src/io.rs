@@ -23,8 +23,9 @@ use robotc_sema::model::Program;
 /// did not open, or a missed grasp.
 pub const GRIPPER_TIMEOUT_S: f64 = 2.0;
 /// The time a gripper without a sensor for the move is given to open or close, s; a
-/// `closed_sensor` is read after it (jaws at their closed end position hold nothing).
-pub const GRIPPER_SETTLE_S: f64 = 0.5;
+/// `closed_sensor` is read after it (jaws at their closed end position hold nothing). The
+/// simulator's gripper takes it too (`robotc_geometry::speeds`).
+pub use robotc_geometry::speeds::GRIPPER_SETTLE_S;
 
 /// Tool models driven by URCap script functions, and the URCap that installs them.
 pub const URCAP_TOOLS: &[(&str, &str)] = &[("robotiq_hand_e", "Robotiq Gripper URCap")];

@@ -17,6 +17,10 @@
 use crate::RobotModel;
 use std::f64::consts::PI;
 
+/// The time a gripper stroke that nothing reports the end of is given, s: every emitted
+/// program waits this long (docs/targets/io.md), and so does the simulator.
+pub const GRIPPER_SETTLE_S: f64 = 0.5;
+
 /// How far a safe stop retracts along the tool axis (m), at the default linear speed: the
 /// simulator's and every target's.
 pub const SAFE_RETRACT_M: f64 = 0.05;

@@ -885,7 +885,12 @@ impl Session {
                         (Motion::Retract { .. }, Some(s)) => {
                             linear(tcp, s.tcp_world.position_m, None, None)
                         }
-                        (Motion::Open | Motion::Close, _) => timing::gripper_s(),
+                        (Motion::Open, _) => {
+                            timing::gripper_s(robot.and_then(|r| r.tool.as_ref()), false)
+                        }
+                        (Motion::Close, _) => {
+                            timing::gripper_s(robot.and_then(|r| r.tool.as_ref()), true)
+                        }
                         (Motion::Wait { duration_s }, _) => timing::wait_s(*duration_s),
                         (Motion::WaitForce { timeout_s, .. }, _) => timeout_s.min(1.0),
                         (Motion::Rotate { angle_rad, .. }, _) => timing::rotate_s(*angle_rad),

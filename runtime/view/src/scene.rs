@@ -792,7 +792,11 @@ impl<'a> Replay<'a> {
                         "close"
                     };
                     let at = p3(&self.tcp_now().translation.vector);
-                    self.push_frame(timing::gripper_s(), index);
+                    let tool = self.p.robots.first().and_then(|r| r.tool.as_ref());
+                    self.push_frame(
+                        timing::gripper_s(tool, matches!(node.motion, Motion::Close)),
+                        index,
+                    );
                     let frame = self.frame_index();
                     self.plan.markers.push(Marker {
                         kind,

@@ -29,11 +29,12 @@ fn the_trace_and_the_world_file_have_the_documented_shape() {
     ]);
     assert_eq!(out.status.code(), Some(0));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    // One line per step with the simulated time and the statement.
+    // One line per step with the simulated time and the statement; the first step begins
+    // after the Hand-E's activation (two strokes, 0.6 s), as every program does.
     let steps: Vec<&str> = stdout.lines().filter(|l| l.contains("] step ")).collect();
     assert_eq!(steps.len(), 2, "{stdout}");
     assert!(
-        steps[0].starts_with("[    0.00 s] step 1 pick(box4)  @ examples/handover/main.robo:36"),
+        steps[0].starts_with("[    0.60 s] step 1 pick(box4)  @ examples/handover/main.robo:36"),
         "{}",
         steps[0]
     );

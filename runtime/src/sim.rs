@@ -215,6 +215,11 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
 pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String> {
     let p = setup.program;
     let mut m = machine(setup, obs)?;
+    // A gripper that needs it is activated first, as every program does.
+    let activation = timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
+    if activation > 0.0 {
+        m.dwell(activation);
+    }
     let mut stopped = None;
     let mut steps = 0;
     for (i, step) in setup.task.steps.iter().enumerate() {

@@ -130,13 +130,7 @@ pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64
     let Some(t) = tool else {
         return process::GRIPPER_S;
     };
-    let roles: Vec<String> = if t.signals.is_empty() {
-        robotc_geometry::ToolModel::shipped(&t.model)
-            .map(|m| m.info.io.into_keys().collect())
-            .unwrap_or_default()
-    } else {
-        t.signals.iter().map(|s| s.name.clone()).collect()
-    };
+    let roles = tool_roles(t);
     let has = |r: &str| roles.iter().any(|x| x == r);
     let sensed = has("activate")
         || has(if close {
@@ -154,6 +148,29 @@ pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64
 /// Turning the spindle by `turned_rad` (s), at [`process::SPINDLE_SPEED`].
 pub fn rotate_s(turned_rad: f64) -> f64 {
     turned_rad.abs() / process::SPINDLE_SPEED
+}
+
+/// The tool's signal roles: the cell's when its tool block declares any, else the tool
+/// model's.
+fn tool_roles(t: &robotc_sema::model::ToolDef) -> Vec<String> {
+    if t.signals.is_empty() {
+        robotc_geometry::ToolModel::shipped(&t.model)
+            .map(|m| m.info.io.into_keys().collect())
+            .unwrap_or_default()
+    } else {
+        t.signals.iter().map(|s| s.name.clone()).collect()
+    }
+}
+
+/// The activation at the program's start of a gripper that needs one (an `activate` role,
+/// the Hand-E: `rq_activate_and_wait` opens the jaws fully and closes them again, two
+/// strokes), s; 0 for any other tool. Every program that drives such a gripper starts with
+/// it (docs/targets/io.md), and so does the simulated run.
+pub fn activation_s(tool: Option<&robotc_sema::model::ToolDef>) -> f64 {
+    match tool {
+        Some(t) if tool_roles(t).iter().any(|r| r == "activate") => 2.0 * process::GRIPPER_S,
+        _ => 0.0,
+    }
 }
 
 /// A `wait` of `duration_s` (s); a non-finite or negative wait is none.

@@ -1033,6 +1033,8 @@ pub fn plan_view(
 ) -> PlanView {
     let mut rp = Replay::new(p, r, map, &task.initial, None);
     if verified {
+        // The gripper's activation at the start, as the simulated run has it.
+        rp.t += timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
         for (i, step) in task.steps.iter().enumerate() {
             let diag = diags
                 .iter()

@@ -7,7 +7,9 @@
 //! Without the `speech` feature every audio input is answered with E1008; a bad WAV
 //! file with E1006/E1007. Nothing here panics on bad input.
 
-use robotc_diagnostics::{registry as codes, Diagnostic, Span};
+use robotc::report::Reporter;
+use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap};
+use robotc_fusion::reply::Reply;
 use robotc_fusion::session::Session;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -21,8 +23,7 @@ pub struct Options {
 fn not_built() -> Diagnostic {
     Diagnostic::error(
         codes::SPEECH_NOT_BUILT,
-        "this robotc was built without speech recognition: it cannot decode audio",
-        Span::default(),
+        "this robotc was built without speech recognition: it cannot decode audio", None
     )
     .with_help("build with `cargo build --features speech` (needs Debian's libpocketsphinx-dev and pocketsphinx-en-us)")
 }
@@ -31,14 +32,18 @@ impl Options {
     /// Checks what can be checked before the session starts: `--audio` in a build
     /// without speech is E1008 (exit 2); a WAV file that cannot be used is E1006/E1007
     /// (exit 2).
-    pub fn new(audio: Option<&Path>, dict: Option<&Path>) -> Result<Options, i32> {
+    pub fn new(
+        audio: Option<&Path>,
+        dict: Option<&Path>,
+        report: Reporter,
+    ) -> Result<Options, i32> {
         if let Some(path) = audio {
             if !robotc_speech::HAS_RECOGNISER {
-                eprint!("{}", crate::grammar_cmd::short(&not_built()));
+                report.print(&[not_built()], &SourceMap::new());
                 return Err(2);
             }
             if let Err(d) = read_wav(path) {
-                eprint!("{}", crate::grammar_cmd::short(&d));
+                report.print(&[d], &SourceMap::new());
                 return Err(2);
             }
         }
@@ -61,8 +66,7 @@ fn read_wav(path: &Path) -> Result<robotc_speech::wav::Audio, Diagnostic> {
                 "convert it: sox IN.wav -r 16000 -c 1 -b 16 OUT.wav",
             ),
         };
-        Diagnostic::error(code, format!("`{}`: {e}", path.display()), Span::default())
-            .with_help(help)
+        Diagnostic::error(code, format!("`{}`: {e}", path.display()), None).with_help(help)
     })
 }
 
@@ -83,11 +87,8 @@ pub struct Speech {
     pub failed: bool,
 }
 
-fn err_lines(d: &Diagnostic) -> Vec<String> {
-    crate::grammar_cmd::short(d)
-        .lines()
-        .map(String::from)
-        .collect()
+fn err_replies(d: &Diagnostic) -> Vec<Reply> {
+    vec![Reply::diagnostic(d, &SourceMap::new())]
 }
 
 impl Speech {
@@ -101,17 +102,17 @@ impl Speech {
     }
 
     /// The `audio` event: `Some(reply lines)` when `v` is one, else `None` (not ours).
-    pub fn event(&mut self, session: &mut Session, t: f64, v: &Value) -> Option<Vec<String>> {
+    pub fn event(&mut self, session: &mut Session, t: f64, v: &Value) -> Option<Vec<Reply>> {
         if v.get("modality").and_then(Value::as_str) != Some("audio") {
             return None;
         }
         let Some(path) = v.get("path").and_then(Value::as_str) else {
             self.failed = true;
-            return Some(err_lines(
+            return Some(err_replies(
                 &Diagnostic::error(
                     codes::AUDIO_EVENT,
                     "an audio event needs a \"path\" (a WAV file)",
-                    Span::default(),
+                    None,
                 )
                 .with_help(r#"write {"t": 0.0, "modality": "audio", "path": "command.wav"}"#),
             ));
@@ -121,12 +122,12 @@ impl Speech {
 
     /// Decodes `path` as said from session time `t0` and feeds the session. Returns the
     /// reply lines and the session time at the end of the audio.
-    pub fn audio(&mut self, session: &mut Session, t0: f64, path: &Path) -> (Vec<String>, f64) {
+    pub fn audio(&mut self, session: &mut Session, t0: f64, path: &Path) -> (Vec<Reply>, f64) {
         match self.decode_and_feed(session, t0, path) {
             Ok(r) => r,
             Err(d) => {
                 self.failed = true;
-                (err_lines(&d), t0)
+                (err_replies(&d), t0)
             }
         }
     }
@@ -144,7 +145,7 @@ impl Speech {
         let Some(sg) = sg else {
             let first = diags.into_iter().find(|d| d.is_error());
             return Err(first.unwrap_or_else(|| {
-                Diagnostic::error(codes::SPEECH_EMPTY, "nothing can be said", Span::default())
+                Diagnostic::error(codes::SPEECH_EMPTY, "nothing can be said", None)
             }));
         };
         let (jsgf, _) = robotc_speech::render(&sg, robotc_speech::Format::Jsgf);
@@ -159,7 +160,7 @@ impl Speech {
                     Diagnostic::error(
                         codes::SPEECH_RECOGNISER,
                         format!("the recogniser cannot start: {e}"),
-                        Span::default(),
+                        None,
                     )
                 })?;
             self.loaded = Some(Loaded {
@@ -182,7 +183,7 @@ impl Speech {
         _session: &mut Session,
         _t0: f64,
         _path: &Path,
-    ) -> Result<(Vec<String>, f64), Diagnostic> {
+    ) -> Result<(Vec<Reply>, f64), Diagnostic> {
         let _ = (&self.loaded, self.utterances, Self::grammar);
         Err(not_built())
     }
@@ -193,7 +194,7 @@ impl Speech {
         session: &mut Session,
         t0: f64,
         path: &Path,
-    ) -> Result<(Vec<String>, f64), Diagnostic> {
+    ) -> Result<(Vec<Reply>, f64), Diagnostic> {
         use robotc_fusion::session::Input;
         let audio = read_wav(path)?;
         self.utterances += 1;
@@ -206,14 +207,14 @@ impl Speech {
                 Diagnostic::error(
                     codes::SPEECH_RECOGNISER,
                     format!("the recogniser failed on `{}`: {e}", path.display()),
-                    Span::default(),
+                    None,
                 )
             })?;
         let end = t0 + decoded.audio_s;
         let mut out = Vec::new();
         let Some(text) = &decoded.text else {
-            out.push(format!(
-                "not understood: `{}` fits no command the grammar knows{}",
+            out.push(Reply::NotUnderstood { reason: format!(
+                "`{}` fits no command the grammar knows{}",
                 path.display(),
                 match &decoded.best {
                     Some(b) => format!(
@@ -222,24 +223,24 @@ impl Speech {
                     ),
                     None => String::new(),
                 }
-            ));
+            )});
             return Ok((out, end));
         };
         let span = match (decoded.words.first(), decoded.words.last()) {
             (Some(a), Some(b)) => format!(", {:.2}-{:.2} s", t0 + a.start, t0 + b.end),
             _ => String::new(),
         };
-        out.push(format!("  (heard \"{text}\"{span})"));
+        out.push(Reply::info(format!("  (heard \"{text}\"{span})")));
         for ev in robotc_speech::events::speech_events(&loaded.grammar, &decoded, t0, &id) {
             let t = ev.get("t").and_then(Value::as_f64).unwrap_or(end);
             let partial = ev.get("final").and_then(Value::as_bool) == Some(false);
-            let lines = session.input(t, Input::Event(ev));
+            let replies = session.input(t, Input::Event(ev));
             // A partial result may stop inside a phrase ("wooden" of "wooden block"):
             // what it does not fit is revised by the next result, so it is not reported.
             out.extend(
-                lines
+                replies
                     .into_iter()
-                    .filter(|l| !(partial && l.starts_with("not understood:"))),
+                    .filter(|r| !(partial && matches!(r, Reply::NotUnderstood { .. }))),
             );
         }
         Ok((out, end))

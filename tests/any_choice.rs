@@ -146,16 +146,18 @@ fn the_repl_queues_the_same_choice() {
     let loaded = driver::load(&[FAR_FIRST.into()]).expect("readable");
     let c = driver::check_symbolic(&loaded, None);
     let mut s = robotc_fusion::session::Session::new(c.program, loaded.map, None).unwrap();
-    let out = s.input(
+    let out = robotc_fusion::reply::lines(&s.input(
         0.0,
         robotc_fusion::session::Input::Line("move any cylinder to goal".into()),
-    );
+    ));
     assert_eq!(out[0], "queued 1: move any cylinder to goal", "{out:?}");
     assert!(
         out[1].starts_with("  any cylinder: can1 (passed over: far_can is out of reach"),
         "{out:?}"
     );
-    let world = s.input(0.1, robotc_fusion::session::Input::Line("world".into()));
+    let world = robotc_fusion::reply::lines(
+        &s.input(0.1, robotc_fusion::session::Input::Line("world".into())),
+    );
     assert!(
         world
             .iter()
@@ -241,7 +243,7 @@ fn when_no_earlier_choice_helps_the_first_failure_is_reported() {
     // The failure of the first try (with lowering's choice), not of a later one.
     assert_eq!(d.code.0, "E0705");
     assert!(d.message.starts_with("the tool hits tall"), "{}", d.message);
-    assert_eq!(loaded.map.line_col(d.primary_span()).line, 37);
+    assert_eq!(loaded.map.line_col(d.primary_span().unwrap()).line, 37);
     assert!(
         d.notes
             .iter()

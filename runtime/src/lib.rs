@@ -5,7 +5,7 @@
 //! * [`sim`] — the machine: joint and linear moves timed within the robot's limits and
 //!   checked against the scene before they run, the gripper, force at the TCP, the
 //!   operator, the screwdriver; the runtime checks of `requires` and `ensures`.
-//! * [`scene`] — the scene graph (every object has a parent frame; children move with it).
+//! * [`scene_graph`] — the scene graph (every object has a parent frame; children move with it).
 //! * [`checks`] — which skill's conditions apply at which point of a step.
 //! * [`process`] — process physics and timing constants (contact, operator, screw torque).
 //! * [`profile`] — trapezoidal velocity profiles.
@@ -15,7 +15,7 @@
 //!
 //! # Invariants
 //! * One kinematics: every pose, path and collision query goes through `robotc_geometry`,
-//!   with the verifier's sampling and collision pairs (`robotc_verify::cell_collision_world`),
+//!   with the verifier's sampling and collision pairs (`robotc_cell::cell_collision_world`),
 //!   so a program the verifier accepted never fails here for reachability or collision.
 //! * The simulator never reads the compiler's predicted world: locations come from its
 //!   scene graph, which only motions change. The tests compare the two for every example.
@@ -27,13 +27,13 @@ pub mod checks;
 pub mod faults;
 pub mod process;
 pub mod profile;
-pub mod scene;
+pub mod scene_graph;
 pub mod sim;
 pub mod timing;
 pub mod trace;
 pub mod world_out;
 
-pub use faults::{Fault, FaultKind, Faults};
+pub use faults::{Fault, FaultKind, Faults, FaultsError};
 pub use sim::{simulate, Outcome, RunReport, Setup};
 pub use trace::{Collect, Event, Observer, Quiet, SourceLoc, TraceRecord};
 pub use world_out::world_json;

@@ -13,7 +13,7 @@ use crate::checks::{segments, Segment};
 use crate::faults::{FaultKind, Faults};
 use crate::process::{self, Rotation};
 use crate::profile::{stretched_fraction, Trapezoid};
-use crate::scene::{Frame, Obstacle, SceneGraph};
+use crate::scene_graph::{Frame, Obstacle, SceneGraph};
 use crate::timing;
 use crate::trace::{Event, Observer, SourceLoc, TcpPose, TraceRecord};
 use robotc_geometry::contact;
@@ -21,8 +21,8 @@ use robotc_geometry::path::LinearMoveOptions;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
 use robotc_geometry::{CollisionWorld, JointPath, PartId, Primitive, RobotModel, ToolModel};
+use robotc_sema::conditions::{apply, eval, show_cond};
 use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Step, Target, TaskIr, Value};
-use robotc_sema::lower::{apply, eval, show_cond};
 use robotc_sema::model::{CondExpr, Pred, Program};
 use robotc_sema::world::{FactEntry, Loc, World};
 
@@ -160,7 +160,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         }
         (Some(r), _) => r,
     };
-    let (model, tool) = robotc_verify::robot_models(robot, setup.robot)?;
+    let (model, tool) = robotc_cell::robot_models(robot, setup.robot)?;
     let tcp = robot
         .tool
         .as_ref()
@@ -402,7 +402,7 @@ impl Machine<'_> {
     /// The world the conditions are evaluated against, read off the scene graph.
     /// The physical violations of the simulated world (poses from the scene graph; what
     /// was removed counts as gone).
-    fn physics(&self) -> Vec<robotc_verify::physics::Violation> {
+    fn physics(&self) -> Vec<robotc_cell::physics::Violation> {
         let n = self.p.objects.len();
         let poses: Vec<Pose> = (0..n).map(|o| self.scene.pose(self.p, o)).collect();
         let loc: Vec<Loc> = (0..n)
@@ -414,9 +414,9 @@ impl Machine<'_> {
                 }
             })
             .collect();
-        robotc_verify::physics::check(
+        robotc_cell::physics::check(
             self.p,
-            &robotc_verify::physics::State {
+            &robotc_cell::physics::State {
                 poses: &poses,
                 loc: &loc,
                 facts: &self.facts,
@@ -480,7 +480,7 @@ impl Machine<'_> {
         self.step_no = n;
         self.skill = step.skill.to_string();
         self.loc = loc;
-        self.involved = robotc_verify::involved_objects(self.p, step);
+        self.involved = robotc_cell::involved_objects(self.p, step);
         self.operator = OperatorState::default();
         self.place_target = None;
         self.attached_in_step = false;
@@ -802,7 +802,7 @@ impl Machine<'_> {
 
     fn collision_world(&self) -> (CollisionWorld<'_>, Vec<(PartId, PartId)>) {
         let objects = self.scene.obstacle_objects(self.p);
-        let (mut w, ignore) = robotc_verify::cell_collision_world(
+        let (mut w, ignore) = robotc_cell::cell_collision_world(
             self.p,
             &self.model,
             self.tool.as_ref(),
@@ -824,7 +824,7 @@ impl Machine<'_> {
 
     fn held_shape(&self) -> Option<robotc_geometry::Attached> {
         let o = self.scene.in_gripper()?;
-        robotc_verify::held_attached(self.p, o, &self.tcp, &self.scene.local(o))
+        robotc_cell::held_attached(self.p, o, &self.tcp, &self.scene.local(o))
     }
 
     /// A slip armed for motion `k` of this step (`None`: the safe stop's retract): the part
@@ -1395,13 +1395,11 @@ impl Machine<'_> {
     fn at_location(&self, f: Frame, location: &Value, at: &Pose) -> bool {
         let p = self.p;
         let expected = match (f, location) {
-            (Frame::Object(x), _) => {
-                self.scene.pose(p, x) * robotc_verify::scene::top_in_owner(p, x)
-            }
+            (Frame::Object(x), _) => self.scene.pose(p, x) * robotc_cell::poses::top_in_owner(p, x),
             (Frame::Region(r), _) => {
                 let region = &p.regions[r];
                 let centre =
-                    self.scene.frame_pose(p, f) * robotc_verify::scene::region_in_parent(region);
+                    self.scene.frame_pose(p, f) * robotc_cell::poses::region_in_parent(region);
                 let local =
                     centre.inverse_transform_point(&nalgebra::Point3::from(at.translation.vector));
                 let tol = process::PLACE_TOL_M;

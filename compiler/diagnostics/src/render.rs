@@ -1,4 +1,5 @@
-//! Rendering: ariadne for people, JSON for scripts.
+//! Rendering: ariadne for people, JSON for scripts. Every command prints its diagnostics
+//! through these two functions (docs/diagnostics.md, *Output*).
 
 use crate::{Diagnostic, Severity, SourceMap};
 use ariadne::{Color, Config, IndexType, Label, Report, ReportKind};
@@ -24,14 +25,17 @@ pub fn capped(diags: &[Diagnostic]) -> Cow<'_, [Diagnostic]> {
 }
 
 fn capped_at(diags: &[Diagnostic], limit: usize) -> Cow<'_, [Diagnostic]> {
-    let mut per_file: Vec<(crate::FileId, usize, Option<crate::Span>)> = Vec::new();
+    // Diagnostics without a place count as one file of their own.
+    type PerFile = (Option<crate::FileId>, usize, Option<Option<crate::Span>>);
+    let mut per_file: Vec<PerFile> = Vec::new();
     let mut keep = Vec::with_capacity(diags.len().min(limit.saturating_mul(2)));
     for (i, d) in diags.iter().enumerate() {
         let span = d.primary_span();
-        let entry = match per_file.iter_mut().find(|(f, ..)| *f == span.file) {
+        let file = span.map(|s| s.file);
+        let entry = match per_file.iter_mut().find(|(f, ..)| *f == file) {
             Some(e) => e,
             None => {
-                per_file.push((span.file, 0, None));
+                per_file.push((file, 0, None));
                 per_file.last_mut().expect("just pushed")
             }
         };
@@ -67,7 +71,9 @@ fn capped_at(diags: &[Diagnostic], limit: usize) -> Cow<'_, [Diagnostic]> {
     Cow::Owned(out)
 }
 
-/// Renders diagnostics for a terminal (or, with `color == false`, as plain text).
+/// Renders diagnostics for a terminal (or, with `color == false`, as plain text): with a
+/// source snippet when the diagnostic has a place in a file of `map`, else as
+/// `error[CODE]: message` followed by its `= note:` and `= help:` lines.
 pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> String {
     let diags = capped(diags);
     let mut out = Vec::new();
@@ -77,11 +83,14 @@ pub fn render_human(diags: &[Diagnostic], map: &SourceMap, color: bool) -> Strin
         .collect();
     let mut cache = ariadne::sources(sources);
     for d in diags.iter() {
+        let Some(primary) = d.primary_span().filter(|s| map.try_get(s.file).is_some()) else {
+            out.extend(unlocated(d).into_bytes());
+            continue;
+        };
         if d.labels.iter().any(|l| line_len(map, l.span) > LONG_LINE) {
-            out.extend(excerpt(d, map).into_bytes());
+            out.extend(excerpt(d, primary, map).into_bytes());
             continue;
         }
-        let primary = d.primary_span();
         let file_name = |span: crate::Span| {
             map.try_get(span.file)
                 .map(|f| f.name.clone())
@@ -166,10 +175,10 @@ fn line_len(map: &SourceMap, span: crate::Span) -> usize {
 
 /// A diagnostic on a very long line: the one-line form, an excerpt of the line around
 /// the primary span, and its notes and help.
-fn excerpt(d: &Diagnostic, map: &SourceMap) -> String {
+fn excerpt(d: &Diagnostic, primary: crate::Span, map: &SourceMap) -> String {
     let mut s = one_line(d, map);
-    if let Some(file) = map.try_get(d.primary_span().file) {
-        let r = clamp(map, d.primary_span());
+    if let Some(file) = map.try_get(primary.file) {
+        let r = clamp(map, primary);
         let text = &file.text;
         let line_start = text[..r.start].rfind('\n').map_or(0, |i| i + 1);
         let before: Vec<char> = text[line_start..r.start]
@@ -190,12 +199,12 @@ fn excerpt(d: &Diagnostic, map: &SourceMap) -> String {
             } else {
                 ""
             },
-            if line_len(map, d.primary_span()) > r.start - line_start + after.len() {
+            if line_len(map, primary) > r.start - line_start + after.len() {
                 "…"
             } else {
                 ""
             },
-            line_len(map, d.primary_span()),
+            line_len(map, primary),
         );
     }
     for n in &d.notes {
@@ -223,8 +232,29 @@ fn clamp(map: &SourceMap, span: crate::Span) -> std::ops::Range<usize> {
     start..end
 }
 
+/// A diagnostic without a place in the sources, in a few lines.
+fn unlocated(d: &Diagnostic) -> String {
+    let mut s = format!("{}[{}]: {}\n", severity_word(d), d.code, d.message);
+    for n in &d.notes {
+        s.push_str(&format!("  = note: {n}\n"));
+    }
+    if let Some(h) = &d.help {
+        s.push_str(&format!("  = help: {h}\n"));
+    }
+    s
+}
+
+fn severity_word(d: &Diagnostic) -> &'static str {
+    match d.severity {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
+    }
+}
+
 fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
-    let span = d.primary_span();
+    let Some(span) = d.primary_span() else {
+        return unlocated(d);
+    };
     let lc = map.line_col(span);
     let name = map
         .try_get(span.file)
@@ -232,10 +262,7 @@ fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
         .unwrap_or("?");
     format!(
         "{}[{}]: {} at {}:{}:{}\n",
-        match d.severity {
-            Severity::Error => "error",
-            Severity::Warning => "warning",
-        },
+        severity_word(d),
         d.code,
         d.message,
         name,
@@ -244,11 +271,14 @@ fn one_line(d: &Diagnostic, map: &SourceMap) -> String {
     )
 }
 
-/// One diagnostic as the JSON object documented in docs/diagnostics.md.
+/// One diagnostic as the JSON object documented in docs/diagnostics.md (*Output*): a
+/// diagnostic with no place in the sources has `null` file, span, line and column.
 pub fn to_json_value(d: &Diagnostic, map: &SourceMap) -> Value {
-    let span = d.primary_span();
-    let lc = map.line_col(span);
-    let file = map.try_get(span.file).map(|f| f.name.clone());
+    let span = d.primary_span().filter(|s| map.try_get(s.file).is_some());
+    let file = span
+        .and_then(|s| map.try_get(s.file))
+        .map(|f| f.name.clone());
+    let lc = span.map(|s| map.line_col(s));
     let labels: Vec<Value> = d
         .labels
         .iter()
@@ -269,16 +299,16 @@ pub fn to_json_value(d: &Diagnostic, map: &SourceMap) -> Value {
         "code": d.code.0,
         "message": d.message,
         "file": file,
-        "span": { "start": span.start, "end": span.end },
-        "line": lc.line,
-        "column": lc.column,
+        "span": span.map(|s| json!({ "start": s.start, "end": s.end })),
+        "line": lc.map(|lc| lc.line),
+        "column": lc.map(|lc| lc.column),
         "labels": labels,
         "notes": d.notes,
         "help": d.help,
     })
 }
 
-/// All diagnostics as a JSON array (the `--format json` output of `robotc check`).
+/// All diagnostics as a JSON array (the `--format json` output of every command).
 pub fn to_json(diags: &[Diagnostic], map: &SourceMap) -> String {
     let list: Vec<Value> = capped(diags)
         .iter()
@@ -307,7 +337,7 @@ mod tests {
         let shown = capped_at(&diags, 3);
         let codes: Vec<(&str, u32)> = shown
             .iter()
-            .map(|d| (d.code.0, d.primary_span().start))
+            .map(|d| (d.code.0, d.primary_span().expect("placed").start))
             .collect();
         assert_eq!(
             codes,

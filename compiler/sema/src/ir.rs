@@ -1,4 +1,4 @@
-//! The typed action IR (seed 004's three levels): task → skill steps → motion primitives.
+//! The typed action IR in three levels: task → skill steps → motion primitives.
 //! Every node keeps its source span and the symbolic world before and after it.
 
 use crate::model::*;
@@ -213,7 +213,7 @@ pub struct Solution {
     pub flange_in_base: PoseRecord,
     /// The joint values at the end of the motion (rad).
     pub joints_rad: Vec<f64>,
-    pub config: robotc_geometry::Configuration,
+    pub config: robotc_configuration::Configuration,
     /// Samples checked along the path (IK and collisions).
     pub samples_checked: usize,
 }

@@ -330,13 +330,13 @@ impl<'t> Tokens<'t> {
                     // (`$ $ $`), into one diagnostic: the gap is read once, so the run
                     // costs its length.
                     if let Some(last) = self.raw_diags.last_mut() {
-                        let prev = last.primary_span();
-                        let gap = self.text.get(prev.end as usize..r.start).unwrap_or("\n");
-                        if last.code == codes::UNKNOWN_CHARACTER
-                            && last.labels.len() == 1
-                            && prev.file == file
-                            && prev.end as usize <= r.start
-                            && gap.bytes().all(|b| b == b' ' || b == b'\t')
+                        let joins = last.primary_span().is_some_and(|prev| {
+                            let gap = self.text.get(prev.end as usize..r.start).unwrap_or("\n");
+                            prev.file == file
+                                && prev.end as usize <= r.start
+                                && gap.bytes().all(|b| b == b' ' || b == b'\t')
+                        });
+                        if last.code == codes::UNKNOWN_CHARACTER && last.labels.len() == 1 && joins
                         {
                             last.labels[0].span.end = r.end as u32;
                             continue;

@@ -57,7 +57,10 @@ pub fn parse(text: &str, file: FileId) -> (ast::File, Vec<Diagnostic>) {
     let mut last_line_start = usize::MAX;
     let (mut scanned, mut line_start) = (0usize, 0usize);
     for d in syntax {
-        let start = (d.primary_span().start as usize).min(text.len());
+        let start = d
+            .primary_span()
+            .map_or(0, |s| s.start as usize)
+            .min(text.len());
         if start >= scanned {
             if let Some(i) = text.as_bytes()[scanned..start]
                 .iter()
@@ -288,13 +291,10 @@ fn hint(tok: &Tok, expected: &[String], text: &str, at: usize) -> Option<String>
         Tok::Ident(w) if expected.iter().any(|e| e == "\";\"") => {
             let before = text[..at].trim_end();
             if before.ends_with(|c: char| c.is_ascii_digit()) || before.ends_with(']') {
-                let closest = robotc_units::UNITS
-                    .iter()
-                    .map(|u| (strsim::levenshtein(w, u.name), u.name))
-                    .min()
-                    .filter(|(d, _)| *d <= 2);
+                let closest =
+                    robotc_diagnostics::did_you_mean(w, robotc_units::UNITS.iter().map(|u| u.name));
                 return Some(match closest {
-                    Some((_, u)) => format!("`{w}` is not a unit; did you mean `{u}`?"),
+                    Some(u) => format!("`{w}` is not a unit; did you mean `{u}`?"),
                     None => "put one statement on each line".to_string(),
                 });
             }

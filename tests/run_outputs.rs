@@ -29,11 +29,12 @@ fn the_trace_and_the_world_file_have_the_documented_shape() {
     ]);
     assert_eq!(out.status.code(), Some(0));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    // One line per step with the simulated time and the statement.
+    // One line per step with the simulated time and the statement; the first step begins
+    // after the Hand-E's activation (two strokes, 0.6 s), as every program does.
     let steps: Vec<&str> = stdout.lines().filter(|l| l.contains("] step ")).collect();
     assert_eq!(steps.len(), 2, "{stdout}");
     assert!(
-        steps[0].starts_with("[    0.00 s] step 1 pick(box4)  @ examples/handover/main.robo:36"),
+        steps[0].starts_with("[    0.60 s] step 1 pick(box4)  @ examples/handover/main.robo:36"),
         "{}",
         steps[0]
     );
@@ -88,13 +89,15 @@ fn the_trace_and_the_world_file_have_the_documented_shape() {
     ] {
         assert!(kinds.contains(&k), "no {k} event in {kinds:?}");
     }
-    // The guarded descent's force reaches the skill's 5 N at the hand; the operator pulls
+    // The guarded descent's force passes the skill's 5 N at the hand, at the first guard
+    // cycle after it (2 ms at 30 mm/s and 2 N/mm: at most 0.12 N more); the operator pulls
     // with the default 8 N.
     let reached = events
         .iter()
         .find(|e| e["kind"] == "force_reached")
         .unwrap();
-    assert_eq!(reached["force_n"], 5.0);
+    let f = reached["force_n"].as_f64().unwrap();
+    assert!(f > 5.0 && f <= 5.12 + 1e-9, "{f}");
     assert_eq!(reached["threshold_n"], 5.0);
     let pull = events
         .iter()
@@ -165,7 +168,8 @@ fn realtime_paces_a_tiny_program_to_the_wall_clock() {
     let dir = std::env::temp_dir().join(format!("robotc-run-rt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("wait.robo");
-    // One gripper cycle: open (0.3 s) and close (0.3 s) with a 0.4 s wait between.
+    // One gripper cycle: open (0.3 s: its open sensor reports the stroke's end) and close
+    // (0.5 s: nothing reports it, so the programs' settle time) with a 0.4 s wait between.
     std::fs::write(
         &file,
         "cell c {\n    robot arm: abb_irb140 at [0, 0, 0] mm {\n        tool gripper: pneumatic_gripper\n    }\n}\n\nskill blink() {\n    open\n    wait 0.4 s\n    close\n}\n\ntask main {\n    blink\n}\n",
@@ -182,13 +186,13 @@ fn realtime_paces_a_tiny_program_to_the_wall_clock() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("cycle time      1.00 s"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("cycle time      1.20 s"));
     let start = std::time::Instant::now();
     let out = robotc(&["run", &path, "--realtime"]);
     assert_eq!(out.status.code(), Some(0));
     let paced = start.elapsed();
     assert!(
-        paced.as_secs_f64() >= 0.95,
+        paced.as_secs_f64() >= 1.15,
         "{paced:?} (untimed {untimed:?})"
     );
 }

@@ -7,6 +7,7 @@
 
 use crate::process;
 use crate::profile::Trapezoid;
+use robotc_geometry::contact;
 use robotc_geometry::pose::Pose;
 use robotc_geometry::speeds::{self, CartesianSettings, JointSettings};
 use robotc_geometry::RobotModel;
@@ -96,14 +97,80 @@ pub fn linear_settings(
     CartesianSettings::resolve(move_speed, move_accel, robot_speed, robot_accel)
 }
 
-/// Opening or closing the gripper (s).
-pub fn gripper_s() -> f64 {
-    process::GRIPPER_S
+/// The time a guarded move takes in an accurate cell (s): sent
+/// [`contact::GUARD_OVERSHOOT_M`] past its nominal contact, `to_contact_m` away, it stops
+/// at the first guard cycle at which the contact's reading changed by more than the
+/// threshold (robotc_geometry::contact; the simulator's contact model, docs/runtime.md
+/// "Contact").
+pub fn guarded_move_s(to_contact_m: f64, settings: CartesianSettings, threshold_n: f64) -> f64 {
+    let total = to_contact_m + contact::GUARD_OVERSHOOT_M;
+    let shape = Trapezoid::new(total, settings.speed_m_s, settings.accel_m_s2);
+    let d = shape.duration();
+    let mut n = 0.0;
+    while n * contact::GUARD_CYCLE_S < d {
+        let t = n * contact::GUARD_CYCLE_S;
+        let s = total * shape.fraction_at(t);
+        let f = process::force_reading(process::contact_force(threshold_n, to_contact_m - s));
+        if contact::guard_trips(f, threshold_n) {
+            return t;
+        }
+        n += 1.0;
+    }
+    d
+}
+
+/// Opening (`close` false) or closing the gripper, as long as the emitted programs take
+/// (docs/targets/io.md): the stroke, [`process::GRIPPER_S`], when something reports its
+/// end — the sensor for that direction (`open_sensor`; `object_detected` for a close), or
+/// jaws driven by functions that wait for the stroke (a gripper with an `activate` role,
+/// the Hand-E's URCap) — else the settle time every program gives a stroke it cannot see
+/// end ([`speeds::GRIPPER_SETTLE_S`]). The tool's signals are the cell's when its tool
+/// block declares any, else the tool model's.
+pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64 {
+    let Some(t) = tool else {
+        return process::GRIPPER_S;
+    };
+    let roles = tool_roles(t);
+    let has = |r: &str| roles.iter().any(|x| x == r);
+    let sensed = has("activate")
+        || has(if close {
+            "object_detected"
+        } else {
+            "open_sensor"
+        });
+    if sensed {
+        process::GRIPPER_S
+    } else {
+        speeds::GRIPPER_SETTLE_S
+    }
 }
 
 /// Turning the spindle by `turned_rad` (s), at [`process::SPINDLE_SPEED`].
 pub fn rotate_s(turned_rad: f64) -> f64 {
     turned_rad.abs() / process::SPINDLE_SPEED
+}
+
+/// The tool's signal roles: the cell's when its tool block declares any, else the tool
+/// model's.
+fn tool_roles(t: &robotc_sema::model::ToolDef) -> Vec<String> {
+    if t.signals.is_empty() {
+        robotc_geometry::ToolModel::shipped(&t.model)
+            .map(|m| m.info.io.into_keys().collect())
+            .unwrap_or_default()
+    } else {
+        t.signals.iter().map(|s| s.name.clone()).collect()
+    }
+}
+
+/// The activation at the program's start of a gripper that needs one (an `activate` role,
+/// the Hand-E: `rq_activate_and_wait` opens the jaws fully and closes them again, two
+/// strokes), s; 0 for any other tool. Every program that drives such a gripper starts with
+/// it (docs/targets/io.md), and so does the simulated run.
+pub fn activation_s(tool: Option<&robotc_sema::model::ToolDef>) -> f64 {
+    match tool {
+        Some(t) if tool_roles(t).iter().any(|r| r == "activate") => 2.0 * process::GRIPPER_S,
+        _ => 0.0,
+    }
 }
 
 /// A `wait` of `duration_s` (s); a non-finite or negative wait is none.

@@ -30,6 +30,7 @@ mod builtins;
 use crate::{capability_error, HeldLoad, OpKind, OutputFile, Plan, Target, ToolData};
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
+use robotc_geometry::speeds;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
@@ -41,10 +42,8 @@ pub const CONTACT_STOP_DECELERATION: f64 = 1.5;
 /// open or close, and how long a sensor may take to confirm (s): the one I/O model's. The
 /// Hand-E's URCap functions wait for the motion themselves.
 pub use crate::io::{GRIPPER_SETTLE_S, GRIPPER_TIMEOUT_S};
-/// The slowest spindle the screwing timeout allows for, rad/s (30 rpm), and the time added
-/// for the run-up: a screwing that takes longer stops the program.
-pub const SPINDLE_MIN_SPEED_RAD_S: f64 = std::f64::consts::PI;
-pub const SPINDLE_TIMEOUT_MARGIN_S: f64 = 5.0;
+/// How far a safe stop retracts along the tool axis (m): the simulator's.
+pub const SAFE_RETRACT_M: f64 = robotc_geometry::speeds::SAFE_RETRACT_M;
 
 /// URScript keywords. Identifiers are compared with these case-insensitively, so no name
 /// can differ from a keyword by case alone.
@@ -269,6 +268,9 @@ fn program_body(
     line(&mut out, 1, &format!("set_tcp({})", pose_literal(&tcp)));
     line(&mut out, 1, &payload.call(&[]));
 
+    if needs_safe_stop(uses, io) {
+        safe_stop_helper(&mut out, plan);
+    }
     if uses.guarded {
         guarded_helper(&mut out);
     }
@@ -303,7 +305,6 @@ fn program_body(
             io,
             payload: Payload::new(plan.tool.as_ref()),
             tcp,
-            last_tcp: None,
             grasp: None,
             withdrawal: [0.0, 0.0, -1.0],
         };
@@ -335,13 +336,45 @@ fn line(out: &mut String, depth: usize, text: &str) {
     out.push('\n');
 }
 
+/// Whether the program has a failure that ends in a safe stop: a handover that times out,
+/// a gripper sensor that does not report, a missed grasp.
+fn needs_safe_stop(uses: &Uses, io: &ToolIo) -> bool {
+    uses.wait_force
+        || (uses.gripper
+            && (io.input("open_sensor").is_some()
+                || io.input("object_detected").is_some()
+                || io.input("closed_sensor").is_some()
+                || io.urcap_fn("object_detected").is_some()))
+}
+
+fn safe_stop_helper(out: &mut String, plan: &Plan) {
+    let _ = write!(
+        out,
+        "
+  # Safe stop, the simulator's (docs/runtime.md): shows `message`, retracts {mm} mm along
+  # the tool axis at the default linear speed and stops the program; a held part stays in
+  # the gripper. (A screwing stops where it is: the part is in the thread.)
+  def rc_safe_stop(message):
+    popup(message, title=\"robotc\", error=True)
+    movel(pose_trans(get_actual_tcp_pose(), p[0.000000, 0.000000, {d}, 0.000000, 0.000000, 0.000000]), a={a}, v={v})
+    halt
+  end
+",
+        mm = short_num(SAFE_RETRACT_M * 1000.0),
+        d = num(-SAFE_RETRACT_M),
+        a = num(plan.default_linear.accel_m_s2),
+        v = num(plan.default_linear.speed_m_s),
+    );
+}
+
 fn guarded_helper(out: &mut String) {
     let text = format!(
         "
-  # Guarded linear move: runs movel to `target` at `speed` (m/s) and `accel` (m/s^2) in a
-  # thread and stops early
-  # when the contact force along the direction of travel `dir` (a unit vector in the base
-  # frame) exceeds `limit` (N). The sensor is zeroed first, while the robot stands still.
+  # Guarded linear move: runs movel to `target` (past the nominal contact) at `speed` (m/s)
+  # and `accel` (m/s^2) in a thread, and stops at the first cycle at which the force along
+  # the direction of travel `dir` (a unit vector in the base frame) changed by more than
+  # `limit` (N) since the start: the sensor is zeroed first, while the robot stands still.
+  # Reaching `target` without that is no contact, and the program goes on.
   global rc_guard_target = p[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   global rc_guard_speed = 0.0
   global rc_guard_accel = 0.0
@@ -395,8 +428,7 @@ fn wait_force_helper(out: &mut String) {
     rc_pull = 0.0
     while rc_pull < limit:
       if rc_waited >= timeout:
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
@@ -419,8 +451,7 @@ fn wait_input_helper(out: &mut String, io: &ToolIo) {
     rc_waited = 0.0
     while not {get}(n):
       if rc_waited >= timeout:
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
@@ -436,22 +467,14 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
     };
     let set = io.set_fn();
     let get = io.get_fn();
-    let mut text = String::from(
-        "
-  # Screwing: runs the tool's spindle (in reverse when `reverse` is True) until the tool
-  # reports the set torque on its input, at most `timeout` (s); then the program stops with
-  # `message`. The tightening torque is set on the tool itself.
-  def rc_spindle(reverse, timeout, message):
-",
-    );
-    if reverse {
-        if let Some(rev) = io.output("reverse") {
-            let _ = writeln!(text, "    {set}({rev}, reverse)");
-        }
-    }
     let _ = write!(
-        text,
-        "    {set}({start}, True)
+        out,
+        "
+  # Tightening: runs the tool's spindle forwards until the tool reports the set torque on
+  # its input, at most `timeout` (s); then the program stops with `message`. The
+  # tightening torque is set on the tool itself.
+  def rc_tighten(timeout, message):
+    {set}({start}, True)
     rc_waited = 0.0
     while not {get}({done}):
       if rc_waited >= timeout:
@@ -463,15 +486,40 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
       rc_waited = rc_waited + get_steptime()
     end
     {set}({start}, False)
+  end
 "
     );
-    if reverse {
-        if let Some(rev) = io.output("reverse") {
-            let _ = writeln!(text, "    {set}({rev}, False)");
-        }
+    if !reverse {
+        return;
     }
-    text.push_str("  end\n");
-    out.push_str(&text);
+    let Some(rev) = io.output("reverse") else {
+        return;
+    };
+    let _ = write!(
+        out,
+        "
+  # Loosening: runs the tool's spindle backwards for `duration` (s), the turn at the
+  # spindle speed. The tool reporting its set torque meanwhile means the screw is stuck:
+  # the spindle stops and the program stops with `message`.
+  def rc_loosen(duration, message):
+    {set}({rev}, True)
+    {set}({start}, True)
+    rc_waited = 0.0
+    while rc_waited < duration:
+      if {get}({done}):
+        {set}({start}, False)
+        {set}({rev}, False)
+        popup(message, title=\"robotc\", error=True)
+        halt
+      end
+      sync()
+      rc_waited = rc_waited + get_steptime()
+    end
+    {set}({start}, False)
+    {set}({rev}, False)
+  end
+"
+    );
 }
 
 struct TaskPrinter<'a> {
@@ -481,8 +529,6 @@ struct TaskPrinter<'a> {
     grasp: Option<String>,
     payload: Payload,
     tcp: Pose,
-    /// The TCP target of the previous motion of this task (where the robot is).
-    last_tcp: Option<Pose>,
     /// The withdrawal direction of a force wait at the op being printed
     /// ([`crate::withdrawal_direction`]).
     withdrawal: [f64; 3],
@@ -507,10 +553,7 @@ impl TaskPrinter<'_> {
         ));
         match &op.kind {
             OpKind::MoveJoint {
-                joints_rad,
-                tcp_in_base,
-                speed,
-                ..
+                joints_rad, speed, ..
             } => {
                 // `v` and `a` of movej are the leading joint's: the simulator's profile.
                 self.emit(&format!(
@@ -519,7 +562,6 @@ impl TaskPrinter<'_> {
                     num(speed.profile.accel_rad_s2),
                     num(speed.profile.velocity_rad_s)
                 ));
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::MoveLinear {
                 tcp_in_base, speed, ..
@@ -530,18 +572,23 @@ impl TaskPrinter<'_> {
                     num(speed.accel_m_s2),
                     num(speed.speed_m_s)
                 ));
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::GuardedMove {
                 tcp_in_base,
                 force_n,
                 speed,
+                commanded_in_base,
+                direction: dir,
                 ..
             } => {
-                let dir = travel_direction(self.last_tcp.as_ref(), tcp_in_base);
+                self.emit(&format!(
+                    "# to {} mm past the nominal contact {}",
+                    short_num(robotc_geometry::contact::GUARD_OVERSHOOT_M * 1000.0),
+                    pose_literal(tcp_in_base)
+                ));
                 self.emit(&format!(
                     "rc_guarded_movel({}, {}, {}, {}, [{}, {}, {}])",
-                    pose_literal(tcp_in_base),
+                    pose_literal(commanded_in_base),
                     num(speed.speed_m_s),
                     num(speed.accel_m_s2),
                     num(*force_n),
@@ -549,9 +596,6 @@ impl TaskPrinter<'_> {
                     num(dir[1]),
                     num(dir[2])
                 ));
-                // Where the robot stopped is not known at compile time; the next guarded
-                // move measures along its own target's direction from here.
-                self.last_tcp = Some(*tcp_in_base);
             }
             OpKind::WaitForce { force_n, timeout_s } => {
                 let msg = format!(
@@ -575,21 +619,32 @@ impl TaskPrinter<'_> {
                 angle_rad,
                 torque_nm,
             } => {
-                let timeout = angle_rad.abs() / SPINDLE_MIN_SPEED_RAD_S + SPINDLE_TIMEOUT_MARGIN_S;
+                // The screwing rule of every target (robotc_geometry::speeds).
                 self.emit(&format!(
-                    "# the tool's torque setting must be {} Nm; the spindle turns until it is reached",
+                    "# the tool's torque setting must be {} Nm",
                     short_num(*torque_nm)
                 ));
-                let msg = format!(
-                    "robotc: the screwing at {} did not reach its torque in time",
-                    op.source
-                );
-                self.emit(&format!(
-                    "rc_spindle({}, {}, {})",
-                    if *angle_rad < 0.0 { "True" } else { "False" },
-                    num(timeout),
-                    string_literal(&msg)
-                ));
+                if *angle_rad < 0.0 {
+                    let msg = format!(
+                        "robotc: the loosening at {} met the torque setting: the screw is stuck",
+                        op.source
+                    );
+                    self.emit(&format!(
+                        "rc_loosen({}, {})",
+                        num(speeds::loosen_s(*angle_rad)),
+                        string_literal(&msg)
+                    ));
+                } else {
+                    let msg = format!(
+                        "robotc: the screwing at {} did not reach its torque in time",
+                        op.source
+                    );
+                    self.emit(&format!(
+                        "rc_tighten({}, {})",
+                        num(speeds::tighten_timeout_s(*angle_rad)),
+                        string_literal(&msg)
+                    ));
+                }
             }
             OpKind::GripperOpen => self.gripper(false, None),
             OpKind::GripperClose => {
@@ -642,11 +697,7 @@ impl TaskPrinter<'_> {
                 if let (Some(at), Some(detected)) = (grasp, self.io.urcap_fn("object_detected")) {
                     let detected = detected.to_string();
                     self.emit(&format!("if not {detected}():"));
-                    self.emit(&format!(
-                        "  popup({}, title=\"robotc\", error=True)",
-                        missed(at)
-                    ));
-                    self.emit("  halt");
+                    self.emit(&format!("  rc_safe_stop({})", missed(at)));
                     self.emit("end");
                 }
                 return;
@@ -681,11 +732,7 @@ impl TaskPrinter<'_> {
                 } else if let Some(n) = self.io.input("closed_sensor") {
                     self.emit(&settle);
                     self.emit(&format!("if {get}({n}):"));
-                    self.emit(&format!(
-                        "  popup({}, title=\"robotc\", error=True)",
-                        missed(at)
-                    ));
-                    self.emit("  halt");
+                    self.emit(&format!("  rc_safe_stop({})", missed(at)));
                     self.emit("end");
                 } else {
                     self.emit(&settle);
@@ -694,20 +741,6 @@ impl TaskPrinter<'_> {
             (true, None) => self.emit(&settle),
         }
     }
-}
-
-/// The unit direction from the previous target to this one, or the tool's z axis (the
-/// approach direction of a tool) when the task starts with this move or it does not move.
-fn travel_direction(from: Option<&Pose>, to: &Pose) -> [f64; 3] {
-    if let Some(f) = from {
-        let d = to.translation.vector - f.translation.vector;
-        if d.norm() > 1e-6 {
-            let u = d / d.norm();
-            return [u.x, u.y, u.z];
-        }
-    }
-    let z = to.rotation * nalgebra::Vector3::z();
-    [z.x, z.y, z.z]
 }
 
 /// The payload the controller must know: the tool plus whatever it holds.

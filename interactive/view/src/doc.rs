@@ -786,10 +786,9 @@ impl<'a> Replay<'a> {
                     },
                     Some(s),
                 ) => {
-                    let kind = if matches!(node.motion, Motion::GuardedMove { .. }) {
-                        "guarded"
-                    } else {
-                        "linear"
+                    let (kind, guard) = match node.motion {
+                        Motion::GuardedMove { force_n, .. } => ("guarded", Some(force_n)),
+                        _ => ("linear", None),
                     };
                     let speed = timing::linear_settings(
                         *speed_m_s,
@@ -797,11 +796,11 @@ impl<'a> Replay<'a> {
                         self.r.speed,
                         self.r.accel,
                     );
-                    self.linear(s, speed, kind, index, text);
+                    self.linear(s, speed, guard, kind, index, text);
                 }
                 (Motion::Retract { .. }, Some(s)) => {
                     let speed = timing::linear_settings(None, None, self.r.speed, self.r.accel);
-                    self.linear(s, speed, "linear", index, text);
+                    self.linear(s, speed, None, "linear", index, text);
                 }
                 (Motion::Open | Motion::Close, _) => {
                     let kind = if matches!(node.motion, Motion::Open) {
@@ -810,7 +809,11 @@ impl<'a> Replay<'a> {
                         "close"
                     };
                     let at = p3(&self.tcp_now().translation.vector);
-                    self.push_frame(timing::gripper_s(), index);
+                    let tool = self.p.robots.first().and_then(|r| r.tool.as_ref());
+                    self.push_frame(
+                        timing::gripper_s(tool, matches!(node.motion, Motion::Close)),
+                        index,
+                    );
                     let frame = self.frame_index();
                     self.plan.markers.push(Marker {
                         kind,
@@ -879,6 +882,7 @@ impl<'a> Replay<'a> {
         &mut self,
         s: &robotc_sema::ir::Solution,
         speed: robotc_geometry::speeds::CartesianSettings,
+        guard: Option<f64>,
         kind: &'static str,
         index: usize,
         text: String,
@@ -904,7 +908,12 @@ impl<'a> Replay<'a> {
         let end = s.tcp_world.position_m.map(r6);
         let r = self.r;
         let timed = timing::linear_move(&r.model, &samples, speed, &|q| r.tcp_world(q));
-        self.motion_samples(samples, timed.duration_s, kind, index, text, end);
+        // A guarded move stops where its contact trips the guard (the simulator's rule).
+        let d = match guard {
+            Some(threshold) => timing::guarded_move_s(timed.length_m, speed, threshold),
+            None => timed.duration_s,
+        };
+        self.motion_samples(samples, d, kind, index, text, end);
     }
 
     fn fail(
@@ -1041,6 +1050,8 @@ pub fn plan_view(
 ) -> PlanView {
     let mut rp = Replay::new(p, r, map, &task.initial, None);
     if verified {
+        // The gripper's activation at the start, as the simulated run has it.
+        rp.t += timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
         for (i, step) in task.steps.iter().enumerate() {
             let diag = diags
                 .iter()

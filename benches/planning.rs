@@ -9,7 +9,7 @@
 //! a peer: the `rrt` crate's RRT-Connect (`dual_rrt_connect` + `smooth_path`) over the
 //! same collision check. Then criterion times the first query of each scene.
 //!
-//! `ROBOTC_PLANNING_BENCH=quick` (or `cargo bench --bench planning -- --test`) runs 10
+//! `ROBOTC_PLANNING_BENCH=quick` (or a run without `--bench`: `cargo test --benches`) runs 10
 //! queries per scene and no quality runs; `ROBOTC_PLANNING_BENCH=one` plans the first
 //! query of every scene once each (for callgrind instruction counts).
 
@@ -301,7 +301,10 @@ fn report_line(family: &str, scene: &str, who: &str, f: &Figures) {
 
 fn main() {
     let mode = std::env::var("ROBOTC_PLANNING_BENCH").unwrap_or_default();
-    let test_mode = std::env::args().any(|a| a == "--test");
+    // `cargo bench` passes `--bench`; without it (`cargo test --benches`, as CI runs the
+    // benchmarks once) this is the quick test run, as criterion decides too.
+    let test_mode =
+        std::env::args().any(|a| a == "--test") || !std::env::args().any(|a| a == "--bench");
     let quick = test_mode || mode == "quick";
     let one = mode == "one";
     let n = if quick || one {

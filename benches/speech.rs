@@ -124,7 +124,9 @@ fn main() {
             let t_fuse = Instant::now();
             let mut lines = Vec::new();
             if let Some(last) = events.last() {
-                lines = session.input(t0 + d.audio_s, Input::Event(last.clone()));
+                lines = robotc_fusion::reply::lines(
+                    &session.input(t0 + d.audio_s, Input::Event(last.clone())),
+                );
             }
             let f_ms = t_fuse.elapsed().as_secs_f64() * 1e3;
             let total = t_end.elapsed().as_secs_f64() * 1e3;

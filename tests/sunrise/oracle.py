@@ -38,6 +38,8 @@ HAND_E_ON_THE_FLANGE = (
 FRAME = re.compile(r"new Frame\(robot\.getRootFrame\(\), ([^)]*)\)")
 MM_TOL = 0.01
 DEG_TOL = 0.001
+# How far past the nominal contact a guarded move is commanded (robotc_geometry::contact).
+OVERSHOOT_MM = 15.0
 
 
 def solutions(robotc, program):
@@ -48,12 +50,24 @@ def solutions(robotc, program):
     ).stdout
     found = []
     for task in json.loads(out)["tasks"]:
+        prev = None
         for step in task["steps"]:
             for m in step["motions"]:
                 s = m.get("solution")
                 if s:
                     p = s["tcp_world"]
-                    found.append(([v * 1000.0 for v in p["position_m"]], p["quaternion_wxyz"]))
+                    xyz = [v * 1000.0 for v in p["position_m"]]
+                    found.append((xyz, p["quaternion_wxyz"]))
+                    # A guarded move is sent OVERSHOOT_MM past its verified (nominal)
+                    # contact along the direction of travel and stops on the force change
+                    # (robotc_geometry::contact): that commanded frame is verified too.
+                    if m["motion"]["kind"] == "guarded_move" and prev is not None:
+                        d = [a - b for a, b in zip(xyz, prev)]
+                        n = math.sqrt(sum(c * c for c in d))
+                        if n > 1e-9:
+                            past = [a + OVERSHOOT_MM * c / n for a, c in zip(xyz, d)]
+                            found.append((past, p["quaternion_wxyz"]))
+                    prev = xyz
     return found
 
 

@@ -32,6 +32,8 @@ CASES = [
     ("palette", "ur5e", (0.0, 0.0, 0.0)),
 ]
 LINEAR_KINDS = {"move_linear", "retract", "guarded_move"}
+# How far past the nominal contact a guarded move is commanded (robotc_geometry::contact).
+OVERSHOOT_M = 0.015
 POSE = re.compile(r"^\s*(movel|rc_guarded_movel)\(p\[([^\]]*)\]")
 
 
@@ -60,11 +62,25 @@ def ir_poses(robotc, example, robot):
     ir = json.loads(run(args))
     out = []
     for task in ir["tasks"]:
+        prev = None
         for step in task["steps"]:
             for m in step["motions"]:
                 sol = m.get("solution")
-                if sol and m["motion"]["kind"] in LINEAR_KINDS:
-                    out.append(sol["tcp_world"])
+                if not sol:
+                    continue
+                tcp = sol["tcp_world"]
+                pos = tcp["position_m"]
+                if m["motion"]["kind"] == "guarded_move" and prev is not None:
+                    # Sent OVERSHOOT_M past the verified (nominal) contact along the
+                    # direction of travel; it stops on the force change
+                    # (robotc_geometry::contact).
+                    d = [a - b for a, b in zip(pos, prev)]
+                    n = math.sqrt(sum(c * c for c in d))
+                    if n > 1e-12:
+                        tcp = dict(tcp, position_m=[a + OVERSHOOT_M * c / n for a, c in zip(pos, d)])
+                if m["motion"]["kind"] in LINEAR_KINDS:
+                    out.append(tcp)
+                prev = pos
     return out
 
 

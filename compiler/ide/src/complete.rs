@@ -132,8 +132,11 @@ fn completion(a: &Analysis, fallback: Option<&Analysis>, offset: usize) -> Vec<C
 
     // `palette.` → the slots of `palette`.
     if let Some(Tok::Dot) = prev_tok {
-        let owner_idx = before.len() - if typing.is_some() { 3 } else { 2 };
-        if let Some((_, Tok::Ident(owner), _)) = before.get(owner_idx).copied() {
+        // A `.` at the start of the text has no owner before it.
+        let owner_idx = before
+            .len()
+            .checked_sub(if typing.is_some() { 3 } else { 2 });
+        if let Some((_, Tok::Ident(owner), _)) = owner_idx.and_then(|i| before.get(i)).copied() {
             let Some(o) = names.object_named(owner) else {
                 return Vec::new();
             };

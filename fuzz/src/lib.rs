@@ -448,6 +448,8 @@ pub struct Found {
 pub struct Report {
     pub target: Target,
     pub executions: u64,
+    /// How long the run took.
+    pub elapsed: Duration,
     pub corpus: usize,
     pub slowest: Duration,
     pub found: Vec<Found>,
@@ -500,14 +502,22 @@ pub fn execute(target: Target, input: &[u8], limits: Limits) -> (Duration, Optio
     (took, finding)
 }
 
-/// Mutates the target's seeds for `duration`, from `seed`. Inputs that were new in
-/// their outcome's size class join the corpus the mutator draws from.
-pub fn fuzz(target: Target, duration: Duration, seed: u64, limits: Limits) -> Report {
+/// Mutates the target's seeds for `duration` or `max_executions`, whichever ends first,
+/// from `seed`. The inputs are a function of the seed alone (the corpus grows by input
+/// length, never by timing), so two runs that execute as many inputs run the same ones.
+pub fn fuzz(
+    target: Target,
+    duration: Duration,
+    max_executions: u64,
+    seed: u64,
+    limits: Limits,
+) -> Report {
     let mut corpus = seeds(target);
     let mut rng = SplitMix64::new(seed ^ (target as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let mut report = Report {
         target,
         executions: 0,
+        elapsed: Duration::ZERO,
         corpus: corpus.len(),
         slowest: Duration::ZERO,
         found: Vec::new(),
@@ -516,7 +526,7 @@ pub fn fuzz(target: Target, duration: Duration, seed: u64, limits: Limits) -> Re
     // Every seed first, as it is.
     let mut pending: Vec<Vec<u8>> = corpus.clone();
     let mut seen_lengths = std::collections::HashSet::new();
-    while started.elapsed() < duration {
+    while started.elapsed() < duration && report.executions < max_executions {
         let input = match pending.pop() {
             Some(i) => i,
             None => {
@@ -534,10 +544,11 @@ pub fn fuzz(target: Target, duration: Duration, seed: u64, limits: Limits) -> Re
                     break;
                 }
             }
-            // A crude novelty measure without coverage: a new (length / 64, time class)
-            // pair keeps the input as a base for more mutations.
+            // A crude novelty measure without coverage: a new length class (by 64 bytes)
+            // keeps the input as a base for more mutations. Not timing: that would make
+            // the inputs depend on the machine.
             None => {
-                let class = (input.len() / 64, time_class(took));
+                let class = input.len() / 64;
                 if seen_lengths.insert(class) && corpus.len() < 4096 {
                     corpus.push(input);
                 }
@@ -545,13 +556,6 @@ pub fn fuzz(target: Target, duration: Duration, seed: u64, limits: Limits) -> Re
         }
     }
     report.corpus = corpus.len();
+    report.elapsed = started.elapsed();
     report
-}
-
-/// Executions by the power of two of their milliseconds.
-fn time_class(d: Duration) -> u32 {
-    match d.as_millis() {
-        0 => 0,
-        ms => ms.ilog2() + 1,
-    }
 }

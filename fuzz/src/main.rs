@@ -1,7 +1,8 @@
-//! `robotc-fuzz TARGET|all [--seconds N] [--seed S] [--out DIR]`: mutates each target's
-//! seeds for N seconds (default 60) and writes every input that panicked, took longer
-//! than 5 s or grew the process beyond 1 GiB to DIR (default `fuzz/findings`). Exits 1
-//! when something was found, 2 on a usage error.
+//! `robotc-fuzz TARGET|all [--seconds N] [--max-executions M] [--seed S] [--out DIR]`:
+//! mutates each target's seeds for N seconds (default 60) or M executions, whichever ends
+//! first, and writes every input that panicked, took longer than 5 s or grew the process
+//! beyond 1 GiB to DIR (default `fuzz/findings`). Exits 1 when something was found, 2 on
+//! a usage error.
 
 use robotc_fuzz::{fuzz, Finding, Limits, Target};
 use std::time::Duration;
@@ -11,6 +12,7 @@ fn main() {
     let mut targets = Vec::new();
     let mut seconds: f64 = 60.0;
     let mut seed = 1u64;
+    let mut max_executions = u64::MAX;
     let mut out = robotc_fuzz::repo_root().join("fuzz/findings");
     let mut i = 0;
     while i < args.len() {
@@ -18,6 +20,10 @@ fn main() {
         match args[i].as_str() {
             "--seconds" => {
                 seconds = value(i).parse().unwrap_or(-1.0);
+                i += 1;
+            }
+            "--max-executions" => {
+                max_executions = value(i).parse().unwrap_or(0);
                 i += 1;
             }
             "--seed" => {
@@ -40,18 +46,27 @@ fn main() {
         i += 1;
     }
     if targets.is_empty() || !(seconds.is_finite() && seconds >= 0.0) {
-        eprintln!("usage: robotc-fuzz TARGET|all [--seconds N] [--seed S] [--out DIR]");
+        eprintln!(
+            "usage: robotc-fuzz TARGET|all [--seconds N] [--max-executions M] [--seed S] [--out DIR]"
+        );
         std::process::exit(2);
     }
     // Panics are findings, reported below: the default hook's message would interleave.
     std::panic::set_hook(Box::new(|_| {}));
     let mut found_any = false;
     for t in targets {
-        let r = fuzz(t, Duration::from_secs_f64(seconds), seed, Limits::default());
+        let r = fuzz(
+            t,
+            Duration::from_secs_f64(seconds),
+            max_executions,
+            seed,
+            Limits::default(),
+        );
         println!(
-            "fuzz {}: {} executions in {seconds} s, corpus {}, slowest {:.0} ms, {} findings",
+            "fuzz {}: {} executions in {:.1} s, corpus {}, slowest {:.0} ms, {} findings",
             t.name(),
             r.executions,
+            r.elapsed.as_secs_f64(),
             r.corpus,
             r.slowest.as_secs_f64() * 1000.0,
             r.found.len()

@@ -19,7 +19,13 @@ fn every_regression_file_passes_its_target() {
 #[test]
 fn a_short_run_of_each_target_executes_its_seeds() {
     for t in Target::ALL {
-        let r = robotc_fuzz::fuzz(t, std::time::Duration::from_millis(1), 7, Limits::default());
+        let r = robotc_fuzz::fuzz(
+            t,
+            std::time::Duration::from_millis(1),
+            u64::MAX,
+            7,
+            Limits::default(),
+        );
         // The seeds run first, whatever the duration: each target has some.
         assert!(r.executions >= 1, "{}", t.name());
         let found: Vec<String> = r.found.iter().map(|f| format!("{:?}", f.finding)).collect();

@@ -737,12 +737,14 @@ impl<'a> Printer<'a> {
                 comment_text(&op.describe)
             );
             match &op.kind {
+                // A planned via (always an exact stop) and the task's first joint move go
+                // to the verified joint values.
                 OpKind::MoveJoint {
                     joints_rad,
                     speed,
-                    via: true,
+                    via,
                     ..
-                } => {
+                } if *via || first_motion => {
                     let v = Self::joint_speed(speed);
                     let id = targets.declare(
                         &mut self.names,
@@ -754,28 +756,16 @@ impl<'a> Printer<'a> {
                     );
                     accel.joint(b);
                     comment(b, 2, &where_);
-                    line(b, 2, &format!("MoveAbsJ {id}, {v}, fine, {};", self.tool));
-                    first_motion = false;
-                }
-                OpKind::MoveJoint {
-                    joints_rad, speed, ..
-                } if first_motion => {
-                    let v = Self::joint_speed(speed);
-                    let id = targets.declare(
-                        &mut self.names,
-                        w,
-                        &where_,
-                        jointtarget(joints_rad),
-                        "jointtarget",
-                        "j",
-                    );
-                    accel.joint(b);
-                    comment(b, 2, &where_);
-                    comment(
-                        b,
-                        2,
-                        "The task's first joint move goes to the verified joint values.",
-                    );
+                    let zone = if *via {
+                        "fine"
+                    } else {
+                        comment(
+                            b,
+                            2,
+                            "The task's first joint move goes to the verified joint values.",
+                        );
+                        zone
+                    };
                     line(b, 2, &format!("MoveAbsJ {id}, {v}, {zone}, {};", self.tool));
                     first_motion = false;
                 }

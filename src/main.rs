@@ -722,7 +722,15 @@ fn run(a: &RunArgs) -> i32 {
     for f in &rep.faults_unused {
         println!("  warning: fault {f}");
     }
-    let mut code = i32::from(rep.stopped.is_some());
+    // A failure the controller would not notice: the run carried on as the program would,
+    // and the task did not do what was verified.
+    if !rep.unnoticed.is_empty() {
+        println!("  unnoticed       {}", rep.unnoticed.len());
+        for u in &rep.unnoticed {
+            println!("    {u}");
+        }
+    }
+    let mut code = i32::from(rep.stopped.is_some() || !rep.unnoticed.is_empty());
     if let Some(mut w) = obs.trace.take() {
         if let Err(e) = w.flush() {
             obs.trace_error.get_or_insert(e.to_string());

@@ -348,14 +348,17 @@ fn read_module(text: &str) -> Module {
                 assert_eq!(line, "ENDIF");
                 depth -= 1;
             }
-            "EXIT;" => assert!(depth == 3, "EXIT only after a missed grasp: {line}"),
+            "EXIT;" => assert!(depth == 3, "EXIT only after a missed or lost grasp: {line}"),
             "ErrWrite" => {
                 let at = line
                     .strip_prefix(
                         "ErrWrite \"robotc: missed grasp\", \"nothing in the jaws after the close at source line ",
                     )
+                    .or_else(|| line.strip_prefix(
+                        "ErrWrite \"robotc: lost grasp\", \"the part is no longer in the jaws after the move at source line ",
+                    ))
                     .and_then(|l| l.strip_suffix("\";"))
-                    .expect("the missed grasp message");
+                    .expect("the missed or lost grasp message");
                 assert!(at.bytes().all(|b| b.is_ascii_digit()), "{line}");
             }
             "VAR" => {

@@ -228,13 +228,18 @@ fn handover_descends_guarded_then_waits_for_a_pull_with_a_timeout() {
         .filter(|c| c.in_def.as_deref() == Some("give_four"))
         .map(|c| c.name.as_str())
         .collect::<Vec<_>>();
-    // Above the hand, guarded descent, wait for the pull, release, payload, retract.
-    let tail: Vec<&str> = give.iter().rev().take(6).rev().copied().collect();
+    // Above the hand, guarded descent, the grasp check after the move while it holds the
+    // box (the Hand-E's object detection), wait for the pull, release, payload, retract.
+    let tail: Vec<&str> = give.iter().rev().take(10).rev().copied().collect();
     assert_eq!(
         tail,
         [
             "movej",
+            "rq_is_object_detected",
+            "rc_safe_stop",
             "rc_guarded_movel",
+            "rq_is_object_detected",
+            "rc_safe_stop",
             "rc_wait_pull",
             "rq_open_and_wait",
             "set_target_payload",
@@ -280,12 +285,12 @@ fn handover_descends_guarded_then_waits_for_a_pull_with_a_timeout() {
     assert!(helper.contains(
         "rc_pull = rc_f[0] * dir[0] + rc_f[1] * dir[1] + rc_f[2] * dir[2] - rc_base - rc_press"
     ));
-    // After the timeout: the safe stop (retract, then halt), as the simulator's.
+    // After the timeout: the safe stop, as the simulator's: the robot stays where it is.
     assert!(helper.contains("sync()") && helper.contains("rc_safe_stop(message)"));
     let safe = s.split("def rc_safe_stop").nth(1).unwrap();
-    assert!(safe.contains(
-        "movel(pose_trans(get_actual_tcp_pose(), p[0.000000, 0.000000, -0.050000, 0.000000, 0.000000, 0.000000]), a=1.000000, v=0.250000)\n    halt\n"
-    ));
+    let safe = safe.split("\n  end\n").next().unwrap();
+    assert!(safe.ends_with("error=True)\n    halt"), "{safe}");
+    assert!(!safe.contains("movel"), "{safe}");
     let guard = s.split("def rc_guarded_movel").nth(1).unwrap();
     assert!(guard.find("zero_ftsensor()").unwrap() < guard.find("run rc_guard_motion()").unwrap());
     assert!(guard.contains("kill rc_motion") && guard.contains("stopl("));

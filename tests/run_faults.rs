@@ -85,15 +85,18 @@ fn without_faults_the_small_palette_completes() {
 }
 
 #[test]
-fn a_grasp_slip_drops_the_part_and_the_picks_ensures_stop_the_robot() {
+fn a_grasp_slip_is_seen_by_the_closed_sensor_after_the_move_and_the_robot_stops() {
+    // The small palette's gripper has the tool model's sensors (no cell signal lines):
+    // every program reads the closed sensor after each move while it holds a part.
     let r = robotc_run(PALETTE, &[], Some("grasp_slip"));
     assert_eq!(r.code, Some(1), "{}", r.stdout);
     assert_has(&r, "fault grasp_slip: block1 slipped out of the gripper");
     assert_has(
         &r,
-        "stopped: `pick` ensures holding(block1) but after it that does not hold",
+        "stopped: lost grasp: block1 is no longer in the jaws after `retract 50 mm` (the closed sensor is on)",
     );
-    assert_has(&r, "safe stop: retracted 50 mm");
+    // As a controller does: it stops where it is, it does not move on its own.
+    assert_has(&r, "safe stop: the robot stopped where it is");
     // It fell back onto the palette, upright, where it was lifted from: the palette's top
     // is at 20 + 10 = 30 mm.
     assert_eq!(r.world["objects"]["block1"]["parent"], "palette");
@@ -102,17 +105,20 @@ fn a_grasp_slip_drops_the_part_and_the_picks_ensures_stop_the_robot() {
 }
 
 #[test]
-fn a_slip_during_transport_fails_the_places_ensures() {
+fn a_slip_during_transport_is_seen_at_the_end_of_that_move() {
     let r = robotc_run(PALETTE, &[], Some("grasp_slip_transport"));
     assert_eq!(r.code, Some(1), "{}", r.stdout);
     assert_has(&r, "fault grasp_slip: block2 slipped");
-    assert_has(&r, "stopped: `place` ensures at(block2, palette.L3)");
+    assert_has(
+        &r,
+        "stopped: lost grasp: block2 is no longer in the jaws after `joint to above(place(block2, palette.L3), 150 mm)`",
+    );
     assert_has(&r, "summary: task main, 1 steps, stopped");
     assert_ne!(r.world["objects"]["block2"]["parent"], "palette.L3");
 }
 
 #[test]
-fn a_removed_object_leaves_the_gripper_empty_and_the_robot_stops() {
+fn a_removed_object_leaves_the_gripper_empty_and_the_grasp_check_stops_the_robot() {
     let r = robotc_run(PALETTE, &[], Some("object_removed"));
     assert_eq!(r.code, Some(1), "{}", r.stdout);
     assert_has(
@@ -121,7 +127,7 @@ fn a_removed_object_leaves_the_gripper_empty_and_the_robot_stops() {
     );
     assert_has(
         &r,
-        "stopped: the gripper closed on nothing: block2 is not at its grasp",
+        "stopped: missed grasp: nothing in the jaws after the close (the closed sensor is on): the gripper closed on nothing: block2 is not at its grasp",
     );
     assert_eq!(r.world["objects"]["block2"]["parent"], "removed");
     // Step 1 still happened.
@@ -135,14 +141,35 @@ fn a_missed_grasp_stops_the_robot_at_the_close_with_the_steps_line() {
     assert_has(&r, "fault missed_grasp: the jaws closed on nothing");
     assert_has(
         &r,
-        "stopped: missed grasp: nothing in the jaws after the close",
+        "stopped: step 2 move(block2, palette.L3) at tests/faults/palette_small.robo:33: missed grasp: nothing in the jaws after the close (the closed sensor is on)",
     );
-    // The grasp check stops at the close, before any attach, and the part stays put.
-    assert!(!r
-        .stdout
-        .contains("closed on nothing: block2 is not at its grasp"));
+    // The grasp check stops right after the close, and the part stays put.
+    assert!(!r.stdout.contains("unnoticed"), "{}", r.stdout);
     assert_eq!(r.world["objects"]["block2"]["parent"], "palette.L2");
     assert_eq!(r.world["objects"]["block1"]["parent"], "palette.L10");
+}
+
+/// The palette example's cell declares only its valve (`signal grip: do 1`), so no sensor
+/// can tell a missed grasp: the controller carries on, and so does `robotc run`, which
+/// then says the failure went unnoticed and which sensor declaration would catch it.
+#[test]
+fn without_a_grasp_sensor_a_missed_grasp_goes_unnoticed_and_the_run_says_so() {
+    let r = robotc_run(
+        "examples/palette/main.robo",
+        &["--task", "warmup"],
+        Some("missed_grasp_first"),
+    );
+    assert_eq!(r.code, Some(1), "{}", r.stdout);
+    assert_has(&r, "fault missed_grasp: the jaws closed on nothing");
+    assert!(!r.stdout.contains("stopped: missed grasp"), "{}", r.stdout);
+    assert_has(
+        &r,
+        "unnoticed: the gripper closed on nothing: block4 is not at its grasp",
+    );
+    assert_has(&r, "  unnoticed       ");
+    assert_has(&r, "declare `signal closed_sensor: di N`");
+    // The program believed it held block4 and went on: block4 stayed where it was.
+    assert_eq!(r.world["objects"]["block4"]["parent"], "palette.L4");
 }
 
 #[test]

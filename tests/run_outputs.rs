@@ -228,19 +228,23 @@ fn the_runtime_checks_requires_against_its_own_world_not_the_prediction() {
         &mut obs,
     )
     .unwrap();
-    let stopped = o.report.stopped.expect("it stops");
+    // The controller checks no condition, so neither does the run stop on one: it says
+    // the failure went unnoticed and carries on as the controller would.
+    let first = o.report.unnoticed.first().expect("an unnoticed failure");
     assert!(
-        stopped.contains("`place` requires free(palette.L1) but it does not hold"),
-        "{stopped}"
+        first.contains("`place` requires free(palette.L1) but it does not hold"),
+        "{first}"
     );
-    // The pick of block1 had happened; the robot holds it and stopped safely.
-    assert_eq!(o.world.holding, c.program.object_named("block1"));
+    assert!(
+        first.contains("the controller cannot notice this"),
+        "{first}"
+    );
     assert!(obs
         .lines
         .iter()
-        .any(|l| l.contains("safe stop: retracted 50 mm")));
+        .any(|l| l.contains("unnoticed: `place` requires free(palette.L1)")));
     assert!(obs.records.iter().any(|r| r
         .events
         .iter()
-        .any(|e| matches!(e, robotc_runtime::Event::Failure { .. }))));
+        .any(|e| matches!(e, robotc_runtime::Event::Unnoticed { .. }))));
 }

@@ -28,8 +28,6 @@ pub const RUN_TORQUE: f64 = 0.1;
 /// Loosening: the breakaway torque (fraction of the limit) over the first 30°.
 pub const BREAKAWAY_TORQUE: f64 = 0.6;
 pub const BREAKAWAY_ANGLE: f64 = PI / 6.0;
-/// Distance of the retract of a safe stop (m), the same on every target.
-pub use robotc_geometry::speeds::SAFE_RETRACT_M;
 /// How close the TCP must be to a grasp for the fingers to close on the part.
 pub const GRASP_TOL_M: f64 = 0.001;
 pub const GRASP_TOL_RAD: f64 = 1.0 * PI / 180.0;

@@ -48,6 +48,10 @@ pub struct RunReport {
     /// Faults of the file that never applied (their step was not reached, or it has
     /// nothing they could act on).
     pub faults_unused: Vec<String>,
+    /// Failures the simulator saw in its world but the controller cannot sense with the
+    /// sensors the cell declares, in order: the run carried on as the controller would.
+    /// Each says where, what, and which sensor declaration would catch it.
+    pub unnoticed: Vec<String>,
 }
 
 /// The end of a run: the report, the world the conditions saw last, and the scene graph.
@@ -72,22 +76,12 @@ pub struct Setup<'a> {
 /// Why a step ended early.
 struct Stop {
     message: String,
-    /// Whether the safe stop should retract (not when the part is engaged in a thread, not
-    /// before a step started).
-    retract: bool,
 }
 
 impl Stop {
     fn new(message: impl Into<String>) -> Self {
         Stop {
             message: message.into(),
-            retract: true,
-        }
-    }
-    fn in_place(message: impl Into<String>) -> Self {
-        Stop {
-            message: message.into(),
-            retract: false,
         }
     }
 }
@@ -145,7 +139,52 @@ struct Machine<'a> {
     /// What was physically wrong with the declared cell (the verifier reported it): the
     /// world after each skill is held to everything else.
     physics_before: Vec<(robotc_diagnostics::Code, Vec<usize>)>,
+    /// The tool's sensor that tells whether a part is between the jaws, if the cell has
+    /// one (docs/targets/io.md): the grasp checks every target's program makes.
+    grasp_sensor: Option<GraspSensor>,
+    /// `robotc run` itself (not the controller of the target interpreters): it makes the
+    /// program's grasp checks and watches its world for what no sensor sees.
+    simulating: bool,
+    /// A part the program believes it holds is not in the jaws, unseen by any sensor.
+    grasp_lost: bool,
+    unnoticed: Vec<String>,
 }
+
+/// A sensor of the tool that tells whether a part is between the jaws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum GraspSensor {
+    /// `object_detected`: an input the program waits on (`urcap: false`, up to the
+    /// gripper timeout) or the URCap's function it reads at once (the Hand-E).
+    ObjectDetected { urcap: bool },
+    /// `closed_sensor`: the jaws at their closed end, so nothing between them.
+    ClosedSensor,
+}
+
+impl GraspSensor {
+    fn of(tool: Option<&robotc_sema::model::ToolDef>) -> Option<GraspSensor> {
+        let roles = timing::tool_roles(tool?);
+        let has = |r: &str| roles.iter().any(|x| x == r);
+        if has("object_detected") {
+            Some(GraspSensor::ObjectDetected {
+                urcap: has("activate"),
+            })
+        } else if has("closed_sensor") {
+            Some(GraspSensor::ClosedSensor)
+        } else {
+            None
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            GraspSensor::ObjectDetected { .. } => "the gripper's object detection is off",
+            GraspSensor::ClosedSensor => "the closed sensor is on",
+        }
+    }
+}
+
+/// Which sensor declaration would have caught a lost or missed grasp.
+const GRASP_SENSOR_HELP: &str = "a grasp sensor would catch it: declare `signal closed_sensor: di N` (or `signal object_detected: di N`) in the tool block, and every target's program checks the grasp after the close and after every move while it holds a part";
 
 /// Runs a task from the cell's initial state. `Err` only when the run cannot start (no
 /// robot, a model that does not load); everything that happens during the run is in the
@@ -205,6 +244,10 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         active: Vec::new(),
         reacting: false,
         physics_before: Vec::new(),
+        grasp_sensor: GraspSensor::of(robot.tool.as_ref()),
+        simulating: false,
+        grasp_lost: false,
+        unnoticed: Vec::new(),
         model,
         tool,
     };
@@ -215,6 +258,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
 pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String> {
     let p = setup.program;
     let mut m = machine(setup, obs)?;
+    m.simulating = true;
     // A gripper that needs it is activated first, as every program does.
     let activation = timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
     if activation > 0.0 {
@@ -261,7 +305,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
                 });
                 match reaction {
                     Some(r) => m.react(step, r),
-                    None => m.safe_stop(&stop),
+                    None => m.safe_stop(),
                 }
                 stopped = Some(reason);
                 break;
@@ -292,6 +336,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
         path_length_m: m.path_length_m,
         faults_seen: std::mem::take(&mut m.faults_seen),
         faults_unused,
+        unnoticed: std::mem::take(&mut m.unnoticed),
     };
     Ok(Outcome {
         report,
@@ -576,7 +621,6 @@ impl Machine<'_> {
 
     fn run_step(&mut self, step: &Step) -> Result<(), Stop> {
         let p = self.p;
-        let mut first = true;
         self.active.clear();
         for seg in segments(p, step) {
             match seg {
@@ -593,11 +637,8 @@ impl Machine<'_> {
                             p.skills[skill].name,
                             show_cond(p, c, &args)
                         );
-                        return Err(if first {
-                            Stop::in_place(msg)
-                        } else {
-                            Stop::new(msg)
-                        });
+                        // The controller checks no condition: it carries on.
+                        self.unnoticed(msg);
                     }
                     self.record(vec![Event::StepStart {
                         skill: p.skills[skill].name.clone(),
@@ -605,7 +646,6 @@ impl Machine<'_> {
                     self.active.push((skill, args));
                 }
                 Segment::Motion(k) => {
-                    first = false;
                     self.motion(step, k)?;
                 }
                 Segment::Exit { skill, args } => {
@@ -620,11 +660,11 @@ impl Machine<'_> {
                         .find(|c| !eval(p, &w, c, &args))
                     {
                         let what = self.explain(c, &args, &w);
-                        return Err(Stop::new(format!(
+                        self.unnoticed(format!(
                             "`{}` ensures {} but after it that does not hold{what}",
                             p.skills[skill].name,
                             show_cond(p, c, &args)
-                        )));
+                        ));
                     }
                     // The simulated world after the skill must be one that can exist,
                     // checked by the verifier's own checker.
@@ -633,12 +673,13 @@ impl Machine<'_> {
                         .into_iter()
                         .find(|v| !self.physics_before.contains(&v.key()))
                     {
-                        return Err(Stop::new(format!(
+                        let msg = format!(
                             "after `{}` the world cannot exist ({}): {}",
                             p.skills[skill].name,
                             v.code(),
                             v.message(p)
-                        )));
+                        );
+                        self.unnoticed(msg);
                     }
                     self.record(vec![Event::StepEnd {
                         skill: p.skills[skill].name.clone(),
@@ -681,6 +722,56 @@ impl Machine<'_> {
         }
     }
 
+    /// A failure the simulator sees in its world that the controller cannot sense: the
+    /// run carries on, as the controller would, and the report says so (once per message),
+    /// with the sensor declaration that would catch it.
+    fn unnoticed(&mut self, what: String) {
+        let help = if self.grasp_lost {
+            GRASP_SENSOR_HELP
+        } else {
+            "no sensor the cell declares can see it"
+        };
+        let msg = format!(
+            "step {} {} at {}: {what}; the controller cannot notice this and carries on ({help})",
+            self.step_no, self.skill, self.loc
+        );
+        if self.unnoticed.iter().any(|u| u == &msg) {
+            return;
+        }
+        self.say(format!("  unnoticed: {what}"));
+        self.record(vec![Event::Unnoticed {
+            message: what.clone(),
+        }]);
+        self.unnoticed.push(msg);
+    }
+
+    /// The grasp check every target's program makes after a move while it holds a part
+    /// (docs/targets/io.md): a part that is no longer in the jaws stops the run where the
+    /// tool has a grasp sensor; without one nothing sees it.
+    fn check_grasp_held(&mut self, text: &str) -> Result<(), Stop> {
+        let Some(o) = self.attached else {
+            return Ok(());
+        };
+        if !self.simulating || self.reacting || self.scene.in_gripper() == Some(o) {
+            return Ok(());
+        }
+        match self.grasp_sensor {
+            Some(s) => Err(Stop::new(format!(
+                "lost grasp: {} is no longer in the jaws after `{text}` ({})",
+                self.name(o),
+                s.describe()
+            ))),
+            None => {
+                if !self.grasp_lost {
+                    self.grasp_lost = true;
+                    let what = format!("{} is no longer in the jaws after `{text}`", self.name(o));
+                    self.unnoticed(what);
+                }
+                Ok(())
+            }
+        }
+    }
+
     fn motion(&mut self, step: &Step, k: usize) -> Result<(), Stop> {
         self.run_node(step, &step.motions[k], k)
     }
@@ -690,7 +781,7 @@ impl Machine<'_> {
         let text = robotc_sema::print::motion(self.p, &node.motion);
         let need = |what: &str| -> Result<&robotc_sema::ir::Solution, Stop> {
             node.solution.as_deref().ok_or_else(|| {
-                Stop::in_place(format!(
+                Stop::new(format!(
                     "`{what}` has no verified joint solution (run `robotc check` and fix its errors first)"
                 ))
             })
@@ -767,7 +858,20 @@ impl Machine<'_> {
             } => self.rotate(*angle_rad, *torque_nm)?,
             Motion::Wait { duration_s } => self.dwell(timing::wait_s(*duration_s)),
         }
-        self.record(vec![Event::MotionEnd { motion: text }]);
+        let moved = matches!(
+            node.motion,
+            Motion::Approach { .. }
+                | Motion::MoveJoint { .. }
+                | Motion::MoveLinear { .. }
+                | Motion::GuardedMove { .. }
+                | Motion::Retract { .. }
+        );
+        self.record(vec![Event::MotionEnd {
+            motion: text.clone(),
+        }]);
+        if moved {
+            self.check_grasp_held(&text)?;
+        }
         Ok(())
     }
 
@@ -829,7 +933,7 @@ impl Machine<'_> {
         robotc_cell::held_attached(self.p, o, &self.tcp, &self.scene.local(o))
     }
 
-    /// A slip armed for motion `k` of this step (`None`: the safe stop's retract): the part
+    /// A slip armed for motion `k` of this step (`None`: no motion of the step): the part
     /// falls halfway through it.
     fn slip_armed(&self, k: Option<usize>) -> Option<usize> {
         if self.slip_done || self.reacting || self.scene.in_gripper().is_none() {
@@ -1256,6 +1360,8 @@ impl Machine<'_> {
         timing::gripper_s(self.p.robots.first().and_then(|r| r.tool.as_ref()), close)
     }
 
+    /// The jaws close on what is at the fingers (nothing, with a missed-grasp fault); the
+    /// grasp check that follows is the attach's.
     fn close(&mut self) -> Result<(), Stop> {
         self.dwell(self.gripper_time(true));
         self.gripper_closed = true;
@@ -1281,17 +1387,13 @@ impl Machine<'_> {
         if let Some(o) = part {
             let at = self.scene.pose(self.p, o);
             self.scene.place(self.p, o, Frame::Gripper, &at);
+            // A slip armed for the first motion after the grasp falls in it.
+            self.attached_in_step = true;
         }
         self.record(vec![Event::Gripper {
             state: "closed".into(),
             part: part.map(|o| self.name(o)),
         }]);
-        // The grasp check every target makes after a close (docs/targets/io.md).
-        if missed.is_some() {
-            return Err(Stop::new(
-                "missed grasp: nothing in the jaws after the close",
-            ));
-        }
         Ok(())
     }
 
@@ -1317,6 +1419,10 @@ impl Machine<'_> {
         })
     }
 
+    /// The grasp that follows a close (docs/targets/io.md): with a grasp sensor, an empty
+    /// gripper is a missed grasp and stops the run at the step's line, as every target's
+    /// program does; without one nothing sees it and the run carries on believing it
+    /// holds the part.
     fn attach(&mut self, o: usize) -> Result<(), Stop> {
         if !self.gripper_closed {
             return Err(Stop::new(format!(
@@ -1324,25 +1430,44 @@ impl Machine<'_> {
                 self.name(o)
             )));
         }
-        match self.scene.in_gripper() {
-            Some(x) if x == o => {
-                self.attached = Some(o);
-                self.attached_in_step = true;
-                self.record(vec![Event::Attach {
-                    object: self.name(o),
-                }]);
-                Ok(())
-            }
-            Some(x) => Err(Stop::new(format!(
+        let wrong = match self.scene.in_gripper() {
+            Some(x) if x == o => None,
+            Some(x) => Some(format!(
                 "the gripper closed on {}, not on {}",
                 self.name(x),
                 self.name(o)
-            ))),
-            None => Err(Stop::new(format!(
+            )),
+            None => Some(format!(
                 "the gripper closed on nothing: {} is not at its grasp",
                 self.name(o)
-            ))),
+            )),
+        };
+        if let Some(what) = wrong {
+            let empty = self.scene.in_gripper().is_none();
+            match self.grasp_sensor {
+                Some(s) if empty && self.simulating => {
+                    if s == (GraspSensor::ObjectDetected { urcap: false }) {
+                        // The program waits the gripper timeout for the input.
+                        self.dwell(speeds::GRIPPER_TIMEOUT_S);
+                    }
+                    return Err(Stop::new(format!(
+                        "missed grasp: nothing in the jaws after the close ({}): {what}",
+                        s.describe()
+                    )));
+                }
+                _ if self.simulating => {
+                    self.grasp_lost = true;
+                    self.unnoticed(what);
+                }
+                _ => {}
+            }
         }
+        self.attached = Some(o);
+        self.attached_in_step = true;
+        self.record(vec![Event::Attach {
+            object: self.name(o),
+        }]);
+        Ok(())
     }
 
     fn open(&mut self) {
@@ -1573,7 +1698,7 @@ impl Machine<'_> {
                 angle.abs().to_degrees()
             );
             self.fault_seen(index, msg.clone());
-            return Err(Stop::in_place(format!(
+            return Err(Stop::new(format!(
                 "screw jam: {msg}; the part is not seated, so the robot stops where it is with the part in the gripper"
             )));
         }
@@ -1622,54 +1747,12 @@ impl Machine<'_> {
         self.record(vec![Event::SafeStop { message: msg }]);
     }
 
-    /// Stops the robot: retracts along the tool axis when that path is free and
-    /// reachable, else stays where it is. The gripper stays as it is (a held part is not
+    /// Stops the robot where it is, as every target's program does on a failure it
+    /// detects and as a controller does on a protective stop: no program can check a path
+    /// away from there against the cell. The gripper stays as it is (a held part is not
     /// dropped).
-    fn safe_stop(&mut self, stop: &Stop) {
-        if !stop.retract {
-            let msg = "the robot stopped where it is".to_string();
-            self.say(format!("  safe stop: {msg}"));
-            self.record(vec![Event::SafeStop { message: msg }]);
-            return;
-        }
-        let to =
-            self.tcp_world() * pose::from_xyz_rpy([0.0, 0.0, -process::SAFE_RETRACT_M], [0.0; 3]);
-        let opts = LinearMoveOptions {
-            tcp: self.tcp,
-            ..LinearMoveOptions::default()
-        };
-        let checked = {
-            let (world, ignore) = self.collision_world();
-            let held = self.held_shape();
-            robotc_geometry::check_linear_move_collision_free(
-                &world,
-                &self.q,
-                &(self.base.inverse() * to),
-                &opts,
-                held.as_ref(),
-                &ignore,
-            )
-        };
-        let msg = match checked {
-            Ok(path) => {
-                let settings = self.cartesian(None, None);
-                let cart = Trapezoid::new(
-                    process::SAFE_RETRACT_M,
-                    settings.speed_m_s,
-                    settings.accel_m_s2,
-                );
-                let d = cart.duration();
-                self.follow(&path, d, &|t| cart.fraction_at(t), None, None);
-                self.record(vec![Event::MotionEnd {
-                    motion: "retract (safe stop)".into(),
-                }]);
-                format!(
-                    "retracted {:.0} mm along the tool axis and stopped",
-                    process::SAFE_RETRACT_M * 1000.0
-                )
-            }
-            Err(e) => format!("stopped where it is (a retract is not possible: {e})"),
-        };
+    fn safe_stop(&mut self) {
+        let msg = "the robot stopped where it is".to_string();
         self.say(format!("  safe stop: {msg}"));
         self.record(vec![Event::SafeStop { message: msg }]);
     }

@@ -152,7 +152,7 @@ pub fn rotate_s(turned_rad: f64) -> f64 {
 
 /// The tool's signal roles: the cell's when its tool block declares any, else the tool
 /// model's.
-fn tool_roles(t: &robotc_sema::model::ToolDef) -> Vec<String> {
+pub(crate) fn tool_roles(t: &robotc_sema::model::ToolDef) -> Vec<String> {
     if t.signals.is_empty() {
         robotc_geometry::ToolModel::shipped(&t.model)
             .map(|m| m.info.io.into_keys().collect())

@@ -106,6 +106,11 @@ pub enum Event {
         fault: String,
         message: String,
     },
+    /// A failure the simulator saw in its world that the controller cannot sense with the
+    /// cell's sensors: the run carries on, as the controller would.
+    Unnoticed {
+        message: String,
+    },
     /// A runtime check or a motion failed; the robot stops safely.
     Failure {
         message: String,

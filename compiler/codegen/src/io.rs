@@ -21,7 +21,7 @@ use robotc_sema::model::Program;
 /// How long a gripper sensor (`open_sensor`, `object_detected`) may take to confirm an open
 /// or a close, s. A sensor that has not confirmed by then stops the program: an open that
 /// did not open, or a missed grasp.
-pub const GRIPPER_TIMEOUT_S: f64 = 2.0;
+pub const GRIPPER_TIMEOUT_S: f64 = robotc_geometry::speeds::GRIPPER_TIMEOUT_S;
 /// The time a gripper without a sensor for the move is given to open or close, s; a
 /// `closed_sensor` is read after it (jaws at their closed end position hold nothing). The
 /// simulator's gripper takes it too (`robotc_geometry::speeds`).
@@ -585,6 +585,30 @@ pub fn close_grasps(ops: &[crate::Op], i: usize) -> Option<&str> {
         (OpKind::GripperClose, OpKind::Attach { object, .. }) => Some(object),
         _ => None,
     }
+}
+
+/// For each operation of a task, whether the program checks after it that the part it
+/// holds is still in the jaws (docs/targets/io.md): the end of every move that is not a
+/// planned via point, between an attach and its detach. The simulator makes the same
+/// check at the end of every motion while it holds a part.
+pub fn checks_hold(ops: &[crate::Op]) -> Vec<bool> {
+    let mut held = 0usize;
+    ops.iter()
+        .map(|op| match &op.kind {
+            OpKind::Attach { .. } => {
+                held += 1;
+                false
+            }
+            OpKind::Detach { .. } => {
+                held = held.saturating_sub(1);
+                false
+            }
+            OpKind::MoveJoint { via: false, .. }
+            | OpKind::MoveLinear { .. }
+            | OpKind::GuardedMove { .. } => held > 0,
+            _ => false,
+        })
+        .collect()
 }
 
 /// The signals a plan's tasks drive or read, in the order of the role list.

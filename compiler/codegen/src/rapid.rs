@@ -715,6 +715,7 @@ impl<'a> Printer<'a> {
         };
         let mut first_motion = true;
         let mut accel = PathAcc::default();
+        let holds = crate::io::checks_hold(&task.ops);
         for (oi, op) in task.ops.iter().enumerate() {
             let next_is_motion = task.ops.get(oi + 1).is_some_and(|n| {
                 matches!(n.kind, OpKind::MoveJoint { .. } | OpKind::MoveLinear { .. })
@@ -947,9 +948,38 @@ impl<'a> Printer<'a> {
                 // Refused by `check`.
                 OpKind::GuardedMove { .. } | OpKind::WaitForce { .. } => {}
             }
+            if holds[oi] {
+                self.held_check(b, &op.source);
+            }
         }
         line(b, 1, "ENDPROC");
         body
+    }
+
+    /// After a move while a part is held (docs/targets/io.md): the grasp sensor must still
+    /// see it (`object_detected` on, `closed_sensor` off), else the program stops as a lost
+    /// grasp with the step's source line. Without a grasp sensor nothing can be checked.
+    fn held_check(&self, b: &mut String, source: &str) {
+        let test = match (&self.io.object_detected, &self.io.closed_sensor) {
+            (Some(s), _) => format!("DInput({}) = 0", s.name),
+            (None, Some(s)) => format!("DInput({}) = 1", s.name),
+            (None, None) => return,
+        };
+        let line_no: String = source
+            .rsplit(':')
+            .next()
+            .unwrap_or_default()
+            .chars()
+            .filter(char::is_ascii_digit)
+            .collect();
+        line(b, 2, &format!("IF {test} THEN"));
+        line(
+            b,
+            3,
+            &format!("ErrWrite \"robotc: lost grasp\", \"the part is no longer in the jaws after the move at source line {line_no}\";"),
+        );
+        line(b, 3, "EXIT;");
+        line(b, 2, "ENDIF");
     }
 
     /// What follows a gripper command (docs/targets/io.md): an open waits for the open

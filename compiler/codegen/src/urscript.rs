@@ -42,8 +42,6 @@ pub const CONTACT_STOP_DECELERATION: f64 = 1.5;
 /// open or close, and how long a sensor may take to confirm (s): the one I/O model's. The
 /// Hand-E's URCap functions wait for the motion themselves.
 pub use crate::io::{GRIPPER_SETTLE_S, GRIPPER_TIMEOUT_S};
-/// How far a safe stop retracts along the tool axis (m): the simulator's.
-pub const SAFE_RETRACT_M: f64 = robotc_geometry::speeds::SAFE_RETRACT_M;
 
 /// URScript keywords. Identifiers are compared with these case-insensitively, so no name
 /// can differ from a keyword by case alone.
@@ -269,7 +267,7 @@ fn program_body(
     line(&mut out, 1, &payload.call(&[]));
 
     if needs_safe_stop(uses, io) {
-        safe_stop_helper(&mut out, plan);
+        safe_stop_helper(&mut out);
     }
     if uses.guarded {
         guarded_helper(&mut out);
@@ -308,12 +306,16 @@ fn program_body(
             grasp: None,
             withdrawal: [0.0, 0.0, -1.0],
         };
+        let holds = crate::io::checks_hold(&task.ops);
         for (i, op) in task.ops.iter().enumerate() {
             printer.grasp = crate::io::close_grasps(&task.ops, i)
                 .is_some()
                 .then(|| op.source.clone());
             printer.withdrawal = crate::withdrawal_direction(&task.ops, i);
             printer.op(op);
+            if holds[i] {
+                printer.held_check(&op.source);
+            }
         }
         if task.ops.is_empty() {
             line(&mut out, 2, "sync()");
@@ -347,23 +349,17 @@ fn needs_safe_stop(uses: &Uses, io: &ToolIo) -> bool {
                 || io.urcap_fn("object_detected").is_some()))
 }
 
-fn safe_stop_helper(out: &mut String, plan: &Plan) {
-    let _ = write!(
-        out,
+fn safe_stop_helper(out: &mut String) {
+    out.push_str(
         "
-  # Safe stop, the simulator's (docs/runtime.md): shows `message`, retracts {mm} mm along
-  # the tool axis at the default linear speed and stops the program; a held part stays in
-  # the gripper. (A screwing stops where it is: the part is in the thread.)
+  # Safe stop, the simulator's (docs/runtime.md): shows `message` and stops the program
+  # where the robot is; a held part stays in the gripper. The controller cannot check a
+  # path away from here against the cell, so the program does not move on its own.
   def rc_safe_stop(message):
     popup(message, title=\"robotc\", error=True)
-    movel(pose_trans(get_actual_tcp_pose(), p[0.000000, 0.000000, {d}, 0.000000, 0.000000, 0.000000]), a={a}, v={v})
     halt
   end
 ",
-        mm = short_num(SAFE_RETRACT_M * 1000.0),
-        d = num(-SAFE_RETRACT_M),
-        a = num(plan.default_linear.accel_m_s2),
-        v = num(plan.default_linear.speed_m_s),
     );
 }
 
@@ -676,6 +672,28 @@ impl TaskPrinter<'_> {
             }
             OpKind::Wait { duration_s } => self.emit(&format!("sleep({})", num(*duration_s))),
         }
+    }
+
+    /// After a move while a part is held (docs/targets/io.md): the grasp sensor must
+    /// still see it, else the program stops as a lost grasp with the step's source line.
+    /// Without a grasp sensor nothing can be checked.
+    fn held_check(&mut self, at: &str) {
+        let lost = string_literal(&format!(
+            "robotc: lost grasp: the part is no longer in the jaws after the move at {at}"
+        ));
+        let get = self.io.get_fn();
+        let test = if let Some(f) = self.io.urcap_fn("object_detected") {
+            format!("not {f}()")
+        } else if let Some(n) = self.io.input("object_detected") {
+            format!("not {get}({n})")
+        } else if let Some(n) = self.io.input("closed_sensor") {
+            format!("{get}({n})")
+        } else {
+            return;
+        };
+        self.emit(&format!("if {test}:"));
+        self.emit(&format!("  rc_safe_stop({lost})"));
+        self.emit("end");
     }
 
     /// A gripper command and what follows it (docs/targets/io.md): the jaws driven, then

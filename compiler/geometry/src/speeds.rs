@@ -21,9 +21,9 @@ use std::f64::consts::PI;
 /// program waits this long (docs/targets/io.md), and so does the simulator.
 pub const GRIPPER_SETTLE_S: f64 = 0.5;
 
-/// How far a safe stop retracts along the tool axis (m), at the default linear speed: the
-/// simulator's and every target's.
-pub const SAFE_RETRACT_M: f64 = 0.05;
+/// How long a gripper sensor (`open_sensor`, `object_detected`) may take to confirm an open
+/// or a close, s: every emitted program waits at most this long, and so does the simulator.
+pub const GRIPPER_TIMEOUT_S: f64 = 2.0;
 
 /// The spindle speed of screwing (rad/s): 30 rpm. The simulator turns at it, and every
 /// target's screwing rule assumes it ([`tighten_timeout_s`], [`loosen_s`]).

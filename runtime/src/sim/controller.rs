@@ -727,6 +727,7 @@ impl<'a> Controller<'a> {
             path_length_m: self.m.path_length_m,
             faults_seen: std::mem::take(&mut self.m.faults_seen),
             faults_unused,
+            unnoticed: Vec::new(),
         };
         Outcome {
             report,

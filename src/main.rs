@@ -694,7 +694,7 @@ fn run(a: &RunArgs) -> i32 {
     let outcome = match robotc_runtime::simulate(&setup, &mut obs) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: cannot run task `{}`: {e}", t.name);
+            a.report.print(&[e.diagnostic()], &loaded.map);
             return 2;
         }
     };

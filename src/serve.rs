@@ -315,7 +315,7 @@ impl App {
             .iter()
             .map(|d| DiagView::of(d, &loaded.map))
             .collect();
-        let session = Session::new(c.program, loaded.map, None)?;
+        let session = Session::new(c.program, loaded.map, None).map_err(|e| e.to_string())?;
         let setup = RobotSetup::of(&session.program, None).ok();
         let doc = ViewDoc {
             version: 1,

@@ -247,7 +247,7 @@ fn interpret(
         locate: c.locate,
     };
     let (exec, stopped_at, outcome, io) = {
-        let mut ctl = Controller::new(&setup, &mut obs)?;
+        let mut ctl = Controller::new(&setup, &mut obs).map_err(|e| e.to_string())?;
         if let Some(m) = manifest {
             connect_as_the_manifest_says(&mut ctl, m)?;
         }
@@ -311,7 +311,7 @@ fn connect_as_the_manifest_says(ctl: &mut Controller, manifest: &str) -> Result<
                 None => continue,
             },
         };
-        ctl.connect(&name, cell.trim())?;
+        ctl.connect(&name, cell.trim()).map_err(|e| e.to_string())?;
     }
     Ok(())
 }

@@ -62,7 +62,7 @@ pub fn run(
         Ok(o) => (o.report, o.world),
         Err(e) => (
             RunReport {
-                stopped: Some(e),
+                stopped: Some(e.to_string()),
                 ..RunReport::default()
             },
             (*task.initial).clone(),

@@ -16,6 +16,7 @@ use crate::profile::{stretched_fraction, Trapezoid};
 use crate::scene_graph::{Frame, Obstacle, SceneGraph};
 use crate::timing;
 use crate::trace::{Event, Observer, SourceLoc, TcpPose, TraceRecord};
+use robotc_cell::RobotError;
 use robotc_geometry::contact;
 use robotc_geometry::path::LinearMoveOptions;
 use robotc_geometry::pose::{self, Pose};
@@ -147,16 +148,15 @@ struct Machine<'a> {
     physics_before: Vec<(robotc_diagnostics::Code, Vec<usize>)>,
 }
 
-/// Runs a task from the cell's initial state. `Err` only when the run cannot start (no
-/// robot, a model that does not load); everything that happens during the run is in the
-/// report.
 /// The machine in the cell's initial state, ready for the first step.
-fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'a>, String> {
+fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'a>, RobotError> {
     let p = setup.program;
     let robot = match (p.robots.first(), p.robots.len()) {
-        (None, _) => return Err("the cell has no robot to run the task with".into()),
+        (None, _) => return Err(RobotError::NoRobot),
         (Some(_), n) if n > 1 && setup.robot.is_none() => {
-            return Err("the cell has several robots; choose one with --robot".into())
+            return Err(RobotError::SeveralRobots {
+                span: p.robots[1].span,
+            })
         }
         (Some(r), _) => r,
     };
@@ -212,7 +212,10 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
     Ok(m)
 }
 
-pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String> {
+/// Runs a task from the cell's initial state. `Err` only when the run cannot start (no
+/// robot, a model that does not load); everything that happens during the run is in the
+/// report.
+pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, RobotError> {
     let p = setup.program;
     let mut m = machine(setup, obs)?;
     // A gripper that needs it is activated first, as every program does.

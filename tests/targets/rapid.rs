@@ -672,9 +672,10 @@ impl Run<'_, '_> {
         for s in body {
             self.statements += 1;
             match s {
-                Stmt::Marker { file, line, text } => {
-                    self.ctl.mark(file, *line, text).map_err(Err)?
-                }
+                Stmt::Marker { file, line, text } => self
+                    .ctl
+                    .mark(file, *line, text)
+                    .map_err(|e| Err(e.to_string()))?,
                 Stmt::Call { name, args, line } => self
                     .call(name, args)
                     .map_err(|e| e.map_err(|m| format!("line {line}: {m}")))?,
@@ -860,7 +861,7 @@ impl Run<'_, '_> {
                             want as u8
                         )));
                     }
-                    self.ctl.wait(POLL_S).map_err(stop)?;
+                    self.ctl.wait(POLL_S).map_err(|e| stop(e.to_string()))?;
                     waited += POLL_S;
                 }
             }
@@ -902,7 +903,9 @@ impl Run<'_, '_> {
             }
             "WaitTime" => {
                 match self.positional(args, 0).map_err(bad)? {
-                    Expr::Lit(Val::Num(t)) if t >= 0.0 => self.ctl.wait(t).map_err(stop)?,
+                    Expr::Lit(Val::Num(t)) if t >= 0.0 => {
+                        self.ctl.wait(t).map_err(|e| stop(e.to_string()))?
+                    }
                     e => return Err(bad(format!("WaitTime {e:?}"))),
                 }
                 Ok(())

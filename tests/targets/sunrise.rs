@@ -792,7 +792,9 @@ impl Run<'_, '_> {
     }
 
     fn motion(&mut self, spec: &Spec) -> R<Val> {
-        let stop = |e: String| Fail::Stop(format!("protective stop: {e}"));
+        let stop = |e: robotc_runtime::sim::controller::ControllerError| {
+            Fail::Stop(format!("protective stop: {e}"))
+        };
         if let Some(q) = spec.joints.clone() {
             let rel = spec.jvel.unwrap_or(1.0);
             let rel_a = spec.jacc.unwrap_or(1.0);
@@ -865,9 +867,10 @@ impl Run<'_, '_> {
         for s in b {
             self.statements += 1;
             match s {
-                Stmt::Marker { file, line, text } => {
-                    self.ctl.mark(file, *line, text).map_err(Fail::Error)?
-                }
+                Stmt::Marker { file, line, text } => self
+                    .ctl
+                    .mark(file, *line, text)
+                    .map_err(|e| Fail::Error(e.to_string()))?,
                 Stmt::Local(n, e) => {
                     let v = self.eval(e)?;
                     self.locals.last_mut().map(|l| l.insert(n.clone(), v));

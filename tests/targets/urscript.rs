@@ -771,7 +771,7 @@ impl Interp<'_, '_> {
         }
     }
 
-    fn stop_on<T>(&self, r: Result<T, String>) -> R<T> {
+    fn stop_on<T>(&self, r: Result<T, robotc_runtime::sim::controller::ControllerError>) -> R<T> {
         r.map_err(|e| Fail::Stop(format!("protective stop: {e}")))
     }
 
@@ -1010,7 +1010,7 @@ impl Interp<'_, '_> {
         match s {
             Stmt::Marker { file, line, text } => {
                 let r = self.ctl.mark(file, *line, text);
-                r.map_err(Fail::Error)?;
+                r.map_err(|e| Fail::Error(e.to_string()))?;
             }
             Stmt::Def(n, params, body) => {
                 self.defs.insert(n.clone(), (params.clone(), body.clone()));

@@ -50,6 +50,11 @@ pub fn robot_models(
 pub enum RobotError {
     /// The cell declares no robot.
     NoRobot,
+    /// The cell declares several robots and none was chosen (`--robot`).
+    SeveralRobots {
+        /// The second robot's declaration.
+        span: robotc_diagnostics::Span,
+    },
     /// The robot's model (or `--robot`'s) cannot be loaded.
     Model {
         name: String,
@@ -65,6 +70,10 @@ impl RobotError {
         match self {
             RobotError::NoRobot => Diagnostic::error(codes::NO_ROBOT, self.to_string(), None)
                 .with_help("declare a robot in the cell: `robot arm: ur5e at [0, 0, 0] mm`"),
+            RobotError::SeveralRobots { span } => {
+                Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
+                    .with_help("remove the others, or choose one with `--robot`")
+            }
             RobotError::Model { span, .. } => {
                 Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
             }
@@ -76,6 +85,9 @@ impl std::fmt::Display for RobotError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RobotError::NoRobot => f.write_str("the cell has no robot"),
+            RobotError::SeveralRobots { .. } => {
+                f.write_str("the cell has several robots; choose one with --robot")
+            }
             RobotError::Model { name, reason, .. } => {
                 write!(f, "robot model `{name}` cannot be loaded: {reason}")
             }
@@ -84,13 +96,6 @@ impl std::fmt::Display for RobotError {
 }
 
 impl std::error::Error for RobotError {}
-
-/// The simulator's machine still reports its setup errors as text (runtime/src/sim.rs).
-impl From<RobotError> for String {
-    fn from(e: RobotError) -> String {
-        e.to_string()
-    }
-}
 
 /// The collision world of a step: the robot with its tool, and every object that can be hit
 /// (`objects`: object and its pose in the cell). Intended contacts are ignored pairs: tool

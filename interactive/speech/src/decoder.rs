@@ -206,22 +206,52 @@ impl ModelPaths {
         }
     }
 
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), RecogniserError> {
         for (what, p) in [
             ("acoustic model", &self.hmm),
             ("phone language model", &self.phone_lm),
             ("dictionary", &self.dict),
         ] {
             if !p.exists() {
-                return Err(format!(
-                    "the {what} `{}` does not exist (install Debian's pocketsphinx-en-us, or set {MODEL_ENV})",
-                    p.display()
-                ));
+                return Err(RecogniserError::MissingModel {
+                    what,
+                    path: p.clone(),
+                });
             }
         }
         Ok(())
     }
 }
+
+/// Why the recogniser cannot start or failed on an utterance.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RecogniserError {
+    /// A model file is not where it was looked for.
+    MissingModel { what: &'static str, path: PathBuf },
+    /// A path or the grammar contains a NUL byte (C strings cannot carry it).
+    NulByte(String),
+    /// libpocketsphinx refused: what it did not do.
+    Pocketsphinx(&'static str),
+    /// Audio was fed, or an utterance ended, with no utterance started.
+    NoUtterance,
+}
+
+impl std::fmt::Display for RecogniserError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RecogniserError::MissingModel { what, path } => write!(
+                f,
+                "the {what} `{}` does not exist (install Debian's pocketsphinx-en-us, or set {MODEL_ENV})",
+                path.display()
+            ),
+            RecogniserError::NulByte(s) => write!(f, "`{s}` contains a NUL byte"),
+            RecogniserError::Pocketsphinx(what) => write!(f, "pocketsphinx {what}"),
+            RecogniserError::NoUtterance => f.write_str("no utterance was started"),
+        }
+    }
+}
+
+impl std::error::Error for RecogniserError {}
 
 /// One decoder instance.
 struct Decoder {
@@ -243,16 +273,16 @@ impl Drop for Decoder {
     }
 }
 
-fn cstr(s: &str) -> Result<CString, String> {
-    CString::new(s).map_err(|_| format!("`{s}` contains a NUL byte"))
+fn cstr(s: &str) -> Result<CString, RecogniserError> {
+    CString::new(s).map_err(|_| RecogniserError::NulByte(s.to_string()))
 }
 
-fn path_str(p: &Path) -> Result<CString, String> {
+fn path_str(p: &Path) -> Result<CString, RecogniserError> {
     cstr(&p.to_string_lossy())
 }
 
 impl Decoder {
-    fn new(args: &[(&str, CString)]) -> Result<Decoder, String> {
+    fn new(args: &[(&str, CString)]) -> Result<Decoder, RecogniserError> {
         // SAFETY: disabling sphinxbase's log output (a NULL stream is documented).
         unsafe { err_set_logfp(ptr::null_mut()) };
         let mut owned: Vec<CString> = vec![cstr("robotc")?];
@@ -273,14 +303,14 @@ impl Decoder {
             )
         };
         if config.is_null() {
-            return Err("pocketsphinx rejected its configuration".into());
+            return Err(RecogniserError::Pocketsphinx("rejected its configuration"));
         }
         // SAFETY: config is a valid cmd_ln_t.
         let ps = unsafe { ps_init(config) };
         if ps.is_null() {
             // SAFETY: config is ours to free.
             unsafe { cmd_ln_free_r(config) };
-            return Err("pocketsphinx could not load the model".into());
+            return Err(RecogniserError::Pocketsphinx("could not load the model"));
         }
         // SAFETY: ps is valid; its feat_t outlives the decoder's use of it, and the
         // head mirrors the header's layout.
@@ -299,7 +329,9 @@ impl Decoder {
             cmn_init: Vec::new(),
         };
         if cmn.is_null() || !(1..=64).contains(&cepsize) {
-            return Err("pocketsphinx's feature computation is not the expected one".into());
+            return Err(RecogniserError::Pocketsphinx(
+                "computes features other than the expected ones",
+            ));
         }
         decoder.cmn_init = vec![0f32; cepsize as usize];
         // SAFETY: cmn is the decoder's; the vector holds cepsize values.
@@ -367,10 +399,10 @@ pub struct Recogniser {
 
 impl Recogniser {
     /// Loads the model twice (grammar and phone loop) and the grammar.
-    pub fn new(paths: &ModelPaths, jsgf: &str) -> Result<Recogniser, String> {
+    pub fn new(paths: &ModelPaths, jsgf: &str) -> Result<Recogniser, RecogniserError> {
         paths.check()?;
         let common =
-            |extra: Vec<(&'static str, CString)>| -> Result<Vec<(&'static str, CString)>, String> {
+            |extra: Vec<(&'static str, CString)>| -> Result<Vec<(&'static str, CString)>, RecogniserError> {
                 let mut v = vec![
                     ("-hmm", path_str(&paths.hmm)?),
                     ("-dict", path_str(&paths.dict)?),
@@ -393,11 +425,13 @@ impl Recogniser {
         // SAFETY: valid decoder and NUL-terminated strings; pocketsphinx copies them.
         let rc = unsafe { ps_set_jsgf_string(grammar.ps, name.as_ptr(), text.as_ptr()) };
         if rc != 0 {
-            return Err("pocketsphinx rejected the JSGF grammar".into());
+            return Err(RecogniserError::Pocketsphinx("rejected the JSGF grammar"));
         }
         // SAFETY: as above.
         if unsafe { ps_set_search(grammar.ps, name.as_ptr()) } != 0 {
-            return Err("pocketsphinx could not select the grammar".into());
+            return Err(RecogniserError::Pocketsphinx(
+                "could not select the grammar",
+            ));
         }
         Ok(Recogniser {
             grammar,
@@ -413,7 +447,7 @@ impl Recogniser {
 
     /// Starts an utterance: a stream of its own (the frame counter of word timings, the
     /// noise estimates and the cepstral mean start again).
-    pub fn begin(&mut self, rate: u32) -> Result<(), String> {
+    pub fn begin(&mut self, rate: u32) -> Result<(), RecogniserError> {
         self.grammar.reset_cmn();
         self.phones.reset_cmn();
         // SAFETY: valid decoders.
@@ -423,7 +457,9 @@ impl Recogniser {
                 || ps_start_utt(self.grammar.ps) < 0
                 || ps_start_utt(self.phones.ps) < 0
             {
-                return Err("pocketsphinx could not start an utterance".into());
+                return Err(RecogniserError::Pocketsphinx(
+                    "could not start an utterance",
+                ));
             }
         }
         self.stream = Some(Stream {
@@ -438,9 +474,9 @@ impl Recogniser {
     }
 
     /// Feeds audio of the utterance; returns the partial result when it changed.
-    pub fn feed(&mut self, chunk: &[i16]) -> Result<Option<Partial>, String> {
+    pub fn feed(&mut self, chunk: &[i16]) -> Result<Option<Partial>, RecogniserError> {
         let Some(st) = &mut self.stream else {
-            return Err("no utterance was started".into());
+            return Err(RecogniserError::NoUtterance);
         };
         let (g, ph) = (self.grammar.ps, self.phones.ps);
         st.samples += chunk.len();
@@ -453,7 +489,7 @@ impl Recogniser {
             if ps_process_raw(g, chunk.as_ptr(), chunk.len(), 0, 0) < 0
                 || ps_process_raw(ph, chunk.as_ptr(), chunk.len(), 0, 0) < 0
             {
-                return Err("pocketsphinx failed on the audio".into());
+                return Err(RecogniserError::Pocketsphinx("failed on the audio"));
             }
             let speech = ps_get_in_speech(g) != 0;
             if speech {
@@ -464,7 +500,7 @@ impl Recogniser {
         }
         let t = st.samples as f64 / st.rate as f64;
         if let (Some(text), _) = self.grammar.hyp() {
-            let st = self.stream.as_mut().ok_or("no utterance")?;
+            let st = self.stream.as_mut().ok_or(RecogniserError::NoUtterance)?;
             if st.partials.last().is_none_or(|p| p.text != text) {
                 let p = Partial { t, text };
                 st.partials.push(p.clone());
@@ -476,9 +512,9 @@ impl Recogniser {
 
     /// Ends the utterance: the final hypothesis (or its rejection), word timings and the
     /// distinct N-best strings.
-    pub fn end(&mut self) -> Result<Decoded, String> {
+    pub fn end(&mut self) -> Result<Decoded, RecogniserError> {
         let Some(st) = self.stream.take() else {
-            return Err("no utterance was started".into());
+            return Err(RecogniserError::NoUtterance);
         };
         let (g, ph) = (self.grammar.ps, self.phones.ps);
         // SAFETY: valid decoders with an utterance started.
@@ -594,7 +630,7 @@ impl Recogniser {
     }
 
     /// Decodes one utterance in chunks of [`Recogniser::chunk`] samples.
-    pub fn decode(&mut self, samples: &[i16], rate: u32) -> Result<Decoded, String> {
+    pub fn decode(&mut self, samples: &[i16], rate: u32) -> Result<Decoded, RecogniserError> {
         self.begin(rate)?;
         for chunk in samples.chunks(self.chunk.max(160)) {
             if let Err(e) = self.feed(chunk) {

@@ -22,6 +22,7 @@ use super::{Machine, Outcome, RunReport, Setup};
 use crate::process;
 use crate::profile::Trapezoid;
 use crate::trace::{Event, Observer, SourceLoc};
+use robotc_cell::RobotError;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::RobotModel;
 use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Solution, Step, Target, TaskIr};
@@ -101,10 +102,38 @@ impl Moving {
     }
 }
 
+/// Why the controller did not do what the program asked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerError {
+    /// The cell cannot be run: no robot, several, or a model that does not load.
+    Setup(RobotError),
+    /// The run stopped where `robotc run` would: a protective stop, a failed check, a
+    /// fault. The text is the reason the simulator reports.
+    Stopped(String),
+    /// The program asked for what the verified task or the cell's wiring does not have
+    /// (a marker naming no verified motion, a signal the cell does not wire, a motion
+    /// started while another runs): the controller would refuse it.
+    Refused(String),
+}
+
+impl std::fmt::Display for ControllerError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ControllerError::Setup(e) => e.fmt(f),
+            ControllerError::Stopped(s) | ControllerError::Refused(s) => f.write_str(s),
+        }
+    }
+}
+
+impl std::error::Error for ControllerError {}
+
 impl<'a> Controller<'a> {
     /// The robot at home in the cell's initial state, with the setup's faults armed.
-    pub fn new(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Controller<'a>, String> {
-        let m = super::machine(setup, obs)?;
+    pub fn new(
+        setup: &Setup<'a>,
+        obs: &'a mut dyn Observer,
+    ) -> Result<Controller<'a>, ControllerError> {
+        let m = super::machine(setup, obs).map_err(ControllerError::Setup)?;
         let flat = setup
             .task
             .steps
@@ -176,11 +205,11 @@ impl<'a> Controller<'a> {
 
     /// A source marker: the next operation comes from the verified motion written `text`
     /// at `line` of `file`. Steps the marker passes begin (their faults apply).
-    pub fn mark(&mut self, file: &str, line: u32, text: &str) -> Result<(), String> {
+    pub fn mark(&mut self, file: &str, line: u32, text: &str) -> Result<(), ControllerError> {
         if self.moving.is_some() {
-            return Err(format!(
+            return Err(ControllerError::Refused(format!(
                 "the marker `{file}:{line}: {text}` comes while a motion runs"
-            ));
+            )));
         }
         // A planned motion's via points carry its text with this suffix: they run before
         // the motion's own target, so they name it without using it up.
@@ -198,10 +227,10 @@ impl<'a> Controller<'a> {
                 && robotc_sema::print::motion(p, &task.steps[s].motions[k].motion) == text
         });
         let Some(i) = found else {
-            return Err(format!(
+            return Err(ControllerError::Refused(format!(
                 "the marker `{file}:{line}: {text}` names no motion of task `{}` after the last one run",
                 task.name
-            ));
+            )));
         };
         let (s, k) = self.flat[self.next + i];
         self.next += if via { i } else { i + 1 };
@@ -213,7 +242,7 @@ impl<'a> Controller<'a> {
         Ok(())
     }
 
-    fn begin(&mut self, s: usize) -> Result<(), String> {
+    fn begin(&mut self, s: usize) -> Result<(), ControllerError> {
         let step = &self.task.steps[s];
         let loc = (self.locate)(step);
         self.m.begin_step(s + 1, step, loc);
@@ -232,13 +261,15 @@ impl<'a> Controller<'a> {
         self.steps_begun = s + 1;
         self.pull = None;
         self.press_gone_at = None;
-        self.m.apply_step_faults(step).map_err(|e| e.message)
+        self.m
+            .apply_step_faults(step)
+            .map_err(|e| ControllerError::Stopped(e.message))
     }
 
-    fn current(&self, what: &str) -> Result<(&'a Step, usize), String> {
+    fn current(&self, what: &str) -> Result<(&'a Step, usize), ControllerError> {
         let (s, k) = self
             .at
-            .ok_or_else(|| format!("{what} before any source marker"))?;
+            .ok_or_else(|| ControllerError::Refused(format!("{what} before any source marker")))?;
         Ok((&self.task.steps[s], k))
     }
 
@@ -286,17 +317,21 @@ impl<'a> Controller<'a> {
         k: usize,
         node: MotionNode,
         duration_s: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         let t0 = self.m.t;
-        self.m.run_node(step, &node, k).map_err(|e| e.message)?;
+        self.m
+            .run_node(step, &node, k)
+            .map_err(|e| ControllerError::Stopped(e.message))?;
         self.m.t = t0 + duration_s.max(0.0);
         Ok(())
     }
 
     /// A joint move to `q` (rad) taking `duration_s`.
-    pub fn move_joint(&mut self, q: &[f64], duration_s: f64) -> Result<(), String> {
+    pub fn move_joint(&mut self, q: &[f64], duration_s: f64) -> Result<(), ControllerError> {
         if self.moving.is_some() {
-            return Err("a motion was started while another one runs".into());
+            return Err(ControllerError::Refused(
+                "a motion was started while another one runs".into(),
+            ));
         }
         let (step, k) = self.current("a joint move")?;
         let target = self.target(step, k);
@@ -317,7 +352,7 @@ impl<'a> Controller<'a> {
 
     /// A straight-line move of the TCP to `to` (robot base frame) taking `duration_s`,
     /// to its end ([`Controller::begin_linear`] with the time spread evenly).
-    pub fn move_linear(&mut self, to: &Pose, duration_s: f64) -> Result<(), String> {
+    pub fn move_linear(&mut self, to: &Pose, duration_s: f64) -> Result<(), ControllerError> {
         let d = duration_s.max(0.0);
         self.begin_linear(to, Trapezoid::new(1.0, 1.0 / d.max(1e-9), f64::INFINITY), d)?;
         self.wait(d)
@@ -337,9 +372,11 @@ impl<'a> Controller<'a> {
         to: &Pose,
         profile: Trapezoid,
         duration_s: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         if self.moving.is_some() {
-            return Err("a motion was started while another one runs".into());
+            return Err(ControllerError::Refused(
+                "a motion was started while another one runs".into(),
+            ));
         }
         let (step, k) = self.current("a linear move")?;
         let guard = match &step.motions[k].motion {
@@ -350,7 +387,9 @@ impl<'a> Controller<'a> {
                     .solution
                     .as_ref()
                     .map(|s| super::pose_of(&s.tcp_world))
-                    .ok_or("the guarded move has no verified target")?;
+                    .ok_or_else(|| {
+                        ControllerError::Refused("the guarded move has no verified target".into())
+                    })?;
                 Some(self.m.guard(target, *force_n, &contact))
             }
             _ => None,
@@ -372,7 +411,7 @@ impl<'a> Controller<'a> {
     }
 
     /// Stops the motion under way where it is now.
-    pub fn stop_motion(&mut self) -> Result<(), String> {
+    pub fn stop_motion(&mut self) -> Result<(), ControllerError> {
         self.end_motion()
     }
 
@@ -384,7 +423,7 @@ impl<'a> Controller<'a> {
 
     /// Ends the motion under way at its current progress: the machine makes the move to
     /// there in the time it took.
-    fn end_motion(&mut self) -> Result<(), String> {
+    fn end_motion(&mut self) -> Result<(), ControllerError> {
         let Some(mv) = self.moving.take() else {
             return Ok(());
         };
@@ -417,7 +456,7 @@ impl<'a> Controller<'a> {
                         k,
                         &text,
                     )
-                    .map_err(|e| e.message)?;
+                    .map_err(|e| ControllerError::Stopped(e.message))?;
                 self.m.t = t0 + elapsed;
                 self.m.record(vec![Event::MotionEnd { motion: text }]);
                 self.after_guarded(guard.target.clone());
@@ -533,7 +572,7 @@ impl<'a> Controller<'a> {
 
     /// Time passes: the motion under way (if any) moves on, and ends when its time is up
     /// (`Err`: it could not be made, a path check stopped it); the arm is still otherwise.
-    pub fn wait(&mut self, s: f64) -> Result<(), String> {
+    pub fn wait(&mut self, s: f64) -> Result<(), ControllerError> {
         let mut s = s.max(0.0);
         if let Some(mv) = self.moving.as_mut() {
             let left = mv.duration - mv.elapsed;
@@ -592,7 +631,7 @@ impl<'a> Controller<'a> {
 
     /// Sets a digital output. A signal the cell does not wire is an error (the controller
     /// would refuse to load the program).
-    pub fn set_output(&mut self, signal: &str, on: bool) -> Result<(), String> {
+    pub fn set_output(&mut self, signal: &str, on: bool) -> Result<(), ControllerError> {
         let wire = self.wire(signal)?;
         self.io.push(IoEvent::Output {
             signal: signal.to_string(),
@@ -615,7 +654,9 @@ impl<'a> Controller<'a> {
             }
             Wire::CloseValve | Wire::OpenValve | Wire::SpindleReverse | Wire::Activate => {}
             Wire::OpenSensor | Wire::ClosedSensor | Wire::TorqueReached => {
-                return Err(format!("`{signal}` is an input of the cell, not an output"))
+                return Err(ControllerError::Refused(format!(
+                    "`{signal}` is an input of the cell, not an output"
+                )))
             }
         }
         Ok(())
@@ -624,7 +665,7 @@ impl<'a> Controller<'a> {
     /// The integrator's I/O configuration: the program's signal `name` (an IO group's
     /// `Group.Signal`, a UR bank's `tool_do1`) is connected to the cell's signal
     /// `cell_signal` (its channel `do1` or its name `grip`), as PROGRAM.io.json asks.
-    pub fn connect(&mut self, name: &str, cell_signal: &str) -> Result<(), String> {
+    pub fn connect(&mut self, name: &str, cell_signal: &str) -> Result<(), ControllerError> {
         let wire = self.wire(cell_signal)?;
         if self.wiring.iter().all(|(s, _)| s != name) {
             self.wiring.push((name.to_string(), wire));
@@ -633,7 +674,7 @@ impl<'a> Controller<'a> {
     }
 
     /// Reads a digital input.
-    pub fn input(&self, signal: &str) -> Result<bool, String> {
+    pub fn input(&self, signal: &str) -> Result<bool, ControllerError> {
         let settled = self.m.t + 1e-12 >= self.jaws_ready_at;
         Ok(match self.wire(signal)? {
             Wire::OpenSensor => settled && !self.m.gripper_closed,
@@ -644,21 +685,25 @@ impl<'a> Controller<'a> {
             Wire::TorqueReached => self
                 .spindle_torque_at
                 .is_some_and(|t| self.m.t + 1e-12 >= t),
-            _ => return Err(format!("`{signal}` is an output of the cell, not an input")),
+            _ => {
+                return Err(ControllerError::Refused(format!(
+                    "`{signal}` is an output of the cell, not an input"
+                )))
+            }
         })
     }
 
-    fn wire(&self, signal: &str) -> Result<Wire, String> {
+    fn wire(&self, signal: &str) -> Result<Wire, ControllerError> {
         self.wiring
             .iter()
             .find(|(s, _)| s == signal)
             .map(|(_, w)| *w)
             .ok_or_else(|| {
                 let known: Vec<&str> = self.wiring.iter().map(|(s, _)| s.as_str()).collect();
-                format!(
+                ControllerError::Refused(format!(
                     "the cell wires no signal `{signal}` (its signals: {})",
                     known.join(", ")
-                )
+                ))
             })
     }
 
@@ -668,7 +713,7 @@ impl<'a> Controller<'a> {
     /// loosening, only when the screw is stuck (the breakaway torque above the setting),
     /// after the angle it turned. The turn's effect on the world is made at once; the time
     /// the program spends on it is its own (its waits).
-    fn spindle_start(&mut self) -> Result<(), String> {
+    fn spindle_start(&mut self) -> Result<(), ControllerError> {
         let reverse = self
             .outputs
             .iter()
@@ -679,7 +724,11 @@ impl<'a> Controller<'a> {
                 angle_rad,
                 torque_nm,
             } => (angle_rad, torque_nm),
-            _ => return Err("the spindle runs outside a rotation of the verified task".into()),
+            _ => {
+                return Err(ControllerError::Refused(
+                    "the spindle runs outside a rotation of the verified task".into(),
+                ))
+            }
         };
         let angle = if reverse { -angle.abs() } else { angle.abs() };
         let t0 = self.m.t;
@@ -696,7 +745,7 @@ impl<'a> Controller<'a> {
         // The program's end stops a motion still under way.
         let stopped = match self.end_motion() {
             Ok(()) => stopped,
-            Err(e) => stopped.or(Some(e)),
+            Err(e) => stopped.or(Some(e.to_string())),
         };
         if let Some(reason) = &stopped {
             self.m.say(format!("  stopped: {reason}"));

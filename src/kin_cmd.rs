@@ -10,7 +10,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use robotc::report::{Format, Reporter};
 use robotc_diagnostics::{registry::Code, render_human, Diagnostic, SourceMap};
 use robotc_geometry::ik::{format_limits, IkOptions, IkOutcome};
-use robotc_geometry::model::{suggest_robot_name, RobotModel, SolverSpec};
+use robotc_geometry::robot_model::{suggest_robot_name, RobotModel, SolverSpec};
 use robotc_geometry::{pose, shipped_robot_names, shipped_tool_names, Configuration, ToolModel};
 use serde_json::json;
 use std::io::Write;
@@ -454,8 +454,8 @@ fn joints_from_user(model: &RobotModel, flag: &str, text: &str) -> Result<Vec<f6
         .iter()
         .zip(values)
         .map(|(j, v)| match j.kind {
-            robotc_geometry::model::JointKind::Revolute => v.to_radians(),
-            robotc_geometry::model::JointKind::Prismatic => v / 1000.0,
+            robotc_geometry::robot_model::JointKind::Revolute => v.to_radians(),
+            robotc_geometry::robot_model::JointKind::Prismatic => v / 1000.0,
         })
         .collect())
 }
@@ -466,8 +466,8 @@ fn joints_to_user(model: &RobotModel, q: &[f64]) -> Vec<f64> {
         .iter()
         .zip(q)
         .map(|(j, v)| match j.kind {
-            robotc_geometry::model::JointKind::Revolute => v.to_degrees(),
-            robotc_geometry::model::JointKind::Prismatic => v * 1000.0,
+            robotc_geometry::robot_model::JointKind::Revolute => v.to_degrees(),
+            robotc_geometry::robot_model::JointKind::Prismatic => v * 1000.0,
         })
         // Adding 0.0 turns −0.0 into 0.0, so no "-0.000" is printed.
         .map(|v| v + 0.0)

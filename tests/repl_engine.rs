@@ -2,7 +2,7 @@
 //! the central parser, and the grammar-graph checks of `.3mg` files.
 
 use robotc::driver;
-use robotc_fusion::modality::{ModalityParser, Perceived, Reading, Token};
+use robotc_fusion::modality::{InvalidEvent, ModalityParser, Perceived, Reading, Token};
 use robotc_fusion::referents::SceneIndex;
 use robotc_fusion::reply::{self, Reply};
 use robotc_fusion::session::{Input, Session};
@@ -30,7 +30,7 @@ impl ModalityParser for Gaze {
     fn fills(&self, item: &str) -> bool {
         item == "select"
     }
-    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, String> {
+    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let at = v
             .get("at")
             .and_then(Value::as_str)

@@ -20,8 +20,8 @@ pub fn joint_move_s(
     from: &[f64],
     to: &[f64],
     settings: JointSettings,
-) -> Result<f64, String> {
-    robotc_geometry::joint_move_duration_with(model, from, to, settings).map_err(|e| e.to_string())
+) -> Result<f64, robotc_geometry::KinError> {
+    robotc_geometry::joint_move_duration_with(model, from, to, settings)
 }
 
 /// The timing of a linear move along a sampled joint path.

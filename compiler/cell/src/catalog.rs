@@ -8,7 +8,7 @@ pub struct ShippedCatalog;
 
 impl Catalog for ShippedCatalog {
     fn robot_models(&self) -> Vec<String> {
-        robotc_geometry::model::shipped_robot_names()
+        robotc_geometry::robot_model::shipped_robot_names()
             .into_iter()
             .map(String::from)
             .collect()

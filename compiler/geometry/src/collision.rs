@@ -7,8 +7,8 @@
 //! about 0.1 µm at a 1 m lever, far below the millimetre scale of the shapes.
 
 use crate::kinematics::KinError;
-use crate::model::RobotModel;
 use crate::pose::Pose;
+use crate::robot_model::RobotModel;
 use nalgebra::{UnitQuaternion, Vector3};
 use parry3d::shape::SharedShape;
 use serde::{Deserialize, Serialize};

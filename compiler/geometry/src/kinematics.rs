@@ -6,8 +6,8 @@
 //! collision queries and the poses the IR records. Its trigonometry is the `libm` crate's
 //! (portable, the same bits on every platform), and no fused multiply-add is used.
 
-use crate::model::{JointKind, RobotModel};
 use crate::pose::Pose;
+use crate::robot_model::{JointKind, RobotModel};
 use nalgebra::{Matrix3, Matrix6, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::fmt;
 
@@ -141,7 +141,10 @@ pub(crate) struct FoldedChain {
 }
 
 impl FoldedChain {
-    pub(crate) fn new(joints_in: &[crate::model::Joint], flange_offset: &Pose) -> FoldedChain {
+    pub(crate) fn new(
+        joints_in: &[crate::robot_model::Joint],
+        flange_offset: &Pose,
+    ) -> FoldedChain {
         let joints = joints_in
             .iter()
             .map(|j| {
@@ -343,14 +346,14 @@ pub(crate) fn manipulability_of(j: &Matrix6xX<f64>) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use crate::model::RobotModel;
     use crate::pose;
+    use crate::robot_model::RobotModel;
 
     /// The folded chain against the URDF's own composition (origin, then the joint's
     /// rotation about its axis), written here with nalgebra's quaternions.
     #[test]
     fn the_folded_chain_is_the_urdf_chain() {
-        for name in crate::model::shipped_robot_names() {
+        for name in crate::robot_model::shipped_robot_names() {
             let m = RobotModel::shipped(name).unwrap();
             let mut rng = crate::rng::SplitMix64::new(31);
             for _ in 0..2_000 {

@@ -40,10 +40,10 @@ pub mod collision;
 pub mod contact;
 pub mod ik;
 pub mod kinematics;
-pub mod model;
 pub mod path;
 pub mod pose;
 pub mod rng;
+pub mod robot_model;
 pub mod speeds;
 pub mod tool;
 
@@ -55,11 +55,11 @@ pub use ik::{
     JointValues, Unreachable,
 };
 pub use kinematics::KinError;
-pub use model::{shipped_robot_names, ModelError, RobotModel};
 pub use path::{
     check_linear_move, check_linear_move_collision_free, interpolate_joint_move,
     joint_move_duration, joint_move_duration_with, JointPath, LinearMoveError, LinearMoveFailure,
     LinearMoveOptions,
 };
 pub use pose::Pose;
+pub use robot_model::{shipped_robot_names, ModelError, RobotModel};
 pub use tool::{shipped_tool_names, ToolModel};

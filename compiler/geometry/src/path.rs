@@ -3,8 +3,8 @@
 
 use crate::ik::{Configuration, IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{manipulability_of, KinError};
-use crate::model::{RobotModel, SolverSpec};
 use crate::pose::{self, Pose};
+use crate::robot_model::{RobotModel, SolverSpec};
 use nalgebra::Matrix6xX;
 use serde::{Deserialize, Serialize};
 use std::fmt;

@@ -101,7 +101,7 @@ impl JointSettings {
     /// The scale of a joint move with an optional TCP `speed` (m/s) and `accel` (m/s²).
     pub fn resolve(model: &RobotModel, speed: Option<f64>, accel: Option<f64>) -> JointSettings {
         let reach = model.arm_reach_m();
-        let fastest = |f: &dyn Fn(&crate::model::JointLimits) -> f64| {
+        let fastest = |f: &dyn Fn(&crate::robot_model::JointLimits) -> f64| {
             model
                 .joints
                 .iter()

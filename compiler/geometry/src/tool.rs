@@ -3,8 +3,8 @@
 //! JSON file with what URDF cannot say (vendor, I/O signal names, sources).
 
 use crate::collision::{Attached, LinkShape, Primitive};
-use crate::model::ModelError;
 use crate::pose::{self, Pose};
+use crate::robot_model::ModelError;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
@@ -96,7 +96,7 @@ pub fn shipped_tool_names() -> Vec<&'static str> {
 
 /// The shipped tool name closest to `name`, for a "did you mean" hint.
 pub fn suggest_tool_name(name: &str) -> Option<&'static str> {
-    crate::model::suggest(name, &shipped_tool_names())
+    crate::robot_model::suggest(name, &shipped_tool_names())
 }
 
 impl ToolModel {

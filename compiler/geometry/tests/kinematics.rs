@@ -160,7 +160,10 @@ fn every_family_recovers_every_generating_configuration() {
     for name in ROBOTS {
         let m = model(name);
         assert!(
-            !matches!(m.info.solver, robotc_geometry::model::SolverSpec::Numeric),
+            !matches!(
+                m.info.solver,
+                robotc_geometry::robot_model::SolverSpec::Numeric
+            ),
             "{name} has a closed form"
         );
         closed_form_recovers_generator(name, sample_count(500));

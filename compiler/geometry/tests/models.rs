@@ -1,6 +1,6 @@
 //! Loading robot and tool models: shipped ones, users' URDFs, and malformed input.
 
-use robotc_geometry::model::JointKind;
+use robotc_geometry::robot_model::JointKind;
 use robotc_geometry::{shipped_robot_names, shipped_tool_names, RobotModel, ToolModel};
 
 fn err(urdf: &str) -> String {
@@ -139,9 +139,9 @@ fn metadata_that_contradicts_the_urdf_is_rejected() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../stdlib/robots/abb_irb140.json"
     ));
-    let mut info: robotc_geometry::model::RobotInfo = serde_json::from_str(meta).unwrap();
+    let mut info: robotc_geometry::robot_model::RobotInfo = serde_json::from_str(meta).unwrap();
     // The IRB 2400's lower arm (705 mm) on the IRB 140's URDF:
-    if let robotc_geometry::model::SolverSpec::Opw { c2, .. } = &mut info.solver {
+    if let robotc_geometry::robot_model::SolverSpec::Opw { c2, .. } = &mut info.solver {
         *c2 = 0.705;
     }
     let e = RobotModel::from_urdf_str_with_info(urdf, info).unwrap_err();
@@ -171,7 +171,7 @@ fn tools_load_with_tcp_mass_and_io() {
 
 #[test]
 fn unknown_names_get_a_suggestion() {
-    use robotc_geometry::model::suggest_robot_name;
+    use robotc_geometry::robot_model::suggest_robot_name;
     assert_eq!(suggest_robot_name("ur5"), Some("ur5e"));
     assert_eq!(suggest_robot_name("irb140"), Some("abb_irb140"));
     assert_eq!(suggest_robot_name("kuka_iiwa1"), Some("kuka_iiwa14"));

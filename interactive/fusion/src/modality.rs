@@ -39,6 +39,30 @@ pub struct Perceived {
     pub utterance: Option<Utterance>,
 }
 
+/// Why an event's payload cannot be read: the one-line reason the session answers with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InvalidEvent(pub String);
+
+impl std::fmt::Display for InvalidEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InvalidEvent {}
+
+impl From<String> for InvalidEvent {
+    fn from(reason: String) -> Self {
+        InvalidEvent(reason)
+    }
+}
+
+impl From<&str> for InvalidEvent {
+    fn from(reason: &str) -> Self {
+        InvalidEvent(reason.to_string())
+    }
+}
+
 pub trait ModalityParser: Send + Sync {
     /// The modality's name in events (`"modality": "select"`).
     fn name(&self) -> &str;
@@ -52,7 +76,7 @@ pub trait ModalityParser: Send + Sync {
         true
     }
     /// Decodes an event payload.
-    fn parse(&self, payload: &Value, scene: &SceneIndex) -> Result<Perceived, String>;
+    fn parse(&self, payload: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent>;
 }
 
 fn single(modality: &str, token: Token) -> Perceived {
@@ -85,7 +109,7 @@ impl ModalityParser for Speech {
     fn fills(&self, _item: &str) -> bool {
         false
     }
-    fn parse(&self, v: &Value, _scene: &SceneIndex) -> Result<Perceived, String> {
+    fn parse(&self, v: &Value, _scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let mut readings = Vec::new();
         if let Some(list) = v.get("nbest").and_then(Value::as_array) {
             for r in list {
@@ -95,7 +119,7 @@ impl ModalityParser for Speech {
                     .ok_or("each N-best entry needs a \"text\"")?;
                 let c = r.get("confidence").and_then(Value::as_f64).unwrap_or(1.0);
                 if !(c > 0.0 && c <= 1.0) {
-                    return Err(format!("confidence {c} is not in (0, 1]"));
+                    return Err(format!("confidence {c} is not in (0, 1]").into());
                 }
                 readings.push(Reading {
                     tokens: words(text),
@@ -135,7 +159,7 @@ impl ModalityParser for Select {
     fn name(&self) -> &str {
         "select"
     }
-    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, String> {
+    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let target = v
             .get("target")
             .and_then(Value::as_str)
@@ -161,19 +185,19 @@ impl ModalityParser for Point {
     fn fills(&self, item: &str) -> bool {
         item == "point" || item == "select"
     }
-    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, String> {
-        let num = |p: &Value, k: &str| -> Result<f64, String> {
+    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
+        let num = |p: &Value, k: &str| -> Result<f64, InvalidEvent> {
             match p.get(k) {
-                Some(Value::Number(n)) => n.as_f64().ok_or_else(|| format!("bad `{k}`")),
-                Some(Value::String(s)) => s.trim().parse().map_err(|_| format!("bad `{k}`")),
-                _ => Err(format!("a point needs \"{k}\"")),
+                Some(Value::Number(n)) => n.as_f64().ok_or_else(|| format!("bad `{k}`").into()),
+                Some(Value::String(s)) => s.trim().parse().map_err(|_| format!("bad `{k}`").into()),
+                _ => Err(format!("a point needs \"{k}\"").into()),
             }
         };
         let pts: Vec<[f64; 3]> = match v.get("points").and_then(Value::as_array) {
             Some(list) => list
                 .iter()
                 .map(|p| Ok([num(p, "x")?, num(p, "y")?, num(p, "z")?]))
-                .collect::<Result<_, String>>()?,
+                .collect::<Result<_, InvalidEvent>>()?,
             None => vec![[num(v, "x")?, num(v, "y")?, num(v, "z")?]],
         };
         if pts.is_empty() {
@@ -192,7 +216,8 @@ impl ModalityParser for Point {
                 c[0] * 1000.0,
                 c[1] * 1000.0,
                 c[2] * 1000.0
-            )),
+            )
+            .into()),
         }
     }
 }
@@ -207,7 +232,7 @@ impl ModalityParser for Gesture {
     fn tied_words_are_spoken(&self) -> bool {
         false
     }
-    fn parse(&self, v: &Value, _scene: &SceneIndex) -> Result<Perceived, String> {
+    fn parse(&self, v: &Value, _scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let name = v
             .get("name")
             .or(v.get("gesture"))
@@ -222,7 +247,11 @@ impl ModalityParser for Gesture {
 pub struct Intent;
 
 /// Finds the entity an intent parameter names: by name, or by label (`"Object 4"`).
-fn intent_entity(scene: &SceneIndex, params: &Value, keys: &[&str]) -> Result<Entity, String> {
+fn intent_entity(
+    scene: &SceneIndex,
+    params: &Value,
+    keys: &[&str],
+) -> Result<Entity, InvalidEvent> {
     for k in keys {
         if let Some(s) = params.get(*k).and_then(Value::as_str) {
             if let Some(e) = scene.by_name(s) {
@@ -240,21 +269,19 @@ fn intent_entity(scene: &SceneIndex, params: &Value, keys: &[&str]) -> Result<En
                 .collect();
             return match hits.as_slice() {
                 [e] => Ok(*e),
-                [] => Err(format!("nothing in the scene is called \"{s}\"")),
+                [] => Err(format!("nothing in the scene is called \"{s}\"").into()),
                 _ => Err(format!(
                     "\"{s}\" could be {}",
                     hits.iter()
                         .map(|e| scene.name(*e))
                         .collect::<Vec<_>>()
                         .join(", ")
-                )),
+                )
+                .into()),
             };
         }
     }
-    Err(format!(
-        "the intent needs one of the parameters {}",
-        keys.join(", ")
-    ))
+    Err(format!("the intent needs one of the parameters {}", keys.join(", ")).into())
 }
 
 impl ModalityParser for Intent {
@@ -264,7 +291,7 @@ impl ModalityParser for Intent {
     fn fills(&self, _item: &str) -> bool {
         false
     }
-    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, String> {
+    fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let action = v
             .get("action")
             .and_then(Value::as_str)
@@ -289,7 +316,7 @@ impl ModalityParser for Intent {
                 let l = obj(&["location", "to", "destination"])?;
                 vec![call("move", vec![o, l])]
             }
-            other => return Err(format!("unknown intent action `{other}`")),
+            other => return Err(format!("unknown intent action `{other}`").into()),
         };
         Ok(single("intent", Token::Command(cmd)))
     }

@@ -13,8 +13,8 @@
 
 use robotc_cell::poses::{self as vscene, Scene};
 use robotc_diagnostics::{Diagnostic, SourceMap};
-use robotc_geometry::model::JointKind;
 use robotc_geometry::pose::{self, Pose};
+use robotc_geometry::robot_model::JointKind;
 use robotc_geometry::{LinearMoveOptions, Primitive, RobotModel, ToolModel};
 use robotc_runtime::timing;
 use robotc_sema::ir::{Motion, Step, Target, TaskIr, Value};

@@ -6,8 +6,8 @@
 
 use super::{wrap, IkOptions, IkOutcome, JointSolution, Unreachable};
 use crate::kinematics::{mul3, Frame};
-use crate::model::{RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::robot_model::{RobotModel, SolverSpec};
 use nalgebra::Matrix3;
 use smallvec::SmallVec;
 

@@ -2,8 +2,8 @@
 //! so a solution found numerically carries the same flags as the closed-form branch it
 //! equals, and a backend never has to guess them.
 
-use crate::model::{ConfigurationKind, RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::robot_model::{ConfigurationKind, RobotModel, SolverSpec};
 use std::f64::consts::FRAC_PI_2;
 
 // The flags' types are shared with the IR, which records them on every solution.

@@ -23,8 +23,8 @@ pub(crate) use closed::closed_form_fk;
 pub use config::{Configuration, UrElbow, UrShoulder, UrWrist, FLAG_SNAP};
 
 use crate::kinematics::Frame;
-use crate::model::{RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::robot_model::{RobotModel, SolverSpec};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::time::Duration;
@@ -342,7 +342,7 @@ pub fn turn_variants(model: &RobotModel, q: &[f64]) -> Vec<Vec<f64>> {
             v,
             j.limits.lower,
             j.limits.upper,
-            j.kind == crate::model::JointKind::Revolute,
+            j.kind == crate::robot_model::JointKind::Revolute,
         );
         let mut next = Vec::with_capacity(out.len() * reps.len());
         for prefix in &out {

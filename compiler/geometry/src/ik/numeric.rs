@@ -4,9 +4,9 @@
 
 use super::{IkOptions, IkOutcome, JointSolution};
 use crate::kinematics::Frame;
-use crate::model::RobotModel;
 use crate::pose::{orientation_error, Pose};
 use crate::rng::SplitMix64;
+use crate::robot_model::RobotModel;
 use nalgebra::{Cholesky, Matrix6, Rotation3, UnitQuaternion, Vector6, U6};
 use std::time::Instant;
 

@@ -13,8 +13,8 @@ use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_a
 use super::closed::{Branch, Branches};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
-use crate::model::{RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::robot_model::{RobotModel, SolverSpec};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

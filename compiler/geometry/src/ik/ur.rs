@@ -11,8 +11,8 @@
 use super::closed::{acos_clamped, atan2, finish, seed_array, Branch, Branches, WRIST_SINGULAR};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::Frame;
-use crate::model::{RobotModel, SolverSpec};
 use crate::pose::Pose;
+use crate::robot_model::{RobotModel, SolverSpec};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 

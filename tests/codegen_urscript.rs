@@ -304,11 +304,15 @@ fn screwing_drives_the_spindle_signals_and_polls_the_torque_input() {
     // Tightening waits for the torque input within the turn at 30 rpm plus 5 s.
     let tighten = s.split("def rc_tighten").nth(1).unwrap();
     assert!(tighten.starts_with(
-        "(timeout, message):\n    set_standard_digital_out(2, True)\n    rc_waited = 0.0\n    while not get_standard_digital_in(0):\n"
+        "(least, timeout, message, jammed):\n    set_standard_digital_out(2, True)\n    rc_waited = 0.0\n    while not get_standard_digital_in(0):\n"
+    ));
+    // The jam rule: the torque before the seating window (the last 90°) stops the program.
+    assert!(tighten.contains(
+        "    set_standard_digital_out(2, False)\n    if rc_waited < least:\n      popup(jammed, title=\"robotc\", error=True)\n      halt\n"
     ));
     assert!(
-        s.contains("rc_tighten(11.000000, "),
-        "screw 1080 deg runs forward for at most 6 s + 5 s"
+        s.contains("rc_tighten(5.500000, 11.000000, "),
+        "screw 1080 deg runs forward for at most 6 s + 5 s; the torque before (1080 - 90) deg at 180 deg/s is a jam"
     );
     // The one loosening rule: backwards for the turn at 30 rpm; the torque input meanwhile
     // is a stuck screw, which stops the program (the old rule waited for it as the end).

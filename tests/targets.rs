@@ -4,8 +4,8 @@
 //! run is compared with `robotc run` of the source — fault-free and with each fault kind
 //! the runtime knows: the same outcome, the same motion end poses (0.01 mm, 0.01°), the
 //! same gripper, contact and payload events in the same order, the same final world, and
-//! the cycle time within 5 %. Combinations that differ today are listed in
-//! [`KNOWN_DIVERGENT`] with what differs; the list is checked both ways.
+//! the cycle time within 5 %. Every combination must agree: a difference fails the test
+//! with what differs.
 //! docs/targets/interpreters.md describes the interpreters and the controller.
 
 #[path = "targets/interp.rs"]
@@ -24,21 +24,6 @@ use robotc_runtime::{Faults, Setup, SourceLoc};
 use robotc_sema::ir::{Step, TaskIr};
 use robotc_sema::model::Program;
 use std::path::PathBuf;
-
-/// (example, target, fault, what differs). `fault` is a kind of the runtime's faults file
-/// or `none`.
-const KNOWN_DIVERGENT: &[(&str, &str, &str, &str)] = &[
-    ("handover", "urscript", "operator_pulls_early", "outcome: robotc run ran to its end, the program stopped at step 2 (robotc: no pull above 5 N within 20 s at examples/handover/main.robo:37; the object was no); motion end poses: robotc run 13, the program 5 (the same first 5); events from #5: robotc run [\"gripper open\", \"box4 released onto operator\"], the program []; payloads (kg): robotc run [0.200, 0.000, 0.200, 0.000], the program [0.200]; final world: robotc run `box2: shelf.S1 at [-150.00, 420.00, 400.00]`, the program `box2: counter.P2 at [450.00, 60.00, 300.00]`; cycle time: robotc run 20.11 s, the program 31.43 s (+56 %)"),
-    ("palette", "sunrise", "grasp_slip", "payloads (kg): robotc run [0.060, 0.000, 0.060], the program []"),
-    ("palette", "sunrise", "missed_grasp", "payloads (kg): robotc run [0.060, 0.000, 0.060], the program []"),
-    ("palette", "sunrise", "none", "payloads (kg): robotc run [0.060, 0.000, 0.060, 0.000, …], the program []"),
-    ("palette", "sunrise", "object_removed", "payloads (kg): robotc run [0.060, 0.000, 0.060, 0.000, …], the program []"),
-    ("screw_nut", "sunrise", "grasp_slip", "events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015, 0.000], the program []; final world: robotc run `screw1: screw_tray at [400.00, 150.00, 210.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 17.97 s, the program 16.47 s (-8 %)"),
-    ("screw_nut", "sunrise", "none", "events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015, 0.000], the program []; final world: robotc run `screw1: nut1 at [450.00, -150.00, 226.00]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`; cycle time: robotc run 17.97 s, the program 16.47 s (-8 %)"),
-    ("screw_nut", "sunrise", "object_removed", "events from #1: robotc run [\"gripper open\", \"gripper closed\"], the program [\"contact\", \"spindle stopped\"]; payloads (kg): robotc run [0.015, 0.000], the program []; cycle time: robotc run 17.97 s, the program 16.47 s (-8 %)"),
-    ("screw_nut", "sunrise", "obstacle", "events from #1: robotc run [\"gripper open\"], the program []; cycle time: robotc run 0.50 s, the program 0.00 s (-100 %)"),
-    ("screw_nut", "sunrise", "screw_jam", "outcome: robotc run stopped at step 3 (step 3 screw(screw1, nut1) at examples/screw_nut/main.robo:50: screw jam: the torque reach), the program ran to its end; motion end poses: robotc run 8, the program 9 (the same first 8); events from #1: robotc run [\"gripper open\", \"gripper closed on screw1\"], the program [\"contact\", \"spindle stopped (jammed)\"]; payloads (kg): robotc run [0.015], the program []; final world: robotc run `screw1: gripper at [450.00, -150.00, 225.96]`, the program `screw1: screw_tray.hole at [400.00, 150.00, 210.00]`"),
-];
 
 /// Keeps the records that carry events (no samples inside motions).
 #[derive(Default)]
@@ -492,9 +477,15 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
             }
             let model = robot_for(target).to_string();
             let plan = robotc_codegen::plan(&c.program, &c.ir.tasks, &loaded.map, &model);
-            let Ok(files) = robotc_codegen::generate(target, &plan) else {
-                continue;
-            };
+            // `check` fails exactly when `build` would: a build that fails here is a bug,
+            // never a combination to skip.
+            let files = robotc_codegen::generate(target, &plan).unwrap_or_else(|e| {
+                panic!(
+                    "{ex} on {}: it checks but does not build: {:?}",
+                    target_name(target),
+                    e.iter().map(|d| &d.message).collect::<Vec<_>>()
+                )
+            });
             let Some(task) =
                 c.ir.tasks
                     .iter()
@@ -546,38 +537,20 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
         "target interpreters: {} files interpreted, {} statements executed, {} runs",
         stats.files, stats.statements, stats.runs
     );
-    let mut problems = Vec::new();
-    // `ROBOTC_TARGETS_LIST=1` prints every difference found, listed or not.
+    // `ROBOTC_TARGETS_LIST=1` prints every combination that agrees too.
     if std::env::var_os("ROBOTC_TARGETS_LIST").is_some() {
-        for (ex, t, f, why) in &found {
-            println!("    (\"{ex}\", \"{t}\", \"{f}\", {why:?}),");
+        for (ex, t, f) in &agreeing {
+            println!("    agrees: {ex} on {t} with {f}");
         }
     }
-    for (ex, t, f, why) in &found {
-        if !KNOWN_DIVERGENT
-            .iter()
-            .any(|k| k.0 == ex && k.1 == t && k.2 == f)
-        {
-            problems.push(format!("    (\"{ex}\", \"{t}\", \"{f}\", {why:?}),"));
-        }
-    }
-    for k in KNOWN_DIVERGENT {
-        if agreeing
-            .iter()
-            .any(|a| a.0 == k.0 && a.1 == k.1 && a.2 == k.2)
-        {
-            problems.push(format!("now agrees, remove it from KNOWN_DIVERGENT: {k:?}"));
-        } else if !found.iter().any(|a| a.0 == k.0 && a.1 == k.1 && a.2 == k.2) {
-            problems.push(format!(
-                "not a combination that runs, remove it from KNOWN_DIVERGENT: {k:?}"
-            ));
-        }
-    }
+    let problems: Vec<String> = found
+        .iter()
+        .map(|(ex, t, f, why)| format!("    ({ex:?}, {t:?}, {f:?}): {why}"))
+        .collect();
     println!(
-        "target interpreters: {} combinations agree, {} differ (KNOWN_DIVERGENT lists {})",
+        "target interpreters: {} combinations agree, {} differ",
         agreeing.len(),
-        found.len(),
-        KNOWN_DIVERGENT.len()
+        found.len()
     );
     assert!(
         problems.is_empty(),

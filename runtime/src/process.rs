@@ -18,11 +18,11 @@ pub const CONTACT_STIFFNESS: f64 = 2000.0;
 /// hand (the handover; the skill's threshold is 5 N).
 pub const OPERATOR_DELAY_S: f64 = 1.5;
 pub const OPERATOR_FORCE_N: f64 = 8.0;
+/// The last part of a screw's travel over which its head seats and the torque rises.
+pub use robotc_geometry::speeds::SEAT_ANGLE;
 /// Spindle speed of screwing (rad/s): half a turn per second, the screwing rule of every
 /// target (`robotc_geometry::speeds::SPINDLE_SPEED`).
 pub use robotc_geometry::speeds::SPINDLE_SPEED;
-/// The last part of a screw's travel over which its head seats and the torque rises.
-pub const SEAT_ANGLE: f64 = PI / 2.0;
 /// Run-down torque, as a fraction of the limit, before the head touches.
 pub const RUN_TORQUE: f64 = 0.1;
 /// Loosening: the breakaway torque (fraction of the limit) over the first 30°.

@@ -1701,9 +1701,20 @@ impl Machine<'_> {
                 angle.abs().to_degrees()
             );
             self.fault_seen(index, msg.clone());
-            return Err(Stop::new(format!(
-                "screw jam: {msg}; the part is not seated, so the robot stops where it is with the part in the gripper"
-            )));
+            // The jam rule every program follows (robotc_geometry::speeds::tighten_min_s):
+            // the torque signal before the seating window is a jam; within it, it is where
+            // a seated screw gives it, and no program can tell.
+            let seen = angle < 0.0 || r.turned_rad.abs() + 1e-9 < angle.abs() - process::SEAT_ANGLE;
+            if seen {
+                return Err(Stop::new(format!(
+                    "screw jam: {msg}; the part is not seated, so the robot stops where it is with the part in the gripper"
+                )));
+            }
+            if self.simulating {
+                self.unnoticed(format!(
+                    "screw jam within the seating window: {msg}, where a seated screw reaches it"
+                ));
+            }
         }
         self.torque_nm = 0.0;
         Ok(())

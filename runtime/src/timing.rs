@@ -132,6 +132,10 @@ pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64
     };
     let roles = tool_roles(t);
     let has = |r: &str| roles.iter().any(|x| x == r);
+    if !has_jaws(t) {
+        // Passive jaws (the screwdriver's spring nosepiece): nothing to switch or wait for.
+        return 0.0;
+    }
     let sensed = has("activate")
         || has(if close {
             "object_detected"
@@ -143,6 +147,15 @@ pub fn gripper_s(tool: Option<&robotc_sema::model::ToolDef>, close: bool) -> f64
     } else {
         speeds::GRIPPER_SETTLE_S
     }
+}
+
+/// Whether the tool's jaws are driven (a `grip`, `close`/`open` or `activate` role); a tool
+/// without is a passive holder (the screwdriver's spring nosepiece): what is pressed into it
+/// at its grasp is held, and a program has nothing to switch.
+pub fn has_jaws(t: &robotc_sema::model::ToolDef) -> bool {
+    tool_roles(t)
+        .iter()
+        .any(|r| matches!(r.as_str(), "grip" | "close" | "open" | "activate"))
 }
 
 /// Turning the spindle by `turned_rad` (s), at [`process::SPINDLE_SPEED`].

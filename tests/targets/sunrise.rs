@@ -47,6 +47,9 @@ pub const API: &[&str] = &[
     "IllegalStateException",
     "LBRE1Redundancy",
     "setRedundancyInformation",
+    "getLoadData",
+    "setMass",
+    "setCenterOfMass",
 ];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -540,6 +543,8 @@ enum Val {
     Void,
     Robot,
     Tool,
+    /// The tool's load data (`getLoadData()`).
+    LoadData,
     Io(String),
     Anchor,
     /// A frame and the redundancy set on it (E1, status, turn).
@@ -737,6 +742,16 @@ impl Run<'_, '_> {
             (Val::Robot, "getFlange" | "getRootFrame", []) => Val::Anchor,
             (Val::Tool, "attachTo", [Val::Anchor]) => Val::Void,
             (Val::Tool, "getDefaultMotionFrame", []) => Val::Anchor,
+            (Val::Tool, "getLoadData", []) => Val::LoadData,
+            // The load data's mass is the tool's and what it holds.
+            (Val::LoadData, "setMass", [Val::Num(kg)]) if *kg >= 0.0 => {
+                let beyond = kg - self.ctl.tool_mass_kg();
+                self.ctl.payload(beyond.max(0.0));
+                Val::Void
+            }
+            (Val::LoadData, "setCenterOfMass", [Val::Num(_), Val::Num(_), Val::Num(_)]) => {
+                Val::Void
+            }
             (Val::Service, "createSpatialForceCondition", [Val::Anchor, Val::Num(f)]) => {
                 Val::Cond(Cond::Force(*f))
             }

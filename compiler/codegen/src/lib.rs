@@ -199,6 +199,73 @@ pub struct Op {
     pub skill: String,
 }
 
+/// The payload the controller must know: the tool plus whatever it holds. Every printer
+/// sets it on each attach and detach from here.
+#[derive(Clone, Debug)]
+pub struct Payload {
+    tool_mass: f64,
+    tool_cog: [f64; 3],
+    /// Each held object: name, mass, and where its mass sits in the gripper.
+    pub attached: Vec<(String, f64, Option<HeldLoad>)>,
+}
+
+/// One body of the payload in the flange frame: mass, centre of gravity (m) and inertia
+/// tensor about that centre along the flange axes (kg·m²).
+type Body = (f64, [f64; 3], nalgebra::Matrix3<f64>);
+
+impl Payload {
+    pub fn new(tool: Option<&ToolData>) -> Payload {
+        Payload {
+            tool_mass: tool.map(|t| t.mass_kg).unwrap_or(0.0),
+            tool_cog: tool.map(|t| t.cog_m).unwrap_or([0.0; 3]),
+            attached: Vec::new(),
+        }
+    }
+
+    /// The combined mass (kg), centre of gravity (m, flange frame) and inertia about it
+    /// (kg·m², parallel axes, along the flange's axes) of the tool (a point mass: its model
+    /// gives no inertia) and the held objects, with `tcp` the TCP in the flange frame. An
+    /// object with a size is a uniform solid held as the plan grasped it; one without is a
+    /// point mass at the TCP.
+    pub fn combined(&self, tcp: &Pose) -> (f64, [f64; 3], nalgebra::Matrix3<f64>) {
+        let mut bodies: Vec<Body> =
+            vec![(self.tool_mass, self.tool_cog, nalgebra::Matrix3::zeros())];
+        bodies.extend(self.attached.iter().map(|(_, m, load)| match load {
+            Some(l) => {
+                // The object's centre and principal axes in the flange frame.
+                let c = tcp * l.centre_in_tcp;
+                let r = c.rotation.to_rotation_matrix().into_inner();
+                let inertia =
+                    r * nalgebra::Matrix3::from_diagonal(&l.moments_kgm2.into()) * r.transpose();
+                (*m, c.translation.vector.into(), inertia)
+            }
+            None => {
+                let t = tcp.translation.vector;
+                (*m, [t.x, t.y, t.z], nalgebra::Matrix3::zeros())
+            }
+        }));
+        let m: f64 = bodies.iter().map(|b| b.0).sum();
+        let cog = if m > 0.0 {
+            let mut c = [0.0; 3];
+            for (bm, at, _) in &bodies {
+                for k in 0..3 {
+                    c[k] += bm * at[k] / m;
+                }
+            }
+            c
+        } else {
+            self.tool_cog
+        };
+        let mut inertia = nalgebra::Matrix3::zeros();
+        for (bm, at, own) in &bodies {
+            let d = nalgebra::Vector3::new(at[0] - cog[0], at[1] - cog[1], at[2] - cog[2]);
+            inertia +=
+                own + (nalgebra::Matrix3::identity() * d.norm_squared() - d * d.transpose()) * *bm;
+        }
+        (m, cog, inertia)
+    }
+}
+
 /// The cell's tool as the backends need it.
 #[derive(Clone, Debug)]
 pub struct ToolData {

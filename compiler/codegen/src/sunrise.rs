@@ -180,12 +180,16 @@ enum Action<'p> {
     NoJaws {
         close: bool,
     },
+    /// `load`: the tool's and every held part's mass (kg) and centre of mass (mm, flange
+    /// frame) after the attach or the detach ([`crate::Payload`]).
     Attach {
         object: &'p str,
         mass_kg: f64,
+        load: (f64, [f64; 3]),
     },
     Detach {
         object: &'p str,
+        load: (f64, [f64; 3]),
     },
     Wait {
         duration_s: f64,
@@ -214,12 +218,41 @@ pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
     for (ti, task) in plan.tasks.iter().enumerate() {
         let mut actions = Vec::new();
         let mut held_kg = 0.0;
+        let mut payload = crate::Payload::new(plan.tool.as_ref());
+        let tcp = plan
+            .tool
+            .as_ref()
+            .map(|t| t.tcp)
+            .unwrap_or_else(Pose::identity);
         for (oi, op) in task.ops.iter().enumerate() {
             let next = task.ops.get(oi + 1).map(|o| &o.kind);
             match resolve(plan, tool_kind.as_deref(), op, next, held_kg) {
                 Ok(mut a) => {
                     if let Action::WaitForce { dir, .. } = &mut a {
                         *dir = crate::withdrawal_direction(&task.ops, oi);
+                    }
+                    match (&op.kind, &mut a) {
+                        (
+                            OpKind::Attach {
+                                object,
+                                mass_kg,
+                                load: held,
+                            },
+                            Action::Attach { load, .. },
+                        ) => {
+                            payload
+                                .attached
+                                .push((object.clone(), *mass_kg, held.clone()));
+                            *load = load_mm(&payload, &tcp);
+                        }
+                        (OpKind::Detach { object }, Action::Detach { load, .. }) => {
+                            if let Some(i) = payload.attached.iter().position(|(o, ..)| o == object)
+                            {
+                                payload.attached.remove(i);
+                            }
+                            *load = load_mm(&payload, &tcp);
+                        }
+                        _ => {}
                     }
                     match &a {
                         Action::Attach { mass_kg, .. } => held_kg += mass_kg,
@@ -319,6 +352,17 @@ pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
     out.push_str("\n    @Override\n    public void initialize() {\n");
     if let Some(f) = &tool_field {
         let _ = writeln!(out, "        {f}.attachTo(robot.getFlange());");
+        // The tool's own load, the one the simulator and every target use.
+        let tcp = plan
+            .tool
+            .as_ref()
+            .map(|t| t.tcp)
+            .unwrap_or_else(Pose::identity);
+        set_load(
+            &ctx,
+            load_mm(&crate::Payload::new(plan.tool.as_ref()), &tcp),
+            &mut out,
+        );
     }
     out.push_str("    }\n");
     let _ = writeln!(
@@ -548,8 +592,12 @@ fn resolve<'p>(
         } => Action::Attach {
             object,
             mass_kg: *mass_kg,
+            load: (0.0, [0.0; 3]),
         },
-        OpKind::Detach { object } => Action::Detach { object },
+        OpKind::Detach { object } => Action::Detach {
+            object,
+            load: (0.0, [0.0; 3]),
+        },
         OpKind::Wait { duration_s } => Action::Wait {
             duration_s: *duration_s,
         },
@@ -861,6 +909,26 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
                     ),
                 )
             };
+            let mut ms = ms;
+            if !backwards {
+                // The jam rule: the torque signal before the seating window is a jam.
+                let min = speeds::tighten_min_s(*angle_rad);
+                let _ = writeln!(
+                    out,
+                    "{I}if (waitForInput({}.getInput({}), {}L)) {{",
+                    ctx.io(done),
+                    java::string_literal(&done.name),
+                    (min * 1000.0).round() as u64
+                );
+                stop_spindle(out, &format!("{I}    "));
+                let jam = format!(
+                    "the screwdriver reported {}.{} before the screw seated: it jammed",
+                    done.group, done.name
+                );
+                let _ = writeln!(out, "{I}    abort({});", at(&jam));
+                let _ = writeln!(out, "{I}}}");
+                ms -= min;
+            }
             let _ = writeln!(
                 out,
                 "{I}if ({fail}waitForInput({}.getInput({}), {}L)) {{",
@@ -953,16 +1021,26 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
                 if *close { "close" } else { "open" }
             );
         }
-        Action::Attach { object, mass_kg } => {
+        Action::Attach {
+            object,
+            mass_kg,
+            load,
+        } => {
             let _ = writeln!(
                 out,
-                "{I}// Now holding {} ({} kg); the Sunrise load data stays the tool template's.",
+                "{I}// Now holding {} ({} kg): the load data is the tool's and the held parts'.",
                 java::comment_text(object),
                 java::double(*mass_kg, 4)
             );
+            set_load(ctx, *load, out);
         }
-        Action::Detach { object } => {
-            let _ = writeln!(out, "{I}// Released {}.", java::comment_text(object));
+        Action::Detach { object, load } => {
+            let _ = writeln!(
+                out,
+                "{I}// Released {}: the load data is the tool's and what it still holds.",
+                java::comment_text(object)
+            );
+            set_load(ctx, *load, out);
         }
         Action::Wait { duration_s } => {
             uses.sleep = true;
@@ -970,6 +1048,32 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
             let _ = writeln!(out, "{I}ThreadUtil.milliSleep({ms}L);");
         }
     }
+}
+
+/// The tool's load data: mass (kg) and centre of mass (mm, flange frame), as the
+/// controller's load model needs them (the held parts' inertia is not part of Sunrise's
+/// `LoadData` setters used here).
+fn set_load(ctx: &Ctx, (kg, cog_mm): (f64, [f64; 3]), out: &mut String) {
+    const I: &str = "        ";
+    let Some(t) = ctx.tool_field else { return };
+    let _ = writeln!(
+        out,
+        "{I}{t}.getLoadData().setMass({});",
+        java::double(kg, 4)
+    );
+    let _ = writeln!(
+        out,
+        "{I}{t}.getLoadData().setCenterOfMass({}, {}, {});",
+        java::double(cog_mm[0], 3),
+        java::double(cog_mm[1], 3),
+        java::double(cog_mm[2], 3)
+    );
+}
+
+/// The combined load of `payload` in Sunrise's units: kg and mm.
+fn load_mm(payload: &crate::Payload, tcp: &Pose) -> (f64, [f64; 3]) {
+    let (kg, cog, _) = payload.combined(tcp);
+    (kg, cog.map(|c| c * 1000.0))
 }
 
 fn header(

@@ -27,7 +27,7 @@
 
 mod builtins;
 
-use crate::{capability_error, HeldLoad, OpKind, OutputFile, Plan, Target, ToolData};
+use crate::{capability_error, OpKind, OutputFile, Payload, Plan, Target, ToolData};
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds;
@@ -264,7 +264,7 @@ fn program_body(
         "# The tool: TCP in the flange frame, and the payload of the tool alone.",
     );
     line(&mut out, 1, &format!("set_tcp({})", pose_literal(&tcp)));
-    line(&mut out, 1, &payload.call(&[]));
+    line(&mut out, 1, &payload_call(&payload, &tcp));
 
     if needs_safe_stop(uses, io) {
         safe_stop_helper(&mut out);
@@ -411,17 +411,21 @@ fn wait_force_helper(out: &mut String) {
   # vector in the base frame), measured against the force right after the contact stop:
   # a hand that only touches changes nothing, and a hand withdrawn only takes its press
   # away, which is not counted. The sensor is not zeroed, since the hand may still press.
+  # A pull along `dir` already at the stop (the sensor was zeroed before the descent, so
+  # that is the operator who grabbed early and stopped it) counts as it is.
   # After `timeout` (s) without a pull the program stops with `message`; the gripper stays
   # closed.
   def rc_wait_pull(dir, limit, timeout, message):
     rc_f = get_tcp_force()
     rc_base = rc_f[0] * dir[0] + rc_f[1] * dir[1] + rc_f[2] * dir[2]
     rc_press = 0.0
+    rc_pull = 0.0
     if rc_base < 0.0:
       rc_press = -rc_base
+    else:
+      rc_pull = rc_base
     end
     rc_waited = 0.0
-    rc_pull = 0.0
     while rc_pull < limit:
       if rc_waited >= timeout:
         rc_safe_stop(message)
@@ -467,9 +471,10 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
         out,
         "
   # Tightening: runs the tool's spindle forwards until the tool reports the set torque on
-  # its input, at most `timeout` (s); then the program stops with `message`. The
-  # tightening torque is set on the tool itself.
-  def rc_tighten(timeout, message):
+  # its input, at most `timeout` (s); then the program stops with `message`. The torque
+  # sooner than `least` (s), before the screw reached its seating, is a jam: the program
+  # stops with `jammed`. The tightening torque is set on the tool itself.
+  def rc_tighten(least, timeout, message, jammed):
     {set}({start}, True)
     rc_waited = 0.0
     while not {get}({done}):
@@ -482,6 +487,10 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
       rc_waited = rc_waited + get_steptime()
     end
     {set}({start}, False)
+    if rc_waited < least:
+      popup(jammed, title=\"robotc\", error=True)
+      halt
+    end
   end
 "
     );
@@ -635,10 +644,16 @@ impl TaskPrinter<'_> {
                         "robotc: the screwing at {} did not reach its torque in time",
                         op.source
                     );
+                    let jam = format!(
+                        "robotc: the screwing at {} reached its torque before the screw seated: it jammed",
+                        op.source
+                    );
                     self.emit(&format!(
-                        "rc_tighten({}, {})",
+                        "rc_tighten({}, {}, {}, {})",
+                        num(speeds::tighten_min_s(*angle_rad)),
                         num(speeds::tighten_timeout_s(*angle_rad)),
-                        string_literal(&msg)
+                        string_literal(&msg),
+                        string_literal(&jam)
                     ));
                 }
             }
@@ -655,7 +670,7 @@ impl TaskPrinter<'_> {
                 self.payload
                     .attached
                     .push((object.clone(), *mass_kg, load.clone()));
-                let call = self.payload.call_at(&self.tcp);
+                let call = payload_call(&self.payload, &self.tcp);
                 self.emit(&call);
             }
             OpKind::Detach { object } => {
@@ -667,7 +682,7 @@ impl TaskPrinter<'_> {
                 {
                     self.payload.attached.remove(i);
                 }
-                let call = self.payload.call_at(&self.tcp);
+                let call = payload_call(&self.payload, &self.tcp);
                 self.emit(&call);
             }
             OpKind::Wait { duration_s } => self.emit(&format!("sleep({})", num(*duration_s))),
@@ -761,93 +776,25 @@ impl TaskPrinter<'_> {
     }
 }
 
-/// The payload the controller must know: the tool plus whatever it holds.
-struct Payload {
-    tool_mass: f64,
-    tool_cog: [f64; 3],
-    /// Each held object: name, mass, and where its mass sits in the gripper.
-    attached: Vec<(String, f64, Option<HeldLoad>)>,
-}
-
-/// One body of the payload in the flange frame: mass, centre of gravity (m) and inertia
-/// tensor about that centre along the flange axes (kg·m²).
-type Body = (f64, [f64; 3], nalgebra::Matrix3<f64>);
-
-impl Payload {
-    fn new(tool: Option<&ToolData>) -> Payload {
-        Payload {
-            tool_mass: tool.map(|t| t.mass_kg).unwrap_or(0.0),
-            tool_cog: tool.map(|t| t.cog_m).unwrap_or([0.0; 3]),
-            attached: Vec::new(),
-        }
-    }
-
-    /// `set_target_payload` for the tool and the held objects, with `tcp` the TCP in the
-    /// flange frame. An object with a size is a uniform solid held as the plan grasped it;
-    /// one without is a point mass at the TCP.
-    fn call_at(&self, tcp: &Pose) -> String {
-        let held: Vec<Body> = self
-            .attached
-            .iter()
-            .map(|(_, m, load)| match load {
-                Some(l) => {
-                    // The object's centre and principal axes in the flange frame.
-                    let c = tcp * l.centre_in_tcp;
-                    let r = c.rotation.to_rotation_matrix().into_inner();
-                    let inertia = r
-                        * nalgebra::Matrix3::from_diagonal(&l.moments_kgm2.into())
-                        * r.transpose();
-                    (*m, c.translation.vector.into(), inertia)
-                }
-                None => {
-                    let t = tcp.translation.vector;
-                    (*m, [t.x, t.y, t.z], nalgebra::Matrix3::zeros())
-                }
-            })
-            .collect();
-        self.call(&held)
-    }
-
-    /// The combined mass, centre of gravity and inertia about it (parallel axes) of the
-    /// tool (a point mass: its model gives no inertia) and `held`. The inertia is given as
-    /// the tensor's elements `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, origin at the combined
-    /// centre of gravity, axes along the flange's.
-    fn call(&self, held: &[Body]) -> String {
-        let mut bodies: Vec<Body> =
-            vec![(self.tool_mass, self.tool_cog, nalgebra::Matrix3::zeros())];
-        bodies.extend_from_slice(held);
-        let m: f64 = bodies.iter().map(|b| b.0).sum();
-        let cog = if m > 0.0 {
-            let mut c = [0.0; 3];
-            for (bm, at, _) in &bodies {
-                for k in 0..3 {
-                    c[k] += bm * at[k] / m;
-                }
-            }
-            c
-        } else {
-            self.tool_cog
-        };
-        let mut inertia = nalgebra::Matrix3::zeros();
-        for (bm, at, own) in &bodies {
-            let d = nalgebra::Vector3::new(at[0] - cog[0], at[1] - cog[1], at[2] - cog[2]);
-            inertia +=
-                own + (nalgebra::Matrix3::identity() * d.norm_squared() - d * d.transpose()) * *bm;
-        }
-        format!(
-            "set_target_payload({}, [{}, {}, {}], [{}, {}, {}, {}, {}, {}])",
-            num(m),
-            num(cog[0]),
-            num(cog[1]),
-            num(cog[2]),
-            inertia_num(inertia[(0, 0)]),
-            inertia_num(inertia[(1, 1)]),
-            inertia_num(inertia[(2, 2)]),
-            inertia_num(inertia[(0, 1)]),
-            inertia_num(inertia[(0, 2)]),
-            inertia_num(inertia[(1, 2)])
-        )
-    }
+/// `set_target_payload` for the tool and the held objects, with `tcp` the TCP in the
+/// flange frame ([`Payload::combined`]). The inertia is given as the tensor's elements
+/// `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, origin at the combined centre of gravity, axes along
+/// the flange's.
+fn payload_call(payload: &Payload, tcp: &Pose) -> String {
+    let (m, cog, inertia) = payload.combined(tcp);
+    format!(
+        "set_target_payload({}, [{}, {}, {}], [{}, {}, {}, {}, {}, {}])",
+        num(m),
+        num(cog[0]),
+        num(cog[1]),
+        num(cog[2]),
+        inertia_num(inertia[(0, 0)]),
+        inertia_num(inertia[(1, 1)]),
+        inertia_num(inertia[(2, 2)]),
+        inertia_num(inertia[(0, 1)]),
+        inertia_num(inertia[(0, 2)]),
+        inertia_num(inertia[(1, 2)])
+    )
 }
 
 #[derive(Copy, Clone, Debug, PartialEq)]

@@ -38,6 +38,17 @@ pub fn tighten_timeout_s(angle_rad: f64) -> f64 {
     angle_rad.abs() / SPINDLE_SPEED + SCREW_MARGIN_S
 }
 
+/// The last part of a screw's travel over which its head seats and the torque rises to
+/// the setting (rad): the simulator's screw model, and the jam rule below.
+pub const SEAT_ANGLE: f64 = PI / 2.0;
+
+/// The jam rule of tightening: a torque signal sooner than this after the start (s), before
+/// the screw turned `angle_rad` less the seating window at [`SPINDLE_SPEED`], is a jam (the
+/// screw is not seated), and the program stops.
+pub fn tighten_min_s(angle_rad: f64) -> f64 {
+    (angle_rad.abs() - SEAT_ANGLE).max(0.0) / SPINDLE_SPEED
+}
+
 /// The one loosening rule: the spindle runs backwards for the turn at [`SPINDLE_SPEED`]
 /// (s); the screwdriver reporting its torque meanwhile means the screw is stuck (its
 /// breakaway torque is above the setting), and the program stops.

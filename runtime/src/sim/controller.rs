@@ -239,6 +239,23 @@ impl<'a> Controller<'a> {
             self.begin(n)?;
         }
         self.at = Some((s, k));
+        // Passive jaws (the screwdriver's spring nosepiece) hold what is pressed into them
+        // and let go where the part stays: the program has nothing to switch, so the
+        // close or open happens where the program reaches it.
+        let passive = self
+            .m
+            .p
+            .robots
+            .first()
+            .and_then(|r| r.tool.as_ref())
+            .is_some_and(|t| !crate::timing::has_jaws(t));
+        if passive {
+            match task.steps[s].motions[k].motion {
+                Motion::Close => self.jaws(true),
+                Motion::Open => self.jaws(false),
+                _ => {}
+            }
+        }
         Ok(())
     }
 

@@ -8,6 +8,11 @@ public class Tool {
     public void attachTo(AbstractFrame parent) {
     }
 
+    /** The tool's load data (mass, centre of mass) in the controller's load model. */
+    public LoadData getLoadData() {
+        return null;
+    }
+
     public ObjectFrame getDefaultMotionFrame() {
         return null;
     }

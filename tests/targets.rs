@@ -253,16 +253,19 @@ fn interpret(
 
 /// The controller's I/O configured as the build's PROGRAM.io.json tells the integrator:
 /// each signal the program names, connected to the cell's signal the manifest says it is
-/// (`declared: "cell: signal ROLE: do N"`). Signals of the tool model (no cell line) keep
-/// their own names.
+/// (`declared: "cell: signal ROLE: do N"`), or to the tool model's signal it names
+/// (`declared: "tool model: ROLE = NAME"`) when it is not that name itself.
 fn connect_as_the_manifest_says(ctl: &mut Controller, manifest: &str) -> Result<(), String> {
     let m: serde_json::Value =
         serde_json::from_str(manifest).map_err(|e| format!("PROGRAM.io.json: {e}"))?;
     for s in m["signals"].as_array().into_iter().flatten() {
-        let Some(cell) = s["declared"]
-            .as_str()
-            .and_then(|d| d.strip_prefix("cell: signal "))
+        // `cell: signal ROLE: do N` wires the cell's signal ROLE; `tool model: ROLE = NAME`
+        // the tool model's signal NAME.
+        let declared = s["declared"].as_str().unwrap_or_default();
+        let Some(cell) = declared
+            .strip_prefix("cell: signal ")
             .and_then(|d| d.split(':').next())
+            .or_else(|| declared.strip_prefix("tool model: ")?.split(" = ").nth(1))
         else {
             continue;
         };
@@ -277,7 +280,9 @@ fn connect_as_the_manifest_says(ctl: &mut Controller, manifest: &str) -> Result<
                 None => continue,
             },
         };
-        ctl.connect(&name, cell.trim()).map_err(|e| e.to_string())?;
+        if name != cell.trim() {
+            ctl.connect(&name, cell.trim()).map_err(|e| e.to_string())?;
+        }
     }
     Ok(())
 }
@@ -404,6 +409,7 @@ fn robot_for(target: Target) -> &'static str {
 
 /// The examples that are also built for another vendor's robot (as the codegen tests do).
 const RETARGETS: &[(&str, &str)] = &[
+    ("palette_small", "sunrise"),
     ("palette", "urscript"),
     ("palette", "sunrise"),
     ("handover", "sunrise"),
@@ -461,9 +467,23 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     examples.sort();
-    for ex in &examples {
-        let path = PathBuf::from("examples").join(ex).join("main.robo");
-        let loaded = robotc::driver::load(std::slice::from_ref(&path)).expect("example loads");
+    let mut programs: Vec<(String, PathBuf)> = examples
+        .iter()
+        .map(|ex| {
+            (
+                ex.clone(),
+                PathBuf::from("examples").join(ex).join("main.robo"),
+            )
+        })
+        .collect();
+    // The fault tests' small palette: its gripper has the tool model's sensors, so the
+    // programs' grasp checks (a missed grasp, a part lost while held) run here too.
+    programs.push((
+        "palette_small".into(),
+        PathBuf::from("tests/faults/palette_small.robo"),
+    ));
+    for (ex, path) in &programs {
+        let loaded = robotc::driver::load(std::slice::from_ref(path)).expect("example loads");
         for target in [Target::Rapid, Target::UrScript, Target::Sunrise] {
             let own = own_model(&loaded);
             let retarget = robot_for(target) != own;

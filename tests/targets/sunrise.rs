@@ -492,7 +492,8 @@ fn check(c: &Class) -> Result<(), String> {
         match e {
             Expr::Call(r, n, a) => {
                 let own = r.is_none() && c.methods.contains_key(n);
-                if !(API.contains(&n.as_str()) || n.starts_with("set") || own) {
+                let io_access = r.is_some() && (n.starts_with("set") || n.starts_with("get"));
+                if !(API.contains(&n.as_str()) || io_access || own) {
                     return Err(format!("the call `{n}` is outside the subset"));
                 }
                 if let Some(r) = r {
@@ -779,6 +780,15 @@ impl Run<'_, '_> {
                 Val::Void
             }
             (Val::Io(g), "getInput", [Val::Str(n)]) => Val::Input(format!("{g}.{n}")),
+            // An IO group's typed getter reads the input now.
+            (Val::Io(g), get, []) if get.starts_with("get") && get.len() > 3 => {
+                let sig = format!("{g}.{}", &get[3..]);
+                Val::Bool(
+                    self.ctl
+                        .input(&sig)
+                        .map_err(|e| Fail::Stop(format!("{sig}: {e}")))?,
+                )
+            }
             (Val::Io(g), set, [Val::Bool(b)]) if set.starts_with("set") && set.len() > 3 => {
                 let sig = format!("{g}.{}", &set[3..]);
                 self.ctl

@@ -355,6 +355,8 @@ struct Printer<'a> {
     timed_out: Option<String>,
     /// Set when a loosening ran its time without the torque signal (a stuck screw).
     loosen_ran: Option<String>,
+    /// Set when a tightening's torque signal did not come before the seating window.
+    seating: Option<String>,
 }
 
 /// The longest user-derived stem inside a composed name (`p_<stem>_12`, `task_<stem>`).
@@ -422,6 +424,12 @@ impl<'a> Printer<'a> {
                 .any(|o| matches!(o.kind, OpKind::Rotate { angle_rad, .. } if angle_rad < 0.0))
         });
         let loosen_ran = loosens.then(|| names.fresh("loosen_ran"));
+        let tightens = plan.tasks.iter().any(|t| {
+            t.ops
+                .iter()
+                .any(|o| matches!(o.kind, OpKind::Rotate { angle_rad, .. } if angle_rad >= 0.0))
+        });
+        let seating = tightens.then(|| names.fresh("not_jammed"));
         Printer {
             plan,
             io,
@@ -433,6 +441,7 @@ impl<'a> Printer<'a> {
             speeds,
             timed_out,
             loosen_ran,
+            seating,
         }
     }
 
@@ -665,6 +674,15 @@ impl<'a> Printer<'a> {
             );
             line(w, 1, &format!("VAR bool {flag} := FALSE;"));
         }
+        if let Some(flag) = &self.seating {
+            blank(w);
+            comment(
+                w,
+                1,
+                "Set when a tightening's torque signal did not come before the screw could seat.",
+            );
+            line(w, 1, &format!("VAR bool {flag} := FALSE;"));
+        }
         if let Some(flag) = &self.loosen_ran {
             blank(w);
             comment(
@@ -892,13 +910,42 @@ impl<'a> Printer<'a> {
                                 ),
                             );
                             comment(b, 2, "a timeout stops the program (ERR_WAIT_MAXTIME).");
+                            let mut limit = speeds::tighten_timeout_s(*angle_rad);
+                            if let (true, Some(flag)) = (*angle_rad >= 0.0, &self.seating) {
+                                // The jam rule: the torque before the seating window.
+                                let least = speeds::tighten_min_s(*angle_rad);
+                                comment(b, 2, "The torque before the screw could seat is a jam.");
+                                line(
+                                    b,
+                                    2,
+                                    &format!(
+                                        "WaitDI {torque}, 1\\MaxTime:={}\\TimeFlag:={flag};",
+                                        num(least, SECONDS)
+                                    ),
+                                );
+                                line(b, 2, &format!("IF NOT {flag} THEN"));
+                                line(b, 3, &format!("SetDO {start}, 0;"));
+                                let line_no: String = op
+                                    .source
+                                    .rsplit(':')
+                                    .next()
+                                    .unwrap_or_default()
+                                    .chars()
+                                    .filter(char::is_ascii_digit)
+                                    .collect();
+                                line(
+                                    b,
+                                    3,
+                                    &format!("ErrWrite \"robotc: screw jam\", \"the tightening at source line {line_no} reached the torque before the screw seated\";"),
+                                );
+                                line(b, 3, "EXIT;");
+                                line(b, 2, "ENDIF");
+                                limit -= least;
+                            }
                             line(
                                 b,
                                 2,
-                                &format!(
-                                    "WaitDI {torque}, 1\\MaxTime:={};",
-                                    num(speeds::tighten_timeout_s(*angle_rad), SECONDS)
-                                ),
+                                &format!("WaitDI {torque}, 1\\MaxTime:={};", num(limit, SECONDS)),
                             );
                             line(b, 2, &format!("SetDO {start}, 0;"));
                             if let Some(r) = reverse {

@@ -318,8 +318,12 @@ pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
         bodies.push('\n');
         let _ = writeln!(bodies, "    // Task {}.", java::comment_text(&task.name));
         let _ = writeln!(bodies, "    private void {method}() {{");
-        for (op, a) in task.ops.iter().zip(actions) {
+        let holds = crate::io::checks_hold(&task.ops);
+        for ((op, a), held) in task.ops.iter().zip(actions).zip(holds) {
             print_action(&ctx, op, a, &mut uses, &mut bodies);
+            if held {
+                held_check(&ctx, plan, op, &mut uses, &mut bodies);
+            }
         }
         bodies.push_str("    }\n");
     }
@@ -1048,6 +1052,33 @@ fn print_action(ctx: &Ctx, op: &Op, a: &Action, uses: &mut Uses, out: &mut Strin
             let _ = writeln!(out, "{I}ThreadUtil.milliSleep({ms}L);");
         }
     }
+}
+
+/// After a move while a part is held (docs/targets/io.md): the grasp sensor must still see
+/// it (`object_detected` on, `closed_sensor` off), else the application aborts as a lost
+/// grasp with the step's source line. Without a grasp sensor nothing can be checked.
+fn held_check(ctx: &Ctx, plan: &Plan, op: &Op, uses: &mut Uses, out: &mut String) {
+    const I: &str = "        ";
+    let Some(tool) = plan.tool.as_ref() else {
+        return;
+    };
+    let input = |r: &str| io::signal(tool, r, Direction::Input);
+    let (s, lost_when) = match (input("object_detected"), input("closed_sensor")) {
+        (Some(s), _) => (s, "!"),
+        (None, Some(s)) => (s, ""),
+        (None, None) => return,
+    };
+    if !ctx.io_fields.contains_key(&s.group) {
+        return;
+    }
+    uses.abort = true;
+    let _ = writeln!(out, "{I}if ({lost_when}{}.get{}()) {{", ctx.io(&s), s.name);
+    let why = format!(
+        "{}: lost grasp: the part is no longer in the jaws after the move",
+        op.source
+    );
+    let _ = writeln!(out, "{I}    abort({});", java::string_literal(&why));
+    let _ = writeln!(out, "{I}}}");
 }
 
 /// The tool's load data: mass (kg) and centre of mass (mm, flange frame), as the

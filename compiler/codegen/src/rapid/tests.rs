@@ -242,13 +242,20 @@ fn tightening_waits_for_the_torque_signal_with_a_time_limit() {
     let s = statements(&print(&p));
     let i = s.iter().position(|l| l == "PROC task_main()").unwrap();
     assert_eq!(
-        s[i + 1..i + 6],
+        s[i + 1..i + 12],
         [
             "SetDO doReverse, 0;",
             "SetDO doStart, 1;",
+            // The jam rule: the torque before (1080 - 90)° at 30 rpm, 5.5 s, is a jam.
+            "WaitDI diTorqueOk, 1\\MaxTime:=5.5\\TimeFlag:=not_jammed;",
+            "IF NOT not_jammed THEN",
+            "SetDO doStart, 0;",
+            "ErrWrite \"robotc: screw jam\", \"the tightening at source line 7 reached the torque before the screw seated\";",
+            "EXIT;",
+            "ENDIF",
             // The one tightening rule (robotc_geometry::speeds): 1080° at 30 rpm is 6 s,
-            // plus 5 s for the run-up and the seating.
-            "WaitDI diTorqueOk, 1\\MaxTime:=11;",
+            // plus 5 s for the run-up and the seating, 11 s in all.
+            "WaitDI diTorqueOk, 1\\MaxTime:=5.5;",
             "SetDO doStart, 0;",
             "SetDO doReverse, 0;",
         ]

@@ -343,7 +343,9 @@ pub fn check_for_robot(l: &Loaded, task: Option<&str>, robot: Option<&str>) -> C
     let model = robot
         .map(str::to_string)
         .or_else(|| c.program.robots.first().map(|r| r.model.clone()));
-    if let Some(target) = model.and_then(|m| robotc_codegen::Target::native_for(&m)) {
+    if let Some(target) =
+        model.and_then(|m| robotc_codegen::Target::native_for_robot(&c.program, &m))
+    {
         if !c.diagnostics.iter().any(|d| d.is_error()) {
             let wiring = robotc_codegen::io::check_program(&c.program, target);
             c.diagnostics.extend(wiring);
@@ -388,7 +390,7 @@ pub fn build_target(
         return Err(BuildError::Usage("the cell has no robot".into(), 1));
     };
     let model = robot_override.unwrap_or(&robot.model);
-    let native = Target::native_for(model);
+    let native = Target::native_for_robot(&c.program, model);
     let target = match target {
         None => native.ok_or_else(|| {
             BuildError::Usage(

@@ -32,11 +32,50 @@ pub fn robot_models(
     robot_override: Option<&str>,
 ) -> Result<(RobotModel, Option<ToolModel>), RobotError> {
     let name = robot_override.unwrap_or(&robot.model);
-    let model = RobotModel::shipped(name).map_err(|e| RobotError::Model {
+    let fail = |reason: String| RobotError::Model {
         name: name.to_string(),
-        reason: e.to_string(),
+        reason,
         span: robot.model_span,
-    })?;
+    };
+    // A path (`--robot cells/arm.urdf`) or the cell's own URDF robot is loaded from its
+    // file with the declaration's settings; a name is a shipped model.
+    let file = match (robot_override, &robot.urdf) {
+        (Some(o), _) if o.ends_with(".urdf") => Some(std::path::PathBuf::from(o)),
+        (Some(_), _) => None,
+        (None, Some(u)) => Some(u.path.clone()),
+        (None, None) => None,
+    };
+    let model = match file {
+        Some(path) => {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
+            let u = robot.urdf.as_ref();
+            let user = robotc_geometry::UserRobot {
+                name,
+                vendor: u.map_or("user", |u| u.vendor.display_name()),
+                flange: u.and_then(|u| u.flange.as_deref()),
+                payload_kg: u.and_then(|u| u.payload_kg),
+                home_rad: u.and_then(|u| u.home_rad.as_deref()),
+            };
+            let model = RobotModel::from_user_urdf(&text, &path.display().to_string(), &user)
+                .map_err(|e| fail(e.message))?;
+            if let Some(u) = u {
+                let dof = model.dof();
+                for (what, n) in [
+                    ("joint_offsets", u.joint_offsets_rad.as_ref().map(Vec::len)),
+                    ("joint_signs", u.joint_signs.as_ref().map(Vec::len)),
+                ] {
+                    if let Some(n) = n.filter(|n| *n != dof) {
+                        return Err(fail(format!(
+                            "`{what}` gives {n} values; the robot has {dof} joints"
+                        )));
+                    }
+                }
+            }
+            model
+        }
+        None => RobotModel::shipped(name).map_err(|e| fail(e.to_string()))?,
+    };
     let tool = robot
         .tool
         .as_ref()

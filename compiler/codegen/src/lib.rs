@@ -55,7 +55,26 @@ impl Target {
             .find(|t| t.name() == s)
     }
 
-    /// The language a robot model's controller runs.
+    /// The language the controller of the robot `robot_model` of program `p` runs: a
+    /// user's URDF robot (the cell's own, or a `--robot` path for it) by its declared
+    /// vendor, a shipped model by its metadata.
+    pub fn native_for_robot(p: &Program, robot_model: &str) -> Option<Target> {
+        let urdf = p
+            .robots
+            .first()
+            .filter(|r| r.model == robot_model || robot_model.ends_with(".urdf"))
+            .and_then(|r| r.urdf.as_ref());
+        match urdf {
+            Some(u) => Some(match u.vendor {
+                robotc_sema::model::Vendor::Abb => Target::Rapid,
+                robotc_sema::model::Vendor::Ur => Target::UrScript,
+                robotc_sema::model::Vendor::KukaLbr => Target::Sunrise,
+            }),
+            None => Target::native_for(robot_model),
+        }
+    }
+
+    /// The language a shipped robot model's controller runs.
     pub fn native_for(robot_model: &str) -> Option<Target> {
         let vendor = robotc_geometry::RobotModel::shipped(robot_model)
             .ok()?
@@ -70,7 +89,8 @@ impl Target {
     }
 }
 
-/// One operation of a flattened task.
+/// One operation of a flattened task. Joint values (`joints_rad`) are the controller's: a
+/// user's URDF robot's declared `joint_offsets` and `joint_signs` are applied.
 #[derive(Clone, Debug)]
 pub enum OpKind {
     /// A joint move to the verified joint solution (TCP pose given for targets that want
@@ -273,7 +293,10 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         }
     });
     let base_inv = base_in_cell.inverse();
-    let model = robotc_geometry::RobotModel::shipped(robot_model).ok();
+    let model = robot.and_then(|r| {
+        let o = (robot_model != r.model).then_some(robot_model);
+        robotc_cell::robot_models(r, o).ok().map(|(m, _)| m)
+    });
     let cartesian = |speed: Option<f64>, accel: Option<f64>| {
         CartesianSettings::resolve(
             speed,
@@ -281,6 +304,35 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
             robot.and_then(|r| r.speed),
             robot.and_then(|r| r.accel),
         )
+    };
+    // The controller's joint values: a user's URDF robot maps each URDF joint by its
+    // declaration (controller = sign · URDF + offset); the shipped models' URDF zeros and
+    // directions are their controllers'.
+    let mapping = robot
+        .filter(|r| r.model == robot_model || robot_model.ends_with(".urdf"))
+        .and_then(|r| r.urdf.as_ref())
+        .map(|u| (u.joint_offsets_rad.clone(), u.joint_signs.clone()));
+    let to_controller = |q: &[f64]| -> Vec<f64> {
+        match &mapping {
+            None => q.to_vec(),
+            Some((offsets, signs)) => q
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    let sign = signs
+                        .as_ref()
+                        .and_then(|s| s.get(i))
+                        .copied()
+                        .unwrap_or(1.0);
+                    let offset = offsets
+                        .as_ref()
+                        .and_then(|o| o.get(i))
+                        .copied()
+                        .unwrap_or(0.0);
+                    sign * v + offset
+                })
+                .collect(),
+        }
     };
     let mut out = Vec::new();
     let mut op_spans = Vec::new();
@@ -326,7 +378,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                         let flange = model.fk(via).unwrap_or_else(|_| Pose::identity());
                         ops.push(Op {
                             kind: OpKind::MoveJoint {
-                                joints_rad: via.clone(),
+                                joints_rad: to_controller(via),
                                 tcp_in_base: flange * tcp_in_flange,
                                 config: model.configuration(via),
                                 speed: JointSpeed {
@@ -494,6 +546,13 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                     at_joints.clone_from(joints_rad);
                     at_tcp = Some(*tcp_in_base);
                 }
+                let mut kind = kind;
+                if let OpKind::MoveJoint { joints_rad, .. }
+                | OpKind::MoveLinear { joints_rad, .. }
+                | OpKind::GuardedMove { joints_rad, .. } = &mut kind
+                {
+                    *joints_rad = to_controller(joints_rad);
+                }
                 ops.push(Op {
                     kind,
                     source: source.clone(),
@@ -611,7 +670,7 @@ pub fn build(
     robot_model: &str,
     target: Option<Target>,
 ) -> Result<Build, BuildError> {
-    let native = Target::native_for(robot_model);
+    let native = Target::native_for_robot(p, robot_model);
     let target = match target.or(native) {
         Some(t) => t,
         None => {

@@ -61,5 +61,5 @@ pub use path::{
     LinearMoveOptions,
 };
 pub use pose::Pose;
-pub use robot_model::{shipped_robot_names, ModelError, RobotModel};
+pub use robot_model::{shipped_robot_names, ModelError, RobotModel, UserRobot};
 pub use tool::{shipped_tool_names, ToolModel};

@@ -268,6 +268,20 @@ impl RobotInfo {
     }
 }
 
+/// What a program's declaration says about a user's URDF robot (see
+/// [`RobotModel::from_user_urdf`]).
+#[derive(Debug, Clone, Copy)]
+pub struct UserRobot<'a> {
+    /// The model's name in messages (the file as written).
+    pub name: &'a str,
+    /// The vendor as the shipped models spell it ("Universal Robots", "ABB", "KUKA").
+    pub vendor: &'a str,
+    pub flange: Option<&'a str>,
+    pub payload_kg: Option<f64>,
+    /// URDF joint values (rad).
+    pub home_rad: Option<&'a [f64]>,
+}
+
 /// A validated serial robot.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
@@ -319,6 +333,25 @@ const SHIPPED: &[(&str, &str, &str)] = shipped!(
     "ur3e",
     "ur5e",
 );
+
+/// The lowest joint acceleration limit (rad/s²) of the shipped models of `vendor` (as
+/// their metadata spells it), or of all of them when it has none.
+fn vendor_acceleration_floor(vendor: &str) -> f64 {
+    let lowest = |of_vendor: bool| {
+        SHIPPED
+            .iter()
+            .filter_map(|(_, _, meta)| serde_json::from_str::<RobotInfo>(meta).ok())
+            .filter(|i| !of_vendor || i.vendor == vendor)
+            .flat_map(|i| i.acceleration_limits_rad_s2)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let v = lowest(true);
+    if v.is_finite() {
+        v
+    } else {
+        lowest(false)
+    }
+}
 
 /// Names of the shipped robot models, sorted.
 pub fn shipped_robot_names() -> Vec<&'static str> {
@@ -376,6 +409,81 @@ impl RobotModel {
             e.source = path.display().to_string();
             e
         })
+    }
+
+    /// Loads the URDF of a robot a program declares (`robot arm: urdf "…" { vendor …; … }`):
+    /// the declaration's flange link (else the chain's only tip), payload and home. A robot
+    /// in a program is held to more than one for `robotc kin`: what the loader would
+    /// simplify is refused — a moving joint off the chain to the flange (the chain
+    /// branches) and a mesh collision shape (meshes are not loaded yet) — because the
+    /// verifier would otherwise accept motions the real robot's body contradicts.
+    pub fn from_user_urdf(
+        text: &str,
+        source: &str,
+        user: &UserRobot,
+    ) -> Result<RobotModel, ModelError> {
+        let robot = parse_urdf(text, source)?;
+        let tip = match user.flange {
+            Some(f) => {
+                if !robot.links.iter().any(|l| l.name == f) {
+                    let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+                    return Err(ModelError::new(
+                        source,
+                        format!(
+                            "it has no link `{f}` for the flange (its links: {})",
+                            links.join(", ")
+                        ),
+                    ));
+                }
+                f.to_string()
+            }
+            None => find_tip(&robot)?,
+        };
+        let tree = Tree::new(&robot)?;
+        let dof = tree.moving_joints_to(&robot, &tip)?;
+        let mut info = RobotInfo::for_user_urdf(user.name, &tip, dof);
+        info.vendor = user.vendor.to_string();
+        // A URDF has no acceleration limits: the lowest of the vendor's shipped arms, a
+        // figure its controllers take on every joint (of every arm, for an unknown vendor).
+        info.acceleration_limits_rad_s2 = vec![vendor_acceleration_floor(user.vendor); dof];
+        if let Some(kg) = user.payload_kg {
+            info.rated_payload_kg = kg;
+        }
+        if let Some(home) = user.home_rad {
+            if home.len() != dof {
+                return Err(ModelError::new(
+                    source,
+                    format!(
+                        "`home` gives {} joint values; the chain to `{tip}` has {dof} joints",
+                        home.len()
+                    ),
+                ));
+            }
+            info.home_deg = home.iter().map(|q| q.to_degrees()).collect();
+        }
+        let model = RobotModel::build(&robot, info).map_err(|mut e| {
+            e.source = source.to_string();
+            e
+        })?;
+        if let Some(note) = model.notes.first() {
+            return Err(ModelError::new(source, note.clone()));
+        }
+        if let Some(j) = model.joints.iter().find(|j| !j.limits.velocity.is_finite()) {
+            return Err(ModelError::new(
+                source,
+                format!(
+                    "joint `{}` has no velocity limit (`<limit velocity=\"…\"/>`): the controller's speeds and the cycle time need one",
+                    j.name
+                ),
+            ));
+        }
+        model.check_joints(&model.home()).map_err(|e| {
+            ModelError::new(
+                source,
+                format!("its home configuration is not allowed: {e}"),
+            )
+        })?;
+        Ok(model)
     }
 
     /// Loads a URDF with its metadata; checks that the metadata fits the chain (joint count,

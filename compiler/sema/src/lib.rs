@@ -82,7 +82,17 @@ pub fn check(
             from_stdlib: *std,
         })
         .collect();
-    let (program, mut diagnostics) = resolve::Resolver::new(catalog).run(&units);
+    let (mut program, mut diagnostics) = resolve::Resolver::new(catalog).run(&units);
+    // A URDF robot's file is relative to the file that declares it.
+    for r in &mut program.robots {
+        if let (Some(u), Some(f)) = (r.urdf.as_mut(), map.try_get(r.span.file)) {
+            if u.path.is_relative() {
+                if let Some(dir) = std::path::Path::new(&f.name).parent() {
+                    u.path = dir.join(&u.path);
+                }
+            }
+        }
+    }
     diagnostics.extend(grammar_blocks::check(&program));
     let mut ir = ir::Ir::default();
     let mut lw = lower::Lowerer::new(&program, map);

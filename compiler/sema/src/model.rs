@@ -242,6 +242,53 @@ pub struct Robot {
     pub span: Span,
     #[serde(skip)]
     pub model_span: Span,
+    /// The user's own robot (`robot arm: urdf "cells/arm.urdf" { vendor ur; … }`); `model`
+    /// then holds the file as written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<UrdfRobot>,
+}
+
+/// Whose controller a user's URDF robot has: it picks the target language and the joint
+/// and configuration conventions.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Vendor {
+    Ur,
+    Abb,
+    KukaLbr,
+}
+
+impl Vendor {
+    pub const ALL: [(&'static str, Vendor); 3] = [
+        ("ur", Vendor::Ur),
+        ("abb", Vendor::Abb),
+        ("kuka_lbr", Vendor::KukaLbr),
+    ];
+    /// The vendor's name as the shipped models' metadata spells it.
+    pub fn display_name(self) -> &'static str {
+        match self {
+            Vendor::Ur => "Universal Robots",
+            Vendor::Abb => "ABB",
+            Vendor::KukaLbr => "KUKA",
+        }
+    }
+}
+
+/// A robot described by the user's URDF file and the settings of its declaration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UrdfRobot {
+    /// The file, resolved against the directory of the file that declares the robot.
+    pub path: std::path::PathBuf,
+    pub vendor: Vendor,
+    /// The flange link (`flange tool0`); else the chain's only tip.
+    pub flange: Option<String>,
+    /// Rated payload at the flange, kg.
+    pub payload_kg: Option<f64>,
+    /// The home configuration in URDF joint values (rad).
+    pub home_rad: Option<Vec<f64>>,
+    /// Controller joint = sign · URDF joint + offset (rad), per joint.
+    pub joint_offsets_rad: Option<Vec<f64>>,
+    pub joint_signs: Option<Vec<f64>>,
 }
 
 /// What a skill parameter accepts.

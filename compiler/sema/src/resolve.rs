@@ -1207,8 +1207,32 @@ impl<'a> Resolver<'a> {
         if !self.declare_cell_name(name, "robot") {
             return;
         }
+        let user = model.name == "urdf";
+        let written = match (user, cl.args.first().and_then(expr)) {
+            (
+                true,
+                Some(ast::Expr {
+                    kind: ExprKind::Str(s),
+                    ..
+                }),
+            ) => Some(s.clone()),
+            (true, _) => {
+                self.err(
+                    Diagnostic::error(
+                        codes::WRONG_SHAPE,
+                        "a URDF robot names its file: `robot NAME: urdf \"FILE.urdf\"`",
+                        model.span,
+                    )
+                    .with_help(
+                        "e.g. `robot arm: urdf \"cells/my_arm.urdf\" at [0, 0, 0] mm { vendor ur }`",
+                    ),
+                );
+                return;
+            }
+            (false, _) => None,
+        };
         let models = self.catalog.robot_models();
-        if !models.iter().any(|m| m == &model.name) {
+        if !user && !models.iter().any(|m| m == &model.name) {
             let hint = did_you_mean(&model.name, models.iter().map(String::as_str));
             self.err(
                 Diagnostic::error(
@@ -1223,23 +1247,129 @@ impl<'a> Resolver<'a> {
                 }),
             );
         }
-        let base = self.pose_args(&cl.args, cl.span);
+        let pose_args = if user { &cl.args[1..] } else { &cl.args[..] };
+        let base = self.pose_args(pose_args, cl.span);
         let mut robot = Robot {
             name: name.name.to_string(),
-            model: model.name.to_string(),
+            model: written.clone().unwrap_or_else(|| model.name.to_string()),
             base,
             tool: None,
             speed: None,
             accel: None,
             span: name.span,
             model_span: model.span,
+            urdf: None,
         };
+        let mut urdf = written.map(|w| UrdfRobot {
+            path: std::path::PathBuf::from(w),
+            vendor: Vendor::Ur,
+            flange: None,
+            payload_kg: None,
+            home_rad: None,
+            joint_offsets_rad: None,
+            joint_signs: None,
+        });
+        let mut vendor_given = false;
+        const PROPERTIES: [&str; 3] = ["tool", "speed", "accel"];
+        const URDF_PROPERTIES: [&str; 9] = [
+            "tool",
+            "speed",
+            "accel",
+            "vendor",
+            "flange",
+            "payload",
+            "home",
+            "joint_offsets",
+            "joint_signs",
+        ];
+        let known: &[&str] = if user { &URDF_PROPERTIES } else { &PROPERTIES };
         let mut seen = Vec::new();
         let whose = format!("robot `{}`", robot.name);
         for b in cl.body.iter().flatten() {
-            if ["tool", "speed", "accel"].contains(&b.head.name.as_str())
-                && self.given_twice(&mut seen, b, &whose)
-            {
+            if known.contains(&b.head.name.as_str()) && self.given_twice(&mut seen, b, &whose) {
+                continue;
+            }
+            if let Some(u) = urdf.as_mut().filter(|_| b.head.name != "tool") {
+                match b.head.name.as_str() {
+                    "vendor" => match b.args.first().and_then(word) {
+                        Some(w) if b.args.len() == 1 => {
+                            match Vendor::ALL.iter().find(|(n, _)| *n == w.name.as_str()) {
+                                Some((_, v)) => {
+                                    u.vendor = *v;
+                                    vendor_given = true;
+                                }
+                                None => self.err(
+                                    Diagnostic::error(
+                                        codes::UNKNOWN_ROBOT,
+                                        format!("unknown robot vendor `{}`", w.name),
+                                        w.span,
+                                    )
+                                    .with_help("the vendors are `ur`, `abb` and `kuka_lbr`"),
+                                ),
+                            }
+                        }
+                        _ => self.err(
+                            Diagnostic::error(
+                                codes::WRONG_SHAPE,
+                                "`vendor` takes one of `ur`, `abb`, `kuka_lbr`",
+                                b.span,
+                            )
+                            .with_help("e.g. `vendor ur`"),
+                        ),
+                    },
+                    "flange" => match b.args.first().and_then(word) {
+                        Some(w) if b.args.len() == 1 => u.flange = Some(w.name.to_string()),
+                        _ => self.err(
+                            Diagnostic::error(
+                                codes::WRONG_SHAPE,
+                                "`flange` names the URDF link that is the flange",
+                                b.span,
+                            )
+                            .with_help("e.g. `flange tool0`"),
+                        ),
+                    },
+                    "payload" => {
+                        if let Some(e) = self.single_arg(b) {
+                            let kg = self.values().quantity(e, Dimension::Mass, "a payload");
+                            u.payload_kg = self.positive(kg, e.span, "a payload");
+                        }
+                    }
+                    "home" | "joint_offsets" => {
+                        if let Some(e) = self.single_arg(b) {
+                            let what = if b.head.name == "home" {
+                                "a home configuration"
+                            } else {
+                                "joint offsets"
+                            };
+                            let v = self.values().list(e, Dimension::Angle, what);
+                            if b.head.name == "home" {
+                                u.home_rad = v;
+                            } else {
+                                u.joint_offsets_rad = v;
+                            }
+                        }
+                    }
+                    "joint_signs" => {
+                        if let Some(e) = self.single_arg(b) {
+                            let v = self.values().list(e, Dimension::Scalar, "joint signs");
+                            match v {
+                                Some(v) if v.iter().all(|s| *s == 1.0 || *s == -1.0) => {
+                                    u.joint_signs = Some(v)
+                                }
+                                Some(_) => self.err(
+                                    Diagnostic::error(
+                                        codes::WRONG_SHAPE,
+                                        "each joint sign is 1 or -1",
+                                        e.span,
+                                    )
+                                    .with_help("e.g. `joint_signs [1, -1, 1, 1, 1, 1]`"),
+                                ),
+                                None => {}
+                            }
+                        }
+                    }
+                    _ => self.unknown_property(&b.head, "robot", &URDF_PROPERTIES),
+                }
                 continue;
             }
             match b.head.name.as_str() {
@@ -1260,8 +1390,24 @@ impl<'a> Resolver<'a> {
                         robot.accel = self.positive(robot.accel, e.span, "an acceleration");
                     }
                 }
-                _ => self.unknown_property(&b.head, "robot", &["tool", "speed", "accel"]),
+                _ => self.unknown_property(&b.head, "robot", &PROPERTIES),
             }
+        }
+        if let Some(u) = urdf {
+            if !vendor_given {
+                self.err(
+                    Diagnostic::error(
+                        codes::WRONG_SHAPE,
+                        format!(
+                            "robot `{}` needs its vendor: it picks the controller's language and conventions",
+                            robot.name
+                        ),
+                        cl.span,
+                    )
+                    .with_help("add `vendor ur`, `vendor abb` or `vendor kuka_lbr` to its block"),
+                );
+            }
+            robot.urdf = Some(u);
         }
         self.p.robots.push(robot);
     }

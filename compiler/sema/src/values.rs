@@ -135,6 +135,24 @@ impl Values<'_> {
         what: &str,
         shape: &str,
     ) -> Option<[f64; N]> {
+        let v = self.components(e, dim, what, shape, Some(N))?;
+        v.try_into().ok()
+    }
+
+    /// `[a, b, …] unit` of any length (joint values), in SI.
+    pub fn list(&mut self, e: &Expr, dim: Dimension, what: &str) -> Option<Vec<f64>> {
+        self.components(e, dim, what, "[a, b, …]", None)
+    }
+
+    /// The components of a vector written `shape`, `n` of them when given, in SI.
+    fn components(
+        &mut self,
+        e: &Expr,
+        dim: Dimension,
+        what: &str,
+        shape: &str,
+        n: Option<usize>,
+    ) -> Option<Vec<f64>> {
         let ExprKind::List { items, unit: outer } = &e.kind else {
             self.diags.push(
                 Diagnostic::error(
@@ -146,11 +164,11 @@ impl Values<'_> {
             );
             return None;
         };
-        if items.len() != N {
+        if let Some(n) = n.filter(|n| *n != items.len()) {
             self.diags.push(
                 Diagnostic::error(
                     codes::WRONG_SHAPE,
-                    format!("{what} needs {N} components, found {}", items.len()),
+                    format!("{what} needs {n} components, found {}", items.len()),
                     e.span,
                 )
                 .with_primary_message(format!("expected `{shape}`")),
@@ -163,10 +181,10 @@ impl Values<'_> {
             if unit.dimension != dim {
                 return self
                     .scale(0.0, Some(u), None, e.span, dim, what)
-                    .map(|_| [0.0; N]);
+                    .map(|_| vec![0.0; items.len()]);
             }
         }
-        let mut out = [0.0; N];
+        let mut out = vec![0.0; items.len()];
         let mut ok = true;
         for (i, item) in items.iter().enumerate() {
             match &item.kind {

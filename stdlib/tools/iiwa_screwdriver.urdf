@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  Electric screwdriver for the KUKA LBR iiwa (seed 004's screw-into-nut cell).
+  Electric screwdriver for the KUKA LBR iiwa (the screw-into-nut cell).
   This is the project's generic model, not a vendor's product: a 30 mm adapter plate on the
   LBR's flange, a 50 mm diameter, 160 mm long driver body along the flange z axis, a 40 mm
   bit; TCP at the bit tip, 230 mm from the flange; mass 1.5 kg with its centre of gravity

@@ -59,7 +59,7 @@ impl Lowering<'_> {
     }
 }
 
-/// Seed 001's prioritisation, for `any` choices: what worked and what failed so far.
+/// The goal regions' prioritisation, for `any` choices: what worked and what failed so far.
 /// A candidate's priority rises with each success of an object of its kind from the
 /// place it stands on (the object itself, or a neighbour on the same shelf or tray) and
 /// falls with each failure of the object itself; outcomes at the same `any` argument (a

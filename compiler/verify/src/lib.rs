@@ -819,7 +819,7 @@ impl<'a> TaskVerifier<'a> {
         }
     }
 
-    /// Seed 001: samples the region's positions and free rotations in the order of their
+    /// For the goal regions: samples the region's positions and free rotations in the order of their
     /// priority (raised by each success, lowered by each failure), and verifies the step's motions from `first` on (the ones that depend
     /// on the placement) for each until one works. A sample whose footprint is taken, or
     /// whose place or approach pose has no joint solution, is passed over without moving;

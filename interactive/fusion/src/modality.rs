@@ -302,7 +302,7 @@ impl ModalityParser for Intent {
         let call = |n: &str, args: Vec<SemTerm>| SemTerm::App(n.to_string(), args);
         let cmd = match action {
             "stop" | "execute" | "undo" => vec![call(action, vec![])],
-            // Seed 003: hand the object to the operator.
+            // The handover: hand the object to the operator.
             "place_operator" | "give" | "handover" => {
                 let o = obj(&["label", "object", "target"])?;
                 vec![

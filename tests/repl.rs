@@ -548,3 +548,104 @@ fn json_replies_follow_the_documented_contract() {
     assert!(replies[2]["at"].is_null(), "in the command's own text");
     assert_eq!(replies[4]["text"], "  1. pick block3");
 }
+
+// The operator's own phrases: deictic words ("this", "that", "here", "there") bound to the
+// clicks that come with them, before or after the words.
+#[test]
+fn deictic_phrases_queue_the_same_command_whatever_the_order_of_the_clicks() {
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            "move this here",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move this there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move that to there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move this to that",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "put this there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move block three here",
+            &["palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        ("pick up this", &["block3"], "pick block3"),
+        ("pick up that one", &["block3"], "pick block3"),
+        ("grab that", &["block3"], "pick block3"),
+    ];
+    for (k, (words, clicks, queued)) in cases.iter().enumerate() {
+        let clicks: Vec<String> = clicks.iter().map(|c| format!("click {c}\n")).collect();
+        let say = format!("say \"{words}\"\n");
+        // The speech first, between the clicks, and last.
+        let orders = [
+            format!("{say}{}", clicks.concat()),
+            format!("{}{say}{}", clicks[0], clicks[1..].concat()),
+            format!("{}{say}", clicks.concat()),
+        ];
+        for (i, order) in orders.iter().enumerate() {
+            let s = run(
+                PALETTE,
+                &format!("{order}quit\n"),
+                &format!("deictic-{k}-{i}"),
+            );
+            assert_eq!(
+                queue(&s),
+                vec![queued.to_string()],
+                "{order}\n{}\n--- stderr:\n{}",
+                s.out,
+                s.err
+            );
+        }
+    }
+}
+
+#[test]
+fn put_it_there_and_stack_on_that_use_the_held_object_or_the_clicks() {
+    let s = run(
+        PALETTE,
+        "say \"pick up block three\"\nclick palette.L10\nsay \"put it in there\"\nquit\n",
+        "deictic-put-it-in-there",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3", "putin block3 in palette.L10"],
+        "{}",
+        s.out
+    );
+    let s = run(
+        PALETTE,
+        "click block3\nclick block5\nsay \"stack this on that\"\nquit\n",
+        "deictic-stack",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3; stack block3 on block5"],
+        "{}",
+        s.out
+    );
+}
+
+#[test]
+fn remove_that_with_a_click_unscrews_the_bolt() {
+    let s = run(
+        DIE,
+        "say \"remove that\"\nclick bolt_b\nquit\n",
+        "deictic-remove",
+    );
+    assert_eq!(queue(&s), ["unscrew bolt_b"], "{}", s.out);
+}

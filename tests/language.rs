@@ -263,3 +263,35 @@ skill careful_pick(o: part, at s: speed) {
     assert_eq!(errors("0 mm/s"), ["E0307"]);
     assert!(errors("20 mm/s").is_empty(), "{:?}", errors("20 mm/s"));
 }
+
+/// The stdlib's own files parse without a diagnostic: an error there would drop a rule or a
+/// skill silently (the user never sees the stdlib's diagnostics). A `[ "in" | "to" ]`
+/// in std.english once did exactly that.
+#[test]
+fn every_stdlib_file_parses_without_a_diagnostic() {
+    let files = robotc_sema::STDLIB
+        .iter()
+        .copied()
+        .chain(robotc_sema::STD_MODULES.iter().map(|(_, n, t)| (*n, *t)));
+    for (name, text) in files {
+        let mut map = robotc_diagnostics::SourceMap::new();
+        let id = map.add(name, text);
+        let (_, diags) = robotc_syntax::parse(text, id);
+        assert!(
+            diags.is_empty(),
+            "{name}:\n{}",
+            robotc_diagnostics::render_human(&diags, &map, false)
+        );
+    }
+    // And a program using std.english checks without a diagnostic from it.
+    let loaded = robotc::driver::load_str(
+        "std_english.robo",
+        "use std.english\ncell c { robot arm: ur5e at [0, 0, 0] mm }\n",
+    );
+    let c = robotc::driver::check_symbolic(&loaded, None);
+    assert!(
+        c.diagnostics.is_empty(),
+        "{}",
+        robotc_diagnostics::render_human(&c.diagnostics, &loaded.map, false)
+    );
+}

@@ -649,3 +649,34 @@ fn remove_that_with_a_click_unscrews_the_bolt() {
     );
     assert_eq!(queue(&s), ["unscrew bolt_b"], "{}", s.out);
 }
+
+/// Alternatives inside an optional part: `[ "in" | "to" ]`, as in JSGF.
+#[test]
+fn a_user_grammar_may_give_alternatives_inside_brackets() {
+    let dir = std::env::temp_dir().join(format!("robotc-repl-alt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("shift.robo");
+    let cell = std::fs::read_to_string(PALETTE).unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "{cell}\ngrammar shift {{\n    rule command = <shift>\n    rule shift = \"shift\" o:select [ \"in\" | \"to\" ] l:select => move(o, l)\n}}\n"
+        ),
+    )
+    .unwrap();
+    let file = file.to_string_lossy().into_owned();
+    for said in [
+        "shift block three to palette L10",
+        "shift block three in palette L10",
+        "shift block three palette L10",
+    ] {
+        let s = run(&file, &format!("say \"{said}\"\nquit\n"), "alt-in-brackets");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{said}\n{}\n{}",
+            s.out,
+            s.err
+        );
+    }
+}

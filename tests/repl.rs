@@ -375,16 +375,16 @@ fn execute_by_voice() {
     assert_eq!(parent(&s, "block3"), "gripper");
 }
 
-// The published sample grammar (fig4.3mg), as printed.
+// The published sample grammar (published_sample.3mg), as printed.
 
 #[test]
-fn the_fig4_grammar_loads_with_warnings_and_drives_a_session() {
+fn the_published_sample_grammar_loads_with_warnings_and_drives_a_session() {
     let s = run(
         PALETTE,
-        "grammar tests/repl/fig4.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
+        "grammar tests/repl/published_sample.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
         "f1",
     );
-    has(&s, "grammar tests/repl/fig4.3mg loaded");
+    has(&s, "grammar tests/repl/published_sample.3mg loaded");
     assert!(s.err.contains("W0601"), "{}", s.err);
     has(&s, "queued 1: pick block3");
     has(&s, "queued 2: putin block3 in palette.L10");

@@ -121,10 +121,10 @@ fn grammar_graph_checks_of_3mg_files() {
 }
 
 #[test]
-fn the_fig4_sample_compiles_to_a_graph_like_the_native_grammar() {
+fn the_published_sample_compiles_to_a_graph_like_the_native_grammar() {
     let mut s = session();
-    let text = std::fs::read_to_string("stdlib/grammars/fig4.3mg").unwrap();
-    let d = s.load_3mg("fig4.3mg", &text);
+    let text = std::fs::read_to_string("stdlib/grammars/published_sample.3mg").unwrap();
+    let d = s.load_3mg("published_sample.3mg", &text);
     assert!(d.iter().all(|d| !d.is_error()), "{d:?}");
     assert_eq!(d.len(), 4, "the four singleton warnings: {d:?}");
     let names: Vec<&str> = s

@@ -70,7 +70,7 @@ fn programs() -> Vec<(PathBuf, Option<PathBuf>)> {
     v.push(("tests/repl/palette.robo".into(), None));
     v.push((
         "tests/repl/palette.robo".into(),
-        Some("stdlib/grammars/fig4.3mg".into()),
+        Some("stdlib/grammars/published_sample.3mg".into()),
     ));
     v.push((
         "tests/repl/palette.robo".into(),

@@ -2,7 +2,7 @@
 //!
 //! - [`graph`]: grammars (native `grammar` blocks and `.3mg` files) compiled to a graph,
 //!   with whole-grammar checks.
-//! - [`threemg`]: the `.3mg` notation (stdlib/grammars/fig4.3mg is its sample).
+//! - [`threemg`]: the `.3mg` notation (stdlib/grammars/published_sample.3mg is its sample).
 //! - [`parser`]: the central parser with its hypothesis pool.
 //! - [`modality`]: the modality-specific parsers (speech, select, point, gesture, intent)
 //!   behind one trait.

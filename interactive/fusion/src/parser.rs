@@ -835,7 +835,7 @@ impl Parser {
     }
 
     /// Joins spoken words the grammar knows only as one (`pick up` → `pickup` for
-    /// fig4.3mg).
+    /// published_sample.3mg).
     fn join_compounds(&self, toks: &[Token]) -> Vec<Token> {
         let v = &self.graph.vocabulary;
         let mut out: Vec<Token> = Vec::with_capacity(toks.len());
@@ -1286,7 +1286,7 @@ fn evaluate(g: &GrammarGraph, h: &Hyp, cx: &Context) -> Eval {
 }
 
 /// Arguments in the skill's parameter order: as given when their kinds fit, else the one
-/// permutation of them that fits (fig4.3mg's `putin(TargLoc, CurObj)` gives the place
+/// permutation of them that fits (published_sample.3mg's `putin(TargLoc, CurObj)` gives the place
 /// first).
 fn order_args(p: &Program, skill: &str, args: Vec<Arg>) -> Vec<Arg> {
     let Some(sid) = p.skill_named(skill) else {

@@ -23,7 +23,7 @@ pub enum SemTerm {
     /// A gesture or other symbol an input carried.
     Symbol(String),
     App(String, Vec<SemTerm>),
-    /// `(a, b)`: a conjunction, as in fig4.3mg's `Retval = (Props, pickup(TargObj))`.
+    /// `(a, b)`: a conjunction, as in published_sample.3mg's `Retval = (Props, pickup(TargObj))`.
     Conj(Vec<SemTerm>),
 }
 

@@ -1,4 +1,4 @@
-//! The published 3MG notation (its sample grammar is stdlib/grammars/fig4.3mg), read from standalone `.3mg` files:
+//! The published 3MG notation (its sample grammar is stdlib/grammars/published_sample.3mg), read from standalone `.3mg` files:
 //!
 //! ```text
 //! pickup(TragObj, Retval) --> pickup:singleObjectSelect

@@ -375,16 +375,16 @@ fn execute_by_voice() {
     assert_eq!(parent(&s, "block3"), "gripper");
 }
 
-// The published sample grammar (fig4.3mg), as printed.
+// The published sample grammar (published_sample.3mg), as printed.
 
 #[test]
-fn the_fig4_grammar_loads_with_warnings_and_drives_a_session() {
+fn the_published_sample_grammar_loads_with_warnings_and_drives_a_session() {
     let s = run(
         PALETTE,
-        "grammar tests/repl/fig4.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
+        "grammar tests/repl/published_sample.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
         "f1",
     );
-    has(&s, "grammar tests/repl/fig4.3mg loaded");
+    has(&s, "grammar tests/repl/published_sample.3mg loaded");
     assert!(s.err.contains("W0601"), "{}", s.err);
     has(&s, "queued 1: pick block3");
     has(&s, "queued 2: putin block3 in palette.L10");
@@ -648,4 +648,35 @@ fn remove_that_with_a_click_unscrews_the_bolt() {
         "deictic-remove",
     );
     assert_eq!(queue(&s), ["unscrew bolt_b"], "{}", s.out);
+}
+
+/// Alternatives inside an optional part: `[ "in" | "to" ]`, as in JSGF.
+#[test]
+fn a_user_grammar_may_give_alternatives_inside_brackets() {
+    let dir = std::env::temp_dir().join(format!("robotc-repl-alt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("shift.robo");
+    let cell = std::fs::read_to_string(PALETTE).unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "{cell}\ngrammar shift {{\n    rule command = <shift>\n    rule shift = \"shift\" o:select [ \"in\" | \"to\" ] l:select => move(o, l)\n}}\n"
+        ),
+    )
+    .unwrap();
+    let file = file.to_string_lossy().into_owned();
+    for said in [
+        "shift block three to palette L10",
+        "shift block three in palette L10",
+        "shift block three palette L10",
+    ] {
+        let s = run(&file, &format!("say \"{said}\"\nquit\n"), "alt-in-brackets");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{said}\n{}\n{}",
+            s.out,
+            s.err
+        );
+    }
 }

@@ -15,7 +15,7 @@
 //!   attach and detach; every motion is preceded by a comment with its source `file:line`.
 //!
 //! Architecture invariant: nothing from the user reaches the module except through
-//! [`names::Names`] (identifiers) or [`text::comment_text`] (comments); no user text is ever
+//! [`identifiers::Names`] (identifiers) or [`text::comment_text`] (comments); no user text is ever
 //! printed as a string literal.
 //!
 //! What RAPID without options cannot do is a capability error (E0901), reported for every
@@ -23,13 +23,13 @@
 //! Force Control option, and a screwing turn needs the tool's `start` output and
 //! `torque_reached` input (and `reverse` to loosen).
 
-mod names;
+mod identifiers;
 mod text;
 
 use crate::{
     capability_error, HeldLoad, JointSpeed, OpKind, OutputFile, Plan, Target, TaskPlan, ToolData,
 };
-use names::Names;
+use identifiers::Names;
 use robotc_diagnostics::Diagnostic;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds;
@@ -63,7 +63,7 @@ pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
 
 /// Whether `s` can name a signal in the controller's I/O configuration (a RAPID identifier).
 pub(crate) fn is_signal_name(s: &str) -> bool {
-    names::is_identifier(s)
+    identifiers::is_identifier(s)
 }
 
 /// One of the tool's signals, by role.
@@ -366,7 +366,7 @@ impl<'a> Printer<'a> {
     fn new(plan: &'a Plan, io: ToolIo) -> Printer<'a> {
         let mut names = Names::new();
         let tool = match &plan.tool {
-            Some(t) => names.fresh(&format!("tool_{}", names::stem(&t.name, 27))),
+            Some(t) => names.fresh(&format!("tool_{}", identifiers::stem(&t.name, 27))),
             None => "tool0".to_string(),
         };
         let wobj = names.fresh("wobj_base");
@@ -376,7 +376,7 @@ impl<'a> Printer<'a> {
             .tasks
             .iter()
             .map(|t| {
-                let stem = stems.fresh(&names::stem(&t.name, STEM_LEN));
+                let stem = stems.fresh(&identifiers::stem(&t.name, STEM_LEN));
                 TaskNames {
                     proc_name: names.fresh(&format!("task_{stem}")),
                     stem,
@@ -396,7 +396,7 @@ impl<'a> Printer<'a> {
                 } if *mass_kg > 0.0
                     && !loads.iter().any(|(o, _, _, l)| o == object && l == load) =>
                 {
-                    let id = names.fresh(&format!("load_{}", names::stem(object, 27)));
+                    let id = names.fresh(&format!("load_{}", identifiers::stem(object, 27)));
                     loads.push((object.clone(), id, *mass_kg, load.clone()));
                 }
                 OpKind::MoveLinear { speed, .. } | OpKind::GuardedMove { speed, .. } => {

@@ -1,8 +1,8 @@
 //! docs/diagnostics.md, generated: the introduction (`docs_head.md`), then every code of
 //! the registry in code order with its title, its explanation and its example
-//! (`examples.rs`). A test compares the page with [`markdown`].
+//! (`fix_examples.rs`). A test compares the page with [`markdown`].
 
-use crate::examples::EXAMPLES;
+use crate::fix_examples::EXAMPLES;
 use crate::registry::{CodeInfo, CODES};
 
 const HEAD: &str = include_str!("docs_head.md");

@@ -5,7 +5,7 @@
 //! separate. Every diagnostic carries a stable code from [`registry`].
 
 pub mod docs;
-mod examples;
+mod fix_examples;
 pub mod registry;
 mod render;
 mod source;

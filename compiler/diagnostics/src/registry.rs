@@ -1,6 +1,6 @@
 //! The registry of diagnostic codes: one place that lists every code, its title and its
 //! explanation. `robotc explain CODE` prints an entry; docs/diagnostics.md is generated
-//! from this table and `examples.rs` (`docs::markdown`, compared with the page by a test),
+//! from this table and `fix_examples.rs` (`docs::markdown`, compared with the page by a test),
 //! and another test checks every code is produced somewhere.
 
 use serde::Serialize;

@@ -34,7 +34,7 @@ pub mod trace;
 pub mod world_out;
 
 pub use faults::{Fault, FaultKind, Faults, FaultsError};
-pub use sim::{simulate, Outcome, RunReport, Setup};
+pub use sim::{simulate, simulate_from, Outcome, Resume, RunReport, Setup};
 pub use trace::{Collect, Event, Observer, Quiet, SourceLoc, TraceRecord};
 pub use world_out::world_json;
 
@@ -66,6 +66,38 @@ pub fn run(
                 ..RunReport::default()
             },
             (*task.initial).clone(),
+        ),
+    }
+}
+
+/// Runs a task's steps from where an earlier run left the machine (`from`; the cell's
+/// initial state when `None`), as [`run`] does, and says where this run leaves it: the
+/// REPL's `execute` continues instead of replaying everything that ran before. A run that
+/// cannot start is reported as stopped and leaves the machine where it was.
+pub fn run_from(
+    p: &Program,
+    task: &TaskIr,
+    from: Option<&Resume>,
+    source_location: &dyn Fn(&Step) -> String,
+) -> (RunReport, World, Option<Resume>) {
+    let faults = Faults::default();
+    let locate = |s: &Step| SourceLoc::from_text(&source_location(s));
+    let setup = Setup {
+        program: p,
+        task,
+        robot: None,
+        faults: &faults,
+        locate: &locate,
+    };
+    match simulate_from(&setup, from, &mut Quiet) {
+        Ok((o, r)) => (o.report, o.world, Some(r)),
+        Err(e) => (
+            RunReport {
+                stopped: Some(e),
+                ..RunReport::default()
+            },
+            (*task.initial).clone(),
+            from.cloned(),
         ),
     }
 }

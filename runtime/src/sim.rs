@@ -213,16 +213,97 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
 }
 
 pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String> {
+    simulate_from(setup, None, obs).map(|(o, _)| o)
+}
+
+/// Where a run left the machine — joints, clock, scene graph (world, held object),
+/// gripper, process facts, force, the counters and the step numbering — so that a later
+/// run continues from it instead of replaying what ran before (the REPL's `execute`).
+/// Continuing a run that ended normally with more steps gives the state, the report's
+/// totals and the lines that running all the steps as one task gives.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    q: Vec<f64>,
+    t: f64,
+    scene: SceneGraph,
+    gripper_closed: bool,
+    attached: Option<usize>,
+    facts: Vec<FactEntry>,
+    force_n: f64,
+    torque_nm: f64,
+    path_length_m: f64,
+    gripper_cycles: usize,
+    pressed: Option<nalgebra::Vector3<f64>>,
+    physics_before: Vec<(robotc_diagnostics::Code, Vec<usize>)>,
+    fault_used: Vec<bool>,
+    /// Steps begun so far (the next step's number is one more).
+    step_no: usize,
+    /// Steps completed so far.
+    steps: usize,
+}
+
+impl Resume {
+    /// The joint values the robot is at (rad).
+    pub fn joints(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// The simulated time so far (s).
+    pub fn time_s(&self) -> f64 {
+        self.t
+    }
+
+    /// The scene graph as the run left it.
+    pub fn scene(&self) -> &SceneGraph {
+        &self.scene
+    }
+
+    /// The process facts established so far.
+    pub fn facts(&self) -> &[FactEntry] {
+        &self.facts
+    }
+
+    /// Whether the gripper is closed.
+    pub fn gripper_closed(&self) -> bool {
+        self.gripper_closed
+    }
+
+    /// The steps begun so far.
+    pub fn steps_begun(&self) -> usize {
+        self.step_no
+    }
+}
+
+/// Runs `setup.task` from where `from` left the machine (from the cell's initial state,
+/// with the gripper's activation, when `None`), and says where this run leaves it. The
+/// report's counters and times are totals since the first run; its lines are this run's.
+/// After a stopped run the machine continues from where the safe stop left it.
+pub fn simulate_from(
+    setup: &Setup,
+    from: Option<&Resume>,
+    obs: &mut dyn Observer,
+) -> Result<(Outcome, Resume), String> {
     let p = setup.program;
     let mut m = machine(setup, obs)?;
-    // A gripper that needs it is activated first, as every program does.
-    let activation = timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
-    if activation > 0.0 {
-        m.dwell(activation);
+    let mut steps = 0;
+    let mut first_no = 0;
+    match from {
+        Some(r) => {
+            m.restore(r);
+            steps = r.steps;
+            first_no = r.step_no;
+        }
+        None => {
+            // A gripper that needs it is activated first, as every program does.
+            let activation = timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
+            if activation > 0.0 {
+                m.dwell(activation);
+            }
+        }
     }
     let mut stopped = None;
-    let mut steps = 0;
     for (i, step) in setup.task.steps.iter().enumerate() {
+        let i = first_no + i;
         m.begin_step(i + 1, step, (setup.locate)(step));
         let args: Vec<String> = step
             .args
@@ -293,11 +374,31 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<Outcome, String
         faults_seen: std::mem::take(&mut m.faults_seen),
         faults_unused,
     };
-    Ok(Outcome {
-        report,
-        world,
-        scene: m.scene,
-    })
+    let resume = Resume {
+        q: m.q.clone(),
+        t: m.t,
+        scene: m.scene.clone(),
+        gripper_closed: m.gripper_closed,
+        attached: m.attached,
+        facts: m.facts.clone(),
+        force_n: m.force_n,
+        torque_nm: m.torque_nm,
+        path_length_m: m.path_length_m,
+        gripper_cycles: m.gripper_cycles,
+        pressed: m.pressed,
+        physics_before: m.physics_before.clone(),
+        fault_used: m.fault_used.clone(),
+        step_no: m.step_no,
+        steps,
+    };
+    Ok((
+        Outcome {
+            report,
+            world,
+            scene: m.scene,
+        },
+        resume,
+    ))
 }
 
 pub(crate) fn pose_of(r: &PoseRecord) -> Pose {
@@ -387,6 +488,26 @@ pub(crate) fn interpolate(from: &Pose, to: &Pose, f: f64) -> Pose {
 }
 
 impl Machine<'_> {
+    /// Puts the machine where an earlier run left it.
+    fn restore(&mut self, r: &Resume) {
+        self.q = r.q.clone();
+        self.t = r.t;
+        self.scene = r.scene.clone();
+        self.gripper_closed = r.gripper_closed;
+        self.attached = r.attached;
+        self.facts = r.facts.clone();
+        self.force_n = r.force_n;
+        self.torque_nm = r.torque_nm;
+        self.path_length_m = r.path_length_m;
+        self.gripper_cycles = r.gripper_cycles;
+        self.pressed = r.pressed;
+        self.physics_before = r.physics_before.clone();
+        if r.fault_used.len() == self.fault_used.len() {
+            self.fault_used = r.fault_used.clone();
+        }
+        self.step_no = r.step_no;
+    }
+
     fn tcp_world(&self) -> Pose {
         self.tcp_at(&self.q)
     }

@@ -69,9 +69,11 @@ pub struct Session {
     world: Arc<World>,
     state: VerifyState,
     queue: Vec<Queued>,
-    /// Every step executed so far (the interpreter replays them: it starts from the
-    /// declared cell).
+    /// Every step executed so far, for viewers.
     history: Vec<Step>,
+    /// Where the interpreter left the machine after the last execution (`None` before
+    /// the first): the next execution continues from it.
+    machine: Option<robotc_runtime::Resume>,
     run: Option<Run>,
     waiting: Vec<(f64, Input)>,
     lines: usize,
@@ -140,6 +142,7 @@ impl Session {
             state,
             queue: Vec::new(),
             history: Vec::new(),
+            machine: None,
             run: None,
             waiting: Vec::new(),
             lines: 0,
@@ -195,7 +198,7 @@ impl Session {
             .collect()
     }
 
-    /// Every step executed so far, in order (what the interpreter replays), for viewers.
+    /// Every step executed so far, in order, for viewers.
     pub fn history(&self) -> &[Step] {
         &self.history
     }
@@ -212,6 +215,12 @@ impl Session {
                 .collect(),
             end,
         ))
+    }
+
+    /// Where the interpreter left the machine after the last execution (`None` before the
+    /// first): the next execution continues from it.
+    pub fn machine(&self) -> Option<&robotc_runtime::Resume> {
+        self.machine.as_ref()
     }
 
     /// The world as executed so far.
@@ -1007,18 +1016,21 @@ impl Session {
                 }
             }
         }
-        // The interpreter starts from the cell as declared: it replays what ran before.
-        let mut all = self.history.clone();
-        all.extend(steps.iter().cloned());
+        // The interpreter continues from where the last execution left it (no replay of
+        // what ran before): its cost is this batch's, whatever the session's length.
         let task = TaskIr {
             name: "repl".into(),
             span: Span::default(),
-            initial: Arc::new(World::initial(&self.program)),
-            steps: all.clone(),
+            initial: self.world.clone(),
+            steps: steps.clone(),
         };
         let map = &self.map;
-        let (rep, world) = robotc_runtime::run(&self.program, &task, &|s| map.location(s.span));
-        self.history = all;
+        let (rep, world, resume) =
+            robotc_runtime::run_from(&self.program, &task, self.machine.as_ref(), &|s| {
+                map.location(s.span)
+            });
+        self.machine = resume;
+        self.history.extend(steps.iter().cloned());
         let mut out: Vec<Reply> = Vec::new();
         if let Some(why) = &rep.stopped {
             out.push(Reply::info(format!("  the interpreter stopped: {why}")));

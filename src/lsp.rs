@@ -3,11 +3,16 @@
 //!
 //! The main loop only reads messages and answers from the latest *analysis* of each
 //! document; analyses are made on a worker thread, so a slow check never blocks the editor.
-//! Edits are debounced: the worker waits a moment after a change and then checks only the
-//! newest text of each document. A request that arrives while its document's analysis is
-//! out of date waits (without blocking the loop) until the analysis of the current text is
-//! ready, so positions always refer to the text the client sees. Geometric verification
-//! runs on a third thread; its diagnostics follow the symbolic ones.
+//! Each document has one slot for the next analysis: an edit replaces the text waiting
+//! there (a superseded text is dropped, never queued), and the worker takes the newest. A
+//! request that arrives while its document's analysis is out of date waits (without
+//! blocking the loop) until the analysis of the current text is ready, so positions always
+//! refer to the text the client sees. Geometric verification runs on a third thread, from
+//! a per-document memo of verified steps (an edit re-verifies from the first step whose
+//! inputs changed); its diagnostics follow the symbolic ones of the same version, and the
+//! next edit of the document cancels it (a flag the verifier reads before each step).
+//! `shutdown` and `exit` are answered by the main loop at once; `exit` does not wait for
+//! the threads.
 
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types::notification::{self as note, Notification as _};
@@ -20,14 +25,11 @@ use lsp_types::{
 };
 use std::collections::HashMap;
 use std::str::FromStr;
-use std::sync::{mpsc, Arc};
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc, Condvar, Mutex};
 
 mod document;
 use document::{analyze_guarded, apply_change, Analysis, Verification};
-
-/// How long the worker waits after an edit for further edits before checking.
-const DEBOUNCE: Duration = Duration::from_millis(60);
 
 /// Runs the server until the client says `exit`. Returns the process exit code: 0 after a
 /// `shutdown` request, 1 otherwise (as the protocol asks).
@@ -90,27 +92,114 @@ fn serve(connection: Connection) -> Result<i32, lsp_server::ProtocolError> {
         }
         let _ = forward.send(Event::ClientGone);
     });
-    let (jobs_tx, jobs_rx) = mpsc::channel::<Job>();
-    let (verify_tx, verify_rx) = mpsc::channel::<Arc<Analysis>>();
+    let jobs = Arc::new(Slots::<Arc<String>>::default());
+    let verify = Arc::new(Slots::<Arc<Analysis>>::default());
     let verified = events_tx.clone();
-    let worker = std::thread::spawn(move || worker(jobs_rx, events_tx));
-    let verifier = std::thread::spawn(move || verifier(verify_rx, verified));
+    {
+        let jobs = jobs.clone();
+        std::thread::spawn(move || worker(&jobs, events_tx));
+    }
+    {
+        let verify = verify.clone();
+        std::thread::spawn(move || verifier(&verify, verified));
+    }
     let mut server = Server {
         // The writer thread only stops when the client is gone; then nothing can be said.
         out: Box::new(move |msg| drop(sender.send(msg))),
-        jobs: jobs_tx,
-        verify: verify_tx,
+        jobs: jobs.clone(),
+        verify: verify.clone(),
         docs: HashMap::new(),
         pending: Vec::new(),
         shutdown: false,
         next_revision: 1,
     };
     let code = server.run(&events_rx);
-    // Stopping the threads: they end when their job channels close.
+    // The threads stop when they look at their slots next; a running verification is
+    // cancelled. Nothing waits for them: the answer to `exit` is the process's end.
+    jobs.close();
+    verify.close();
     drop(server);
-    let _ = worker.join();
-    let _ = verifier.join();
     Ok(code)
+}
+
+/// Work waiting for a thread: one entry per document (its newest), plus the cancel flag of
+/// the entry being worked on.
+struct Slots<T> {
+    state: Mutex<SlotState<T>>,
+    ready: Condvar,
+}
+
+struct SlotState<T> {
+    waiting: Vec<(Uri, u64, T)>,
+    running: Option<(Uri, Arc<AtomicBool>)>,
+    closed: bool,
+}
+
+impl<T> Default for Slots<T> {
+    fn default() -> Self {
+        Slots {
+            state: Mutex::new(SlotState {
+                waiting: Vec::new(),
+                running: None,
+                closed: false,
+            }),
+            ready: Condvar::new(),
+        }
+    }
+}
+
+impl<T> Slots<T> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, SlotState<T>> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Puts a document's newest work in its slot, dropping what waited there.
+    fn put(&self, uri: Uri, revision: u64, work: T) {
+        let mut s = self.lock();
+        s.waiting.retain(|(u, _, _)| *u != uri);
+        s.waiting.push((uri, revision, work));
+        self.ready.notify_one();
+    }
+
+    /// The document changed: what waits for it is dropped, and the work on it under way
+    /// is cancelled.
+    fn supersede(&self, uri: &Uri) {
+        let mut s = self.lock();
+        s.waiting.retain(|(u, _, _)| u != uri);
+        if let Some((u, cancel)) = &s.running {
+            if u == uri {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// Waits for work and takes the oldest document's, with the flag that cancels it;
+    /// `None` once closed.
+    fn take(&self) -> Option<(Uri, u64, T, Arc<AtomicBool>)> {
+        let mut s = self.lock();
+        loop {
+            if s.closed {
+                return None;
+            }
+            if !s.waiting.is_empty() {
+                let (uri, revision, work) = s.waiting.remove(0);
+                let cancel = Arc::new(AtomicBool::new(false));
+                s.running = Some((uri.clone(), cancel.clone()));
+                return Some((uri, revision, work, cancel));
+            }
+            s = self.ready.wait(s).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+
+    fn close(&self) {
+        let mut s = self.lock();
+        s.closed = true;
+        s.waiting.clear();
+        if let Some((_, cancel)) = &s.running {
+            cancel.store(true, Ordering::Relaxed);
+        }
+        self.ready.notify_all();
+    }
 }
 
 enum Event {
@@ -120,72 +209,52 @@ enum Event {
     Verified(Arc<Verification>),
 }
 
-/// A document's newest text, to be checked.
-struct Job {
-    uri: Uri,
-    revision: u64,
-    text: Arc<String>,
-}
-
-/// Keeps only the newest of each document's entries.
-fn keep_newest<T>(latest: &mut Vec<T>, new: T, uri: impl Fn(&T) -> &Uri) {
-    match latest.iter_mut().find(|x| uri(x) == uri(&new)) {
-        Some(slot) => *slot = new,
-        None => latest.push(new),
-    }
-}
-
-/// The worker: debounces jobs, keeps only the newest text of each document, analyses it.
-fn worker(jobs: mpsc::Receiver<Job>, events: mpsc::Sender<Event>) {
-    while let Ok(first) = jobs.recv() {
-        let mut latest: Vec<Job> = vec![first];
-        let deadline = Instant::now() + DEBOUNCE;
-        loop {
-            match jobs.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
-                Ok(job) => keep_newest(&mut latest, job, |j| &j.uri),
-                Err(mpsc::RecvTimeoutError::Timeout) => break,
-                Err(mpsc::RecvTimeoutError::Disconnected) => return,
-            }
-        }
-        for job in latest {
-            let analysis = analyze_guarded(job.uri, job.revision, job.text);
-            if events.send(Event::Analyzed(Arc::new(analysis))).is_err() {
-                return;
-            }
+/// The worker: analyses the newest text of each document (symbolically). An analysis made
+/// superseded while it ran is dropped by the main loop (its revision is old).
+fn worker(jobs: &Slots<Arc<String>>, events: mpsc::Sender<Event>) {
+    while let Some((uri, revision, text, _)) = jobs.take() {
+        let analysis = analyze_guarded(uri, revision, text);
+        if events.send(Event::Analyzed(Arc::new(analysis))).is_err() {
+            return;
         }
     }
 }
 
 /// Verifies geometrically, on its own thread so that a slow verification never delays the
-/// symbolic diagnostics, hover or completion of newer text. Only the newest analysis of
-/// each document waiting in the queue is verified; results for old text are dropped.
-fn verifier(jobs: mpsc::Receiver<Arc<Analysis>>, events: mpsc::Sender<Event>) {
-    while let Ok(first) = jobs.recv() {
-        let mut latest = vec![first];
-        while let Ok(a) = jobs.try_recv() {
-            keep_newest(&mut latest, a, |a| &a.uri);
-        }
-        for a in latest {
-            let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                let ide = &a.ide;
-                let mut ir = ide.ir().clone();
-                let found = robotc_verify::verify(ide.program(), ide.map(), &mut ir, None);
-                let diagnostics = ide.place(&found).iter().map(|d| a.diagnostic(d)).collect();
-                (diagnostics, ir)
-            }));
-            let Ok((diagnostics, ir)) = attempt else {
+/// symbolic diagnostics, hover or completion of newer text. Each document keeps a memo of
+/// its verified steps between versions; the next edit cancels a verification under way.
+fn verifier(jobs: &Slots<Arc<Analysis>>, events: mpsc::Sender<Event>) {
+    let mut memos: HashMap<String, robotc_verify::memo::StepMemo> = HashMap::new();
+    while let Some((uri, revision, a, cancel)) = jobs.take() {
+        let memo = memos.entry(uri.as_str().to_string()).or_default();
+        let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let ide = &a.ide;
+            let mut ir = ide.ir().clone();
+            let hooks = robotc_verify::memo::Hooks {
+                memo: Some(memo),
+                cancel: Some(&cancel),
+            };
+            let found = robotc_verify::verify_with(ide.program(), ide.map(), &mut ir, None, hooks)?;
+            let diagnostics = ide.place(&found).iter().map(|d| a.diagnostic(d)).collect();
+            Some((diagnostics, ir))
+        }));
+        let (diagnostics, ir) = match attempt {
+            Ok(Some(done)) => done,
+            Ok(None) => continue, // cancelled: a newer text is coming
+            Err(_) => {
+                // The memo may hold a half-made entry: start this document afresh.
+                memos.remove(uri.as_str());
                 continue;
-            };
-            let (uri, revision) = (a.uri.clone(), a.revision);
-            let v = Verification {
-                uri,
-                revision,
-                diagnostics,
-                ir,
-            };
-            if events.send(Event::Verified(Arc::new(v))).is_err() {
-                return;
             }
+        };
+        let v = Verification {
+            uri,
+            revision,
+            diagnostics,
+            ir,
+        };
+        if events.send(Event::Verified(Arc::new(v))).is_err() {
+            return;
         }
     }
 }
@@ -205,9 +274,10 @@ struct Server {
     /// Sends to the client (the connection's channel, owned by a closure so the channel
     /// crate stays lsp-server's business).
     out: Box<dyn Fn(Message)>,
-    jobs: mpsc::Sender<Job>,
+    /// Texts to analyse, the newest of each document.
+    jobs: Arc<Slots<Arc<String>>>,
     /// Symbolically sound analyses, for geometric verification.
-    verify: mpsc::Sender<Arc<Analysis>>,
+    verify: Arc<Slots<Arc<Analysis>>>,
     docs: HashMap<Uri, Doc>,
     /// Requests waiting for the analysis of their document's current text.
     pending: Vec<(Uri, Request)>,
@@ -265,11 +335,8 @@ impl Server {
                 let p: lsp_types::DidOpenTextDocumentParams = params_or_return!(n.params);
                 let (revision, text) = (self.bump(), Arc::new(p.text_document.text));
                 let uri = p.text_document.uri;
-                let _ = self.jobs.send(Job {
-                    uri: uri.clone(),
-                    revision,
-                    text: text.clone(),
-                });
+                self.verify.supersede(&uri);
+                self.jobs.put(uri.clone(), revision, text.clone());
                 let (version, analysis, verification, last_with_cell) =
                     (p.text_document.version, None, None, None);
                 let doc = Doc {
@@ -295,15 +362,14 @@ impl Server {
                 (doc.text, doc.version, doc.revision) =
                     (Arc::new(text), p.text_document.version, revision);
                 let (uri, text) = (p.text_document.uri, doc.text.clone());
-                let _ = self.jobs.send(Job {
-                    uri,
-                    revision,
-                    text,
-                });
+                self.verify.supersede(&uri);
+                self.jobs.put(uri, revision, text);
             }
             note::DidCloseTextDocument::METHOD => {
                 let p: lsp_types::DidCloseTextDocumentParams = params_or_return!(n.params);
                 let uri = p.text_document.uri;
+                self.jobs.supersede(&uri);
+                self.verify.supersede(&uri);
                 self.docs.remove(&uri);
                 for req in self.take_pending(&uri) {
                     self.send(Response::new_ok(req.id, serde_json::Value::Null).into());
@@ -360,7 +426,7 @@ impl Server {
         doc.analysis = Some(a.clone());
         doc.verification = None;
         if a.ide.symbolically_sound() {
-            let _ = self.verify.send(a.clone());
+            self.verify.put(a.uri.clone(), a.revision, a.clone());
         }
         if a.ide.program().cell_name.is_some() {
             doc.last_with_cell = Some(a.clone());

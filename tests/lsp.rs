@@ -458,3 +458,75 @@ fn rename_over_json_rpc() {
     c.notify("exit", Value::Null);
     assert_eq!(c.wait_exit(), 0);
 }
+
+#[path = "shuffle/program.rs"]
+mod shuffle;
+
+/// The shuffle with `moves` moves, its last one to the far shelf when `far` (out of reach).
+fn shuffle_text(moves: usize, far: bool) -> String {
+    shuffle::program(moves, |k, l, _, _| {
+        if far && k + 1 == moves {
+            format!("    move block{} to far.S1", k % 9 + 1)
+        } else {
+            l
+        }
+    })
+}
+
+#[test]
+fn an_edit_during_verification_is_answered_first_and_nothing_stale_is_published() {
+    let mut c = Client::start();
+    initialize(&mut c);
+    let text = shuffle_text(300, false);
+    c.notify(
+        "textDocument/didOpen",
+        json!({ "textDocument": { "uri": URI, "languageId": "robo", "version": 1, "text": text } }),
+    );
+    let published = c.diagnostics();
+    assert_eq!(published["version"], 1);
+    assert_eq!(published["diagnostics"], json!([]), "symbolically sound");
+    // The geometric verification of version 1 is under way (300 moves): the edit cancels
+    // it. The next publishes are version 2's, symbolic (nothing) then geometric (the far
+    // shelf is out of reach); version 1's verification is never published.
+    c.change(2, &shuffle_text(300, true));
+    let symbolic = c.diagnostics();
+    assert_eq!(symbolic["version"], 2, "{symbolic}");
+    assert_eq!(symbolic["diagnostics"], json!([]));
+    let geometric = c.diagnostics();
+    assert_eq!(geometric["version"], 2, "{geometric}");
+    let diags = geometric["diagnostics"].as_array().unwrap();
+    assert_eq!(diags.len(), 1, "{diags:#?}");
+    assert_eq!(diags[0]["code"], "E0701", "{diags:#?}");
+    assert_eq!(diags[0]["range"]["start"]["line"], 24 + 299);
+    c.result("shutdown", Value::Null);
+    c.notify("exit", Value::Null);
+    assert_eq!(c.wait_exit(), 0);
+}
+
+#[test]
+fn exit_does_not_wait_for_a_verification_under_way() {
+    let mut c = Client::start();
+    initialize(&mut c);
+    // 2 000 moves: their geometric verification takes many seconds.
+    let text = shuffle_text(2000, false);
+    c.notify(
+        "textDocument/didOpen",
+        json!({ "textDocument": { "uri": URI, "languageId": "robo", "version": 1, "text": text } }),
+    );
+    let published = c.diagnostics();
+    assert_eq!(published["version"], 1);
+    let asked = Instant::now();
+    let shutdown = c.request("shutdown", Value::Null);
+    assert_eq!(shutdown["result"], Value::Null);
+    c.notify("exit", Value::Null);
+    assert_eq!(c.wait_exit(), 0);
+    let took = asked.elapsed();
+    assert!(
+        took < Duration::from_secs(2),
+        "shutdown and exit took {took:?}"
+    );
+    // The verification never finished: no second publish of version 1 came.
+    while let Some(m) = c.backlog.pop_front() {
+        assert_ne!(m["method"], "textDocument/publishDiagnostics", "{m}");
+    }
+}

@@ -183,7 +183,7 @@ impl TaskVerifier<'_> {
                     .choose(task, i, l, &mut forced)
                     .map(|cp| points.push(cp)),
                 _ => self
-                    .step(&mut task.steps[i])
+                    .memo_step(&mut task.steps[i])
                     .map_err(|sf| self.failure_diagnostic(&task.steps[i], sf.failure)),
             };
             let Err(d) = result else {

@@ -8,6 +8,7 @@
 //! solutions as verifying them as one task with [`crate::verify`].
 
 use crate::choice::{Lowering, Priorities};
+use crate::memo::{self, Hooks, StepMemo};
 use crate::TaskVerifier;
 use robotc_cell::poses::Scene;
 use robotc_cell::RobotError;
@@ -23,6 +24,10 @@ pub struct Incremental {
     model: RobotModel,
     tool: Option<ToolModel>,
     robot: Robot,
+    /// Steps verified in this session: a command given again from the same state (after
+    /// an undo, or the executed steps verified again after a stop) is not verified twice.
+    memo: StepMemo,
+    fingerprint: u128,
 }
 
 /// Where the robot and the scene are after the steps verified so far.
@@ -70,7 +75,14 @@ impl Incremental {
             model,
             tool,
             robot: robot.clone(),
+            memo: StepMemo::new(),
+            fingerprint: memo::fingerprint(p, robot_override),
         })
+    }
+
+    /// The session's memo of verified steps (its counters say how many were verified).
+    pub fn memo(&self) -> &StepMemo {
+        &self.memo
     }
 
     /// The robot model verification uses (its joint limits time the simulated motions).
@@ -129,7 +141,14 @@ impl Incremental {
         v.scene = state.scene.clone();
         v.held = state.held;
         v.priorities = state.priorities.clone();
+        let hooks = Hooks {
+            memo: Some(&self.memo),
+            cancel: None,
+        };
+        v.incr = memo::Run::with_fingerprint(hooks, self.fingerprint);
+        self.memo.begin_run();
         v.steps(task, lowering)?;
+        self.memo.end_run();
         *state = VerifyState {
             q: v.q,
             scene: v.scene,

@@ -17,6 +17,8 @@
 pub mod choice;
 /// Step-by-step verification from a saved state (the REPL verifies each new command only).
 pub mod incremental;
+/// The per-step memo: a step whose inputs were verified before is not verified again.
+pub mod memo;
 /// Collision-free joint paths for free motions blocked on the direct path.
 pub mod planning;
 /// What the tool and the robot can do: stroke, grip, spindle, force sensing.
@@ -58,6 +60,38 @@ pub fn verify_with_scenes(
     map: &SourceMap,
     ir: &mut Ir,
     robot_override: Option<&str>,
+) -> (Vec<Diagnostic>, Vec<Option<Vec<PoseRecord>>>) {
+    verify_hooked(p, map, ir, robot_override, memo::Hooks::default())
+}
+
+/// As [`verify`], with a memo of verified steps (an unchanged step is taken from it) and
+/// a cancel flag; `None` when the run was cancelled (its partial result is dropped).
+pub fn verify_with(
+    p: &Program,
+    map: &SourceMap,
+    ir: &mut Ir,
+    robot_override: Option<&str>,
+    hooks: memo::Hooks,
+) -> Option<Vec<Diagnostic>> {
+    if let Some(m) = hooks.memo {
+        m.begin_run();
+    }
+    let (diags, _) = verify_hooked(p, map, ir, robot_override, hooks);
+    if hooks.cancelled() {
+        return None;
+    }
+    if let Some(m) = hooks.memo {
+        m.end_run();
+    }
+    Some(diags)
+}
+
+fn verify_hooked(
+    p: &Program,
+    map: &SourceMap,
+    ir: &mut Ir,
+    robot_override: Option<&str>,
+    hooks: memo::Hooks,
 ) -> (Vec<Diagnostic>, Vec<Option<Vec<PoseRecord>>>) {
     // The declared cell must be a world that can exist, tasks or not.
     let mut diags = physics::check_cell(p, map);
@@ -105,9 +139,11 @@ pub fn verify_with_scenes(
     }
     // Each diagnostic once, with the tasks it was reached through.
     let mut found: Vec<(Diagnostic, Vec<String>)> = Vec::new();
+    let run = memo::Run::new(hooks, p, robot_override);
     for task in &mut ir.tasks {
         let mut task_diags = tool_check::check_task(p, &model, robot, task);
         let mut v = TaskVerifier::new(p, &model, tool.as_ref(), robot);
+        v.incr = run;
         let lowering = p
             .tasks
             .iter()
@@ -210,6 +246,8 @@ struct TaskVerifier<'a> {
     world_cache: std::cell::RefCell<Option<CachedWorld<'a>>>,
     /// What worked and what failed for `any` choices so far.
     priorities: choice::Priorities,
+    /// The memo of verified steps and the cancel flag of this run.
+    incr: memo::Run<'a>,
 }
 
 /// A collision world and everything it is a function of besides the verifier's constants
@@ -296,6 +334,7 @@ impl<'a> TaskVerifier<'a> {
             held: None,
             world_cache: std::cell::RefCell::new(None),
             priorities: choice::Priorities::default(),
+            incr: memo::Run::none(),
         }
     }
 

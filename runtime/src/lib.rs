@@ -62,7 +62,7 @@ pub fn run(
         Ok(o) => (o.report, o.world),
         Err(e) => (
             RunReport {
-                stopped: Some(e),
+                stopped: Some(e.to_string()),
                 ..RunReport::default()
             },
             (*task.initial).clone(),
@@ -93,7 +93,7 @@ pub fn run_from(
         Ok((o, r)) => (o.report, o.world, Some(r)),
         Err(e) => (
             RunReport {
-                stopped: Some(e),
+                stopped: Some(e.to_string()),
                 ..RunReport::default()
             },
             (*task.initial).clone(),

@@ -71,12 +71,13 @@ impl Incremental {
             return Err(RobotError::NoRobot);
         };
         let (model, tool) = crate::robot_models(robot, robot_override)?;
+        let fingerprint = memo::fingerprint(p, robot_override);
         Ok(Incremental {
             model,
             tool,
             robot: robot.clone(),
             memo: StepMemo::new(),
-            fingerprint: memo::fingerprint(p, robot_override),
+            fingerprint,
         })
     }
 

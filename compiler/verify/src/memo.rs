@@ -214,10 +214,20 @@ impl<'a> Run<'a> {
 }
 
 /// What a step's verification depends on besides the state and the step: the cell, the
-/// skills, the robot (the tasks are left out: they are the steps). Spans are in it, so
+/// skills, the robot as declared and the text of a user's URDF file (it can change while
+/// its declaration does not); the tasks are left out: they are the steps. Spans are in it, so
 /// an edit before the cell's declarations starts a new memo; edits in tasks do not.
 pub(crate) fn fingerprint(p: &Program, robot_override: Option<&str>) -> u128 {
     let mut h = Hash128::new();
+    // A user's URDF: its text (the declaration names only the file).
+    for r in &p.robots {
+        if let Some(u) = &r.urdf {
+            h.bytes(&std::fs::read(&u.path).unwrap_or_default());
+        }
+    }
+    if let Some(path) = robot_override.filter(|o| o.ends_with(".urdf")) {
+        h.bytes(&std::fs::read(path).unwrap_or_default());
+    }
     h.write_fmt(format_args!(
         "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
         p.cell_name,

@@ -122,6 +122,105 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// The palette example's cell with a task of `moves` `move` statements that cycle the nine
+/// blocks through the ten slots (each `move` is a pick and a place: two joint moves, four
+/// linear moves, grasp and release), every one verified geometrically and simulated.
+pub fn palette_moves(moves: usize) -> String {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/palette/main.robo"
+    ))
+    .unwrap();
+    let cell = &src[src.find("cell palette_lab").unwrap()..src.find("// Warm-up").unwrap()];
+    // Where each block is (the example's scrambled start), L10 free.
+    let mut slot_of = [0, 2, 3, 1, 4, 6, 5, 8, 9, 7];
+    let mut free = 10;
+    let mut s = format!("{cell}task shuffle {{\n");
+    for i in 0..moves {
+        let b = i % 9 + 1;
+        s.push_str(&format!("    move block{b} to palette.L{free}\n"));
+        std::mem::swap(&mut slot_of[b], &mut free);
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// `statements` statements `move any block to palette.L<k>`, each to a fresh slot of a
+/// 32 × 32 palette, where lowering's first candidate, `block0`, stands out of reach: every
+/// statement rejects it (or the priorities pass it over) and lowers the task again with
+/// `block1`.
+pub fn any_moves(statements: usize) -> String {
+    assert!(statements < 1024);
+    let mut s = String::from(
+        "cell any_cell {
+    robot arm: abb_irb140 at [0, 0, 0] mm {
+        tool gripper: pneumatic_gripper {
+            tcp [0, 0, 130] mm
+        }
+    }
+    object far: bench at [1500, 0, 0] mm { size [200, 200, 20] mm }
+    object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }
+    kind block: part { size [20, 20, 20] mm; mass 20 g }
+    object palette: misc on table at [0, 0, 20] mm {
+        size [460, 460, 10] mm
+        slots L grid 32 x 32 pitch 14 mm at [0, 0, 10] mm
+    }
+    object block0: block on far at [0, 0, 20] mm
+    object block1: block in palette.L1
+}
+
+task shuffle {
+",
+    );
+    for i in 0..statements {
+        s.push_str(&format!("    move any block to palette.L{}\n", i + 2));
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// `robotc check FILE` as a user runs it (the release binary of this build: load, symbolic
+/// and geometric verification, code generation, the simulated cycle time).
+fn robotc_check(path: &std::path::Path) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_robotc"))
+        .arg("check")
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// `robotc check` end to end on the generated programs: 1 000 `move`s, 1 000 `any`
+/// statements (10 of each when run by `cargo test --benches`, which passes no `--bench`).
+fn end_to_end(c: &mut Criterion) {
+    let n = if std::env::args().any(|a| a == "--bench") {
+        1000
+    } else {
+        10
+    };
+    let dir = std::env::temp_dir().join(format!("robotc-bench-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let moves = dir.join("moves.robo");
+    std::fs::write(&moves, palette_moves(n)).unwrap();
+    let any = dir.join("any.robo");
+    std::fs::write(&any, any_moves(n)).unwrap();
+    let mut g = c.benchmark_group("robotc_check");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function(format!("palette_{n}_moves"), |b| {
+        b.iter(|| robotc_check(&moves))
+    });
+    g.bench_function(format!("any_{n}_statements"), |b| {
+        b.iter(|| robotc_check(&any))
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn far_first() -> String {
     std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -163,12 +262,31 @@ fn profile(stage: &str) {
             assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
             c.ir.tasks[0].steps.len()
         }
-        other => panic!("unknown stage `{other}` (lex, parse, check, palette, any or none)"),
+        // `moves_n` / `any_n`: the generated end-to-end programs of `ROBOTC_CHECK_N` (1 000)
+        // statements, checked symbolically and geometrically once (no simulation).
+        "moves_n" | "any_n" => {
+            let n = std::env::var("ROBOTC_CHECK_N")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(1000);
+            let text = if stage == "moves_n" {
+                palette_moves(n)
+            } else {
+                any_moves(n)
+            };
+            let loaded = robotc::driver::load_str("gen.robo", &text);
+            let c = robotc::driver::check(&loaded, None);
+            assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics.first());
+            c.ir.tasks[0].steps.len()
+        }
+        other => panic!(
+            "unknown stage `{other}` (lex, parse, check, big, palette, any, moves_n, any_n or none)"
+        ),
     };
     println!("{stage}: {n}");
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, end_to_end);
 
 fn main() {
     if let Ok(stage) = std::env::var("ROBOTC_CHECK_PROFILE") {

@@ -255,3 +255,72 @@ fn when_no_earlier_choice_helps_the_first_failure_is_reported() {
     let step = &c.ir.tasks[0].steps[0];
     assert_eq!(name(&c, step.choices[0].object), "other");
 }
+
+/// `statements` statements `move any block to palette.L<k>` (fresh slots), lowering's
+/// first candidate `block0` out of reach: each statement is lowered again with `block1`.
+fn plain_any_task(statements: usize) -> String {
+    let mut s = String::from(
+        "cell any_cell {
+    robot arm: abb_irb140 at [0, 0, 0] mm {
+        tool gripper: pneumatic_gripper {
+            tcp [0, 0, 130] mm
+        }
+    }
+    object far: bench at [1500, 0, 0] mm { size [200, 200, 20] mm }
+    object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }
+    kind block: part { size [20, 20, 20] mm; mass 20 g }
+    object palette: misc on table at [0, 0, 20] mm {
+        size [460, 460, 10] mm
+        slots L grid 4 x 4 pitch 40 mm at [0, 0, 10] mm
+    }
+    object block0: block on far at [0, 0, 20] mm
+    object block1: block in palette.L1
+}
+
+task shuffle {
+",
+    );
+    for i in 0..statements {
+        s.push_str(&format!("    move any block to palette.L{}\n", i + 2));
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// A task of plain skill calls is lowered again from the step whose choice changed on
+/// (not from the task's start): the steps verification ends with are exactly those a
+/// whole lowering with the same choices forced gives (arguments, worlds before and after),
+/// and every statement passed over the out-of-reach first candidate.
+#[test]
+fn lowering_again_from_the_choice_gives_the_whole_lowering() {
+    let loaded = driver::load_str("plain_any.robo", &plain_any_task(12));
+    let c = driver::check(&loaded, None);
+    assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+    let steps = &c.ir.tasks[0].steps;
+    assert_eq!(steps.len(), 12);
+    let forced: Vec<_> = steps
+        .iter()
+        .flat_map(|s| s.choices.iter().map(|ch| (ch.site, ch.object)))
+        .collect();
+    for s in steps {
+        assert_eq!(name(&c, s.choices[0].object), "block1");
+    }
+    // The first statement tries block0 and rejects it; the later ones may pass it over by
+    // the priorities without trying it.
+    assert_eq!(name(&c, steps[0].rejected[0].objects[0]), "block0");
+    let task = c.program.task_named("shuffle").unwrap();
+    let mut lw = robotc_sema::lower::Lowerer::new(&c.program, &loaded.map);
+    let whole = lw.task_with_choices(
+        &c.program.tasks[task],
+        c.ir.tasks[0].initial.clone(),
+        &forced,
+    );
+    assert!(lw.diags.iter().all(|d| !d.is_error()));
+    assert_eq!(whole.steps.len(), steps.len());
+    for (k, (a, b)) in steps.iter().zip(&whole.steps).enumerate() {
+        let key =
+            |s: &robotc_sema::ir::Step| serde_json::to_value((&s.args, &*s.pre, &*s.post)).unwrap();
+        assert_eq!(a.span, b.span, "step {k}");
+        assert_eq!(key(a), key(b), "step {k}");
+    }
+}

@@ -9,7 +9,7 @@
 use crate::kinematics::KinError;
 use crate::model::RobotModel;
 use crate::pose::Pose;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use parry3d::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -275,6 +275,100 @@ struct Compiled {
     /// Pose in the owner's frame (the parry axis fix folded in).
     local: Pose,
     radius: f64,
+    /// The same solid, in the same (parry's) frame, for the separating-axis test.
+    support: Support,
+}
+
+/// A primitive in parry's frame (cylinders along y, capsules along z), in `f64`: its
+/// half-width along any direction, for [`separated`].
+#[derive(Clone, Copy, Debug)]
+enum Support {
+    Box([f64; 3]),
+    /// Radius and half length, along the frame's y axis.
+    CylinderY(f64, f64),
+    /// Radius and half length of the segment, along the frame's z axis.
+    CapsuleZ(f64, f64),
+    Ball(f64),
+}
+
+impl Support {
+    fn of(p: &Primitive) -> Support {
+        match *p {
+            Primitive::Box { half_extents } => Support::Box(half_extents),
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => Support::CylinderY(radius, half_length),
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => Support::CapsuleZ(radius, half_length),
+            Primitive::Sphere { radius } => Support::Ball(radius),
+        }
+    }
+
+    /// Half the solid's extent along the unit direction `n`, whose components in the
+    /// solid's frame are `l` (`l = Rᵀ·n`): every point `x` of the solid has
+    /// `|n·(x − centre)| ≤ half_width`, with equality somewhere (the solids are centrally
+    /// symmetric, so one number serves both sides).
+    fn half_width(&self, l: &Vector3<f64>) -> f64 {
+        match *self {
+            Support::Box(h) => l.x.abs() * h[0] + l.y.abs() * h[1] + l.z.abs() * h[2],
+            Support::CylinderY(r, hl) => l.y.abs() * hl + r * (1.0 - l.y * l.y).max(0.0).sqrt(),
+            Support::CapsuleZ(r, hl) => l.z.abs() * hl + r,
+            Support::Ball(r) => r,
+        }
+    }
+
+    /// The solid's own axes worth trying as separating directions (in its frame): a
+    /// box's face normals, a cylinder's or capsule's axis.
+    fn axes(&self) -> &'static [usize] {
+        match self {
+            Support::Box(_) => &[0, 1, 2],
+            Support::CylinderY(..) => &[1],
+            Support::CapsuleZ(..) => &[2],
+            Support::Ball(_) => &[],
+        }
+    }
+}
+
+/// Margin (m) of the separating-axis test: a pair is culled only when a plane leaves
+/// this much room between the two solids. Parry's GJK calls shapes intersecting up to its
+/// tolerance `10·f32::EPSILON` ≈ 1.2 µm apart and its `f32` poses are ≈ 0.1 µm off ours at
+/// a metre, so at 10 µm no pair parry would report touching is culled.
+const SEPARATION_MARGIN: f64 = 1e-5;
+
+/// The widest gap between two planes normal to a direction that separate the two posed
+/// solids, over the line between their centres and each solid's own axes (negative when
+/// every direction tried overlaps). Exact in `f64` for each direction: the solids' extents
+/// along it are their support widths, so a gap along any direction is a lower bound on
+/// their distance. A gap above [`SEPARATION_MARGIN`] proves them apart; less says
+/// nothing, and parry decides.
+fn axis_gap(a: &Posed, b: &Posed) -> f64 {
+    let d = b.centre - a.centre;
+    let gap = |n: &Vector3<f64>| {
+        let la = a.rot.tr_mul(n);
+        let lb = b.rot.tr_mul(n);
+        n.dot(&d).abs() - a.support.half_width(&la) - b.support.half_width(&lb)
+    };
+    let len = d.norm();
+    let mut best = if len > 0.0 {
+        gap(&(d / len))
+    } else {
+        f64::NEG_INFINITY
+    };
+    for s in [a, b] {
+        for &i in s.support.axes() {
+            let n: Vector3<f64> = s.rot.column(i).into_owned();
+            best = best.max(gap(&n));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+fn separated(a: &Posed, b: &Posed) -> bool {
+    axis_gap(a, b) > SEPARATION_MARGIN
 }
 
 fn compile(shapes: &[LinkShape]) -> Vec<Compiled> {
@@ -286,6 +380,7 @@ fn compile(shapes: &[LinkShape]) -> Vec<Compiled> {
                 shape,
                 local: s.pose * fix,
                 radius: s.primitive.bounding_radius(),
+                support: Support::of(&s.primitive),
             }
         })
         .collect()
@@ -306,7 +401,13 @@ pub struct CollisionWorld<'m> {
     obstacle_aabbs: Vec<Aabb>,
     /// Per obstacle, its parry pose and centre: what `posed` gives for it, computed once
     /// (obstacles do not move).
-    obstacle_posed: Vec<(parry3d::math::Isometry<f32>, Vector3<f64>)>,
+    #[allow(clippy::type_complexity)]
+    obstacle_posed: Vec<(
+        parry3d::math::Isometry<f32>,
+        Vector3<f64>,
+        Matrix3<f64>,
+        UnitQuaternion<f64>,
+    )>,
     /// The bounding-volume tree over `obstacle_aabbs`, built at the first query after the
     /// obstacles changed.
     tree: std::sync::OnceLock<ObstacleTree>,
@@ -448,6 +549,7 @@ const TREE_MIN_OBSTACLES: usize = 8;
 
 /// Whether a shape's bounding sphere stays clear of a box by more than the margin: the
 /// sphere contains the shape, so then the shape cannot touch the box.
+#[cfg(test)]
 fn sphere_clear_of_box(s: &Posed, half: &[f64; 3], box_inv: &Pose) -> bool {
     let c = box_inv.transform_point(&nalgebra::Point3::from(s.centre));
     let gap2: f64 = (0..3)
@@ -465,26 +567,65 @@ struct Posed<'a> {
     shape: &'a SharedShape,
     pose: parry3d::math::Isometry<f32>,
     centre: Vector3<f64>,
+    /// The rotation of `pose` in `f64` (its columns are the solid's axes).
+    rot: Matrix3<f64>,
+    quat: UnitQuaternion<f64>,
     radius: f64,
+    support: Support,
 }
 
 fn posed<'a>(c: &'a Compiled, owner: &Pose) -> Posed<'a> {
-    let world = owner * c.local;
+    posed_world(c, owner * c.local)
+}
+
+/// The shape `c` with its own frame at `world`.
+fn posed_world(c: &Compiled, world: Pose) -> Posed<'_> {
     Posed {
         shape: &c.shape,
         pose: world.cast::<f32>(),
         centre: world.translation.vector,
+        rot: world.rotation.to_rotation_matrix().into_inner(),
+        quat: world.rotation,
         radius: c.radius,
+        support: c.support,
     }
 }
 
+#[cfg(test)]
 fn hit(a: &Posed, b: &Posed) -> bool {
-    if (a.centre - b.centre).norm() > a.radius + b.radius {
-        return false;
+    pair_gap(a, b).is_none()
+}
+
+/// `None` when the two posed solids touch (parry's test); otherwise a lower bound on
+/// their distance (m), which may be 0 or less when only parry knows they are apart.
+fn pair_gap(a: &Posed, b: &Posed) -> Option<f64> {
+    let spheres = (a.centre - b.centre).norm() - a.radius - b.radius;
+    if spheres >= ROOM_CAP {
+        return Some(spheres);
+    }
+    let axes = axis_gap(a, b).max(spheres);
+    if spheres > 0.0 || axes > SEPARATION_MARGIN {
+        return Some(axes);
     }
     // Every pair of our primitives is supported by parry's default dispatcher; treat an
     // unsupported pair as a contact so a gap in coverage can never hide a collision.
-    parry3d::query::intersection_test(&a.pose, &*a.shape.0, &b.pose, &*b.shape.0).unwrap_or(true)
+    let touch = parry3d::query::intersection_test(&a.pose, &*a.shape.0, &b.pose, &*b.shape.0)
+        .unwrap_or(true);
+    (!touch).then_some(axes)
+}
+
+/// The gap (m) between a shape's bounding sphere and a box (half extents `half`, `box_inv`
+/// the inverse of its pose): a lower bound on the distance between the shape and the box,
+/// exact for a sphere.
+fn sphere_box_gap(s: &Posed, half: &[f64; 3], box_inv: &Pose) -> f64 {
+    let c = box_inv.transform_point(&nalgebra::Point3::from(s.centre));
+    let gap2: f64 = (0..3)
+        .map(|i| {
+            let d = (c[i].abs() - half[i]).max(0.0);
+            d * d
+        })
+        .sum();
+    gap2.sqrt() - s.radius
 }
 
 /// How deep two primitives, each at its pose in one frame, interpenetrate (metres): the
@@ -582,9 +723,11 @@ impl<'m> CollisionWorld<'m> {
             shape,
             local: fix,
             radius: primitive.bounding_radius(),
+            support: Support::of(&primitive),
         };
         let at = posed(&compiled, &pose);
-        self.obstacle_posed.push((at.pose, at.centre));
+        self.obstacle_posed
+            .push((at.pose, at.centre, at.rot, at.quat));
         self.obstacles.push((name.to_string(), compiled, pose));
         Ok(self.obstacles.len() - 1)
     }
@@ -641,65 +784,89 @@ impl<'m> CollisionWorld<'m> {
         held: Option<&'a [Compiled]>,
         ignore: &[(PartId, PartId)],
     ) -> Option<(PartId, PartId)> {
+        let mut scratch = Scratch::default();
+        self.first_collision_scratch(poses, flange, held, ignore, &mut scratch)
+    }
+
+    /// Poses every moving part (every body, the tool, the held object) into one buffer;
+    /// `movers` holds each part's range in it.
+    fn pose_movers<'a>(
+        &'a self,
+        poses: &[Pose],
+        flange: &Pose,
+        held: Option<&'a [Compiled]>,
+        s: &mut Scratch<'a>,
+    ) {
+        s.all.clear();
+        s.movers.clear();
+        let add = |id: PartId, shapes: &'a [Compiled], owner: &Pose, s: &mut Scratch<'a>| {
+            let from = s.all.len();
+            s.all.extend(shapes.iter().map(|c| posed(c, owner)));
+            s.movers.push((id, from..s.all.len()));
+        };
+        for (i, shapes) in self.bodies.iter().enumerate() {
+            add(PartId::Link(i), shapes, &poses[i], s);
+        }
+        if let Some((_, shapes)) = &self.tool {
+            add(PartId::Tool, shapes, flange, s);
+        }
+        if let Some(shapes) = held {
+            add(PartId::Held, shapes, flange, s);
+        }
+    }
+
+    /// The first contact of the posed robot, in a fixed order: obstacles (by index, then
+    /// part), the robot against itself, tool and held object against the links. When there
+    /// is none, `s.rooms` holds what the query proved besides: for each moving shape the
+    /// room it has to every obstacle, and for each pair of moving shapes tested the room
+    /// between them (lower bounds on the distances, less [`SEPARATION_MARGIN`]), with the
+    /// shapes' poses in `s.anchor`, for [`CollisionWorld::still_clear`].
+    fn first_collision_scratch<'a>(
+        &'a self,
+        poses: &[Pose],
+        flange: &Pose,
+        held: Option<&'a [Compiled]>,
+        ignore: &[(PartId, PartId)],
+        s: &mut Scratch<'a>,
+    ) -> Option<(PartId, PartId)> {
         let ignored = |a: PartId, b: PartId| {
             ignore
                 .iter()
                 .any(|&(x, y)| (x == a && y == b) || (x == b && y == a))
         };
-        // The moving parts: every body, the tool, the held object, posed once into one
-        // buffer; `movers` holds each part's range in it.
-        let mut all: Vec<Posed> =
-            Vec::with_capacity(self.bodies.iter().map(Vec::len).sum::<usize>() + 8);
-        let mut movers: Vec<(PartId, std::ops::Range<usize>)> =
-            Vec::with_capacity(self.bodies.len() + 2);
-        let mut add =
-            |id: PartId, shapes: &'a [Compiled], owner: &Pose, all: &mut Vec<Posed<'a>>| {
-                let from = all.len();
-                all.extend(shapes.iter().map(|c| posed(c, owner)));
-                movers.push((id, from..all.len()));
-            };
-        for (i, shapes) in self.bodies.iter().enumerate() {
-            add(PartId::Link(i), shapes, &poses[i], &mut all);
-        }
-        if let Some((_, shapes)) = &self.tool {
-            add(PartId::Tool, shapes, flange, &mut all);
-        }
-        if let Some(shapes) = held {
-            add(PartId::Held, shapes, flange, &mut all);
-        }
-        let movers: Vec<(PartId, &[Posed])> =
-            movers.into_iter().map(|(id, r)| (id, &all[r])).collect();
-        let any_hit = |a: &[Posed], b: &[Posed]| a.iter().any(|x| b.iter().any(|y| hit(x, y)));
+        self.pose_movers(poses, flange, held, s);
+        s.rooms.clear();
+        // Per moving shape, the room to the nearest obstacle so far.
+        s.obstacle_room.clear();
+        s.obstacle_room.resize(s.all.len(), f64::INFINITY);
 
         // Against the fixed obstacles. The tree gives, per moving shape, the obstacles whose
-        // box overlaps its bounding sphere's box; every other (obstacle, part) pair is one
-        // the tests below would reject anyway (the sphere is clear of the obstacle's box,
-        // or of its bounding sphere, by more than the margin), so only the candidates are
-        // tested, in the same order as all pairs would be (obstacle, then part), and the
-        // first contact is the same.
-        let test = |oi: usize, mi: usize| -> bool {
-            let (id, shapes) = &movers[mi];
+        // box overlaps its bounding sphere's box widened by `ROOM_CAP`; every other
+        // (obstacle, part) pair is more than `ROOM_CAP` apart (so the tests below would
+        // reject it too), so only the candidates are tested, in the same order as all pairs
+        // would be (obstacle, then part), and the first contact is the same.
+        let (all, movers, room, tight) = (&s.all, &s.movers, &mut s.obstacle_room, &mut s.rooms);
+        let mut test = |oi: usize, mi: usize| -> bool {
+            let (id, range) = &movers[mi];
             if ignored(*id, PartId::Obstacle(oi)) {
                 return false;
             }
-            let (_, c, _) = &self.obstacles[oi];
-            let (pose, centre) = &self.obstacle_posed[oi];
-            let o = Posed {
-                shape: &c.shape,
-                pose: *pose,
-                centre: *centre,
-                radius: c.radius,
-            };
-            let boxed = &self.obstacle_boxes[oi];
-            let touches = |s: &Posed| {
-                if let Some((half, inv)) = boxed {
-                    if sphere_clear_of_box(s, half, inv) {
-                        return false;
-                    }
+            for si in range.clone() {
+                let Some(lower) = self.obstacle_gap(&all[si], oi) else {
+                    return true;
+                };
+                let r = lower - SEPARATION_MARGIN;
+                if r < TIGHT {
+                    tight.push(Room {
+                        a: si,
+                        b: OBSTACLE | oi,
+                        room: r,
+                    });
+                } else {
+                    room[si] = room[si].min(r);
                 }
-                hit(s, &o)
-            };
-            shapes.iter().any(touches)
+            }
+            false
         };
         if self.obstacles.len() <= TREE_MIN_OBSTACLES {
             // A few obstacles: every pair, which costs less than the tree.
@@ -714,49 +881,164 @@ impl<'m> CollisionWorld<'m> {
             let tree = self
                 .tree
                 .get_or_init(|| ObstacleTree::build(&self.obstacle_aabbs));
-            let mut candidates: Vec<(usize, usize)> = Vec::with_capacity(64);
-            let mut stack = Vec::with_capacity(32);
-            for (mi, (_, shapes)) in movers.iter().enumerate() {
-                for sh in shapes.iter() {
-                    let q = Aabb::around(&sh.centre, [sh.radius; 3]);
-                    tree.query(&q, &mut stack, |oi| candidates.push((oi, mi)));
+            s.candidates.clear();
+            for (mi, (_, range)) in movers.iter().enumerate() {
+                for sh in &all[range.clone()] {
+                    let q = Aabb::around(&sh.centre, [sh.radius + ROOM_CAP; 3]);
+                    tree.query(&q, &mut s.stack, |oi| s.candidates.push((oi, mi)));
                 }
             }
-            candidates.sort_unstable();
-            candidates.dedup();
-            for (oi, mi) in candidates {
+            s.candidates.sort_unstable();
+            s.candidates.dedup();
+            for &(oi, mi) in &s.candidates {
                 if test(oi, mi) {
                     return Some((movers[mi].0, PartId::Obstacle(oi)));
                 }
             }
+            // The obstacles the tree left out are more than `ROOM_CAP` away.
+            for r in room.iter_mut() {
+                *r = r.min(ROOM_CAP - SEPARATION_MARGIN);
+            }
         }
+        for (si, r) in s
+            .obstacle_room
+            .iter()
+            .enumerate()
+            .filter(|r| r.1.is_finite())
+        {
+            s.rooms.push(Room {
+                a: si,
+                b: NO_SHAPE,
+                room: *r,
+            });
+        }
+        // Every pair of shapes of two parts: the first part touching the second, or the
+        // rooms between them.
+        let pair = |x: usize, y: usize, rooms: &mut Vec<Room>| -> bool {
+            let (ra, rb) = (movers[x].1.clone(), movers[y].1.clone());
+            for a in ra {
+                for b in rb.clone() {
+                    match pair_gap(&all[a], &all[b]) {
+                        Some(g) => rooms.push(Room {
+                            a,
+                            b,
+                            room: g - SEPARATION_MARGIN,
+                        }),
+                        None => return true,
+                    }
+                }
+            }
+            false
+        };
         // Robot against itself.
         for &(i, j) in &self.self_pairs {
             if ignored(PartId::Link(i), PartId::Link(j)) {
                 continue;
             }
-            if any_hit(movers[i].1, movers[j].1) {
+            if pair(i, j, &mut s.rooms) {
                 return Some((PartId::Link(j), PartId::Link(i)));
             }
         }
         // Tool and held object against the links they are not mounted on (the last body
         // carries the flange, and the body before it turns right next to the tool).
         let last = self.bodies.len() - 1;
-        for (id, shapes) in movers.iter().skip(self.bodies.len()) {
-            for (i, body) in movers.iter().take(last.saturating_sub(1)).enumerate() {
-                if ignored(*id, PartId::Link(i)) {
+        for (mi, &(id, _)) in movers.iter().enumerate().skip(self.bodies.len()) {
+            for i in 0..last.saturating_sub(1) {
+                if ignored(id, PartId::Link(i)) {
                     continue;
                 }
-                if any_hit(shapes, body.1) {
-                    return Some((*id, PartId::Link(i)));
+                if pair(mi, i, &mut s.rooms) {
+                    return Some((id, PartId::Link(i)));
                 }
             }
         }
+        s.anchor.clear();
+        s.anchor
+            .extend(s.all.iter().map(|p| (p.centre, p.quat, p.radius)));
         None
     }
 
+    /// Whether the robot posed at `poses` is proven clear by the rooms of the last query
+    /// without contact (the anchor): each shape has moved, at any of its points, by at most
+    /// `|Δc| + ‖R − R₀‖·r` (its centre's travel plus its turn at its bounding radius,
+    /// `‖R − R₀‖ = 2·sin(θ/2)` for a turn by θ), so a pair whose travels together stay
+    /// below its room at the anchor is still more than [`SEPARATION_MARGIN`] apart, and
+    /// parry would report no contact for it. Exact for the sample: no bound on the joint
+    /// speeds between samples is assumed, every sample is either tested or proven.
+    ///
+    /// A pair that had less than [`TIGHT`] room at the anchor (a finger next to the block
+    /// it is about to take) is tested again here, by the same test as the full query.
+    fn still_clear<'a>(
+        &'a self,
+        poses: &[Pose],
+        flange: &Pose,
+        held: Option<&'a [Compiled]>,
+        s: &mut Scratch<'a>,
+    ) -> bool {
+        // The shapes' poses alone (what the travel needs); a tight pair poses its two
+        // shapes in full.
+        s.now.clear();
+        for (i, shapes) in self.bodies.iter().enumerate() {
+            s.now.extend(shapes.iter().map(|c| (poses[i] * c.local, c)));
+        }
+        if let Some((_, shapes)) = &self.tool {
+            s.now.extend(shapes.iter().map(|c| (flange * c.local, c)));
+        }
+        if let Some(shapes) = held {
+            s.now.extend(shapes.iter().map(|c| (flange * c.local, c)));
+        }
+        s.travel.clear();
+        s.travel
+            .extend(s.now.iter().zip(&s.anchor).map(|((w, _), (c0, q0, r))| {
+                let turn = 2.0 * (q0.inverse() * w.rotation).imag().norm();
+                (w.translation.vector - c0).norm() + turn * r
+            }));
+        let (now, travel) = (&s.now, &s.travel);
+        let full = |i: usize| posed_world(now[i].1, now[i].0);
+        s.rooms.iter().all(|r| {
+            if r.room < TIGHT {
+                return match r.b {
+                    NO_SHAPE => false,
+                    b if b & OBSTACLE != 0 => {
+                        self.obstacle_gap(&full(r.a), b & !OBSTACLE).is_some()
+                    }
+                    b => pair_gap(&full(r.a), &full(b)).is_some(),
+                };
+            }
+            let t = match r.b {
+                NO_SHAPE => travel[r.a],
+                b => travel[r.a] + travel[b],
+            };
+            t < r.room
+        })
+    }
+
+    /// [`pair_gap`] of a moving shape and obstacle `oi`, the box test first.
+    fn obstacle_gap(&self, sh: &Posed, oi: usize) -> Option<f64> {
+        let (_, c, _) = &self.obstacles[oi];
+        let (pose, centre, rot, quat) = &self.obstacle_posed[oi];
+        if let Some((half, inv)) = &self.obstacle_boxes[oi] {
+            let g = sphere_box_gap(sh, half, inv);
+            if g > BROAD_PHASE_MARGIN {
+                return Some(g);
+            }
+        }
+        let o = Posed {
+            shape: &c.shape,
+            pose: *pose,
+            centre: *centre,
+            rot: *rot,
+            quat: *quat,
+            radius: c.radius,
+            support: c.support,
+        };
+        pair_gap(sh, &o)
+    }
+
     /// The first colliding sample along a joint path (samples as dense as the caller
-    /// needs; [`crate::path`] produces them at ≤ 1 mm / 0.5°).
+    /// needs; [`crate::path`] produces them at ≤ 1 mm / 0.5°). Every sample is checked:
+    /// one proven clear by the rooms of the last tested sample ([`Self::still_clear`]) is
+    /// not queried again, so the answer is that of querying each sample.
     pub fn first_collision_along(
         &self,
         path: &[Vec<f64>],
@@ -765,14 +1047,23 @@ impl<'m> CollisionWorld<'m> {
     ) -> Result<Option<PathContact>, KinError> {
         let held_c = held.map(|h| compile(&h.shapes));
         let mut poses = Vec::with_capacity(self.model.dof() + 2);
+        let mut scratch = Scratch::default();
+        let mut anchored = false;
         let n = path.len();
         for (index, q) in path.iter().enumerate() {
             self.model.check_joints(q)?;
             self.model.body_poses_into(q, &mut poses);
             let flange = poses[poses.len() - 1];
-            if let Some((a, b)) =
-                self.first_collision_posed(&poses, &flange, held_c.as_deref(), ignore)
-            {
+            if anchored && self.still_clear(&poses, &flange, held_c.as_deref(), &mut scratch) {
+                continue;
+            }
+            if let Some((a, b)) = self.first_collision_scratch(
+                &poses,
+                &flange,
+                held_c.as_deref(),
+                ignore,
+                &mut scratch,
+            ) {
                 return Ok(Some(PathContact {
                     index,
                     fraction: if n > 1 {
@@ -788,10 +1079,52 @@ impl<'m> CollisionWorld<'m> {
                     },
                 }));
             }
+            anchored = true;
         }
         Ok(None)
     }
 }
+
+/// Reused buffers of the collision queries along a path (nothing is allocated per sample
+/// once they have grown), and what the last query without contact proved.
+#[derive(Default)]
+struct Scratch<'a> {
+    all: Vec<Posed<'a>>,
+    movers: Vec<(PartId, std::ops::Range<usize>)>,
+    candidates: Vec<(usize, usize)>,
+    stack: Vec<usize>,
+    obstacle_room: Vec<f64>,
+    rooms: Vec<Room>,
+    /// Per shape of `all` at the last query: its centre, rotation and bounding radius.
+    anchor: Vec<(Vector3<f64>, UnitQuaternion<f64>, f64)>,
+    /// Per shape, at the sample [`CollisionWorld::still_clear`] looks at: its pose and
+    /// what it is.
+    now: Vec<(Pose, &'a Compiled)>,
+    travel: Vec<f64>,
+}
+
+/// A clearance proven at a query: shape `a` (an index into the posed shapes) and shape `b`
+/// (or every obstacle when `b` is [`NO_SHAPE`]) are more than `room +`
+/// [`SEPARATION_MARGIN`] apart.
+struct Room {
+    a: usize,
+    b: usize,
+    room: f64,
+}
+
+const NO_SHAPE: usize = usize::MAX;
+
+/// Set in [`Room::b`] for a room to the one obstacle `b & !OBSTACLE`.
+const OBSTACLE: usize = 1 << (usize::BITS - 2);
+
+/// A pair with less room than this (m) at the anchor is tested again at every sample
+/// instead of stopping the skip at once.
+const TIGHT: f64 = 0.002;
+
+/// How far (m) the rooms to the obstacles look: the tree is asked for the obstacles within
+/// this distance of each moving shape's bounding sphere, and the room to any other is
+/// taken as this much.
+const ROOM_CAP: f64 = 0.05;
 
 #[cfg(test)]
 mod tests {
@@ -844,6 +1177,251 @@ mod tests {
                 }
             }
             None
+        }
+    }
+
+    fn random_primitive(rng: &mut SplitMix64, kind: u64) -> Primitive {
+        let mut size = || rng.range(0.002, 0.3);
+        match kind % 4 {
+            0 => Primitive::Box {
+                half_extents: [size(), size(), size()],
+            },
+            1 => Primitive::Sphere { radius: size() },
+            2 => Primitive::Cylinder {
+                radius: size(),
+                half_length: size(),
+            },
+            _ => Primitive::Capsule {
+                radius: size(),
+                half_length: size(),
+            },
+        }
+    }
+
+    /// The separating-axis cull never drops a pair parry calls intersecting: random pairs
+    /// of every kind of primitive at random poses, many of them touching or a few
+    /// micrometres apart (a thin plate against a shape just over it included), each
+    /// compared with parry's own test. It must also cull most of the pairs whose bounding
+    /// spheres overlap and which are apart, or it would not be worth its cost.
+    #[test]
+    fn separating_axes_never_cull_a_contact_parry_reports() {
+        let mut rng = SplitMix64::new(7);
+        let (mut touching, mut culled, mut apart) = (0, 0, 0);
+        for i in 0..200_000u64 {
+            let pa = random_primitive(&mut rng, i);
+            let pb = if i % 5 == 0 {
+                // A thin plate, the obstacle the samples must not step over.
+                Primitive::Box {
+                    half_extents: [rng.range(0.05, 0.5), rng.range(0.05, 0.5), 0.0005],
+                }
+            } else {
+                random_primitive(&mut rng, i / 4)
+            };
+            let rpy = |rng: &mut SplitMix64| {
+                [
+                    rng.range(-3.2, 3.2),
+                    rng.range(-1.6, 1.6),
+                    rng.range(-3.2, 3.2),
+                ]
+            };
+            let ra = rpy(&mut rng);
+            let rb = rpy(&mut rng);
+            let xa = crate::pose::from_xyz_rpy([0.0; 3], ra);
+            let reach = pa.bounding_radius() + pb.bounding_radius();
+            let mut xb = crate::pose::from_xyz_rpy(
+                [
+                    rng.range(-reach, reach),
+                    rng.range(-reach, reach),
+                    rng.range(-reach, reach),
+                ],
+                rb,
+            );
+            let ca = compile(&[LinkShape {
+                name: "a".into(),
+                primitive: pa,
+                pose: Pose::identity(),
+            }]);
+            let cb = compile(&[LinkShape {
+                name: "b".into(),
+                primitive: pb,
+                pose: Pose::identity(),
+            }]);
+            if i % 3 == 0 {
+                // Slide b along the line of centres to just touching (parry's distance),
+                // then a few micrometres either side of it.
+                let a0 = posed(&ca[0], &xa);
+                let b0 = posed(&cb[0], &xb);
+                if let Ok(d) =
+                    parry3d::query::distance(&a0.pose, &*a0.shape.0, &b0.pose, &*b0.shape.0)
+                {
+                    let dir = (b0.centre - a0.centre)
+                        .try_normalize(0.0)
+                        .unwrap_or_else(Vector3::z);
+                    let shift = -f64::from(d) + rng.range(-2e-5, 2e-5);
+                    xb.translation.vector += dir * shift;
+                }
+            }
+            let a = posed(&ca[0], &xa);
+            let b = posed(&cb[0], &xb);
+            let parry_hit =
+                parry3d::query::intersection_test(&a.pose, &*a.shape.0, &b.pose, &*b.shape.0)
+                    .unwrap_or(true);
+            let cull = separated(&a, &b);
+            assert!(
+                !(parry_hit && cull),
+                "{pa:?} at {xa:?} and {pb:?} at {xb:?}: parry reports a contact, the cull drops it"
+            );
+            if parry_hit {
+                touching += 1;
+            } else if (a.centre - b.centre).norm() <= a.radius + b.radius {
+                apart += 1;
+                culled += usize::from(cull);
+            }
+        }
+        assert!(touching > 20_000, "{touching} touching pairs");
+        assert!(
+            culled * 2 > apart,
+            "{culled} of {apart} apart pairs with overlapping spheres culled"
+        );
+    }
+
+    /// Along a path, skipping the samples the rooms prove clear finds the same first
+    /// contact at the same sample as querying every sample: random joint paths through
+    /// random obstacles, thin plates among them (1 mm, the obstacle a coarse step would
+    /// jump over), with the tool and a held box, at the 1° spacing of joint moves.
+    #[test]
+    fn rooms_skip_no_contact_along_a_path() {
+        for robot in ["abb_irb140", "ur5e"] {
+            let m = RobotModel::shipped(robot).unwrap();
+            let mut rng = SplitMix64::new(23);
+            let (mut hits, mut clear, mut skipped, mut total) = (0, 0, 0usize, 0usize);
+            for world_no in 0..30 {
+                let mut w = CollisionWorld::new(&m);
+                w.set_tool(&Attached {
+                    name: "tool".into(),
+                    shapes: vec![LinkShape {
+                        name: "tool".into(),
+                        primitive: Primitive::Box {
+                            half_extents: [0.03, 0.03, 0.06],
+                        },
+                        pose: crate::pose::from_xyz_rpy([0.0, 0.0, 0.06], [0.0; 3]),
+                    }],
+                });
+                let held = Attached {
+                    name: "held".into(),
+                    shapes: vec![LinkShape {
+                        name: "held".into(),
+                        primitive: Primitive::Box {
+                            half_extents: [0.02, 0.02, 0.02],
+                        },
+                        pose: crate::pose::from_xyz_rpy([0.0, 0.0, 0.14], [0.0; 3]),
+                    }],
+                };
+                // 6 obstacles take the all-pairs path, 30 the tree.
+                let count = if world_no % 2 == 0 { 6 } else { 30 };
+                for i in 0..count {
+                    let prim = if i % 3 == 0 {
+                        Primitive::Box {
+                            half_extents: [rng.range(0.05, 0.4), rng.range(0.05, 0.4), 0.0005],
+                        }
+                    } else {
+                        let size = rng.range(0.01, 0.06);
+                        random_primitive(&mut rng, i as u64).clone_sized(size)
+                    };
+                    let at = crate::pose::from_xyz_rpy(
+                        [
+                            rng.range(-1.0, 1.0),
+                            rng.range(-1.0, 1.0),
+                            rng.range(0.0, 1.3),
+                        ],
+                        [
+                            rng.range(-3.0, 3.0),
+                            rng.range(-1.5, 1.5),
+                            rng.range(-3.0, 3.0),
+                        ],
+                    );
+                    w.add_obstacle(&format!("o{i}"), prim, at).unwrap();
+                }
+                for k in 0..20 {
+                    let a = m.random_joints(&mut rng);
+                    let b = m.random_joints(&mut rng);
+                    let path = crate::path::interpolate_joint_move(&m, &a, &b, 1f64.to_radians())
+                        .unwrap()
+                        .samples;
+                    let h = (k % 2 == 0).then_some(&held);
+                    let ignore = [(PartId::Tool, PartId::Obstacle(1))];
+                    let want = path.iter().enumerate().find_map(|(i, q)| {
+                        w.first_collision(q, h, &ignore).unwrap().map(|c| (i, c))
+                    });
+                    let got = w.first_collision_along(&path, h, &ignore).unwrap();
+                    assert_eq!(
+                        got.as_ref().map(|g| (g.index, g.contact.clone())),
+                        want,
+                        "{robot}, world {world_no}, path {k}"
+                    );
+                    // How many samples the rooms proved (counted on the clear prefix).
+                    let end = got.as_ref().map_or(path.len(), |g| g.index);
+                    let held_c = h.map(|h| compile(&h.shapes));
+                    let mut s = Scratch::default();
+                    let mut poses = Vec::new();
+                    let mut anchored = false;
+                    for q in &path[..end] {
+                        m.body_poses_into(q, &mut poses);
+                        let flange = poses[poses.len() - 1];
+                        total += 1;
+                        if anchored && w.still_clear(&poses, &flange, held_c.as_deref(), &mut s) {
+                            skipped += 1;
+                            continue;
+                        }
+                        let none = w
+                            .first_collision_scratch(
+                                &poses,
+                                &flange,
+                                held_c.as_deref(),
+                                &ignore,
+                                &mut s,
+                            )
+                            .is_none();
+                        assert!(none);
+                        anchored = true;
+                    }
+                    if want.is_some() {
+                        hits += 1;
+                    } else {
+                        clear += 1;
+                    }
+                }
+            }
+            assert!(
+                hits > 50 && clear > 20,
+                "{robot}: {hits} hits, {clear} clear"
+            );
+            // The IRB 140 proves 80 % of these samples clear; the UR5e's random paths run
+            // its wrist links within millimetres of each other, 2 %.
+            let share = if robot == "ur5e" { 100 } else { 2 };
+            assert!(
+                skipped * share > total,
+                "{robot}: {skipped} of {total} samples proven clear"
+            );
+        }
+    }
+
+    impl Primitive {
+        fn clone_sized(&self, size: f64) -> Primitive {
+            match *self {
+                Primitive::Box { .. } => Primitive::Box {
+                    half_extents: [size; 3],
+                },
+                Primitive::Sphere { .. } => Primitive::Sphere { radius: size },
+                Primitive::Cylinder { .. } => Primitive::Cylinder {
+                    radius: size,
+                    half_length: size * 1.5,
+                },
+                Primitive::Capsule { .. } => Primitive::Capsule {
+                    radius: size,
+                    half_length: size,
+                },
+            }
         }
     }
 

@@ -337,8 +337,26 @@ impl RobotModel {
 
 /// Yoshikawa's measure of a 6 × n Jacobian.
 pub(crate) fn manipulability_of(j: &Matrix6xX<f64>) -> f64 {
-    let jjt: Matrix6<f64> = j * j.transpose();
-    jjt.determinant().max(0.0).sqrt()
+    jjt(j).determinant().max(0.0).sqrt()
+}
+
+/// `J·Jᵀ` of a 6 × n Jacobian, summed over its columns into a fixed 6 × 6 (no dynamic
+/// product, no allocation; symmetric, so only the upper triangle is summed).
+pub(crate) fn jjt(j: &Matrix6xX<f64>) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    for col in j.column_iter() {
+        for r in 0..6 {
+            for c in r..6 {
+                m[(r, c)] += col[r] * col[c];
+            }
+        }
+    }
+    for r in 0..6 {
+        for c in 0..r {
+            m[(r, c)] = m[(c, r)];
+        }
+    }
+    m
 }
 
 #[cfg(test)]

@@ -173,14 +173,29 @@ pub fn check_linear_move(
     let mut ik_opts = IkOptions {
         max_attempts: 1,
         max_iterations: 30,
+        seed: Some(start.to_vec()),
         ..IkOptions::default()
+    };
+    // The closed forms are asked for the start's branch alone (the others would be
+    // dropped below); only when that finds nothing is the full answer needed, for the
+    // failure's reason.
+    let mut tracked = IkOptions {
+        branch: closed.then(|| start_config.clone()),
+        ..ik_opts.clone()
     };
     let mut prev = start.to_vec();
     for i in 1..=steps {
         let t = i as f64 / steps as f64;
         let flange = pose::interpolate(&from, target, t) * tcp_inv;
-        ik_opts.seed = Some(prev.clone());
-        let next = match model.ik(&flange, &ik_opts) {
+        if let Some(seed) = tracked.seed.as_mut() {
+            seed.copy_from_slice(&prev);
+        }
+        let mut outcome = model.ik(&flange, &tracked);
+        if closed && !matches!(outcome, IkOutcome::Solved { .. }) {
+            ik_opts.seed.clone_from(&tracked.seed);
+            outcome = model.ik(&flange, &ik_opts);
+        }
+        let next = match outcome {
             IkOutcome::Solved { solutions } => {
                 if closed {
                     // Same configuration as the start, least travel from the previous sample.

@@ -99,9 +99,22 @@ pub fn suggest_tool_name(name: &str) -> Option<&'static str> {
     crate::model::suggest(name, &shipped_tool_names())
 }
 
+/// Each shipped tool as loaded the first time it was asked for: the simulator asks for the
+/// gripper's model at every open and close, and parsing its URDF each time cost more
+/// than simulating the motion (docs/performance.md).
+static LOADED: [std::sync::OnceLock<Result<ToolModel, ModelError>>; SHIPPED.len()] =
+    [const { std::sync::OnceLock::new() }; SHIPPED.len()];
+
 impl ToolModel {
-    /// Loads a shipped tool by name.
+    /// Loads a shipped tool by name (parsed once per process, then copied).
     pub fn shipped(name: &str) -> Result<ToolModel, ModelError> {
+        match SHIPPED.iter().position(|(n, _, _)| *n == name) {
+            Some(i) => LOADED[i].get_or_init(|| Self::load_shipped(name)).clone(),
+            None => Self::load_shipped(name),
+        }
+    }
+
+    fn load_shipped(name: &str) -> Result<ToolModel, ModelError> {
         let (_, urdf, meta) = SHIPPED.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
             ModelError::new(
                 name,

@@ -208,6 +208,40 @@ impl<'a> Lowerer<'a> {
         ir
     }
 
+    /// The steps [`Lowerer::task_with_choices`] makes of the statements `t.body[from..]`,
+    /// lowered from `world` (the world after the statements before) alone: what lets the
+    /// verifier try another `any` candidate at statement `from` without lowering the
+    /// statements before it again. `None` when the task's body is not all skill calls (a
+    /// loop or a called task repeats statements, whose choices then count occurrences
+    /// from earlier statements): then the caller lowers the whole task.
+    pub fn task_tail_with_choices(
+        &mut self,
+        t: &Task,
+        from: usize,
+        world: Arc<World>,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> Option<Vec<Step>> {
+        let plain = t.body.iter().all(|s| match s {
+            ast::Stmt::Call(c) => !self.index.tasks.contains_key(c.name.name.as_str()),
+            ast::Stmt::For(_) => false,
+        });
+        if !plain || from > t.body.len() {
+            return None;
+        }
+        self.forced.clear();
+        self.forced.extend_from_slice(forced);
+        // Each statement is its own site: none of the tail's was met before it.
+        self.occurrences.clear();
+        let mut world = world;
+        self.world_unknown = false;
+        self.stack.push(Cow::Owned(t.name.clone()));
+        let mut scope = Scope::new();
+        let mut steps = Vec::new();
+        self.stmts(&t.body[from..], &mut scope, &mut world, &mut steps);
+        self.stack.pop();
+        Some(steps)
+    }
+
     fn stmts(
         &mut self,
         body: &[ast::Stmt],

@@ -48,13 +48,36 @@ impl Lowering<'_> {
     ) -> Result<TaskIr, String> {
         let mut lw = Lowerer::new(p, self.map);
         let ir = lw.task_with_choices(self.task, initial.clone(), forced);
+        self.first_error(&lw).map(|()| ir)
+    }
+
+    /// The steps from statement `i` on, lowered from the world before step `i` alone
+    /// (the steps before are those of `task` as it stands), when the task is made of
+    /// top-level skill calls, one step each; `None` otherwise.
+    fn lower_tail(
+        &self,
+        p: &Program,
+        task: &TaskIr,
+        i: usize,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> Option<Result<Vec<Step>, String>> {
+        if task.steps.len() != self.task.body.len() {
+            return None;
+        }
+        let mut lw = Lowerer::new(p, self.map);
+        let steps = lw.task_tail_with_choices(self.task, i, task.steps[i].pre.clone(), forced)?;
+        Some(self.first_error(&lw).map(|()| steps))
+    }
+
+    /// The first symbolic error a lowering met (a later statement that no longer holds).
+    fn first_error(&self, lw: &Lowerer) -> Result<(), String> {
         match lw.diags.iter().find(|d| d.is_error()) {
             Some(d) => Err(format!(
                 "then line {} fails: {}",
                 d.primary_span().map_or(0, |s| self.map.line_col(s).line),
                 d.message
             )),
-            None => Ok(ir),
+            None => Ok(()),
         }
     }
 }
@@ -513,7 +536,10 @@ fn forcing(forced: &Forced, step: &Step, keep: &[ObjectId], cand: ObjectId) -> F
 }
 
 /// Lowers `task` again with `forced` and takes the new steps from `i` on (the steps before
-/// are the same and keep their solutions); `Err` when the lowering has errors.
+/// are the same and keep their solutions); `Err` when the lowering has errors. A task of
+/// plain skill calls is lowered from step `i` on only, from the world before it: the
+/// statements before lower as they did (their choices are forced as they were), so that
+/// is the same tail, at the cost of the tail alone.
 fn relower(
     l: &Lowering,
     p: &Program,
@@ -521,6 +547,23 @@ fn relower(
     i: usize,
     forced: &[(ChoiceSite, ObjectId)],
 ) -> Result<(), String> {
+    if let Some(tail) = l.lower_tail(p, task, i, forced) {
+        let tail = tail?;
+        let same_call = tail.first().is_some_and(|s| {
+            s.span == task.steps[i].span
+                && s.choices.len() == task.steps[i].choices.len()
+                && s.choices
+                    .iter()
+                    .zip(&task.steps[i].choices)
+                    .all(|(a, b)| a.site == b.site)
+        });
+        if !same_call {
+            return Err("the task then lowers to other steps".into());
+        }
+        task.steps.truncate(i);
+        task.steps.extend(tail);
+        return Ok(());
+    }
     let new = l.lower(p, &task.initial, forced)?;
     let same_call = new.steps.get(i).is_some_and(|s| {
         s.span == task.steps[i].span

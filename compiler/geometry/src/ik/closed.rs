@@ -4,7 +4,7 @@
 //! when every branch misses a limit. The families (`ur.rs`, `opw.rs`, `srs.rs`) only write
 //! their geometry.
 
-use super::{wrap, IkOptions, IkOutcome, JointSolution, Unreachable};
+use super::{wrap, Configuration, IkOptions, IkOutcome, JointSolution, Unreachable};
 use crate::kinematics::{mul3, Frame};
 use crate::model::{RobotModel, SolverSpec};
 use crate::pose::Pose;
@@ -36,24 +36,25 @@ pub(super) fn finish(
     let frame = Frame::from_pose(target);
     let flags = super::config::FlagContext::new(model, target);
     let mut found: SmallVec<[(f64, JointSolution); 8]> = SmallVec::new();
-    let push = |q: &[f64], found: &mut SmallVec<[(f64, JointSolution); 8]>| {
-        let travel: f64 = q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
-        // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
-        if found
-            .iter()
-            .any(|(_, s)| s.joints.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
-        {
-            return;
-        }
-        found.push((
-            travel,
-            JointSolution {
-                joints: q.iter().copied().collect(),
-                config: flags.flags(model, q),
-                arm_angle_rad: arm_angle,
-            },
-        ));
-    };
+    let push =
+        |q: &[f64], config: Configuration, found: &mut SmallVec<[(f64, JointSolution); 8]>| {
+            let travel: f64 = q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
+            // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
+            if found
+                .iter()
+                .any(|(_, s)| s.joints.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
+            {
+                return;
+            }
+            found.push((
+                travel,
+                JointSolution {
+                    joints: q.iter().copied().collect(),
+                    config,
+                    arm_angle_rad: arm_angle,
+                },
+            ));
+        };
     let mut in_limits = 0;
     for b in branches {
         let mut q = [0.0; 7];
@@ -69,8 +70,14 @@ pub(super) fn finish(
         }
         in_limits += 1;
         let q = &q[..dof];
-        let verified = if model.verify_frame(q, &frame, opts) {
-            SmallVec::<[f64; 8]>::from_slice(q)
+        let config = flags.flags(model, q);
+        if let Some(keep) = &opts.branch {
+            if !crate::path::same_branch(&config, keep) {
+                continue;
+            }
+        }
+        let (verified, config) = if model.verify_frame(q, &frame, opts) {
+            (SmallVec::<[f64; 8]>::from_slice(q), config)
         } else {
             // Rounding near a singularity can leave a closed-form branch slightly off:
             // polish it numerically from where it is; drop it if that fails.
@@ -81,19 +88,27 @@ pub(super) fn finish(
                 null_space_gain: 0.0,
                 ..opts.clone()
             };
-            match model.ik_numeric(target, &polish) {
+            let polished = match model.ik_numeric(target, &polish) {
                 IkOutcome::Solved { solutions } if solutions[0].travel_from(q) < 1e-3 => {
                     solutions[0].joints.clone()
                 }
                 _ => continue,
+            };
+            let config = flags.flags(model, &polished);
+            if let Some(keep) = &opts.branch {
+                if !crate::path::same_branch(&config, keep) {
+                    continue;
+                }
             }
+            (polished, config)
         };
         if opts.all_turns {
             for v in super::turn_variants(model, &verified) {
-                push(&v, &mut found);
+                let config = flags.flags(model, &v);
+                push(&v, config, &mut found);
             }
         } else {
-            push(&verified, &mut found);
+            push(&verified, config, &mut found);
         }
     }
 
@@ -165,6 +180,12 @@ fn best_miss(model: &RobotModel, branches: &[Branch], seed: &[f64]) -> Option<(f
 /// (or `v` is not finite).
 pub(super) fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
     use std::f64::consts::TAU;
+    // The common case, without the four roundings below: `v` itself in limits and within
+    // less than half a turn of `to`, so every other representative is more than half a
+    // turn away (3 < π leaves room for rounding); what the general search returns too.
+    if v >= lo && v <= hi && (to - v).abs() < 3.0 {
+        return Some(v);
+    }
     let k_lo = if lo.is_finite() {
         ((lo - v) / TAU).ceil()
     } else {

@@ -226,6 +226,10 @@ pub struct IkOptions {
     /// arm angle, and if no solution there is within limits, the nearest arm angles on a
     /// 2° grid either side of it.
     pub arm_angle: Option<f64>,
+    /// Closed-form solvers: only the solutions in this configuration's arm branch
+    /// ([`crate::path::same_branch`]); the others are not re-checked by the forward
+    /// kinematics. What a linear move tracks: it keeps its start's branch. `None`: all.
+    pub branch: Option<Configuration>,
 }
 
 impl Default for IkOptions {
@@ -244,6 +248,7 @@ impl Default for IkOptions {
             null_space_gain: 0.1,
             all_turns: false,
             arm_angle: None,
+            branch: None,
         }
     }
 }

@@ -3,7 +3,7 @@
 //! restarts from a deterministic generator, an iteration cap and a wall-clock cap.
 
 use super::{IkOptions, IkOutcome, JointSolution};
-use crate::kinematics::Frame;
+use crate::kinematics::{jjt, Frame};
 use crate::model::RobotModel;
 use crate::pose::{orientation_error, Pose};
 use crate::rng::SplitMix64;
@@ -124,24 +124,6 @@ fn chol_solve(chol: &Cholesky<f64, U6>, b: &Vector6<f64>) -> Vector6<f64> {
 
 fn split_norms(e: &Vector6<f64>) -> (f64, f64) {
     (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
-}
-
-/// `J·Jᵀ` of a 6 × n Jacobian (symmetric, so only the upper triangle is summed).
-fn jjt(j: &nalgebra::Matrix6xX<f64>) -> Matrix6<f64> {
-    let mut m = Matrix6::zeros();
-    for col in j.column_iter() {
-        for r in 0..6 {
-            for c in r..6 {
-                m[(r, c)] += col[r] * col[c];
-            }
-        }
-    }
-    for r in 0..6 {
-        for c in 0..r {
-            m[(r, c)] = m[(c, r)];
-        }
-    }
-    m
 }
 
 /// `out = Jᵀ·y`.

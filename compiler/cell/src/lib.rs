@@ -32,11 +32,50 @@ pub fn robot_models(
     robot_override: Option<&str>,
 ) -> Result<(RobotModel, Option<ToolModel>), RobotError> {
     let name = robot_override.unwrap_or(&robot.model);
-    let model = RobotModel::shipped(name).map_err(|e| RobotError::Model {
+    let fail = |reason: String| RobotError::Model {
         name: name.to_string(),
-        reason: e.to_string(),
+        reason,
         span: robot.model_span,
-    })?;
+    };
+    // A path (`--robot cells/arm.urdf`) or the cell's own URDF robot is loaded from its
+    // file with the declaration's settings; a name is a shipped model.
+    let file = match (robot_override, &robot.urdf) {
+        (Some(o), _) if o.ends_with(".urdf") => Some(std::path::PathBuf::from(o)),
+        (Some(_), _) => None,
+        (None, Some(u)) => Some(u.path.clone()),
+        (None, None) => None,
+    };
+    let model = match file {
+        Some(path) => {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
+            let u = robot.urdf.as_ref();
+            let user = robotc_geometry::UserRobot {
+                name,
+                vendor: u.map_or("user", |u| u.vendor.display_name()),
+                flange: u.and_then(|u| u.flange.as_deref()),
+                payload_kg: u.and_then(|u| u.payload_kg),
+                home_rad: u.and_then(|u| u.home_rad.as_deref()),
+            };
+            let model = RobotModel::from_user_urdf(&text, &path.display().to_string(), &user)
+                .map_err(|e| fail(e.message))?;
+            if let Some(u) = u {
+                let dof = model.dof();
+                for (what, n) in [
+                    ("joint_offsets", u.joint_offsets_rad.as_ref().map(Vec::len)),
+                    ("joint_signs", u.joint_signs.as_ref().map(Vec::len)),
+                ] {
+                    if let Some(n) = n.filter(|n| *n != dof) {
+                        return Err(fail(format!(
+                            "`{what}` gives {n} values; the robot has {dof} joints"
+                        )));
+                    }
+                }
+            }
+            model
+        }
+        None => RobotModel::shipped(name).map_err(|e| fail(e.to_string()))?,
+    };
     let tool = robot
         .tool
         .as_ref()
@@ -50,6 +89,11 @@ pub fn robot_models(
 pub enum RobotError {
     /// The cell declares no robot.
     NoRobot,
+    /// The cell declares several robots and none was chosen (`--robot`).
+    SeveralRobots {
+        /// The second robot's declaration.
+        span: robotc_diagnostics::Span,
+    },
     /// The robot's model (or `--robot`'s) cannot be loaded.
     Model {
         name: String,
@@ -65,6 +109,10 @@ impl RobotError {
         match self {
             RobotError::NoRobot => Diagnostic::error(codes::NO_ROBOT, self.to_string(), None)
                 .with_help("declare a robot in the cell: `robot arm: ur5e at [0, 0, 0] mm`"),
+            RobotError::SeveralRobots { span } => {
+                Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
+                    .with_help("remove the others, or choose one with `--robot`")
+            }
             RobotError::Model { span, .. } => {
                 Diagnostic::error(codes::NO_ROBOT, self.to_string(), *span)
             }
@@ -76,6 +124,9 @@ impl std::fmt::Display for RobotError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RobotError::NoRobot => f.write_str("the cell has no robot"),
+            RobotError::SeveralRobots { .. } => {
+                f.write_str("the cell has several robots; choose one with --robot")
+            }
             RobotError::Model { name, reason, .. } => {
                 write!(f, "robot model `{name}` cannot be loaded: {reason}")
             }
@@ -84,13 +135,6 @@ impl std::fmt::Display for RobotError {
 }
 
 impl std::error::Error for RobotError {}
-
-/// The simulator's machine still reports its setup errors as text (runtime/src/sim.rs).
-impl From<RobotError> for String {
-    fn from(e: RobotError) -> String {
-        e.to_string()
-    }
-}
 
 /// The collision world of a step: the robot with its tool, and every object that can be hit
 /// (`objects`: object and its pose in the cell). Intended contacts are ignored pairs: tool

@@ -375,16 +375,16 @@ fn execute_by_voice() {
     assert_eq!(parent(&s, "block3"), "gripper");
 }
 
-// The published sample grammar (fig4.3mg), as printed.
+// The published sample grammar (published_sample.3mg), as printed.
 
 #[test]
-fn the_fig4_grammar_loads_with_warnings_and_drives_a_session() {
+fn the_published_sample_grammar_loads_with_warnings_and_drives_a_session() {
     let s = run(
         PALETTE,
-        "grammar tests/repl/fig4.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
+        "grammar tests/repl/published_sample.3mg\nsay \"pick up\"\nclick block3\nsay \"put it here\"\nclick palette.L10\nsay \"pickup a wooden block\"\nsay \"execute\"\n",
         "f1",
     );
-    has(&s, "grammar tests/repl/fig4.3mg loaded");
+    has(&s, "grammar tests/repl/published_sample.3mg loaded");
     assert!(s.err.contains("W0601"), "{}", s.err);
     has(&s, "queued 1: pick block3");
     has(&s, "queued 2: putin block3 in palette.L10");
@@ -547,4 +547,136 @@ fn json_replies_follow_the_documented_contract() {
     assert_eq!(replies[2]["severity"], "error");
     assert!(replies[2]["at"].is_null(), "in the command's own text");
     assert_eq!(replies[4]["text"], "  1. pick block3");
+}
+
+// The operator's own phrases: deictic words ("this", "that", "here", "there") bound to the
+// clicks that come with them, before or after the words.
+#[test]
+fn deictic_phrases_queue_the_same_command_whatever_the_order_of_the_clicks() {
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            "move this here",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move this there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move that to there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move this to that",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "put this there",
+            &["block3", "palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        (
+            "move block three here",
+            &["palette.L10"],
+            "move block3 to palette.L10",
+        ),
+        ("pick up this", &["block3"], "pick block3"),
+        ("pick up that one", &["block3"], "pick block3"),
+        ("grab that", &["block3"], "pick block3"),
+    ];
+    for (k, (words, clicks, queued)) in cases.iter().enumerate() {
+        let clicks: Vec<String> = clicks.iter().map(|c| format!("click {c}\n")).collect();
+        let say = format!("say \"{words}\"\n");
+        // The speech first, between the clicks, and last.
+        let orders = [
+            format!("{say}{}", clicks.concat()),
+            format!("{}{say}{}", clicks[0], clicks[1..].concat()),
+            format!("{}{say}", clicks.concat()),
+        ];
+        for (i, order) in orders.iter().enumerate() {
+            let s = run(
+                PALETTE,
+                &format!("{order}quit\n"),
+                &format!("deictic-{k}-{i}"),
+            );
+            assert_eq!(
+                queue(&s),
+                vec![queued.to_string()],
+                "{order}\n{}\n--- stderr:\n{}",
+                s.out,
+                s.err
+            );
+        }
+    }
+}
+
+#[test]
+fn put_it_there_and_stack_on_that_use_the_held_object_or_the_clicks() {
+    let s = run(
+        PALETTE,
+        "say \"pick up block three\"\nclick palette.L10\nsay \"put it in there\"\nquit\n",
+        "deictic-put-it-in-there",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3", "putin block3 in palette.L10"],
+        "{}",
+        s.out
+    );
+    let s = run(
+        PALETTE,
+        "click block3\nclick block5\nsay \"stack this on that\"\nquit\n",
+        "deictic-stack",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3; stack block3 on block5"],
+        "{}",
+        s.out
+    );
+}
+
+#[test]
+fn remove_that_with_a_click_unscrews_the_bolt() {
+    let s = run(
+        DIE,
+        "say \"remove that\"\nclick bolt_b\nquit\n",
+        "deictic-remove",
+    );
+    assert_eq!(queue(&s), ["unscrew bolt_b"], "{}", s.out);
+}
+
+/// Alternatives inside an optional part: `[ "in" | "to" ]`, as in JSGF.
+#[test]
+fn a_user_grammar_may_give_alternatives_inside_brackets() {
+    let dir = std::env::temp_dir().join(format!("robotc-repl-alt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("shift.robo");
+    let cell = std::fs::read_to_string(PALETTE).unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "{cell}\ngrammar shift {{\n    rule command = <shift>\n    rule shift = \"shift\" o:select [ \"in\" | \"to\" ] l:select => move(o, l)\n}}\n"
+        ),
+    )
+    .unwrap();
+    let file = file.to_string_lossy().into_owned();
+    for said in [
+        "shift block three to palette L10",
+        "shift block three in palette L10",
+        "shift block three palette L10",
+    ] {
+        let s = run(&file, &format!("say \"{said}\"\nquit\n"), "alt-in-brackets");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{said}\n{}\n{}",
+            s.out,
+            s.err
+        );
+    }
 }

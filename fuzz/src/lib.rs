@@ -526,7 +526,10 @@ pub fn fuzz(
     // Every seed first, as it is.
     let mut pending: Vec<Vec<u8>> = corpus.clone();
     let mut seen_lengths = std::collections::HashSet::new();
-    while started.elapsed() < duration && report.executions < max_executions {
+    // The seeds run whatever the duration (a loaded machine may spend it before the first).
+    while report.executions < max_executions
+        && (!pending.is_empty() || started.elapsed() < duration)
+    {
         let input = match pending.pop() {
             Some(i) => i,
             None => {

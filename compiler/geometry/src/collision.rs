@@ -44,6 +44,22 @@ pub enum Primitive {
     },
 }
 
+/// A shape with a zero, negative or non-finite size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InvalidShape(pub Primitive);
+
+impl std::fmt::Display for InvalidShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the {:?} has a zero, negative or non-finite size",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for InvalidShape {}
+
 impl Primitive {
     /// The solid's width along the unit direction `dir` (its own frame): the distance
     /// between the two planes normal to `dir` that touch it — how far parallel jaws
@@ -132,7 +148,7 @@ impl Primitive {
     }
 
     /// Every size must be finite and positive (a capsule may have zero length).
-    pub(crate) fn validate(&self) -> Result<(), String> {
+    pub(crate) fn validate(&self) -> Result<(), InvalidShape> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         let good = match *self {
             Primitive::Box { half_extents } => half_extents.iter().all(|v| ok(*v)),
@@ -149,9 +165,7 @@ impl Primitive {
         if good {
             Ok(())
         } else {
-            Err(format!(
-                "the {self:?} has a zero, negative or non-finite size"
-            ))
+            Err(InvalidShape(*self))
         }
     }
 
@@ -691,7 +705,7 @@ impl<'m> CollisionWorld<'m> {
         name: &str,
         primitive: Primitive,
         pose: Pose,
-    ) -> Result<usize, String> {
+    ) -> Result<usize, InvalidShape> {
         primitive.validate()?;
         let (shape, fix) = primitive.to_parry();
         self.obstacle_boxes.push(match primitive {

@@ -649,16 +649,32 @@ impl<'a> Replay<'a> {
         end_tcp: [f64; 3],
     ) {
         let samples = thin(samples, MAX_SAMPLES);
-        let mut points = vec![p3(&self.tcp_now().translation.vector)];
+        let r = self.r;
+        let tcp: Vec<[f64; 3]> = samples
+            .iter()
+            .map(|q| p3(&r.tcp_world(q).translation.vector))
+            .collect();
         let n = samples.len().saturating_sub(1).max(1);
-        for s in samples.iter().skip(1) {
-            self.q = s.clone();
-            points.push(p3(&self.tcp_now().translation.vector));
-            self.push_frame(duration / n as f64, step);
+        // Frames only where the joints leave the straight line (in joint space, at the
+        // samples' even times) between the kept ones; the page interpolates between
+        // frames the same way, so a joint move is its ends and a linear move a few frames.
+        let mut prev = 0;
+        for i in keep_within(&samples, JOINT_TOLERANCE_RAD)
+            .into_iter()
+            .skip(1)
+        {
+            self.q = samples[i].clone();
+            self.push_frame(duration * (i - prev) as f64 / n as f64, step);
+            prev = i;
         }
         if samples.len() <= 1 {
             self.push_frame(duration, step);
         }
+        // The drawn path the same way, within 0.01 mm of every sample.
+        let points = keep_within(&tcp, PATH_TOLERANCE_M)
+            .into_iter()
+            .map(|i| tcp[i])
+            .collect();
         self.plan.segments.push(Segment {
             kind,
             step,
@@ -1006,6 +1022,47 @@ impl<'a> Replay<'a> {
     }
 }
 
+/// How far (rad) the page's interpolation between frames may leave a sample's joints.
+const JOINT_TOLERANCE_RAD: f64 = 1e-4;
+/// How far (m) the drawn TCP path may leave a sample's TCP.
+const PATH_TOLERANCE_M: f64 = 1e-5;
+
+/// The indices of the points to keep, first and last always, so that every dropped point
+/// is within `tol` (per coordinate) of the straight line between its kept neighbours at
+/// its index's share of the way (Douglas–Peucker on the index as time).
+fn keep_within<P: AsRef<[f64]>>(pts: &[P], tol: f64) -> Vec<usize> {
+    if pts.len() <= 2 {
+        return (0..pts.len()).collect();
+    }
+    let last = pts.len() - 1;
+    let mut keep = vec![false; pts.len()];
+    keep[0] = true;
+    keep[last] = true;
+    let mut todo = vec![(0, last)];
+    while let Some((a, b)) = todo.pop() {
+        let (pa, pb) = (pts[a].as_ref(), pts[b].as_ref());
+        let mut worst = (0.0, a);
+        for (i, p) in pts.iter().enumerate().take(b).skip(a + 1) {
+            let u = (i - a) as f64 / (b - a) as f64;
+            let d = p
+                .as_ref()
+                .iter()
+                .zip(pa.iter().zip(pb))
+                .map(|(v, (x, y))| (v - (x + (y - x) * u)).abs())
+                .fold(0.0, f64::max);
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+        if worst.0 > tol {
+            keep[worst.1] = true;
+            todo.push((a, worst.1));
+            todo.push((worst.1, b));
+        }
+    }
+    (0..pts.len()).filter(|&i| keep[i]).collect()
+}
+
 /// At most `n` samples, first and last kept, evenly spaced.
 fn thin(samples: Vec<Vec<f64>>, n: usize) -> Vec<Vec<f64>> {
     if samples.len() <= n || n < 2 {
@@ -1097,6 +1154,19 @@ pub fn view_doc(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tolerance_keeps_the_ends_and_the_corners() {
+        let line: Vec<Vec<f64>> = (0..10).map(|i| vec![i as f64, 2.0 * i as f64]).collect();
+        assert_eq!(keep_within(&line, 1e-9), vec![0, 9]);
+        let mut bent = line.clone();
+        bent[4][1] += 1.0;
+        assert_eq!(keep_within(&bent, 0.5), vec![0, 3, 4, 5, 9]);
+        assert_eq!(keep_within(&bent, 2.0), vec![0, 9]);
+        let one = vec![vec![1.0]];
+        assert_eq!(keep_within(&one, 1.0), vec![0]);
+        assert!(keep_within::<Vec<f64>>(&[], 1.0).is_empty());
+    }
 
     #[test]
     fn thinning_keeps_the_ends() {

@@ -296,6 +296,52 @@ fn handover_descends_guarded_then_waits_for_a_pull_with_a_timeout() {
     assert!(guard.contains("kill rc_motion") && guard.contains("stopl("));
 }
 
+/// A skill's own failure reaction (`on failure`) is written into the program: the step
+/// arms it, the safe stop runs it once and halts, and its motions carry the reaction's
+/// source markers.
+#[test]
+fn a_failure_reaction_runs_from_the_safe_stop_then_halts() {
+    let path = PathBuf::from("tests/faults/screw_reaction_ur.robo");
+    let loaded = robotc::driver::load(std::slice::from_ref(&path)).expect("loads");
+    let c = robotc::driver::check_for_robot(&loaded, None, None);
+    assert!(!c.diagnostics.iter().any(|d| d.is_error()));
+    let plan = robotc_codegen::plan(&c.program, &c.ir.tasks, &loaded.map, "ur5e");
+    let s = &generate(&plan)[0].contents;
+    let safe = s.split("def rc_safe_stop").nth(1).unwrap();
+    let safe = safe.split("\n  end\n").next().unwrap();
+    assert!(
+        safe.ends_with("rc_run = rc_reaction\n    global rc_reaction = 0\n    if rc_run == 1:\n      rc_react_1()\n    end\n    halt"),
+        "{safe}"
+    );
+    // Armed for the screwing step only: its first motion, and cleared after its last.
+    let main = s.split("def main():").nth(1).unwrap();
+    let armed = main.find("global rc_reaction = 1").unwrap();
+    assert!(main[..armed].contains("[align]") && !main[..armed].contains("[careful_screw]"));
+    assert!(main[armed..].contains("global rc_reaction = 0"));
+    // One function: after the step's own detach the payload is the same.
+    assert_eq!(s.matches("def rc_react_").count(), 1);
+    let react = s.split("def rc_react_1():").nth(1).unwrap();
+    let react = react.split("\n  end\n").next().unwrap();
+    let at = "(tests/faults/screw_reaction_ur.robo:79)";
+    for (i, marker) in [
+        "# on failure rotate -400 deg torque 2 Nm [careful_screw]",
+        "# on failure open [careful_screw]",
+        "# on failure detach screw1 [careful_screw]",
+        "# on failure retract 80 mm [careful_screw]",
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert!(react.contains(&format!("{marker}  {at}")), "{i}: {react}");
+    }
+    assert!(react.contains("rc_loosen(2.222222, "));
+    assert!(react.ends_with(
+        "movel(pose_trans(get_actual_tcp_pose(), p[0, 0, -0.080000, 0, 0, 0]), a=1.000000, v=0.250000)"
+    ));
+    // The tool alone after the detach.
+    assert!(react.contains("set_target_payload(1.600000, [0.000000, 0.000000, 0.070000]"));
+}
+
 #[test]
 fn screwing_drives_the_spindle_signals_and_polls_the_torque_input() {
     let (_, plan) = plan_of("die_assembly", None);
@@ -308,7 +354,7 @@ fn screwing_drives_the_spindle_signals_and_polls_the_torque_input() {
     ));
     // The jam rule: the torque before the seating window (the last 90°) stops the program.
     assert!(tighten.contains(
-        "    set_standard_digital_out(2, False)\n    if rc_waited < least:\n      popup(jammed, title=\"robotc\", error=True)\n      halt\n"
+        "    set_standard_digital_out(2, False)\n    if rc_waited < least:\n      rc_safe_stop(jammed)\n"
     ));
     assert!(
         s.contains("rc_tighten(5.500000, 11.000000, "),
@@ -320,7 +366,7 @@ fn screwing_drives_the_spindle_signals_and_polls_the_torque_input() {
     assert!(loosen.starts_with(
         "(duration, message):\n    set_standard_digital_out(3, True)\n    set_standard_digital_out(2, True)\n    rc_waited = 0.0\n    while rc_waited < duration:\n      if get_standard_digital_in(0):\n"
     ));
-    assert!(loosen.contains("halt"));
+    assert!(loosen.contains("rc_safe_stop(message)"));
     assert!(
         s.contains(
             "rc_loosen(6.000000, \"robotc: the loosening at examples/die_assembly/main.robo:"

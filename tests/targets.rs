@@ -482,6 +482,12 @@ fn every_example_on_every_target_does_what_robotc_run_does() {
         "palette_small".into(),
         PathBuf::from("tests/faults/palette_small.robo"),
     ));
+    // A skill with its own failure reaction (`on failure`), on a UR5e: the faults that make
+    // the screwing fail run the reaction on the controller too.
+    programs.push((
+        "screw_reaction_ur".into(),
+        PathBuf::from("tests/faults/screw_reaction_ur.robo"),
+    ));
     for (ex, path) in &programs {
         let loaded = robotc::driver::load(std::slice::from_ref(path)).expect("example loads");
         for target in [Target::Rapid, Target::UrScript, Target::Sunrise] {

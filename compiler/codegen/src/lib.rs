@@ -217,6 +217,9 @@ pub struct Op {
     pub describe: String,
     /// The skill the motion belongs to.
     pub skill: String,
+    /// The failure reaction that runs when this op fails (an index into the task's
+    /// [`TaskPlan::reactions`]): the step's own `on failure` lines.
+    pub reaction: Option<usize>,
 }
 
 /// The payload the controller must know: the tool plus whatever it holds. Every printer
@@ -309,6 +312,48 @@ pub struct ToolData {
 pub struct TaskPlan {
     pub name: String,
     pub ops: Vec<Op>,
+    /// The failure reactions the task's ops name ([`Op::reaction`]).
+    pub reactions: Vec<ReactionPlan>,
+}
+
+/// A step's `on failure` reaction, as the simulator runs it (docs/language.md, "Failure
+/// reactions"): its motions in order from wherever the failure left the robot, then the
+/// program stops. The failures of the reaction's own motions stop the program where it
+/// is, with no second reaction.
+#[derive(Clone, Debug)]
+pub struct ReactionPlan {
+    /// The skill call it answers, as the source writes it: `careful_screw(screw1, nut1)`.
+    pub call: String,
+    /// The step's statement, for capability diagnostics.
+    pub span: Span,
+    /// The skill whose `on failure` lines these are.
+    pub skill: String,
+    /// Each motion with its text as the skill writes it (`on failure open`): the source
+    /// marker of every target, distinct from the step's own motions.
+    pub motions: Vec<(ReactionMotion, String)>,
+}
+
+/// A motion of a failure reaction: only target-free motions are allowed there (E0507).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReactionMotion {
+    /// Back along the tool axis by `distance_m` from where the robot is, a linear move at
+    /// the robot's default linear speed (the simulator's retract without a verified target).
+    Retract {
+        distance_m: f64,
+        speed: CartesianSettings,
+    },
+    Rotate {
+        angle_rad: f64,
+        torque_nm: f64,
+    },
+    Open,
+    Close,
+    Detach {
+        object: String,
+    },
+    Wait {
+        duration_s: f64,
+    },
 }
 
 /// Everything a backend prints from.
@@ -330,7 +375,9 @@ pub struct Plan {
     pub task_spans: Vec<Span>,
     /// The span of each op's statement, parallel to `ops`, for capability diagnostics.
     pub op_spans: Vec<Vec<Span>>,
-    /// The `on failure` reactions of the plan's steps: the skill and the user's statement.
+    /// The `on failure` reactions no target can print: those of a composite's inner
+    /// skill calls (which reaction runs depends on which inner call failed) and those with
+    /// a motion that needs a target pose. The skill and the user's statement.
     pub reactions: Vec<(String, Span)>,
     /// The speed and acceleration of a linear move that states none (the robot's, else the
     /// defaults): the safe stop's retract.
@@ -404,6 +451,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
     let mut out = Vec::new();
     let mut op_spans = Vec::new();
     let mut task_spans = Vec::new();
+    let mut unprintable = Vec::new();
     for t in tasks {
         let mut ops = Vec::new();
         let mut spans = Vec::new();
@@ -411,7 +459,9 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         // simulator.
         let mut at_joints: Vec<f64> = model.as_ref().map(|m| m.home()).unwrap_or_default();
         let mut at_tcp: Option<Pose> = None;
+        let mut reactions = Vec::new();
         for st in &t.steps {
+            let first = ops.len();
             let source = map.location(st.span);
             // The grasp each object was last approached with in this step.
             let mut grasped: Vec<(usize, &str)> = Vec::new();
@@ -459,6 +509,7 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                             source: source.clone(),
                             describe: format!("{describe} (planned via point)"),
                             skill: m.skill.to_string(),
+                            reaction: None,
                         });
                         spans.push(st.span);
                         at_joints.clone_from(via);
@@ -625,13 +676,27 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
                     source: source.clone(),
                     describe,
                     skill: m.skill.to_string(),
+                    reaction: None,
                 });
                 spans.push(st.span);
+            }
+            if !st.reactions.is_empty() {
+                match reaction_plan(p, st, cartesian(None, None)) {
+                    Some(r) => {
+                        for op in &mut ops[first..] {
+                            op.reaction = Some(reactions.len());
+                        }
+                        reactions.push(r);
+                    }
+                    None => unprintable
+                        .extend(st.reactions.iter().map(|r| (r.skill.to_string(), st.span))),
+                }
             }
         }
         out.push(TaskPlan {
             name: t.name.clone(),
             ops,
+            reactions,
         });
         op_spans.push(spans);
         task_spans.push(t.span);
@@ -658,12 +723,68 @@ pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -
         task_spans,
         op_spans,
         default_linear: cartesian(None, None),
-        reactions: tasks
-            .iter()
-            .flat_map(|t| &t.steps)
-            .flat_map(|st| st.reactions.iter().map(|r| (r.skill.clone(), st.span)))
-            .collect(),
+        reactions: unprintable,
     }
+}
+
+/// The reaction of a step whose only `on failure` lines are its own skill's (that one
+/// runs whichever of the step's motions fails, as the simulator picks the innermost
+/// active call with a reaction), its motions lowered; `None` when an inner call has one
+/// too or a motion needs a target pose.
+fn reaction_plan(
+    p: &Program,
+    st: &robotc_sema::ir::Step,
+    retract_speed: CartesianSettings,
+) -> Option<ReactionPlan> {
+    let [r] = st.reactions.as_slice() else {
+        return None;
+    };
+    if st.skill != r.skill.as_str() || r.args != st.args {
+        return None;
+    }
+    let motions = r
+        .motions
+        .iter()
+        .map(|m| {
+            let motion = match &m.motion {
+                Motion::Retract { distance_m } => ReactionMotion::Retract {
+                    distance_m: *distance_m,
+                    speed: retract_speed,
+                },
+                Motion::Rotate {
+                    angle_rad,
+                    torque_nm,
+                } => ReactionMotion::Rotate {
+                    angle_rad: *angle_rad,
+                    torque_nm: *torque_nm,
+                },
+                Motion::Open => ReactionMotion::Open,
+                Motion::Close => ReactionMotion::Close,
+                Motion::Detach { object } => ReactionMotion::Detach {
+                    object: p.objects[*object].name.clone(),
+                },
+                Motion::Wait { duration_s } => ReactionMotion::Wait {
+                    duration_s: *duration_s,
+                },
+                _ => return None,
+            };
+            Some((
+                motion,
+                format!("on failure {}", robotc_sema::print::motion(p, &m.motion)),
+            ))
+        })
+        .collect::<Option<Vec<_>>>()?;
+    let args: Vec<String> = r
+        .args
+        .iter()
+        .map(|a| robotc_sema::print::value(p, a))
+        .collect();
+    Some(ReactionPlan {
+        call: format!("{}({})", r.skill, args.join(", ")),
+        skill: r.skill.clone(),
+        span: st.span,
+        motions,
+    })
 }
 
 /// The withdrawal direction of the handover force wait at `ops[index]`: the direction of
@@ -783,25 +904,33 @@ pub fn build(
 
 /// Prints a plan for a target. Errors are capability diagnostics (E0901).
 pub fn generate(target: Target, plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
-    // A failure reaction would make the robot behave differently from the simulator if
-    // it were left out, and no printer writes one yet: refuse rather than differ.
-    if !plan.reactions.is_empty() {
-        return Err(plan
-            .reactions
-            .iter()
-            .map(|(skill, span)| {
-                Diagnostic::error(
-                    codes::CAPABILITY,
-                    format!(
-                        "{} cannot express the failure reaction of `{skill}` yet: `on failure` runs in the simulator only",
-                        target.name()
-                    ),
-                    *span,
-                )
-                .with_primary_message(format!("not expressible in {}", target.name()))
-                .with_help("run the program with `robotc run`, or take the `on failure` lines out of the skill to build it")
-            })
-            .collect());
+    // A failure reaction left out would make the robot behave differently from the
+    // simulator: refuse what a target cannot print rather than differ.
+    let refused: Vec<Diagnostic> = plan
+        .reactions
+        .iter()
+        .cloned()
+        .chain(plan.tasks.iter().flat_map(|t| {
+            t.reactions
+                .iter()
+                .filter(|_| target != Target::UrScript)
+                .map(|r| (r.skill.clone(), r.span))
+        }))
+        .map(|(skill, span)| {
+            Diagnostic::error(
+                codes::CAPABILITY,
+                format!(
+                    "{} cannot express the failure reaction of `{skill}`",
+                    target.name()
+                ),
+                span,
+            )
+            .with_primary_message(format!("not expressible in {}", target.name()))
+            .with_help(reaction_help(target))
+        })
+        .collect();
+    if !refused.is_empty() {
+        return Err(refused);
     }
     if let Some(tool) = &plan.tool {
         let (_, problems) = io::resolve(tool, target);
@@ -817,6 +946,15 @@ pub fn generate(target: Target, plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diag
         Target::Rapid => rapid::generate(plan),
         Target::UrScript => urscript::generate(plan),
         Target::Sunrise => sunrise::generate(plan),
+    }
+}
+
+/// Why a target refuses a failure reaction, and what the user can do (docs/targets/*.md
+/// list the cases).
+fn reaction_help(target: Target) -> &'static str {
+    match target {
+        Target::UrScript => "URScript runs a skill's own reaction; put the `on failure` lines in the skill the task calls (not an inner one), with target-free motions only, or run the program with `robotc run`",
+        Target::Rapid | Target::Sunrise => "this target does not print failure reactions yet: run the program with `robotc run`, build it for a URScript robot, or take the `on failure` lines out of the skill to build it",
     }
 }
 

@@ -27,8 +27,10 @@
 
 mod builtins;
 
-use crate::{capability_error, OpKind, OutputFile, Payload, Plan, Target, ToolData};
-use robotc_diagnostics::Diagnostic;
+use crate::{
+    capability_error, OpKind, OutputFile, Payload, Plan, ReactionMotion, Target, ToolData,
+};
+use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds;
 use std::collections::BTreeSet;
@@ -109,6 +111,38 @@ pub fn generate(plan: &Plan) -> Result<Vec<OutputFile>, Vec<Diagnostic>> {
             }
         }
     }
+    for task in &plan.tasks {
+        for r in &task.reactions {
+            uses.reactions = true;
+            for (m, describe) in &r.motions {
+                let why = match m {
+                    ReactionMotion::Open | ReactionMotion::Close => {
+                        uses.gripper = true;
+                        io.gripper_problem()
+                    }
+                    ReactionMotion::Rotate { angle_rad, .. } => {
+                        uses.spindle = true;
+                        uses.reverse |= *angle_rad < 0.0;
+                        io.spindle_problem(*angle_rad < 0.0)
+                    }
+                    _ => None,
+                };
+                if let Some(why) = why {
+                    errors.push(
+                        Diagnostic::error(
+                            codes::CAPABILITY,
+                            format!(
+                                "urscript cannot express `{describe}` in the failure reaction of {}: {why}",
+                                r.call
+                            ),
+                            r.span,
+                        )
+                        .with_primary_message("not expressible in urscript"),
+                    );
+                }
+            }
+        }
+    }
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -173,6 +207,8 @@ struct Uses {
     spindle: bool,
     reverse: bool,
     gripper: bool,
+    /// A task has a failure reaction: the safe stop runs it.
+    reactions: bool,
 }
 
 struct Header {
@@ -266,8 +302,66 @@ fn program_body(
     line(&mut out, 1, &format!("set_tcp({})", pose_literal(&tcp)));
     line(&mut out, 1, &payload_call(&payload, &tcp));
 
+    // One reaction function for each step's reaction and payload it can start from
+    // (a detach in the reaction sets the payload of what is held then, less the object).
+    // Each (task, reaction, payload key) and the function it calls, 1-based; one function
+    // for each distinct body.
+    let mut variants: Vec<(usize, usize, String, usize)> = Vec::new();
+    let mut bodies: Vec<(String, String)> = Vec::new();
+    for (ti, task) in plan.tasks.iter().enumerate() {
+        let mut payload = Payload::new(plan.tool.as_ref());
+        for op in &task.ops {
+            if let Some(r) = op.reaction {
+                let key = payload_call(&payload, &tcp);
+                if !variants.iter().any(|v| v.0 == ti && v.1 == r && v.2 == key) {
+                    let mut body = String::new();
+                    let mut printer = TaskPrinter {
+                        out: &mut body,
+                        io,
+                        payload: payload.clone(),
+                        tcp,
+                        grasp: None,
+                        withdrawal: [0.0, 0.0, -1.0],
+                    };
+                    printer.reaction(&task.reactions[r], &op.source);
+                    let header = format!(
+                        "# failure reaction of {}  ({})",
+                        comment_text(&task.reactions[r].call),
+                        comment_text(&op.source)
+                    );
+                    let k = match bodies.iter().position(|b| b.1 == body) {
+                        Some(k) => k + 1,
+                        None => {
+                            bodies.push((header, body));
+                            bodies.len()
+                        }
+                    };
+                    variants.push((ti, r, key, k));
+                }
+            }
+            match &op.kind {
+                OpKind::Attach {
+                    object,
+                    mass_kg,
+                    load,
+                } => payload
+                    .attached
+                    .push((object.clone(), *mass_kg, load.clone())),
+                OpKind::Detach { object } => payload.attached.retain(|(o, _, _)| o != object),
+                _ => {}
+            }
+        }
+    }
+    let mut reaction_fns = String::new();
+    for (k, (header, body)) in bodies.iter().enumerate() {
+        reaction_fns.push('\n');
+        line(&mut reaction_fns, 1, header);
+        line(&mut reaction_fns, 1, &format!("def rc_react_{}():", k + 1));
+        reaction_fns.push_str(body);
+        line(&mut reaction_fns, 1, "end");
+    }
     if needs_safe_stop(uses, io) {
-        safe_stop_helper(&mut out);
+        safe_stop_helper(&mut out, bodies.len());
     }
     if uses.guarded {
         guarded_helper(&mut out);
@@ -307,7 +401,24 @@ fn program_body(
             withdrawal: [0.0, 0.0, -1.0],
         };
         let holds = crate::io::checks_hold(&task.ops);
+        let ti = plan
+            .tasks
+            .iter()
+            .position(|t| std::ptr::eq(t, task))
+            .unwrap_or(0);
+        let mut active = 0;
         for (i, op) in task.ops.iter().enumerate() {
+            let variant = op.reaction.map_or(0, |r| {
+                let key = payload_call(&printer.payload, &tcp);
+                variants
+                    .iter()
+                    .find(|v| v.0 == ti && v.1 == r && v.2 == key)
+                    .map_or(0, |v| v.3)
+            });
+            if variant != active {
+                printer.emit(&format!("global rc_reaction = {variant}"));
+                active = variant;
+            }
             printer.grasp = crate::io::close_grasps(&task.ops, i)
                 .is_some()
                 .then(|| op.source.clone());
@@ -317,11 +428,15 @@ fn program_body(
                 printer.held_check(&op.source);
             }
         }
+        if active != 0 {
+            printer.emit("global rc_reaction = 0");
+        }
         if task.ops.is_empty() {
             line(&mut out, 2, "sync()");
         }
         line(&mut out, 1, "end");
     }
+    out.push_str(&reaction_fns);
     out.push('\n');
     match task_fns.get(main_idx) {
         Some(f) => line(&mut out, 1, &format!("{f}()")),
@@ -342,6 +457,8 @@ fn line(out: &mut String, depth: usize, text: &str) {
 /// a gripper sensor that does not report, a missed grasp.
 fn needs_safe_stop(uses: &Uses, io: &ToolIo) -> bool {
     uses.wait_force
+        || uses.spindle
+        || uses.reactions
         || (uses.gripper
             && (io.input("open_sensor").is_some()
                 || io.input("object_detected").is_some()
@@ -349,9 +466,10 @@ fn needs_safe_stop(uses: &Uses, io: &ToolIo) -> bool {
                 || io.urcap_fn("object_detected").is_some()))
 }
 
-fn safe_stop_helper(out: &mut String) {
-    out.push_str(
-        "
+fn safe_stop_helper(out: &mut String, reactions: usize) {
+    if reactions == 0 {
+        out.push_str(
+            "
   # Safe stop, the simulator's (docs/runtime.md): shows `message` and stops the program
   # where the robot is; a held part stays in the gripper. The controller cannot check a
   # path away from here against the cell, so the program does not move on its own.
@@ -360,7 +478,28 @@ fn safe_stop_helper(out: &mut String) {
     halt
   end
 ",
+        );
+        return;
+    }
+    out.push_str(
+        "
+  # Safe stop, the simulator's (docs/runtime.md): shows `message`, runs the failure
+  # reaction of the step that failed (`rc_reaction`, 0 for none; the skill's `on failure`
+  # lines, docs/language.md) and stops the program. A failure inside the reaction stops it
+  # where the robot is: the reaction is cleared before it runs. Without a reaction the
+  # robot stops where it is; a held part stays in the gripper.
+  global rc_reaction = 0
+  def rc_safe_stop(message):
+    popup(message, title=\"robotc\", error=True)
+    rc_run = rc_reaction
+    global rc_reaction = 0
+",
     );
+    for k in 1..=reactions {
+        let kw = if k == 1 { "if" } else { "elif" };
+        let _ = writeln!(out, "    {kw} rc_run == {k}:\n      rc_react_{k}()");
+    }
+    out.push_str("    end\n    halt\n  end\n");
 }
 
 fn guarded_helper(out: &mut String) {
@@ -480,16 +619,14 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
     while not {get}({done}):
       if rc_waited >= timeout:
         {set}({start}, False)
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
     end
     {set}({start}, False)
     if rc_waited < least:
-      popup(jammed, title=\"robotc\", error=True)
-      halt
+      rc_safe_stop(jammed)
     end
   end
 "
@@ -514,8 +651,7 @@ fn spindle_helper(out: &mut String, io: &ToolIo, reverse: bool) {
       if {get}({done}):
         {set}({start}, False)
         {set}({rev}, False)
-        popup(message, title=\"robotc\", error=True)
-        halt
+        rc_safe_stop(message)
       end
       sync()
       rc_waited = rc_waited + get_steptime()
@@ -686,6 +822,56 @@ impl TaskPrinter<'_> {
                 self.emit(&call);
             }
             OpKind::Wait { duration_s } => self.emit(&format!("sleep({})", num(*duration_s))),
+        }
+    }
+
+    /// The body of a failure reaction's function `rc_react_K`: its motions in order from where
+    /// the robot is (the simulator's `react`), with the payload of what is held when the
+    /// step it answers starts from `self.payload`. A retract backs off along the tool axis
+    /// from the actual TCP pose. Gripper and grasp checks are those of the same motions
+    /// in a task; a failure among them stops the program (the safe stop has cleared the
+    /// reaction).
+    fn reaction(&mut self, r: &crate::ReactionPlan, source: &str) {
+        for (m, describe) in &r.motions {
+            let kind = match m {
+                ReactionMotion::Retract { distance_m, speed } => {
+                    self.emit(&format!(
+                        "# {} [{}]  ({})",
+                        comment_text(describe),
+                        comment_text(&r.skill),
+                        comment_text(source)
+                    ));
+                    self.emit(&format!(
+                        "movel(pose_trans(get_actual_tcp_pose(), p[0, 0, {}, 0, 0, 0]), a={}, v={})",
+                        num(-distance_m),
+                        num(speed.accel_m_s2),
+                        num(speed.speed_m_s)
+                    ));
+                    continue;
+                }
+                ReactionMotion::Rotate {
+                    angle_rad,
+                    torque_nm,
+                } => OpKind::Rotate {
+                    angle_rad: *angle_rad,
+                    torque_nm: *torque_nm,
+                },
+                ReactionMotion::Open => OpKind::GripperOpen,
+                ReactionMotion::Close => OpKind::GripperClose,
+                ReactionMotion::Detach { object } => OpKind::Detach {
+                    object: object.clone(),
+                },
+                ReactionMotion::Wait { duration_s } => OpKind::Wait {
+                    duration_s: *duration_s,
+                },
+            };
+            self.op(&crate::Op {
+                kind,
+                source: source.to_string(),
+                describe: describe.clone(),
+                skill: r.skill.clone(),
+                reaction: None,
+            });
         }
     }
 

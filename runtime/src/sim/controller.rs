@@ -26,6 +26,7 @@ use robotc_cell::RobotError;
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::RobotModel;
 use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Solution, Step, Target, TaskIr};
+use std::borrow::Cow;
 
 /// Something the program did to the controller's I/O (kept in order for the comparison of
 /// I/O events between targets).
@@ -77,6 +78,9 @@ pub struct Controller<'a> {
     moving: Option<Moving>,
     /// When a withdrawn hand's press goes.
     press_gone_at: Option<f64>,
+    /// Running a failure reaction of the marked step: the step, the reaction and the
+    /// motion of it under way (markers then name the reaction's motions, in order).
+    reaction: Option<(usize, usize, usize)>,
 }
 
 /// A linear motion under way.
@@ -159,6 +163,7 @@ impl<'a> Controller<'a> {
             activated: false,
             moving: None,
             press_gone_at: None,
+            reaction: None,
         })
     }
 
@@ -217,6 +222,20 @@ impl<'a> Controller<'a> {
             Some(t) => (t, true),
             None => (text, false),
         };
+        // A reaction's motions are written `on failure MOTION`, as in the skill.
+        if let Some(motion) = text.strip_prefix("on failure ") {
+            if self.mark_reaction(file, line, motion) {
+                return Ok(());
+            }
+            return Err(ControllerError::Refused(format!(
+                "the marker `{file}:{line}: {text}` names no next motion of a failure reaction of the step under way"
+            )));
+        }
+        if self.reaction.is_some() {
+            return Err(ControllerError::Refused(format!(
+                "the marker `{file}:{line}: {text}` comes inside a failure reaction"
+            )));
+        }
         let p = self.m.p;
         let task = self.task;
         let locate = self.locate;
@@ -283,11 +302,60 @@ impl<'a> Controller<'a> {
             .map_err(|e| ControllerError::Stopped(e.message))
     }
 
-    fn current(&self, what: &str) -> Result<(&'a Step, usize), ControllerError> {
+    /// A marker of the program's failure reaction: the next motion of an `on failure`
+    /// reaction of the step under way (written at that step's line), after the step's
+    /// own motions stopped. The simulator runs it as its `react` does: faults no longer
+    /// apply.
+    fn mark_reaction(&mut self, file: &str, line: u32, text: &str) -> bool {
+        let Some((s, _)) = self.at else {
+            return false;
+        };
+        let step = &self.task.steps[s];
+        let loc = (self.locate)(step);
+        if loc.line != line
+            || !(loc.file == file || loc.file.ends_with(file) || file.ends_with(&loc.file))
+        {
+            return false;
+        }
+        let p = self.m.p;
+        let next = |ri: usize| match self.reaction {
+            Some((rs, r, k)) if rs == s && r == ri => k + 1,
+            Some(_) => usize::MAX,
+            None => 0,
+        };
+        let found = step.reactions.iter().enumerate().find_map(|(ri, r)| {
+            let k = next(ri);
+            r.motions
+                .get(k)
+                .filter(|m| robotc_sema::print::motion(p, &m.motion) == text)
+                .map(|_| (ri, k))
+        });
+        let Some((ri, k)) = found else {
+            return false;
+        };
+        self.reaction = Some((s, ri, k));
+        self.m.reacting = true;
+        true
+    }
+
+    /// The marked motion: of the verified task, or of the reaction under way (as a step
+    /// whose motions are the reaction's).
+    fn current(&self, what: &str) -> Result<(Cow<'a, Step>, usize), ControllerError> {
+        if let Some((s, r, k)) = self.reaction {
+            let step = &self.task.steps[s];
+            return Ok((
+                Cow::Owned(Step {
+                    motions: step.reactions[r].motions.clone().into(),
+                    reactions: Vec::new(),
+                    ..step.clone()
+                }),
+                k,
+            ));
+        }
         let (s, k) = self
             .at
             .ok_or_else(|| ControllerError::Refused(format!("{what} before any source marker")))?;
-        Ok((&self.task.steps[s], k))
+        Ok((Cow::Borrowed(&self.task.steps[s]), k))
     }
 
     /// The verified target of the marked motion (what the physics needs to know it touches).
@@ -351,6 +419,7 @@ impl<'a> Controller<'a> {
             ));
         }
         let (step, k) = self.current("a joint move")?;
+        let step: &Step = &step;
         let target = self.target(step, k);
         let tcp = self.m.tcp_at(q);
         let node = self.node(
@@ -396,6 +465,7 @@ impl<'a> Controller<'a> {
             ));
         }
         let (step, k) = self.current("a linear move")?;
+        let step: &Step = &step;
         let guard = match &step.motions[k].motion {
             Motion::GuardedMove {
                 target, force_n, ..
@@ -445,6 +515,7 @@ impl<'a> Controller<'a> {
             return Ok(());
         };
         let (step, k) = self.current("a linear move")?;
+        let step: &Step = &step;
         let f_end = mv.fraction();
         let end = super::interpolate(&mv.from, &mv.to, f_end);
         let elapsed = mv.elapsed.min(mv.duration);
@@ -736,6 +807,7 @@ impl<'a> Controller<'a> {
             .iter()
             .any(|(s, on)| *on && self.wire(s).ok() == Some(Wire::SpindleReverse));
         let (step, k) = self.current("a spindle run")?;
+        let step: &Step = &step;
         let (angle, limit) = match step.motions[k].motion {
             Motion::Rotate {
                 angle_rad,

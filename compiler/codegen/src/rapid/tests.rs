@@ -21,6 +21,7 @@ fn op(kind: OpKind) -> Op {
         source: "cell.robo:7".to_string(),
         describe: "a motion".to_string(),
         skill: "skill".to_string(),
+        reaction: None,
     }
 }
 
@@ -72,6 +73,7 @@ fn plan(tool: Option<ToolData>, ops: Vec<OpKind>) -> Plan {
         tasks: vec![TaskPlan {
             name: "main".to_string(),
             ops: ops.into_iter().map(op).collect(),
+            reactions: vec![],
         }],
         main_task: Some("main".to_string()),
         robotc_version: "0.0.0".to_string(),

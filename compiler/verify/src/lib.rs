@@ -362,7 +362,8 @@ impl<'a> TaskVerifier<'a> {
 
     /// Verifies one step's motions, choosing its goal-region placement if it has one.
     fn step(&mut self, step: &mut Step) -> Result<(), StepFailure> {
-        let before: Vec<_> = self
+        // A set: a cell declared with many overlaps made this lookup quadratic.
+        let before: std::collections::HashSet<_> = self
             .physics(&step.pre)
             .iter()
             .map(physics::Violation::key)

@@ -350,8 +350,10 @@ fn a_reaction_motion_that_cannot_be_made_ends_the_reaction() {
     assert_has(&r, "the robot stopped where it is");
 }
 
-/// The reaction is part of the IR (`robotc ir` shows it), and no backend writes one yet:
-/// building is E0901 for every target rather than a program that behaves otherwise.
+/// The reaction is part of the IR (`robotc ir` shows it). This cell cannot be built for any
+/// target: its screwdriver's signals are Sunrise IO-group signals that URScript and RAPID
+/// cannot address (E0906), and Sunrise does not print reactions yet (E0901) — never a
+/// program that behaves otherwise. URScript prints them (tests/faults/screw_reaction_ur.robo).
 #[test]
 fn reactions_are_in_the_ir_and_refused_by_the_backends() {
     let out = Command::new(env!("CARGO_BIN_EXE_robotc"))

@@ -925,20 +925,12 @@ impl<'a> Printer<'a> {
                                 );
                                 line(b, 2, &format!("IF NOT {flag} THEN"));
                                 line(b, 3, &format!("SetDO {start}, 0;"));
-                                let line_no: String = op
-                                    .source
-                                    .rsplit(':')
-                                    .next()
-                                    .unwrap_or_default()
-                                    .chars()
-                                    .filter(char::is_ascii_digit)
-                                    .collect();
-                                line(
+                                let line_no = source_line(&op.source);
+                                stop_program(
                                     b,
-                                    3,
-                                    &format!("ErrWrite \"robotc: screw jam\", \"the tightening at source line {line_no} reached the torque before the screw seated\";"),
+                                    "robotc: screw jam",
+                                    &format!("the tightening at source line {line_no} reached the torque before the screw seated"),
                                 );
-                                line(b, 3, "EXIT;");
                                 line(b, 2, "ENDIF");
                                 limit -= least;
                             }
@@ -973,21 +965,15 @@ impl<'a> Printer<'a> {
                             if let Some(r) = reverse {
                                 line(b, 2, &format!("SetDO {r}, 0;"));
                             }
-                            let line_no: String = op
-                                .source
-                                .rsplit(':')
-                                .next()
-                                .unwrap_or_default()
-                                .chars()
-                                .filter(char::is_ascii_digit)
-                                .collect();
+                            let line_no = source_line(&op.source);
                             line(b, 2, &format!("IF NOT {ran} THEN"));
-                            line(
+                            stop_program(
                                 b,
-                                3,
-                                &format!("ErrWrite \"robotc: stuck screw\", \"the loosening at source line {line_no} met the torque setting\";"),
+                                "robotc: stuck screw",
+                                &format!(
+                                    "the loosening at source line {line_no} met the torque setting"
+                                ),
                             );
-                            line(b, 3, "EXIT;");
                             line(b, 2, "ENDIF");
                         }
                     }
@@ -1012,20 +998,15 @@ impl<'a> Printer<'a> {
             (None, Some(s)) => format!("DInput({}) = 1", s.name),
             (None, None) => return,
         };
-        let line_no: String = source
-            .rsplit(':')
-            .next()
-            .unwrap_or_default()
-            .chars()
-            .filter(char::is_ascii_digit)
-            .collect();
         line(b, 2, &format!("IF {test} THEN"));
-        line(
+        stop_program(
             b,
-            3,
-            &format!("ErrWrite \"robotc: lost grasp\", \"the part is no longer in the jaws after the move at source line {line_no}\";"),
+            "robotc: lost grasp",
+            &format!(
+                "the part is no longer in the jaws after the move at source line {}",
+                source_line(source)
+            ),
         );
-        line(b, 3, "EXIT;");
         line(b, 2, "ENDIF");
     }
 
@@ -1037,15 +1018,13 @@ impl<'a> Printer<'a> {
     fn gripper_check(&self, b: &mut String, closing: bool, grasp: bool, source: &str) {
         let settle = format!("WaitTime {};", num(GRIPPER_SETTLE_S, SECONDS));
         let timeout = num(GRIPPER_TIMEOUT_S, SECONDS);
-        let line_no = source.rsplit(':').next().unwrap_or_default();
-        let line_no: String = line_no.chars().filter(char::is_ascii_digit).collect();
+        let line_no = source_line(source);
         let missed = |b: &mut String| {
-            line(
+            stop_program(
                 b,
-                3,
-                &format!("ErrWrite \"robotc: missed grasp\", \"nothing in the jaws after the close at source line {line_no}\";"),
+                "robotc: missed grasp",
+                &format!("nothing in the jaws after the close at source line {line_no}"),
             );
-            line(b, 3, "EXIT;");
             line(b, 2, "ENDIF");
         };
         match (closing, grasp) {
@@ -1145,6 +1124,18 @@ impl TaskTargets<'_> {
 }
 
 /// Indentation: four spaces per level (the checker's configuration says the same).
+/// The line number of an op's `file:line` source, digits only (for operator messages).
+fn source_line(source: &str) -> String {
+    let last = source.rsplit(':').next().unwrap_or_default();
+    last.chars().filter(char::is_ascii_digit).collect()
+}
+
+/// Inside an `IF`: the operator message `title` / `message` and the end of the program.
+fn stop_program(b: &mut String, title: &str, message: &str) {
+    line(b, 3, &format!("ErrWrite \"{title}\", \"{message}\";"));
+    line(b, 3, "EXIT;");
+}
+
 fn line(w: &mut String, level: usize, s: &str) {
     for _ in 0..level {
         w.push_str("    ");

@@ -145,38 +145,12 @@ pub fn palette_moves(moves: usize) -> String {
     s
 }
 
-/// `statements` statements `move any block to palette.L<k>`, each to a fresh slot of a
-/// 32 × 32 palette, where lowering's first candidate, `block0`, stands out of reach: every
-/// statement rejects it (or the priorities pass it over) and lowers the task again with
-/// `block1`.
-pub fn any_moves(statements: usize) -> String {
-    assert!(statements < 1024);
-    let mut s = String::from(
-        "cell any_cell {
-    robot arm: abb_irb140 at [0, 0, 0] mm {
-        tool gripper: pneumatic_gripper {
-            tcp [0, 0, 130] mm
-        }
-    }
-    object far: bench at [1500, 0, 0] mm { size [200, 200, 20] mm }
-    object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }
-    kind block: part { size [20, 20, 20] mm; mass 20 g }
-    object palette: misc on table at [0, 0, 20] mm {
-        size [460, 460, 10] mm
-        slots L grid 32 x 32 pitch 14 mm at [0, 0, 10] mm
-    }
-    object block0: block on far at [0, 0, 20] mm
-    object block1: block in palette.L1
-}
+#[path = "../tests/shuffle/any_moves.rs"]
+mod any_workload;
 
-task shuffle {
-",
-    );
-    for i in 0..statements {
-        s.push_str(&format!("    move any block to palette.L{}\n", i + 2));
-    }
-    s.push_str("}\n");
-    s
+/// The `any` workload on a 32 × 32 palette (tests/shuffle/any_moves.rs).
+pub fn any_moves(statements: usize) -> String {
+    any_workload::any_moves(statements, 32, 14)
 }
 
 /// `robotc check FILE` as a user runs it (the release binary of this build: load, symbolic

@@ -256,35 +256,13 @@ fn when_no_earlier_choice_helps_the_first_failure_is_reported() {
     assert_eq!(name(&c, step.choices[0].object), "other");
 }
 
-/// `statements` statements `move any block to palette.L<k>` (fresh slots), lowering's
-/// first candidate `block0` out of reach: each statement is lowered again with `block1`.
-fn plain_any_task(statements: usize) -> String {
-    let mut s = String::from(
-        "cell any_cell {
-    robot arm: abb_irb140 at [0, 0, 0] mm {
-        tool gripper: pneumatic_gripper {
-            tcp [0, 0, 130] mm
-        }
-    }
-    object far: bench at [1500, 0, 0] mm { size [200, 200, 20] mm }
-    object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }
-    kind block: part { size [20, 20, 20] mm; mass 20 g }
-    object palette: misc on table at [0, 0, 20] mm {
-        size [460, 460, 10] mm
-        slots L grid 4 x 4 pitch 40 mm at [0, 0, 10] mm
-    }
-    object block0: block on far at [0, 0, 20] mm
-    object block1: block in palette.L1
-}
+#[path = "shuffle/any_moves.rs"]
+mod any_workload;
 
-task shuffle {
-",
-    );
-    for i in 0..statements {
-        s.push_str(&format!("    move any block to palette.L{}\n", i + 2));
-    }
-    s.push_str("}\n");
-    s
+/// The `any` workload on a 4 × 4 palette: lowering's first candidate `block0` is out of
+/// reach, so each statement is lowered again with `block1`.
+fn plain_any_task(statements: usize) -> String {
+    any_workload::any_moves(statements, 4, 40)
 }
 
 /// A task of plain skill calls is lowered again from the step whose choice changed on

@@ -29,13 +29,7 @@ pub struct PreviewArgs<'a> {
     pub report: robotc::report::Reporter,
 }
 
-/// What a preview produced: the page or the SVG, and whether the program has errors.
-pub struct Built {
-    pub text: String,
-    pub has_errors: bool,
-}
-
-/// Builds the scene document of a loaded program (shared with the tests and `serve`).
+/// Builds the scene document of a loaded program.
 pub fn build_doc(
     loaded: &driver::Loaded,
     title: &str,
@@ -61,11 +55,11 @@ pub fn build_doc(
             ));
         }
     }
-    let tasks: Vec<&TaskIr> =
-        c.ir.tasks
-            .iter()
-            .filter(|t| task.is_none_or(|n| t.name == n))
-            .collect();
+    // Taken from the IR: the replay drops each step once it is in the plan.
+    let tasks: Vec<TaskIr> = std::mem::take(&mut c.ir.tasks)
+        .into_iter()
+        .filter(|t| task.is_none_or(|n| t.name == n))
+        .collect();
     let mut diags = c.diagnostics.clone();
     if !symbolic_ok {
         let span = tasks.first().map(|t| t.span).or_else(|| {
@@ -101,12 +95,12 @@ pub fn build_doc(
         }
     }
     let setup = RobotSetup::of(&c.program, robot).ok();
-    let mut doc = robotc_view::view_doc(
+    let mut doc = robotc_view::view_doc_owned(
         title,
         &c.program,
         setup.as_ref(),
         &loaded.map,
-        &tasks,
+        tasks,
         symbolic_ok,
         &diags,
     );
@@ -114,63 +108,72 @@ pub fn build_doc(
     Ok((doc, diags))
 }
 
-/// Builds the preview of a file.
-pub fn build(a: &PreviewArgs) -> Result<Built, String> {
+/// Writes the preview of a file to `out` (the page as it is made); returns whether the
+/// program has errors.
+fn write(a: &PreviewArgs, out: &mut dyn Write) -> Result<bool, String> {
     let loaded = driver::load(&[a.file.to_path_buf()]).map_err(|e| e.to_string())?;
     let title = a.file.display().to_string();
     let (doc, diags) = build_doc(&loaded, &title, a.task, a.robot)?;
-    let text = match a.format {
-        Format::Html => robotc_view::html::preview_html(&doc),
-        Format::Svg => robotc_view::svg::svg(&doc, (!doc.plans.is_empty()).then_some(doc.selected)),
-    };
     a.report.print(&diags, &loaded.map);
-    Ok(Built {
-        text,
-        has_errors: diags.iter().any(|d| d.is_error()),
-    })
+    let written = match a.format {
+        Format::Html => robotc_view::html::write_preview_html(out, &doc),
+        Format::Svg => out.write_all(
+            robotc_view::svg::svg(&doc, (!doc.plans.is_empty()).then_some(doc.selected)).as_bytes(),
+        ),
+    };
+    written
+        .and_then(|_| out.flush())
+        .map_err(|e| format!("cannot write the preview: {e}"))?;
+    Ok(diags.iter().any(|d| d.is_error()))
 }
 
 pub fn preview_main(a: &PreviewArgs) -> i32 {
-    let built = match build(a) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return 2;
-        }
-    };
-    match a.out {
+    let has_errors = match a.out {
         Some(path) => {
-            // Written whole to a temporary name, then renamed: a reader never sees half a page.
+            // Written to a temporary name, then renamed: a reader never sees half a page.
             let tmp = path.with_extension(format!(
                 "{}.tmp",
                 path.extension().and_then(|e| e.to_str()).unwrap_or("out")
             ));
-            let res = std::fs::write(&tmp, &built.text).and_then(|_| std::fs::rename(&tmp, path));
-            if let Err(e) = res {
-                let _ = std::fs::remove_file(&tmp);
-                eprintln!("error: cannot write `{}`: {e}", path.display());
-                return 2;
-            }
-            eprintln!(
-                "wrote {}{}",
-                path.display(),
-                if built.has_errors {
-                    " (the program has errors: the view shows them)"
-                } else {
-                    ""
+            let res = std::fs::File::create(&tmp)
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+                .and_then(|f| write(a, &mut std::io::BufWriter::with_capacity(1 << 16, f)))
+                .and_then(|has_errors| {
+                    std::fs::rename(&tmp, path)
+                        .map(|_| has_errors)
+                        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+                });
+            match res {
+                Ok(has_errors) => {
+                    eprintln!(
+                        "wrote {}{}",
+                        path.display(),
+                        if has_errors {
+                            " (the program has errors: the view shows them)"
+                        } else {
+                            ""
+                        }
+                    );
+                    has_errors
                 }
-            );
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    eprintln!("error: {e}");
+                    return 2;
+                }
+            }
         }
         None => {
-            let mut out = std::io::stdout().lock();
-            if out
-                .write_all(built.text.as_bytes())
-                .and_then(|_| out.flush())
-                .is_err()
-            {
-                return 2;
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+            match write(a, &mut out) {
+                Ok(has_errors) => has_errors,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return 2;
+                }
             }
         }
-    }
-    i32::from(built.has_errors)
+    };
+    i32::from(has_errors)
 }

@@ -81,7 +81,7 @@ fn preview_of_every_example_is_one_self_contained_page() {
             assert!(hits.is_empty(), "{ex}: the page contains `{bad}`");
         }
         let doc = embedded_doc(&html);
-        assert_eq!(doc["version"], 1);
+        assert_eq!(doc["version"], 2);
         let robot = &doc["cell"]["robot"];
         assert!(robot["joints"].as_array().unwrap().len() >= 6, "{ex}");
         assert!(
@@ -108,11 +108,34 @@ fn preview_of_every_example_is_one_self_contained_page() {
             markers.iter().any(|m| m["kind"] == "close"),
             "{ex}: the gripper closes somewhere"
         );
-        // Frames are in time order and end at the plan's duration.
-        let frames = shown["frames"].as_array().unwrap();
-        let times: Vec<f64> = frames.iter().map(|f| f["t"].as_f64().unwrap()).collect();
-        assert!(times.windows(2).all(|w| w[0] <= w[1]));
-        assert_eq!(times.last().copied(), shown["duration"].as_f64());
+        // Frames are in time order and end at the plan's duration. The columns (docs/view.md):
+        // one time and one step a frame, the joints of every frame in a row, each column as
+        // differences from the frame before.
+        let frames = &shown["frames"];
+        let column = |k: &str| -> Vec<i64> {
+            frames[k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_i64().unwrap())
+                .collect()
+        };
+        let (t_ms, q_urad, steps) = (column("t_ms"), column("q_urad"), column("step"));
+        assert!(t_ms.iter().all(|&d| d >= 0), "{ex}: time never goes back");
+        assert!(steps.iter().all(|&d| d >= 0), "{ex}: steps never go back");
+        let joints = doc["cell"]["robot"]["home"].as_array().unwrap().len();
+        assert_eq!(steps.len(), t_ms.len(), "{ex}");
+        assert_eq!(q_urad.len(), t_ms.len() * joints, "{ex}");
+        let end_ms: i64 = t_ms.iter().sum();
+        assert_eq!(end_ms as f64 / 1000.0, shown["duration"].as_f64().unwrap());
+        // Each segment ends at a frame, and its path is whole points.
+        for seg in shown["segments"].as_array().unwrap() {
+            assert!(
+                (seg["end_frame"].as_u64().unwrap() as usize) < t_ms.len(),
+                "{ex}"
+            );
+            assert_eq!(seg["points_um"].as_array().unwrap().len() % 3, 0, "{ex}");
+        }
         assert!(shown["duration"].as_f64().unwrap() > 1.0);
     }
 }
@@ -655,7 +678,7 @@ fn serve_move_and_two_clicks_queue_approve_and_execute() {
     );
     let run = &r["state"]["run"];
     assert!(run["end"].as_f64().unwrap() > run["start"].as_f64().unwrap());
-    assert!(!run["plan"]["frames"].as_array().unwrap().is_empty());
+    assert!(!run["plan"]["frames"]["t_ms"].as_array().unwrap().is_empty());
     // The run takes its simulated time on the wall clock.
     let start = Instant::now();
     let mut st = state(p);

@@ -3,11 +3,12 @@
 
 (() => {
   const doc = JSON.parse(document.getElementById('robotc-scene').textContent);
+  doc.plans.forEach(RV.decodePlan);
   const canvas = document.getElementById('view');
   const panel = document.getElementById('panel');
   const view = new RV.View(canvas, doc.cell);
   const el = RV.el;
-  let plan = null, t = 0, playing = false, last = 0, speed = 1;
+  let plan = null, t = 0, playing = false, last = 0, speed = 1, current = null;
 
   panel.append(el('h1', {}, doc.title));
   const info = el('div', { class: 'info' });
@@ -52,6 +53,7 @@
     plan = doc.plans[i] || null;
     t = 0;
     stepList.textContent = '';
+    current = null;
     failureBox.textContent = '';
     failureBox.style.display = 'none';
     pathBox.textContent = '';
@@ -75,7 +77,7 @@
       const li = el('li', { class: s.failed ? 'failed' : '' }, s.text);
       if (s.when) li.append(el('span', { class: 'when' }, ' [' + s.when + ']'));
       li.append(el('span', { class: 'at' }, ' ' + s.at));
-      li.addEventListener('click', () => { t = plan.frames[s.frame_start].t; show(); });
+      li.addEventListener('click', () => { t = plan.frames.t[s.frame_start]; show(); });
       stepList.append(li);
     });
     const f = plan.failure;
@@ -106,7 +108,7 @@
       const segs = when ? p.segments.filter((g) => g.step >= k && g.step < j) : [];
       if (segs.length) {
         const pts = segs[segs.length - 1].points;
-        out.push({ at: pts[pts.length - 1], text: when, selected });
+        out.push({ at: pts.slice(-3), text: when, selected });
       }
       k = j;
     }
@@ -116,11 +118,18 @@
     if (!plan) return;
     const f = RV.frameAt(plan, t);
     const st = RV.stateAt(doc.cell, plan, f);
-    view.overlay.highlight = plan.frames.length > 1 ? st.step : -1;
+    view.overlay.highlight = plan.frames.t.length > 1 ? st.step : -1;
     view.setState(st);
     slider.value = String(plan.duration > 0 ? Math.round(1000 * t / plan.duration) : 0);
     clock.textContent = `${t.toFixed(1)} / ${plan.duration.toFixed(1)} s`;
-    [...stepList.children].forEach((li, k) => li.classList.toggle('current', k === st.step && plan.frames.length > 1));
+    // Only the step marked before and the one now (a pass over every step per animation
+    // frame is slow for a long program).
+    const now = plan.frames.t.length > 1 ? stepList.children[st.step] : null;
+    if (current !== now) {
+      if (current) current.classList.remove('current');
+      if (now) now.classList.add('current');
+      current = now;
+    }
   }
   function tick(now) {
     if (!playing || !plan) return;

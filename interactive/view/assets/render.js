@@ -358,24 +358,36 @@ const RV = (() => {
       ctx.setLineDash([]);
       // The other paths of a task with branches: dashed and grey, under the shown one.
       ctx.setLineDash([4, 3]); ctx.strokeStyle = '#8a8f99'; ctx.lineWidth = 1.5; ctx.globalAlpha = 0.6;
-      for (const seg of this.overlay.others || []) {
-        for (let i = 0; i + 1 < seg.points.length; i++) this.line3(B, seg.points[i], seg.points[i + 1]);
-      }
+      this.strokeAll(B, this.overlay.others || []);
       ctx.setLineDash([]); ctx.globalAlpha = 1;
-      // Planned TCP paths.
+      // Planned TCP paths: one stroke per colour and emphasis (a stroke per motion is
+      // seconds for a program of thousands), the highlighted step's last, on top.
       const hl = this.overlay.highlight;
+      const groups = new Map();
       for (const seg of this.overlay.segments) {
-        ctx.strokeStyle = seg.colour || KIND[seg.kind] || '#666';
-        ctx.globalAlpha = hl < 0 || seg.step === hl ? 1 : 0.35;
-        ctx.lineWidth = seg.step === hl ? 3 : 2;
-        for (let i = 0; i + 1 < seg.points.length; i++) this.line3(B, seg.points[i], seg.points[i + 1]);
+        const colour = seg.colour || KIND[seg.kind] || '#666';
+        const on = seg.step === hl;
+        const key = `${on ? 1 : 0}${hl < 0 || on ? 1 : 0.35}|${colour}`;
+        if (!groups.has(key)) groups.set(key, { colour, alpha: hl < 0 || on ? 1 : 0.35, width: on ? 3 : 2, segs: [] });
+        groups.get(key).segs.push(seg);
+      }
+      for (const key of [...groups.keys()].sort()) {
+        const g = groups.get(key);
+        ctx.strokeStyle = g.colour; ctx.globalAlpha = g.alpha; ctx.lineWidth = g.width;
+        this.strokeAll(B, g.segs);
       }
       ctx.globalAlpha = 1;
-      for (const m of this.overlay.markers) {
-        const s = this.screenOf(m.at);
-        if (!s) continue;
-        ctx.fillStyle = m.kind === 'close' ? '#d62b2b' : '#2b9d3a';
-        ctx.fillRect(s[0] - 4, s[1] - 4, 8, 8);
+      // The gripper markers: one fill per colour (a fill per marker is most of a long
+      // program's drawing time).
+      for (const [kind, colour] of [['open', '#2b9d3a'], ['close', '#d62b2b']]) {
+        ctx.fillStyle = colour;
+        ctx.beginPath();
+        for (const m of this.overlay.markers) {
+          if ((m.kind === 'close') !== (kind === 'close')) continue;
+          const s = this.screenOf(m.at);
+          if (s) ctx.rect(s[0] - 4, s[1] - 4, 8, 8);
+        }
+        ctx.fill();
       }
       const f = this.overlay.failure;
       if (f && f.at) {
@@ -428,6 +440,45 @@ const RV = (() => {
         });
       }
     }
+    // Strokes the segments' paths in the current style, a few hundred points to a stroke
+    // (one stroke per line is slow, and so is one path of a whole long program).
+    strokeAll(B, segs) {
+      const ctx = this.ctx;
+      let n = 0;
+      ctx.beginPath();
+      for (const seg of segs) {
+        this.path3(B, seg.points);
+        n += seg.points.length / 3;
+        if (n >= 512) { ctx.stroke(); ctx.beginPath(); n = 0; }
+      }
+      ctx.stroke();
+    }
+    // Adds a 3-D polyline to the current path (clipped at the near plane), unstroked.
+    // `pts` is flat: [x, y, z, x, y, z, …]. Plain numbers, no arrays per point: a long
+    // program's paths have hundreds of thousands of them.
+    path3(B, pts) {
+      const ctx = this.ctx, near = 0.05;
+      const [ex, ey, ez] = B.eye, [rx, ry, rz] = B.r, [ux, uy, uz] = B.u, [fx, fy, fz] = B.f;
+      let open = false, ax = 0, ay = 0, az = 0;
+      for (let i = 0; i + 2 < pts.length; i += 3) {
+        const dx = pts[i] - ex, dy = pts[i + 1] - ey, dz = pts[i + 2] - ez;
+        let bx = dx * rx + dy * ry + dz * rz, by = dx * ux + dy * uy + dz * uz, bz = dx * fx + dy * fy + dz * fz;
+        if (i > 0 && !(az < near && bz < near)) {
+          let sx = ax, sy = ay, sz = az, startCut = false, endCut = false;
+          const cx = bx, cy = by, cz = bz;
+          if (sz < near || cz < near) {
+            const t = (near - sz) / (cz - sz);
+            const mx = sx + (cx - sx) * t, my = sy + (cy - sy) * t;
+            if (sz < near) { sx = mx; sy = my; sz = near; startCut = true; } else { bx = mx; by = my; bz = near; endCut = true; }
+          }
+          if (!open || startCut) ctx.moveTo(B.cx + sx / sz * B.focal, B.cy - sy / sz * B.focal);
+          ctx.lineTo(B.cx + bx / bz * B.focal, B.cy - by / bz * B.focal);
+          open = !endCut;
+          if (endCut) { bx = cx; by = cy; bz = cz; }
+        } else open = false;
+        ax = bx; ay = by; az = bz;
+      }
+    }
     line3(B, a, b) {
       let ca = this.toCam(B, a), cb = this.toCam(B, b);
       const near = 0.05;
@@ -454,22 +505,53 @@ const RV = (() => {
   // ---- plans -----------------------------------------------------------------------------
   // The state of a plan at time t: joints interpolated between frames, objects from their
   // tracks (held ones follow the TCP).
+  // A plan's frames and paths come as integer differences (docs/view.md, "The scene
+  // document"); decoded once, in place, into columns of seconds, radians and metres:
+  // `frames.t` and `frames.step` one value a frame, `frames.q` the joints of every frame
+  // one after the other, a segment's `points` flat [x, y, z, x, y, z, …].
+  function decodePlan(plan) {
+    if (!plan || plan.decoded) return plan;
+    const fr = plan.frames || { t_ms: [], q_urad: [], step: [] };
+    const count = fr.t_ms.length, n = count ? fr.q_urad.length / count : 0;
+    const t = new Float64Array(count), q = new Float64Array(fr.q_urad.length);
+    let ms = 0;
+    for (let i = 0; i < count; i++) { ms += fr.t_ms[i]; t[i] = ms / 1000; }
+    // Sums of integers are exact in doubles; divided once at the end.
+    for (let i = 0; i < q.length; i++) q[i] = (i < n ? 0 : q[i - n]) + fr.q_urad[i];
+    for (let i = 0; i < q.length; i++) q[i] /= 1e6;
+    const step = new Array(count);
+    for (let i = 0, k = 0; i < count; i++) { k += fr.step[i]; step[i] = k; }
+    plan.frames = { t, q, step };
+    for (const s of plan.segments || []) {
+      const d = s.points_um || [];
+      const p = new Float64Array(d.length);
+      for (let i = 0; i < d.length; i++) p[i] = (i < 3 ? 0 : p[i - 3]) + d[i];
+      for (let i = 0; i < d.length; i++) p[i] /= 1e6;
+      s.points = p;
+      delete s.points_um;
+    }
+    plan.decoded = true;
+    return plan;
+  }
   function frameAt(plan, t) {
-    const fr = plan.frames;
+    const fr = plan.frames.t;
     if (!fr.length) return 0;
-    if (t <= fr[0].t) return 0;
-    if (t >= fr[fr.length - 1].t) return fr.length - 1;
+    if (t <= fr[0]) return 0;
+    if (t >= fr[fr.length - 1]) return fr.length - 1;
     let lo = 0, hi = fr.length - 1;
-    while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (fr[mid].t <= t) lo = mid; else hi = mid; }
-    const span = fr[hi].t - fr[lo].t;
-    return lo + (span > 0 ? (t - fr[lo].t) / span : 0);
+    while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (fr[mid] <= t) lo = mid; else hi = mid; }
+    const span = fr[hi] - fr[lo];
+    return lo + (span > 0 ? (t - fr[lo]) / span : 0);
   }
   function stateAt(cell, plan, f) {
-    const fr = plan.frames;
-    const k = Math.max(0, Math.min(fr.length - 1, Math.floor(f)));
-    const a = fr[k], b = fr[Math.min(fr.length - 1, k + 1)];
+    const fr = plan.frames, count = fr.t.length;
+    const k = Math.max(0, Math.min(count - 1, Math.floor(f)));
+    const k2 = Math.min(count - 1, k + 1);
+    const n = count ? fr.q.length / count : 0;
     const u = f - k;
-    const q = a.q.map((v, i) => v + (b.q[i] - v) * u);
+    const q = [];
+    for (let i = 0; i < n; i++) { const v = fr.q[k * n + i]; q.push(v + (fr.q[k2 * n + i] - v) * u); }
+    if (!n && cell.robot) q.push(...cell.robot.home);
     const tcp = cell.robot ? tcpOf(cell.robot, q) : ID;
     const objects = cell.objects.map((o, i) => {
       const tr = plan.tracks[i] || [];
@@ -479,15 +561,21 @@ const RV = (() => {
       if (e.absent) return null;
       return e.held ? pmul(tcp, e.held) : e.pose;
     });
-    return { q, objects, step: a.step };
+    return { q, objects, step: fr.step[k] };
   }
   // Checks the page's forward kinematics against the compiler's verified TCP at the end
   // of every motion; a mismatch is a console error (the browser tests fail on it).
   function checkPlan(cell, plan) {
     if (!cell.robot) return 0;
     let worst = 0;
-    for (const s of plan.segments) {
-      const d = dist(tcpOf(cell.robot, s.end_q).p, s.end_tcp);
+    // At most about 2 000 motion ends, evenly spread, and the last: the same check of the
+    // same code for a program of any length (every end costs a forward kinematics).
+    const all = plan.segments, every = Math.max(1, Math.floor(all.length / 2000));
+    const some = all.filter((_, i) => i % every === 0 || i === all.length - 1);
+    for (const s of some) {
+      const n = plan.frames.q.length / Math.max(1, plan.frames.t.length);
+      const q = Array.from(plan.frames.q.subarray(s.end_frame * n, (s.end_frame + 1) * n));
+      const d = dist(tcpOf(cell.robot, q).p, s.end_tcp);
       worst = Math.max(worst, d);
       if (d > 0.0015) {
         console.error(`robotc view: forward kinematics disagrees with the verified TCP by ${(d * 1000).toFixed(2)} mm at step ${s.step + 1} (${s.motion})`);
@@ -525,5 +613,5 @@ const RV = (() => {
       el('span', { class: 'sq', style: 'background:#d62b2b' }), w[3],
       el('span', { class: 'sq', style: 'background:#2b9d3a' }), w[4]);
   }
-  return { View, fk, tcpOf, pmul, papply, frameAt, stateAt, checkPlan, KIND, ID, el, viewButtons, legend };
+  return { View, fk, tcpOf, pmul, papply, decodePlan, frameAt, stateAt, checkPlan, KIND, ID, el, viewButtons, legend };
 })();

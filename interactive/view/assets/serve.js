@@ -65,6 +65,8 @@
 
   function apply(s) {
     state = s;
+    RV.decodePlan(s.plan);
+    if (s.run) RV.decodePlan(s.run.plan);
     queueList.textContent = '';
     if (!s.queue.length) queueList.append(el('li', { class: 'none' }, 'empty'));
     s.queue.forEach((q) => queueList.append(el('li', { class: q.approved ? 'approved' : 'proposed' }, q.text + (q.approved ? '  ✓' : '  (proposed)'))));

@@ -214,13 +214,146 @@ pub struct CellView {
     pub regions: Vec<RegionView>,
 }
 
-/// One animation frame: time (s) and joints (rad).
-#[derive(Clone, Debug, Serialize)]
-pub struct Frame {
-    pub t: f64,
-    pub q: Vec<f64>,
-    /// The step it belongs to.
-    pub step: usize,
+/// The animation frames of a plan, as columns: the time of each frame (ms), the joints of
+/// every frame one after the other (µrad, as many a frame as the robot has joints) and the
+/// step of each frame. In the JSON, each column is written as differences from the frame
+/// before (the first frame's own values first; each joint from the same joint): a long
+/// program's page is mostly its frames, and small integers are a third of the size. (An
+/// object per frame was most of a long program's preview, in memory and in the page.)
+#[derive(Clone, Debug, Default)]
+pub struct Frames {
+    t_ms: Column<i64>,
+    q_urad: Column<i32>,
+    step: Column<u32>,
+    joints: usize,
+}
+
+impl Frames {
+    pub fn len(&self) -> usize {
+        self.t_ms.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t_ms.len == 0
+    }
+
+    fn push(&mut self, t_s: f64, q: &[f64], step: usize) {
+        self.joints = q.len();
+        self.t_ms.push((t_s * 1000.0).round() as i64);
+        for v in q {
+            self.q_urad.push(micro(*v));
+        }
+        self.step.push(u32::try_from(step).unwrap_or(u32::MAX));
+    }
+
+    fn clear(&mut self) {
+        self.t_ms.clear();
+        self.q_urad.clear();
+        self.step.clear();
+    }
+
+    /// The time of frame `i` (s).
+    pub fn t(&self, i: usize) -> Option<f64> {
+        self.t_ms.get(i).map(|ms| ms as f64 / 1000.0)
+    }
+
+    /// The joints of frame `i` (rad, rounded as [`r6`]).
+    pub fn q(&self, i: usize) -> Option<Vec<f64>> {
+        let n = self.joints;
+        (0..n)
+            .map(|j| self.q_urad.get(i * n + j).map(|v| f64::from(v) / 1e6))
+            .collect()
+    }
+
+    /// The step of frame `i`.
+    pub fn step(&self, i: usize) -> Option<usize> {
+        self.step.get(i).map(|k| k as usize)
+    }
+}
+
+impl Serialize for Frames {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Frames", 3)?;
+        st.serialize_field("t_ms", &Deltas(|| self.t_ms.iter(), 1))?;
+        st.serialize_field("q_urad", &Deltas(|| self.q_urad.iter(), self.joints.max(1)))?;
+        st.serialize_field("step", &Deltas(|| self.step.iter(), 1))?;
+        st.end()
+    }
+}
+
+/// A column that grows in chunks of [`CHUNK`] values rather than by doubling, so at most
+/// one chunk is unused (a long program's frames are tens of megabytes).
+#[derive(Clone, Debug)]
+struct Column<T> {
+    chunks: Vec<Vec<T>>,
+    len: usize,
+}
+
+const CHUNK: usize = 1 << 15;
+
+impl<T> Default for Column<T> {
+    fn default() -> Self {
+        Column {
+            chunks: Vec::new(),
+            len: 0,
+        }
+    }
+}
+
+impl<T: Copy> Column<T> {
+    fn push(&mut self, v: T) {
+        match self.chunks.last_mut() {
+            Some(c) if c.len() < CHUNK => c.push(v),
+            _ => {
+                let mut c = Vec::with_capacity(CHUNK);
+                c.push(v);
+                self.chunks.push(c);
+            }
+        }
+        self.len += 1;
+    }
+
+    fn clear(&mut self) {
+        self.chunks.clear();
+        self.len = 0;
+    }
+
+    fn get(&self, i: usize) -> Option<T> {
+        self.chunks.get(i / CHUNK)?.get(i % CHUNK).copied()
+    }
+
+    fn iter(&self) -> impl Iterator<Item = T> + '_ {
+        self.chunks.iter().flatten().copied()
+    }
+}
+
+/// A column written as differences from the value `stride` places before (the first
+/// `stride` values as they are).
+struct Deltas<F>(F, usize);
+
+impl<F: Fn() -> I, I: Iterator<Item = T>, T: Into<i64>> Serialize for Deltas<F> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let k = self.1.max(1);
+        let mut before = vec![0i64; k];
+        s.collect_seq((self.0)().enumerate().map(|(i, x)| {
+            let x: i64 = x.into();
+            let d = x - before[i % k];
+            before[i % k] = x;
+            d
+        }))
+    }
+}
+
+/// A path's points in the JSON: one flat array, each coordinate a difference from the same
+/// coordinate of the point before (the first point's own).
+fn deltas_3<S: serde::Serializer>(points: &[[i32; 3]], s: S) -> Result<S::Ok, S::Error> {
+    Deltas(|| points.iter().flatten().copied(), 3).serialize(s)
+}
+
+/// A position (m) in µm, rounded as [`r6`].
+fn micro(v: f64) -> i32 {
+    (r6(v) * 1e6).round() as i32
 }
 
 /// A TCP path piece of one motion.
@@ -231,12 +364,21 @@ pub struct Segment {
     pub step: usize,
     /// The motion as the IR prints it (`movel above(...)`).
     pub motion: String,
-    /// TCP positions in the cell (m).
-    pub points: Vec<[f64; 3]>,
-    /// Joints at the end of the motion (rad) and the verified TCP there: the page checks
-    /// its forward kinematics against these.
-    pub end_q: Vec<f64>,
+    /// TCP positions in the cell (µm); in the JSON `points_um`, see [`deltas_3`] (an array
+    /// per point was most of a long program's page and of its parse time).
+    #[serde(rename = "points_um", serialize_with = "deltas_3")]
+    pub points: Vec<[i32; 3]>,
+    /// The frame where the motion ends (its joints are the motion's end joints) and the
+    /// verified TCP there: the page checks its forward kinematics against these.
+    pub end_frame: usize,
     pub end_tcp: [f64; 3],
+}
+
+impl Segment {
+    /// The points in metres.
+    pub fn points_m(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.points.iter().map(|p| p.map(|v| f64::from(v) / 1e6))
+    }
 }
 
 /// Where the gripper opens or closes.
@@ -300,7 +442,7 @@ pub struct FailureView {
 pub struct PlanView {
     pub name: String,
     pub steps: Vec<StepView>,
-    pub frames: Vec<Frame>,
+    pub frames: Frames,
     pub segments: Vec<Segment>,
     pub markers: Vec<Marker>,
     /// Per object (index as in `cell.objects`): where it is from which frame on.
@@ -664,11 +806,7 @@ impl<'a> Replay<'a> {
     fn push_frame(&mut self, dt: f64, step: usize) {
         self.t += dt.max(0.0);
         let step = if step == usize::MAX { 0 } else { step };
-        self.plan.frames.push(Frame {
-            t: (self.t * 1000.0).round() / 1000.0,
-            q: self.q.iter().map(|v| r6(*v)).collect(),
-            step,
-        });
+        self.plan.frames.push(self.t, &self.q, step);
     }
 
     fn frame_index(&self) -> usize {
@@ -711,17 +849,17 @@ impl<'a> Replay<'a> {
         if samples.len() <= 1 {
             self.push_frame(duration, step);
         }
-        // The drawn path the same way, within 0.01 mm of every sample.
-        let points = keep_within(&tcp, PATH_TOLERANCE_M)
+        // The drawn path within 0.01 mm of every sample.
+        let points = keep_near_path(&tcp, PATH_TOLERANCE_M)
             .into_iter()
-            .map(|i| tcp[i])
+            .map(|i| tcp[i].map(micro))
             .collect();
         self.plan.segments.push(Segment {
             kind,
             step,
             motion: text,
             points,
-            end_q: self.q.iter().map(|v| r6(*v)).collect(),
+            end_frame: self.frame_index(),
             end_tcp,
         });
     }
@@ -1092,7 +1230,11 @@ impl<'a> Replay<'a> {
 
     pub fn finish(mut self, name: &str) -> PlanView {
         self.plan.name = name.to_string();
-        self.plan.duration = self.plan.frames.last().map_or(0.0, |f| f.t);
+        self.plan.duration = self
+            .plan
+            .frames
+            .t(self.plan.frames.len().wrapping_sub(1))
+            .unwrap_or(0.0);
         self.plan
     }
 }
@@ -1104,8 +1246,46 @@ const PATH_TOLERANCE_M: f64 = 1e-5;
 
 /// The indices of the points to keep, first and last always, so that every dropped point
 /// is within `tol` (per coordinate) of the straight line between its kept neighbours at
-/// its index's share of the way (Douglas–Peucker on the index as time).
+/// its index's share of the way (Douglas–Peucker on the index as time): what the page's
+/// interpolation between frames needs.
 fn keep_within<P: AsRef<[f64]>>(pts: &[P], tol: f64) -> Vec<usize> {
+    keep_by(pts, tol, |p, a, b, u| {
+        p.iter()
+            .zip(a.iter().zip(b))
+            .map(|(v, (x, y))| (v - (x + (y - x) * u)).abs())
+            .fold(0.0, f64::max)
+    })
+}
+
+/// The indices of the points of a drawn path to keep, first and last always, so that every
+/// dropped point is within `tol` of the segment between its kept neighbours (Douglas–Peucker
+/// on the shape alone: a straight move is its two ends, however its samples are spaced).
+fn keep_near_path(pts: &[[f64; 3]], tol: f64) -> Vec<usize> {
+    keep_by(pts, tol, |p, a, b, _| distance_to_piece(p, a, b))
+}
+
+/// The distance from `p` to the straight piece from `a` to `b` (3-D).
+fn distance_to_piece(p: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    let d: [f64; 3] = std::array::from_fn(|k| b[k] - a[k]);
+    let w: [f64; 3] = std::array::from_fn(|k| p[k] - a[k]);
+    let dd: f64 = d.iter().map(|x| x * x).sum();
+    let s = if dd > 0.0 {
+        (w.iter().zip(&d).map(|(x, y)| x * y).sum::<f64>() / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (0..3)
+        .map(|k| (w[k] - s * d[k]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Douglas–Peucker with the distance `far(point, kept start, kept end, index share)`.
+fn keep_by<P: AsRef<[f64]>>(
+    pts: &[P],
+    tol: f64,
+    far: impl Fn(&[f64], &[f64], &[f64], f64) -> f64,
+) -> Vec<usize> {
     if pts.len() <= 2 {
         return (0..pts.len()).collect();
     }
@@ -1119,12 +1299,7 @@ fn keep_within<P: AsRef<[f64]>>(pts: &[P], tol: f64) -> Vec<usize> {
         let mut worst = (0.0, a);
         for (i, p) in pts.iter().enumerate().take(b).skip(a + 1) {
             let u = (i - a) as f64 / (b - a) as f64;
-            let d = p
-                .as_ref()
-                .iter()
-                .zip(pa.iter().zip(pb))
-                .map(|(v, (x, y))| (v - (x + (y - x) * u)).abs())
-                .fold(0.0, f64::max);
+            let d = far(p.as_ref(), pa, pb, u);
             if d > worst.0 {
                 worst = (d, i);
             }
@@ -1180,16 +1355,63 @@ pub fn plan_view(
     verified: bool,
     diags: &[Diagnostic],
 ) -> PlanView {
+    let steps = task.steps.iter().map(std::borrow::Cow::Borrowed);
+    replay_counted(p, r, map, task, steps, counts(&task.steps), verified, diags)
+}
+
+/// [`plan_view`] of a task that is not needed afterwards: each step is dropped once it is
+/// replayed, so a long program's verified IR and its plan are not both held whole.
+pub fn plan_view_owned(
+    p: &Program,
+    r: &RobotSetup,
+    map: &SourceMap,
+    mut task: TaskIr,
+    verified: bool,
+    diags: &[Diagnostic],
+) -> PlanView {
+    let steps = std::mem::take(&mut task.steps);
+    let n = counts(&steps);
+    let steps = steps.into_iter().map(std::borrow::Cow::Owned);
+    replay_counted(p, r, map, &task, steps, n, verified, diags)
+}
+
+/// How many steps and verified motions (a segment each) `steps` has.
+fn counts(steps: &[Step]) -> (usize, usize) {
+    let verified = steps
+        .iter()
+        .flat_map(|s| s.motions.iter())
+        .filter(|m| m.solution.is_some())
+        .count();
+    (steps.len(), verified)
+}
+
+/// Replays `steps` of `task` (its name, start and branches); `counts`: how many steps and
+/// verified motions there are.
+#[allow(clippy::too_many_arguments)]
+fn replay_counted<'s>(
+    p: &Program,
+    r: &RobotSetup,
+    map: &SourceMap,
+    task: &TaskIr,
+    steps: impl Iterator<Item = std::borrow::Cow<'s, Step>>,
+    (step_count, verified_motions): (usize, usize),
+    verified: bool,
+    diags: &[Diagnostic],
+) -> PlanView {
     let mut rp = Replay::new(p, r, map, &task.initial, None);
+    // A segment a verified motion: reserved, as a doubling vector of a long program's
+    // segments is up to half unused.
+    rp.plan.segments.reserve_exact(verified_motions);
+    rp.plan.steps.reserve_exact(step_count);
     if verified {
         // The gripper's activation at the start, as the simulated run has it.
         rp.t += timing::activation_s(p.robots.first().and_then(|r| r.tool.as_ref()));
-        for (i, step) in task.steps.iter().enumerate() {
+        for (i, step) in steps.enumerate() {
             let diag = diags
                 .iter()
                 .find(|d| d.is_error() && d.primary_span() == Some(step.span));
             let diag = diag.or_else(|| diags.iter().find(|d| d.is_error()));
-            let replayed = rp.step(i, step, diag);
+            let replayed = rp.step(i, &step, diag);
             if let (Some(v), Some(t)) = (rp.plan.steps.last_mut(), step.guard.last()) {
                 v.when = Some(reading_text(p, map, &task.branches, t));
             }
@@ -1271,6 +1493,21 @@ pub fn plan_views(
         .collect()
 }
 
+/// [`plan_views`] of a task that is not needed afterwards (see [`plan_view_owned`]).
+pub fn plan_views_owned(
+    p: &Program,
+    r: &RobotSetup,
+    map: &SourceMap,
+    task: TaskIr,
+    verified: bool,
+    diags: &[Diagnostic],
+) -> Vec<PlanView> {
+    if task.branches.is_empty() {
+        return vec![plan_view_owned(p, r, map, task, verified, diags)];
+    }
+    plan_views(p, r, map, &task, verified, diags)
+}
+
 /// The whole document for `robotc preview`.
 pub fn view_doc(
     title: &str,
@@ -1288,8 +1525,40 @@ pub fn view_doc(
             .collect(),
         None => Vec::new(),
     };
+    doc_of(title, p, r, map, plans, diags)
+}
+
+/// [`view_doc`] of tasks that are not needed afterwards: each step of the IR is dropped
+/// once it is replayed (see [`plan_view_owned`]).
+pub fn view_doc_owned(
+    title: &str,
+    p: &Program,
+    r: Option<&RobotSetup>,
+    map: &SourceMap,
+    tasks: Vec<TaskIr>,
+    verified: bool,
+    diags: &[Diagnostic],
+) -> ViewDoc {
+    let plans = match r {
+        Some(r) => tasks
+            .into_iter()
+            .flat_map(|t| plan_views_owned(p, r, map, t, verified, diags))
+            .collect(),
+        None => Vec::new(),
+    };
+    doc_of(title, p, r, map, plans, diags)
+}
+
+fn doc_of(
+    title: &str,
+    p: &Program,
+    r: Option<&RobotSetup>,
+    map: &SourceMap,
+    plans: Vec<PlanView>,
+    diags: &[Diagnostic],
+) -> ViewDoc {
     ViewDoc {
-        version: 1,
+        version: 2,
         title: title.to_string(),
         cell: cell_view(p, r),
         plans,
@@ -1313,6 +1582,91 @@ mod tests {
         let one = vec![vec![1.0]];
         assert_eq!(keep_within(&one, 1.0), vec![0]);
         assert!(keep_within::<Vec<f64>>(&[], 1.0).is_empty());
+    }
+
+    #[test]
+    fn a_drawn_path_keeps_its_shape_not_its_spacing() {
+        // A straight move sampled unevenly (as a move that speeds up and slows down is).
+        let line: Vec<[f64; 3]> = [0.0, 0.004, 0.007, 0.017, 0.02, 0.03, 0.05]
+            .iter()
+            .map(|&z| [0.55, 0.02, 0.12 - z])
+            .collect();
+        assert_eq!(keep_near_path(&line, 1e-5), vec![0, 6]);
+        // Spaced unevenly, the page's time interpolation would need every sample.
+        assert!(keep_within(&line, 1e-5).len() > 2);
+        // A corner 1 mm off the line is kept; 5 µm is not.
+        let mut bent = line.clone();
+        bent[3][0] += 0.001;
+        let kept = keep_near_path(&bent, 1e-5);
+        assert!(kept.contains(&3) && kept[0] == 0 && kept.last() == Some(&6));
+        // Every dropped point lies within the tolerance of the kept piece around it.
+        for w in kept.windows(2) {
+            for p in &bent[w[0] + 1..w[1]] {
+                assert!(
+                    distance_to_piece(p, &bent[w[0]], &bent[w[1]]) <= 1e-5,
+                    "{p:?}"
+                );
+            }
+        }
+        bent[3][0] = 0.55 + 5e-6;
+        assert_eq!(keep_near_path(&bent, 1e-5), vec![0, 6]);
+        // A path that turns back on itself keeps the turn (the segment, not the line).
+        let back = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.05, 0.0, 0.0]];
+        assert_eq!(keep_near_path(&back, 1e-5), vec![0, 1, 2]);
+        assert_eq!(keep_near_path(&back[..1], 1e-5), vec![0]);
+        assert!(keep_near_path(&[], 1e-5).is_empty());
+    }
+
+    #[test]
+    fn frames_are_written_as_differences_and_read_back_exactly() {
+        let mut f = Frames::default();
+        // More frames than a chunk holds, so a frame's joints straddle two chunks.
+        let n = CHUNK / 3 + 7;
+        for i in 0..n {
+            let q: Vec<f64> = (0..7)
+                .map(|j| ((i * 7 + j) as f64 * 0.37).sin() * 3.0)
+                .collect();
+            f.push(i as f64 * 0.0125, &q, i / 5);
+        }
+        assert_eq!(f.len(), n);
+        let json = serde_json::to_value(&f).unwrap();
+        let col = |k: &str| -> Vec<i64> {
+            json[k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_i64().unwrap())
+                .collect()
+        };
+        let sum = |d: Vec<i64>, k: usize| -> Vec<i64> {
+            let mut out: Vec<i64> = Vec::with_capacity(d.len());
+            for (i, x) in d.iter().enumerate() {
+                out.push(x + if i < k { 0 } else { out[i - k] });
+            }
+            out
+        };
+        let (t, q, step) = (
+            sum(col("t_ms"), 1),
+            sum(col("q_urad"), 7),
+            sum(col("step"), 1),
+        );
+        for i in [0, 1, n / 2, n - 1] {
+            assert_eq!(f.t(i), Some(t[i] as f64 / 1000.0));
+            assert_eq!(f.step(i), Some(step[i] as usize));
+            let back: Vec<f64> = q[i * 7..(i + 1) * 7]
+                .iter()
+                .map(|&v| v as f64 / 1e6)
+                .collect();
+            assert_eq!(f.q(i), Some(back.clone()));
+            let want: Vec<f64> = (0..7)
+                .map(|j| r6(((i * 7 + j) as f64 * 0.37).sin() * 3.0))
+                .collect();
+            for (a, b) in back.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-9, "{a} {b}");
+            }
+        }
+        assert_eq!(f.t(n), None);
+        assert_eq!(f.q(n), None);
     }
 
     #[test]

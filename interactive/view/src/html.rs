@@ -4,6 +4,7 @@
 
 use crate::doc::ViewDoc;
 use serde::Serialize;
+use std::io::Write;
 
 /// The Canvas2D renderer, forward kinematics and picking (shared by both pages).
 pub const RENDER_JS: &str = include_str!("../assets/render.js");
@@ -17,51 +18,50 @@ const PAGE: &str = include_str!("../assets/page.html");
 /// JSON that is safe inside a `<script>` element: `<` only occurs in JSON strings, where
 /// `\u003c` means the same, so no `</script>` or `<!--` can end the element early.
 pub fn script_json<T: Serialize>(v: &T) -> String {
-    let mut out = String::new();
-    push_script_json(&mut out, v);
-    out
-}
-
-/// [`script_json`] appended to `out`, escaped as it is written: the scene document of a
-/// long program is tens of megabytes, and no second copy of it is made.
-fn push_script_json<T: Serialize>(out: &mut String, v: &T) {
-    let start = out.len();
-    let mut w = ScriptSafe {
-        out: std::mem::take(out).into_bytes(),
-        pending: Vec::new(),
-    };
-    let ok = serde_json::to_writer(&mut w, v).is_ok();
-    let mut bytes = w.finish();
-    if !ok {
-        bytes.truncate(start);
-        bytes.extend_from_slice(b"null");
+    let mut out = Vec::new();
+    if write_script_json(&mut out, v).is_err() {
+        return "null".into();
     }
     // The JSON is UTF-8 and the escapes are ASCII.
-    *out = String::from_utf8(bytes).unwrap_or_else(|_| "null".into());
+    String::from_utf8(out).unwrap_or_else(|_| "null".into())
+}
+
+/// [`script_json`] written to `out` as it is serialised: the scene document of a long
+/// program is tens of megabytes, and no copy of it is held.
+fn write_script_json<T: Serialize>(out: &mut dyn Write, v: &T) -> std::io::Result<()> {
+    let mut w = ScriptSafe {
+        out,
+        buf: Vec::with_capacity(1 << 16),
+        pending: Vec::new(),
+    };
+    serde_json::to_writer(&mut w, v).map_err(std::io::Error::other)?;
+    w.finish()
 }
 
 /// Writes bytes through, `<`, U+2028 and U+2029 as JSON `\u` escapes (a character split
 /// over two writes is held back until it is whole).
-struct ScriptSafe {
-    out: Vec<u8>,
+struct ScriptSafe<'a> {
+    out: &'a mut dyn Write,
+    /// Escaped bytes not yet written to `out`.
+    buf: Vec<u8>,
     pending: Vec<u8>,
 }
 
-impl ScriptSafe {
+impl ScriptSafe<'_> {
     fn push(&mut self, b: u8) {
         self.pending.push(b);
         loop {
             match self.pending.as_slice() {
                 [0xE2] | [0xE2, 0x80] => return,
-                [0xE2, 0x80, 0xA8] => self.out.extend_from_slice(b"\\u2028"),
-                [0xE2, 0x80, 0xA9] => self.out.extend_from_slice(b"\\u2029"),
-                [b'<'] => self.out.extend_from_slice(b"\\u003c"),
-                [_] => self.out.push(self.pending[0]),
+                [0xE2, 0x80, 0xA8] => self.buf.extend_from_slice(b"\\u2028"),
+                [0xE2, 0x80, 0xA9] => self.buf.extend_from_slice(b"\\u2029"),
+                [b'<'] => self.buf.extend_from_slice(b"\\u003c"),
+                [_] => self.buf.push(self.pending[0]),
                 _ => {
                     // Not one of the escaped characters: its first byte goes through, the
                     // rest is looked at again.
                     let first = self.pending.remove(0);
-                    self.out.push(first);
+                    self.buf.push(first);
                     continue;
                 }
             }
@@ -70,18 +70,21 @@ impl ScriptSafe {
         }
     }
 
-    fn finish(mut self) -> Vec<u8> {
+    fn finish(mut self) -> std::io::Result<()> {
         let rest = std::mem::take(&mut self.pending);
-        self.out.extend_from_slice(&rest);
-        self.out
+        self.buf.extend_from_slice(&rest);
+        self.out.write_all(&self.buf)
     }
 }
 
-impl std::io::Write for ScriptSafe {
+impl Write for ScriptSafe<'_> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.out.reserve(buf.len());
         for &b in buf {
             self.push(b);
+        }
+        if self.buf.len() >= 1 << 16 {
+            self.out.write_all(&self.buf)?;
+            self.buf.clear();
         }
         Ok(buf.len())
     }
@@ -95,51 +98,80 @@ fn esc(t: &str) -> String {
 }
 
 /// The page template filled in one pass (a placeholder inside a filled-in text is left
-/// alone); `data` writes the scene document straight into the page.
-fn page(title: &str, data: &dyn Fn(&mut String), app: &str) -> String {
+/// alone) and written to `out`; `data` writes the scene document straight into the page.
+fn page(
+    out: &mut dyn Write,
+    title: &str,
+    data: &dyn Fn(&mut dyn Write) -> std::io::Result<()>,
+    app: &str,
+) -> std::io::Result<()> {
     // The script texts are ours and never contain `</script`; the title is escaped.
-    let mut out = String::with_capacity(PAGE.len() + STYLE_CSS.len() + RENDER_JS.len() + app.len());
     let mut rest = PAGE;
     while let Some(i) = rest.find("{{") {
-        out.push_str(&rest[..i]);
+        out.write_all(&rest.as_bytes()[..i])?;
         let after = &rest[i..];
         let key = after.find("}}").map_or(after, |j| &after[..j + 2]);
         match key {
-            "{{TITLE}}" => out.push_str(&esc(title)),
-            "{{STYLE}}" => out.push_str(STYLE_CSS),
-            "{{DATA}}" => data(&mut out),
-            "{{RENDER}}" => out.push_str(RENDER_JS),
-            "{{APP}}" => out.push_str(app),
+            "{{TITLE}}" => out.write_all(esc(title).as_bytes())?,
+            "{{STYLE}}" => out.write_all(STYLE_CSS.as_bytes())?,
+            "{{DATA}}" => data(out)?,
+            "{{RENDER}}" => out.write_all(RENDER_JS.as_bytes())?,
+            "{{APP}}" => out.write_all(app.as_bytes())?,
             _ => {
-                out.push_str("{{");
+                out.write_all(b"{{")?;
                 rest = &after[2..];
                 continue;
             }
         }
         rest = &after[key.len()..];
     }
-    out.push_str(rest);
-    out
+    out.write_all(rest.as_bytes())
+}
+
+/// A page written into a string.
+fn page_text(
+    title: &str,
+    data: &dyn Fn(&mut dyn Write) -> std::io::Result<()>,
+    app: &str,
+) -> String {
+    let mut out = Vec::with_capacity(PAGE.len() + STYLE_CSS.len() + RENDER_JS.len() + app.len());
+    // Writing into a `Vec` fails only when serialising fails, and then the data is `null`.
+    if page(&mut out, title, data, app).is_err() {
+        out.clear();
+        let null = |w: &mut dyn Write| w.write_all(b"null");
+        let _ = page(&mut out, title, &null, app);
+    }
+    String::from_utf8(out).unwrap_or_default()
+}
+
+fn preview_title(doc: &ViewDoc) -> String {
+    format!("robotc preview — {}", doc.title)
+}
+
+fn preview_data(doc: &ViewDoc) -> impl Fn(&mut dyn Write) -> std::io::Result<()> + '_ {
+    move |out: &mut dyn Write| {
+        out.write_all(b"<script type=\"application/json\" id=\"robotc-scene\">")?;
+        write_script_json(out, doc)?;
+        out.write_all(b"</script>")
+    }
 }
 
 /// The self-contained preview page of a scene document.
 pub fn preview_html(doc: &ViewDoc) -> String {
-    page(
-        &format!("robotc preview — {}", doc.title),
-        &|out: &mut String| {
-            out.push_str("<script type=\"application/json\" id=\"robotc-scene\">");
-            push_script_json(out, doc);
-            out.push_str("</script>");
-        },
-        PREVIEW_JS,
-    )
+    page_text(&preview_title(doc), &preview_data(doc), PREVIEW_JS)
+}
+
+/// [`preview_html`] written to `out` as it is made: the page of a long program is tens of
+/// megabytes, and no copy of it is held in memory.
+pub fn write_preview_html(out: &mut dyn Write, doc: &ViewDoc) -> std::io::Result<()> {
+    page(out, &preview_title(doc), &preview_data(doc), PREVIEW_JS)
 }
 
 /// The `robotc serve` page; it fetches the scene and the session's state from the API.
 pub fn serve_html(title: &str) -> String {
-    page(
+    page_text(
         &format!("robotc serve — {title}"),
-        &|_: &mut String| {},
+        &|_: &mut dyn Write| Ok(()),
         SERVE_JS,
     )
 }
@@ -163,13 +195,16 @@ mod tests {
         let text = "a\u{2028}b\u{2029}<\u{e9}\u{20ac}";
         let bytes = serde_json::to_vec(&text).unwrap();
         for cut in 0..bytes.len() {
+            let mut out = Vec::new();
             let mut w = ScriptSafe {
-                out: Vec::new(),
+                out: &mut out,
+                buf: Vec::new(),
                 pending: Vec::new(),
             };
             w.write_all(&bytes[..cut]).unwrap();
             w.write_all(&bytes[cut..]).unwrap();
-            let s = String::from_utf8(w.finish()).unwrap();
+            w.finish().unwrap();
+            let s = String::from_utf8(out).unwrap();
             assert!(!s.contains(['<', '\u{2028}', '\u{2029}']), "{s}");
             assert_eq!(serde_json::from_str::<String>(&s).unwrap(), text);
         }

@@ -278,8 +278,7 @@ fn items(doc: &ViewDoc, plan: Option<&PlanView>) -> Vec<Item> {
     }
     if let Some(r) = &doc.cell.robot {
         let q = plan
-            .and_then(|p| p.frames.first())
-            .map(|f| f.q.clone())
+            .and_then(|p| p.frames.q(0))
             .unwrap_or_else(|| r.home.clone());
         let poses = body_poses(r, &q);
         for (b, at) in r.bodies.iter().zip(&poses) {
@@ -359,8 +358,7 @@ pub fn svg(doc: &ViewDoc, plan: Option<usize>) -> String {
         if let Some(pl) = plan {
             for seg in &pl.segments {
                 all.extend(
-                    seg.points
-                        .iter()
+                    seg.points_m()
                         .map(|p| view.project(&Point3::new(p[0], p[1], p[2]))),
                 );
             }
@@ -448,8 +446,7 @@ pub fn svg(doc: &ViewDoc, plan: Option<usize>) -> String {
         if let Some(pl) = plan {
             for seg in &pl.segments {
                 let pts = points_attr(
-                    seg.points
-                        .iter()
+                    seg.points_m()
                         .map(|p| fr.pxf(view.project(&Point3::new(p[0], p[1], p[2]))))
                         .collect(),
                     false,

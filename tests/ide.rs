@@ -457,3 +457,46 @@ fn hover_on_a_screw_says_its_thread_pitch() {
     let kind = hover_text(&cursor(&screw, "object screw1: screw$0_m8"));
     assert!(kind.contains("· thread pitch 1.25 mm"), "{kind}");
 }
+
+#[test]
+fn a_cell_signal_is_a_name_like_any_other() {
+    let conveyor = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/conveyor/main.robo"
+    ))
+    .unwrap();
+    // Renamed at its declaration: the declaration, the arrival's `when` and the wait.
+    let out = renamed(&cursor(&conveyor, "signal part_pre$0sent"), "part_here").unwrap();
+    assert!(out.contains("signal part_here: di 3"), "{out}");
+    assert!(out.contains("arrives at belt.P1 when part_here"), "{out}");
+    assert!(out.contains("wait for part_here timeout 10 s"), "{out}");
+    assert!(!out.contains("part_present"), "{out}");
+    let errors = |t: &str| {
+        analyze(t)
+            .diagnostics()
+            .iter()
+            .filter(|d| d.severity == robotc_diagnostics::Severity::Error)
+            .count()
+    };
+    assert_eq!(errors(&out), 0, "{out}");
+    // From a use: `if part_good`, `set conveyor`.
+    let out = renamed(&cursor(&conveyor, "if part_go$0od"), "verdict_ok").unwrap();
+    assert_eq!(
+        out.matches("verdict_ok").count(),
+        conveyor.matches("part_good").count()
+    );
+    assert_eq!(errors(&out), 0, "{out}");
+    let out = renamed(&cursor(&conveyor, "set conv$0eyor"), "belt_motor").unwrap();
+    assert!(out.contains("signal belt_motor: do 5") && out.contains("reset belt_motor"));
+    // Taken: a signal's name is a name of the cell.
+    assert!(matches!(
+        renamed(&cursor(&conveyor, "if part_go$0od"), "tray_full"),
+        Err(RenameError::Taken(_))
+    ));
+    // Definition and hover.
+    let (text, _) = definition_text(&cursor(&conveyor, "if tray_fu$0ll"));
+    assert_eq!(text, "tray_full");
+    let hover = hover_text(&cursor(&conveyor, "wait for part_pres$0ent"));
+    assert!(hover.contains("signal part_present: di 3"), "{hover}");
+    assert!(hover.contains("input of the cell"), "{hover}");
+}

@@ -332,6 +332,16 @@ fn hover_def(a: &Analysis, def: Def) -> Option<String> {
                 s
             }
         }
+        Def::Signal(id) => {
+            let sig = p.signals.get(id)?;
+            let mut s = code_block(&format!("signal {}: {}", sig.name, sig.declared()));
+            s += if sig.output {
+                "\n\nan output of the cell: the program sets it"
+            } else {
+                "\n\nan input of the cell: the program reads it"
+            };
+            s
+        }
         Def::Region(r) => {
             let r = p.regions.get(r)?;
             {

@@ -188,6 +188,7 @@ impl Analysis {
                     || p.task_named(name).is_some()
                     || p.facts.iter().any(|f| f.name == name)
                     || p.grammars.iter().any(|g| g.name.name == name)
+                    || p.signal_named(name).is_some()
             }
         }
     }

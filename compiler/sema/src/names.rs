@@ -7,7 +7,10 @@
 //! (the command line never pays for it): names are looked up in the program, so a name the
 //! resolver rejected has no entry, and one the resolver accepted points where it does.
 
-use crate::model::{FactId, KindId, ObjectId, Program, RegionId, SkillId, SlotId, TaskId};
+use crate::model::{
+    FactId, KindId, ObjectId, Program, RegionId, SignalId, SkillId, SlotId, TaskId,
+};
+use crate::values::is_word;
 use robotc_diagnostics::{FileId, Span};
 use robotc_syntax::ast;
 use std::collections::HashMap;
@@ -40,6 +43,8 @@ pub enum Def {
     Rule(GrammarId, usize),
     /// A parameter, loop variable or grammar variable.
     Local(LocalId),
+    /// A digital signal of the cell (`signal part_present: di 3`).
+    Signal(SignalId),
 }
 
 /// What a local name is.
@@ -172,10 +177,10 @@ impl Walker<'_> {
         {
             return Some(Def::Tool(r));
         }
-        p.regions
-            .iter()
-            .position(|r| r.name == name)
-            .map(Def::Region)
+        if let Some(r) = p.regions.iter().position(|r| r.name == name) {
+            return Some(Def::Region(r));
+        }
+        p.signal_named(name).map(Def::Signal)
     }
 
     fn kind(&self, name: &str) -> Option<Def> {
@@ -311,6 +316,14 @@ impl Walker<'_> {
                             self.args(std::slice::from_ref(a));
                         }
                     }
+                    "signal" => {
+                        if let Some((name, _direction)) = &cl.decl {
+                            if let Some(id) = self.p.signal_named(&name.name) {
+                                self.push(name, Def::Signal(id), true);
+                            }
+                        }
+                        self.args(&cl.args);
+                    }
                     _ => self.args(&cl.args),
                 },
             }
@@ -323,16 +336,23 @@ impl Walker<'_> {
             self.push(&k.name, Def::Kind(id), true);
         }
         self.push_kind(&k.parent);
-        // `arrives at belt.P1 when …`: the place is a use of the object and its slot.
+        // `arrives at belt.P1 when SIGNAL`: the place is a use of the object and its slot,
+        // the signal a use of the signal.
         for c in k.body.iter().filter(|c| c.head.name == "arrives") {
-            if let Some(ast::Arg::Expr(
-                e @ ast::Expr {
-                    kind: ast::ExprKind::Path(_),
-                    ..
-                },
-            )) = c.args.get(1)
-            {
-                self.expr(e);
+            for (i, a) in c.args.iter().enumerate().skip(1) {
+                if let ast::Arg::Expr(
+                    e @ ast::Expr {
+                        kind: ast::ExprKind::Path(_),
+                        ..
+                    },
+                ) = a
+                {
+                    let after_when =
+                        i >= 2 && c.args.get(i - 1).is_some_and(|w| is_word(w, "when"));
+                    if i == 1 || after_when {
+                        self.expr(e);
+                    }
+                }
             }
         }
         if let Some(id) = id {

@@ -305,3 +305,171 @@ fn random_accepted_cells_stay_physical_in_the_simulator() {
         "{accepted} accepted, {refused} refused"
     );
 }
+
+/// The cell of the kept-check property: a table with a palette of nine slots and a goal
+/// region, a fixed jig, `blocks` stackable blocks (every third a can), declared in the
+/// slots, on each other and on the table.
+fn kept_check_cell(blocks: usize) -> String {
+    let mut s = String::from(
+        "    object palette: misc on table at [0, -60, 20] mm {
+        size [300, 300, 10] mm
+        slots L grid 3 x 3 pitch 80 mm at [0, 0, 10] mm
+    }
+    region spot on table at [0, 250, 20] mm { size [60, 60, 0] mm }
+    object jig: block on table at [-150, 250, 20] mm { fixed }
+    kind can: part { shape cylinder; size [40, 40, 60] mm; mass 80 g; stackable }
+",
+    );
+    for k in 0..blocks {
+        let kind = if k % 3 == 2 { "can" } else { "block" };
+        let place = match k {
+            0..=8 => format!("in palette.L{}", k + 1),
+            _ if k % 2 == 0 => format!("on b{}", k - 9),
+            _ => format!("on table at [{}, 300, 20] mm", 200 - 45 * (k as i64 - 9)),
+        };
+        s.push_str(&format!("    object b{k}: {kind} {place}\n"));
+    }
+    lab(&s)
+}
+
+/// One random sequence of `steps` states of the cell, each a few objects moved from the
+/// last (sometimes many, so the kept check's sweep is used too; sometimes a fastening
+/// made or undone, which starts the kept check afresh): onto, into, leaning out from,
+/// beside, tilted on or above another object or the floor, held, absent, in a slot or the region. Returns the
+/// codes the states violate, after asserting at every state that the kept check reports
+/// the violations a fresh check does.
+fn kept_check_sequence(p: &Program, seed: u64, steps: usize) -> Result<Vec<&'static str>, String> {
+    use robotc_sema::model::{Pred, Term};
+    use robotc_sema::world::{FactEntry, Loc, World};
+    let mut rng = SplitMix64::new(seed);
+    let (mut poses, w) = physics::declared(p);
+    let World {
+        mut loc, mut facts, ..
+    } = w;
+    let n = p.objects.len();
+    let mut kept = physics::Bodies::default();
+    let mut seen = Vec::new();
+    for step in 0..steps {
+        let pick = |rng: &mut SplitMix64, k: usize| (rng.next_u64() % k as u64) as usize;
+        let count = match pick(&mut rng, 10) {
+            0 => n,
+            1 | 2 => 2 + pick(&mut rng, 3),
+            _ => 1,
+        };
+        for _ in 0..count {
+            let o = pick(&mut rng, n);
+            let x = pick(&mut rng, n);
+            let at = poses[x].translation.vector;
+            let size = p.objects[x].size();
+            let top = at.z + size[2];
+            let noise = [0.0, 0.0, 0.0, 3e-4, -3e-4, 2e-3, -2e-3, -0.01][pick(&mut rng, 8)];
+            let tilt = if pick(&mut rng, 8) == 0 { 0.4 } else { 0.0 };
+            let yaw = rng.range(-3.2, 3.2);
+            let spread = 0.6 * size[0].max(0.02);
+            let lean = pick(&mut rng, 6) == 0;
+            let yaw = if lean { 0.0 } else { yaw };
+            let xyz = match pick(&mut rng, 6) {
+                // Leaning out along x, upright: a tower of them tips.
+                _ if lean => [at.x + 0.45 * size[0], at.y, top],
+                // Beside it, on the floor.
+                0 => [
+                    at.x + rng.range(-0.1, 0.1),
+                    at.y + rng.range(-0.1, 0.1),
+                    noise,
+                ],
+                // Where it is: only its location changes.
+                1 => {
+                    let t = poses[o].translation.vector;
+                    [t.x, t.y, t.z]
+                }
+                _ => [
+                    at.x + rng.range(-spread, spread),
+                    at.y + rng.range(-spread, spread),
+                    top + noise,
+                ],
+            };
+            poses[o] = robotc_geometry::pose::from_xyz_rpy(xyz, [tilt, 0.0, yaw]);
+            loc[o] = match pick(&mut rng, 9) {
+                0 => Loc::Held,
+                1 => Loc::Absent,
+                2 if !p.slots.is_empty() => Loc::Slot(pick(&mut rng, p.slots.len())),
+                3 if !p.regions.is_empty() => Loc::Region(pick(&mut rng, p.regions.len())),
+                4 => Loc::Fixed,
+                _ => Loc::On(x),
+            };
+        }
+        if pick(&mut rng, 12) == 0 {
+            let (a, b) = (pick(&mut rng, n), pick(&mut rng, n));
+            let fastening = |f: &FactEntry| matches!(f.pred, Pred::Fastened(..));
+            if facts.iter().any(fastening) {
+                facts.retain(|f| !fastening(f));
+            } else {
+                facts.push(FactEntry {
+                    pred: Pred::Fastened(Term::Object(a), Term::Object(b)),
+                    since: None,
+                });
+            }
+        }
+        let state = physics::State {
+            poses: &poses,
+            loc: &loc,
+            facts: &facts,
+        };
+        let fresh = physics::check(p, &state);
+        let incremental = physics::check_kept(p, &state, &mut kept);
+        if incremental != fresh {
+            return Err(format!(
+                "seed {seed}, state {step}: kept {incremental:?}\nfresh {fresh:?}"
+            ));
+        }
+        seen.extend(fresh.iter().map(|v| v.code().0));
+    }
+    seen.sort_unstable();
+    seen.dedup();
+    Ok(seen)
+}
+
+fn kept_check_program(blocks: usize) -> Program {
+    driver::check(
+        &driver::load_str("kept.robo", &kept_check_cell(blocks)),
+        None,
+    )
+    .program
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 48,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// 48 random cells of 2 to 29 blocks, each through 40 random states: the kept check
+    /// (what the verifier and the simulator use from step to step) reports exactly the
+    /// violations, amounts and order of a fresh check of the same state.
+    #[test]
+    fn a_kept_check_reports_what_a_fresh_one_does(
+        blocks in 2usize..30,
+        seed in proptest::prelude::any::<u64>(),
+    ) {
+        let p = kept_check_program(blocks);
+        let result = kept_check_sequence(&p, seed, 40);
+        proptest::prop_assert!(result.is_ok(), "{}", result.unwrap_err());
+    }
+}
+
+/// The sequences of the property above reach every kind of violation, so it compares
+/// more than empty lists.
+#[test]
+fn kept_check_sequences_reach_every_violation() {
+    let mut seen = Vec::new();
+    for seed in 0..24 {
+        let p = kept_check_program(4 + seed as usize);
+        seen.extend(kept_check_sequence(&p, seed, 40).unwrap());
+    }
+    seen.sort_unstable();
+    seen.dedup();
+    let want = [
+        "E0720", "E0721", "E0722", "E0723", "E0724", "E0725", "E0726", "E0729",
+    ];
+    assert_eq!(seen, want);
+}

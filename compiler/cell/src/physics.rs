@@ -12,8 +12,11 @@
 //!   fastened to each other, a screw in its nut, may);
 //! - **regions**: an object in a goal region has its whole footprint inside the region's box.
 //!
-//! The checker is linear in the objects for its own work and uses a sweep over the objects'
-//! bounding boxes (sorted along x) for the pairs, so a state costs O(n log n + touching pairs).
+//! A fresh check sweeps the objects' bounding boxes (sorted along x) for the pairs, so a
+//! state costs O(n log n + touching pairs). A check kept from the last state ([`Bodies`],
+//! what the verifier and the simulator use from step to step) recomputes only what depends
+//! on the objects whose pose or location changed (their neighbours, what carries them),
+//! with the same violations in the same order; its own bookkeeping is a few linear scans.
 
 use crate::poses::{self as scene, Scene};
 use nalgebra::{Point3, Vector3};
@@ -22,6 +25,7 @@ use robotc_geometry::pose::Pose;
 use robotc_geometry::{penetration_depth, Primitive};
 use robotc_sema::model::{Category, Parent, Pred, Program, Term};
 use robotc_sema::world::{FactEntry, Loc, World};
+use std::collections::BTreeMap;
 
 /// What an object rests on.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -300,364 +304,604 @@ fn body(p: &Program, o: usize, at: &Pose, tol: f64) -> Option<Body> {
     })
 }
 
-/// The solids of one program's objects at their last poses, kept between checks of
-/// states that differ in a few poses (the verifier's and the simulator's steps): a
-/// solid is built again only when its object's pose changed. Use one cache per program.
+/// The solids of one program's objects and what the last check found about each, kept
+/// between checks of states that differ in a few objects (the verifier's and the
+/// simulator's steps). Use one per program.
+///
+/// Every kept result is recomputed when one of its inputs changed, and only then: an
+/// object is *dirty* when its pose or its location differs from the last check's (a
+/// change of the fastenings, the tolerance or the number of objects starts afresh, as
+/// does the first check); its support is recomputed with that of every object whose
+/// neighbours (grown boxes that meet) include a dirty one before or after, and of every
+/// object that hovers (its search for what is below spans the cell); the loads and tips
+/// of everything that carries a recomputed object, down to the floor; the overlaps of
+/// every pair with a recomputed member; the regions every time. A fresh check is the same
+/// code with every object dirty, so the kept and the fresh check agree by construction,
+/// and `a_kept_check_reports_what_a_fresh_one_does` (tests/physics.rs) compares them on
+/// random sequences of moves in random cells.
 #[derive(Default)]
 pub struct Bodies {
-    solids: Vec<Option<(Pose, Option<Body>)>>,
-    /// The last state checked and its violations: the verifier checks a step's world
-    /// before it, which is the last one's after, and the simulator checks after every
-    /// skill call of a step.
-    last: Option<Checked>,
+    objects: Vec<Kept>,
+    /// What every kept result depends on besides the objects' own poses and locations.
+    fastened: Vec<(usize, usize)>,
+    tol_bits: u64,
+    primed: bool,
+    /// The violations of each pass, keyed by their place in the pass's order: support by
+    /// object, stability by (height from the top down, object), overlaps by pair.
+    support_out: BTreeMap<usize, Violation>,
+    stability_out: BTreeMap<(u64, usize), Violation>,
+    overlap_out: BTreeMap<(usize, usize), Violation>,
+    out: Vec<Violation>,
 }
 
-/// A checked state (poses, locations, facts) and its violations.
-type Checked = (Vec<Pose>, Vec<Loc>, Vec<FactEntry>, Vec<Violation>);
+/// One object's part of the last check.
+#[derive(Default)]
+struct Kept {
+    /// The pose and location it was checked at (`None` before its first check).
+    pose: Option<Pose>,
+    loc: Option<Loc>,
+    /// Whether it is in the check (present, humans aside).
+    present: bool,
+    /// Its solid at a pose (kept while it is away: put back where it was, it is the same).
+    solid: Option<(Pose, Option<Body>)>,
+    /// The objects in the check whose boxes, grown by the tolerance, meet its own; ascending.
+    near: Vec<usize>,
+    /// What it rests on and its contact with each; what it is sunk into; whether it hovers.
+    rests: Vec<(Support, Vec<[f64; 2]>)>,
+    sunk_into: Option<usize>,
+    hovering: bool,
+    /// The objects that rest on it; ascending.
+    carried: Vec<usize>,
+    /// Its load (weight, weighted centre in xy, the objects it carries) and whether it, or
+    /// something it carries, tips; the key of its stability violation, if any.
+    load: Load,
+    tips: bool,
+    stability_key: Option<(u64, usize)>,
+    /// The other objects of its kept overlap violations.
+    overlaps: Vec<usize>,
+}
 
-impl Bodies {
-    /// The solid of object `o` at `at`, built if the cache holds another pose for it.
-    fn get(&mut self, p: &Program, o: usize, at: &Pose, tol: f64) -> Option<&Body> {
-        if self.solids.len() <= o {
-            self.solids.resize_with(o + 1, || None);
+type Load = (f64, [f64; 2], Vec<usize>);
+
+impl Kept {
+    fn body(&self) -> Option<&Body> {
+        if !self.present {
+            return None;
         }
-        let fresh = !matches!(&self.solids[o], Some((pose, _)) if pose == at);
-        if fresh {
-            self.solids[o] = Some((*at, body(p, o, at, tol)));
-        }
-        self.solids[o].as_ref().and_then(|(_, b)| b.as_ref())
+        self.solid.as_ref().and_then(|(_, b)| b.as_ref())
     }
 }
+
+/// Objects dirty at once up to which their new neighbours are found by a scan of every
+/// box; more, by a sweep of the boxes sorted along x (the same pairs).
+const SCAN_LIMIT: usize = 16;
 
 /// Every violation of the state, in a stable order (by object, then by kind).
 pub fn check(p: &Program, s: &State) -> Vec<Violation> {
     check_kept(p, s, &mut Bodies::default())
 }
 
-/// [`check`], with the objects' solids from (and into) a cache kept by the caller.
-pub fn check_kept(p: &Program, s: &State, kept: &mut Bodies) -> Vec<Violation> {
-    if let Some((poses, loc, facts, out)) = &kept.last {
-        if poses[..] == *s.poses && loc[..] == *s.loc && facts[..] == *s.facts {
-            return out.clone();
-        }
-    }
-    let out = check_solids(p, s, kept);
-    kept.last = Some((
-        s.poses.to_vec(),
-        s.loc.to_vec(),
-        s.facts.to_vec(),
-        out.clone(),
-    ));
-    out
+/// Whether two solids' boxes, grown by `tol`, meet.
+fn boxes_meet(a: &Body, b: &Body, tol: f64) -> bool {
+    (0..3).all(|k| b.lo[k] <= a.hi[k] + tol && a.lo[k] <= b.hi[k] + tol)
 }
 
-fn check_solids(p: &Program, s: &State, kept: &mut Bodies) -> Vec<Violation> {
+/// The place in the stability pass's order (the highest bottom first, then by object).
+fn height_key(b: &Body) -> (u64, usize) {
+    // `total_cmp`'s order as unsigned bits, reversed: the top down.
+    let bits = b.lo[2].to_bits();
+    let ordered = if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    };
+    (!ordered, b.object)
+}
+
+fn insert_sorted(v: &mut Vec<usize>, x: usize) {
+    if let Err(k) = v.binary_search(&x) {
+        v.insert(k, x);
+    }
+}
+
+fn remove_sorted(v: &mut Vec<usize>, x: usize) {
+    if let Ok(k) = v.binary_search(&x) {
+        v.remove(k);
+    }
+}
+
+/// [`check`], with the objects' solids and the last check's results from (and into) a
+/// cache kept by the caller: the same violations in the same order (see [`Bodies`]).
+pub fn check_kept(p: &Program, s: &State, kept: &mut Bodies) -> Vec<Violation> {
     let tol = p.tolerance();
-    let fastened = fastenings(p, s.facts);
-    let is_fastened = |a: usize, b: usize| fastened.contains(&(a, b)) || fastened.contains(&(b, a));
     let n = p.objects.len().min(s.poses.len());
-    for o in 0..n {
-        if s.present(p, o) {
-            kept.get(p, o, &s.poses[o], tol);
-        }
-    }
-    let bodies: Vec<&Body> = (0..n)
-        .filter(|&o| s.present(p, o))
-        .filter_map(|o| {
-            kept.solids
-                .get(o)
-                .and_then(|e| e.as_ref())
-                .and_then(|(_, b)| b.as_ref())
-        })
-        .collect();
-    let mut out = Vec::new();
-    // Pairs whose bounding boxes meet (grown by the tolerance): a sweep along x.
-    let mut order: Vec<usize> = (0..bodies.len()).collect();
-    order.sort_by(|&a, &b| bodies[a].lo[0].total_cmp(&bodies[b].lo[0]));
-    let mut near: Vec<Vec<usize>> = vec![Vec::new(); bodies.len()];
-    for (k, &i) in order.iter().enumerate() {
-        for &j in &order[k + 1..] {
-            if bodies[j].lo[0] > bodies[i].hi[0] + tol {
-                break;
-            }
-            let meet = (1..3).all(|a| {
-                bodies[j].lo[a] <= bodies[i].hi[a] + tol && bodies[i].lo[a] <= bodies[j].hi[a] + tol
-            });
-            if meet {
-                near[i].push(j);
-                near[j].push(i);
-            }
-        }
-    }
-    for n in &mut near {
-        n.sort_unstable();
-    }
-    let anchored =
-        |o: usize| p.objects[o].fixed() || fastened.iter().any(|&(a, b)| a == o || b == o);
-    // Support: what each body rests on, and its contact with each.
-    let mut rests: Vec<Vec<(Support, Vec<[f64; 2]>)>> = vec![Vec::new(); bodies.len()];
-    let mut sunk_pairs: Vec<(usize, usize)> = Vec::new();
-    for (i, b) in bodies.iter().enumerate() {
-        if anchored(b.object) {
-            continue;
-        }
-        if b.bottom.is_empty() {
-            let up = b.centre.rotation * Vector3::z();
-            out.push(Violation::NotOnFace {
-                object: b.object,
-                tilt: up.z.clamp(-1.0, 1.0).acos(),
-            });
-            continue;
-        }
-        let zb = b.lo[2];
-        let under = |c: &Body| {
-            let face = if !c.top.is_empty() { &c.top } else { &c.bottom };
-            shared(&b.bottom, face).0 > 4.0 * tol * tol
-        };
-        // Sunk: its bottom inside something under it (below that thing's top face), or
-        // below the floor.
-        // What the symbolic world says it stands on or in.
-        let declared = match s.loc.get(b.object) {
-            Some(Loc::On(x)) => Some(*x),
-            Some(Loc::Slot(sl)) => p.slots.get(*sl).map(|sl| sl.owner),
-            Some(Loc::Region(r)) => match p.regions[*r].parent {
-                Parent::Object(x) => Some(x),
-                Parent::Slot(sl) => p.slots.get(sl).map(|sl| sl.owner),
-                Parent::World => None,
-            },
-            _ => None,
-        };
-        let sunk = near[i]
-            .iter()
-            .map(|&j| &bodies[j])
-            .filter(|c| {
-                c.hi[2] > zb + tol
-                    && (c.lo[2] < zb - tol || (declared == Some(c.object) && c.lo[2] <= zb + tol))
-                    && under(c)
-            })
-            .max_by(|x, y| x.hi[2].total_cmp(&y.hi[2]));
-        if let Some(c) = sunk {
-            sunk_pairs.push((b.object, c.object));
-            out.push(Violation::Sunk {
-                object: b.object,
-                into: Support::Object(c.object),
-                depth: c.hi[2] - zb,
-            });
-            continue;
-        }
-        if zb < -tol {
-            out.push(Violation::Sunk {
-                object: b.object,
-                into: Support::Floor,
-                depth: -zb,
-            });
-            continue;
-        }
-        if zb.abs() <= tol {
-            let all: Vec<[f64; 2]> = b.bottom.iter().flatten().copied().collect();
-            rests[i].push((Support::Floor, convex_hull(all)));
-        }
-        for &j in &near[i] {
-            let c = &bodies[j];
-            if (c.hi[2] - zb).abs() <= tol && !c.top.is_empty() {
-                let (touching, contact) = shared(&b.bottom, &c.top);
-                if touching > 4.0 * tol * tol {
-                    rests[i].push((Support::Object(c.object), contact));
-                }
-            }
-        }
-        if !rests[i].is_empty() {
-            // Something the robot can move must not carry what the symbolic world puts
-            // elsewhere: `clear` would hold on it, and picking it would lift or topple
-            // the object. (Resting on furniture other than the declared parent, such as
-            // a slot beside a fixture on its bench, misleads no check.)
-            let movable = |o: usize| {
-                matches!(p.objects[o].category, Category::Part | Category::Tool) && !anchored(o)
-            };
-            if let Some(x) = declared {
-                let carrier = rests[i].iter().find_map(|(s, _)| match s {
-                    Support::Object(c) if *c != x && movable(*c) => Some(*c),
-                    _ => None,
-                });
-                // A bridge over its declared parent and another part is a stack the
-                // language can write (on one of them); only resting on neither is said.
-                let on_declared = rests[i].iter().any(|(s, _)| *s == Support::Object(x));
-                if let (Some(c), false) = (carrier, on_declared) {
-                    out.push(Violation::RestsElsewhere {
-                        object: b.object,
-                        declared: x,
-                        on: Support::Object(c),
-                    });
-                }
-            }
-            continue;
-        }
-        // Nothing to rest on: hovering above the highest thing below (the floor at least).
-        let below = bodies
-            .iter()
-            .filter(|c| c.object != b.object && c.hi[2] < zb - tol && under(c))
-            .max_by(|x, y| x.hi[2].total_cmp(&y.hi[2]));
-        out.push(match below {
-            Some(c) => Violation::Hovering {
-                object: b.object,
-                above: Support::Object(c.object),
-                gap: zb - c.hi[2],
-            },
-            None => Violation::Hovering {
-                object: b.object,
-                above: Support::Floor,
-                gap: zb,
-            },
-        });
-    }
-    // Stability: each resting body's load (itself, and what rests on it: the whole of
-    // what rests on it alone, a share of what rests on it and others, at their contact).
-    let mut body_of = vec![None; p.objects.len()];
-    for (i, b) in bodies.iter().enumerate() {
-        body_of[b.object] = Some(i);
-    }
-    let index_of = |o: usize| body_of.get(o).copied().flatten();
-    let mut carried: Vec<Vec<usize>> = vec![Vec::new(); bodies.len()];
-    for (i, r) in rests.iter().enumerate() {
-        for (sup, _) in r {
-            if let Support::Object(o) = sup {
-                if let Some(j) = index_of(*o) {
-                    carried[j].push(i);
-                }
-            }
-        }
-    }
-    // Loads from the top down: a body rests only on bodies whose top is at its bottom, so
-    // sorting by height orders every body after what it carries (equal heights only for
-    // bodies of no height, which carry nothing that rests on them alone).
-    let mut by_height: Vec<usize> = (0..bodies.len()).collect();
-    by_height.sort_by(|&a, &b| bodies[b].lo[2].total_cmp(&bodies[a].lo[2]));
-    let mut load: Vec<(f64, [f64; 2], Vec<usize>)> = bodies
-        .iter()
-        .map(|b| {
-            let c = b.centre.translation.vector;
-            (b.weight, [c.x * b.weight, c.y * b.weight], Vec::new())
-        })
-        .collect();
-    for &i in &by_height {
-        let mut total = load[i].clone();
-        for &k in &carried[i] {
-            let (kw, km, ref members) = load[k];
-            let supports = rests[k].len();
-            if supports == 1 {
-                total.0 += kw;
-                total.1[0] += km[0];
-                total.1[1] += km[1];
-            } else {
-                let at = rests[k]
-                    .iter()
-                    .find(|(s, _)| *s == Support::Object(bodies[i].object))
-                    .map(|(_, c)| centroid(c))
-                    .unwrap_or([
-                        km[0] / kw.max(f64::MIN_POSITIVE),
-                        km[1] / kw.max(f64::MIN_POSITIVE),
-                    ]);
-                let share = kw / supports as f64;
-                total.0 += share;
-                total.1[0] += share * at[0];
-                total.1[1] += share * at[1];
-            }
-            for m in members.iter().copied().chain([bodies[k].object]) {
-                if !total.2.contains(&m) {
-                    total.2.push(m);
-                }
-            }
-        }
-        load[i] = total;
-    }
-    // From the top down, so a stack is blamed where it first tips: an object that tips
-    // over itself, or carries one that does, is not reported again as a tipping stack.
-    let mut tips = vec![false; bodies.len()];
-    for &i in &by_height {
-        let b = &bodies[i];
-        if rests[i].is_empty() {
-            continue;
-        }
-        let points: Vec<[f64; 2]> = rests[i]
-            .iter()
-            .flat_map(|(_, c)| c.iter().copied())
+    let fastened = fastenings(p, s.facts);
+    let fresh = !kept.primed
+        || kept.fastened != fastened
+        || kept.tol_bits != tol.to_bits()
+        || kept.objects.len() != n;
+    if fresh {
+        // The solids depend on the poses and the tolerance alone.
+        let mut solids: Vec<_> = std::mem::take(&mut kept.objects)
+            .into_iter()
+            .map(|k| k.solid)
             .collect();
-        let hull = convex_hull(points);
-        let own = b.centre.translation.vector;
-        let inside = |q: [f64; 2]| inside_by(&hull, q);
-        let supports: Vec<Support> = rests[i].iter().map(|(s, _)| *s).collect();
-        let d = inside([own.x, own.y]);
-        if d <= 1e-9 {
-            tips[i] = true;
-            out.push(Violation::OverEdge {
-                object: b.object,
-                supports,
-                by: -d,
-            });
-            continue;
+        if kept.tol_bits != tol.to_bits() {
+            solids.clear();
         }
-        let (w, m, ref names) = load[i];
-        let above_tips = names.iter().any(|o| index_of(*o).is_some_and(|k| tips[k]));
-        if above_tips {
-            tips[i] = true;
-            continue;
+        solids.resize_with(n, || None);
+        *kept = Bodies {
+            objects: solids
+                .into_iter()
+                .take(n)
+                .map(|solid| Kept {
+                    solid,
+                    ..Kept::default()
+                })
+                .collect(),
+            fastened: fastened.clone(),
+            tol_bits: tol.to_bits(),
+            primed: true,
+            ..Bodies::default()
+        };
+    }
+    let dirty: Vec<usize> = (0..n)
+        .filter(|&o| {
+            let k = &kept.objects[o];
+            k.pose != Some(s.poses[o]) || k.loc != s.loc.get(o).copied()
+        })
+        .collect();
+    if dirty.is_empty() {
+        return kept.out.clone();
+    }
+    let mut is_dirty = vec![false; n];
+    // The objects whose support is computed again.
+    let mut again = vec![false; n];
+    for &d in &dirty {
+        is_dirty[d] = true;
+        again[d] = true;
+        for x in std::mem::take(&mut kept.objects[d].near) {
+            remove_sorted(&mut kept.objects[x].near, d);
+            again[x] = true;
         }
-        if !names.is_empty() && w > 0.0 {
-            let d = inside([m[0] / w, m[1] / w]);
-            if d <= 1e-9 {
-                tips[i] = true;
-                let mut load = names.clone();
-                load.sort_unstable();
-                out.push(Violation::UnstableStack {
-                    base: b.object,
-                    load,
-                    by: -d,
-                });
+        let present = s.present(p, d);
+        let k = &mut kept.objects[d];
+        k.pose = Some(s.poses[d]);
+        k.loc = s.loc.get(d).copied();
+        k.present = present;
+        if present && !matches!(&k.solid, Some((at, _)) if *at == s.poses[d]) {
+            k.solid = Some((s.poses[d], body(p, d, &s.poses[d], tol)));
+        }
+    }
+    // The dirty bodies' neighbours now.
+    let with_body: Vec<usize> = (0..n)
+        .filter(|&o| kept.objects[o].body().is_some())
+        .collect();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    if dirty.len() <= SCAN_LIMIT {
+        for &d in &dirty {
+            let Some(a) = kept.objects[d].body() else {
+                continue;
+            };
+            for &x in &with_body {
+                if x != d && (!is_dirty[x] || x > d) {
+                    let b = kept.objects[x].body().expect("listed with a body");
+                    if boxes_meet(a, b, tol) {
+                        pairs.push((d, x));
+                    }
+                }
+            }
+        }
+    } else {
+        let lo_x = |o: usize| kept.objects[o].body().map_or(0.0, |b| b.lo[0]);
+        let mut order = with_body.clone();
+        order.sort_by(|&a, &b| lo_x(a).total_cmp(&lo_x(b)));
+        for (k, &i) in order.iter().enumerate() {
+            let a = kept.objects[i].body().expect("listed with a body");
+            for &j in &order[k + 1..] {
+                let b = kept.objects[j].body().expect("listed with a body");
+                if b.lo[0] > a.hi[0] + tol {
+                    break;
+                }
+                if (is_dirty[i] || is_dirty[j]) && boxes_meet(a, b, tol) {
+                    pairs.push((i, j));
+                }
             }
         }
     }
-    // Interpenetration, on the true shapes.
-    for (i, b) in bodies.iter().enumerate() {
-        for &j in &near[i] {
-            if j <= i {
-                continue;
+    for &(a, b) in &pairs {
+        kept.objects[a].near.push(b);
+        kept.objects[b].near.push(a);
+        again[a] = true;
+        again[b] = true;
+    }
+    for (again, k) in again.iter_mut().zip(&kept.objects) {
+        *again |= k.hovering;
+    }
+    let anchored = |o: usize| p.objects[o].fixed() || fastened_any(&fastened, o);
+    // Support, and the objects whose load may have changed: the recomputed ones and what
+    // they rested on before and rest on now.
+    let again: Vec<usize> = (0..n).filter(|&o| again[o]).collect();
+    let mut loaded = vec![false; n];
+    let mut seeds: Vec<usize> = Vec::new();
+    for &o in &again {
+        kept.objects[o].near.sort_unstable();
+        kept.objects[o].near.dedup();
+    }
+    for &o in &again {
+        for (sup, _) in std::mem::take(&mut kept.objects[o].rests) {
+            if let Support::Object(y) = sup {
+                remove_sorted(&mut kept.objects[y].carried, o);
+                seeds.push(y);
             }
-            let c = &bodies[j];
-            // The later declared one first: it is the one placed into the other.
-            let (x, y) = (b.object.max(c.object), b.object.min(c.object));
-            if is_fastened(x, y) || sunk_pairs.contains(&(x, y)) || sunk_pairs.contains(&(y, x)) {
-                continue;
+        }
+        seeds.push(o);
+        kept.support_out.remove(&o);
+        let (violation, rests, sunk_into, hovering) = match kept.objects[o].body() {
+            Some(b) if !anchored(o) => support_of(p, s, kept, b, tol, &anchored),
+            _ => (None, Vec::new(), None, false),
+        };
+        for (sup, _) in &rests {
+            if let Support::Object(y) = sup {
+                insert_sorted(&mut kept.objects[*y].carried, o);
+                seeds.push(*y);
             }
-            let depth = penetration_depth(&b.prim, &b.centre, &c.prim, &c.centre);
-            if depth > tol {
-                let slot = match (s.loc[x], s.loc[y]) {
-                    (Loc::Slot(a), Loc::Slot(b)) if a == b => Some(a),
-                    _ => None,
-                };
-                out.push(Violation::Overlap {
-                    a: x,
-                    b: y,
-                    depth,
-                    slot,
-                });
+        }
+        let k = &mut kept.objects[o];
+        k.rests = rests;
+        k.sunk_into = sunk_into;
+        k.hovering = hovering;
+        if let Some(v) = violation {
+            kept.support_out.insert(o, v);
+        }
+    }
+    // Stability: everything that carries a seed, down to the floor, from the top down.
+    while let Some(o) = seeds.pop() {
+        if std::mem::replace(&mut loaded[o], true) {
+            continue;
+        }
+        for (sup, _) in &kept.objects[o].rests {
+            if let Support::Object(y) = sup {
+                seeds.push(*y);
             }
         }
     }
-    // Regions hold the whole footprint.
-    for b in &bodies {
-        if let Some(Loc::Region(r)) = s.loc.get(b.object) {
+    let mut by_height: Vec<((u64, usize), usize)> = Vec::new();
+    for o in (0..n).filter(|&o| loaded[o]) {
+        if let Some(key) = kept.objects[o].stability_key.take() {
+            kept.stability_out.remove(&key);
+        }
+        match kept.objects[o].body() {
+            Some(b) => by_height.push((height_key(b), o)),
+            None => {
+                let k = &mut kept.objects[o];
+                k.load = (0.0, [0.0; 2], Vec::new());
+                k.tips = false;
+            }
+        }
+    }
+    by_height.sort_unstable();
+    for &(key, i) in &by_height {
+        let (load, tips, violation) = stability_of(kept, i, key);
+        let k = &mut kept.objects[i];
+        k.load = load;
+        k.tips = tips;
+        if let Some(v) = violation {
+            k.stability_key = Some(key);
+            kept.stability_out.insert(key, v);
+        }
+    }
+    // Interpenetration, on the true shapes: every pair with a recomputed member.
+    for &x in &again {
+        for y in std::mem::take(&mut kept.objects[x].overlaps) {
+            kept.overlap_out.remove(&(x.min(y), x.max(y)));
+            let partners = &mut kept.objects[y].overlaps;
+            partners.retain(|&z| z != x);
+        }
+    }
+    let mut recomputed = vec![false; n];
+    for &x in &again {
+        recomputed[x] = true;
+        let Some(b) = kept.objects[x].body() else {
+            continue;
+        };
+        let mut found = Vec::new();
+        for &y in &kept.objects[x].near {
+            if recomputed[y] {
+                continue;
+            }
+            let c = kept.objects[y].body().expect("a neighbour has a body");
+            let (first, second) = if x < y { (b, c) } else { (c, b) };
+            if let Some(v) = overlap_of(s, kept, first, second, tol) {
+                found.push((y, v));
+            }
+        }
+        for (y, v) in found {
+            kept.overlap_out.insert((x.min(y), x.max(y)), v);
+            kept.objects[x].overlaps.push(y);
+            kept.objects[y].overlaps.push(x);
+        }
+    }
+    let mut out: Vec<Violation> = kept
+        .support_out
+        .values()
+        .chain(kept.stability_out.values())
+        .chain(kept.overlap_out.values())
+        .cloned()
+        .collect();
+    // Regions hold the whole footprint (a region moves with its parent: every time).
+    for &o in &with_body {
+        if let Some(Loc::Region(r)) = s.loc.get(o) {
+            let b = kept.objects[o].body().expect("listed with a body");
             let frame = region_frame(p, s.poses, *r);
             let by = outside_region(p, *r, &frame, &b.prim, &b.centre);
             if by > tol {
                 out.push(Violation::OutsideRegion {
-                    object: b.object,
+                    object: o,
                     region: *r,
                     by,
                 });
             }
         }
     }
+    kept.out = out.clone();
     out
+}
+
+fn fastened_any(fastened: &[(usize, usize)], o: usize) -> bool {
+    fastened.iter().any(|&(a, b)| a == o || b == o)
+}
+
+/// A body's violation of support, if any, what it rests on (its contact with each), what
+/// it is sunk into, and whether it hovers.
+type SupportFound = (
+    Option<Violation>,
+    Vec<(Support, Vec<[f64; 2]>)>,
+    Option<usize>,
+    bool,
+);
+
+/// What body `b` rests on: its violation of support, if any, what it rests on (its
+/// contact with each), what it is sunk into, and whether it hovers.
+fn support_of(
+    p: &Program,
+    s: &State,
+    kept: &Bodies,
+    b: &Body,
+    tol: f64,
+    anchored: &dyn Fn(usize) -> bool,
+) -> SupportFound {
+    let mut rests: Vec<(Support, Vec<[f64; 2]>)> = Vec::new();
+    if b.bottom.is_empty() {
+        let up = b.centre.rotation * Vector3::z();
+        let v = Violation::NotOnFace {
+            object: b.object,
+            tilt: up.z.clamp(-1.0, 1.0).acos(),
+        };
+        return (Some(v), rests, None, false);
+    }
+    let near = || {
+        kept.objects[b.object]
+            .near
+            .iter()
+            .map(|&j| kept.objects[j].body().expect("a neighbour has a body"))
+    };
+    let zb = b.lo[2];
+    let under = |c: &Body| {
+        let face = if !c.top.is_empty() { &c.top } else { &c.bottom };
+        shared(&b.bottom, face).0 > 4.0 * tol * tol
+    };
+    // Sunk: its bottom inside something under it (below that thing's top face), or
+    // below the floor.
+    // What the symbolic world says it stands on or in.
+    let declared = match s.loc.get(b.object) {
+        Some(Loc::On(x)) => Some(*x),
+        Some(Loc::Slot(sl)) => p.slots.get(*sl).map(|sl| sl.owner),
+        Some(Loc::Region(r)) => match p.regions[*r].parent {
+            Parent::Object(x) => Some(x),
+            Parent::Slot(sl) => p.slots.get(sl).map(|sl| sl.owner),
+            Parent::World => None,
+        },
+        _ => None,
+    };
+    let sunk = near()
+        .filter(|c| {
+            c.hi[2] > zb + tol
+                && (c.lo[2] < zb - tol || (declared == Some(c.object) && c.lo[2] <= zb + tol))
+                && under(c)
+        })
+        .max_by(|x, y| x.hi[2].total_cmp(&y.hi[2]));
+    if let Some(c) = sunk {
+        let v = Violation::Sunk {
+            object: b.object,
+            into: Support::Object(c.object),
+            depth: c.hi[2] - zb,
+        };
+        return (Some(v), rests, Some(c.object), false);
+    }
+    if zb < -tol {
+        let v = Violation::Sunk {
+            object: b.object,
+            into: Support::Floor,
+            depth: -zb,
+        };
+        return (Some(v), rests, None, false);
+    }
+    if zb.abs() <= tol {
+        let all: Vec<[f64; 2]> = b.bottom.iter().flatten().copied().collect();
+        rests.push((Support::Floor, convex_hull(all)));
+    }
+    for c in near() {
+        if (c.hi[2] - zb).abs() <= tol && !c.top.is_empty() {
+            let (touching, contact) = shared(&b.bottom, &c.top);
+            if touching > 4.0 * tol * tol {
+                rests.push((Support::Object(c.object), contact));
+            }
+        }
+    }
+    if !rests.is_empty() {
+        // Something the robot can move must not carry what the symbolic world puts
+        // elsewhere: `clear` would hold on it, and picking it would lift or topple
+        // the object. (Resting on furniture other than the declared parent, such as
+        // a slot beside a fixture on its bench, misleads no check.)
+        let movable = |o: usize| {
+            matches!(p.objects[o].category, Category::Part | Category::Tool) && !anchored(o)
+        };
+        let mut v = None;
+        if let Some(x) = declared {
+            let carrier = rests.iter().find_map(|(s, _)| match s {
+                Support::Object(c) if *c != x && movable(*c) => Some(*c),
+                _ => None,
+            });
+            // A bridge over its declared parent and another part is a stack the
+            // language can write (on one of them); only resting on neither is said.
+            let on_declared = rests.iter().any(|(s, _)| *s == Support::Object(x));
+            if let (Some(c), false) = (carrier, on_declared) {
+                v = Some(Violation::RestsElsewhere {
+                    object: b.object,
+                    declared: x,
+                    on: Support::Object(c),
+                });
+            }
+        }
+        return (v, rests, None, false);
+    }
+    // Nothing to rest on: hovering above the highest thing below (the floor at least).
+    let below = kept
+        .objects
+        .iter()
+        .filter_map(Kept::body)
+        .filter(|c| c.object != b.object && c.hi[2] < zb - tol && under(c))
+        .max_by(|x, y| x.hi[2].total_cmp(&y.hi[2]));
+    let v = match below {
+        Some(c) => Violation::Hovering {
+            object: b.object,
+            above: Support::Object(c.object),
+            gap: zb - c.hi[2],
+        },
+        None => Violation::Hovering {
+            object: b.object,
+            above: Support::Floor,
+            gap: zb,
+        },
+    };
+    (Some(v), rests, None, true)
+}
+
+/// Body `i`'s load, whether it tips, and its violation of stability, in the pass from the
+/// top down at `key`: what it carries contributes its load when it comes earlier in the
+/// pass (higher), its own weight alone otherwise (bodies of no height), as when every
+/// load is computed in one pass.
+fn stability_of(kept: &Bodies, i: usize, key: (u64, usize)) -> (Load, bool, Option<Violation>) {
+    let b = kept.objects[i].body().expect("in the pass with a body");
+    let own = |b: &Body| -> Load {
+        let c = b.centre.translation.vector;
+        (b.weight, [c.x * b.weight, c.y * b.weight], Vec::new())
+    };
+    let earlier = |k: usize| kept.objects[k].body().is_some_and(|c| height_key(c) < key);
+    let mut total = own(b);
+    for &k in &kept.objects[i].carried {
+        let c = kept.objects[k].body().expect("what rests has a body");
+        let initial;
+        let (kw, km, members) = if earlier(k) {
+            let l = &kept.objects[k].load;
+            (l.0, l.1, &l.2)
+        } else {
+            initial = own(c);
+            (initial.0, initial.1, &initial.2)
+        };
+        let rests_k = &kept.objects[k].rests;
+        let supports = rests_k.len();
+        if supports == 1 {
+            total.0 += kw;
+            total.1[0] += km[0];
+            total.1[1] += km[1];
+        } else {
+            let at = rests_k
+                .iter()
+                .find(|(s, _)| *s == Support::Object(i))
+                .map(|(_, c)| centroid(c))
+                .unwrap_or([
+                    km[0] / kw.max(f64::MIN_POSITIVE),
+                    km[1] / kw.max(f64::MIN_POSITIVE),
+                ]);
+            let share = kw / supports as f64;
+            total.0 += share;
+            total.1[0] += share * at[0];
+            total.1[1] += share * at[1];
+        }
+        for m in members.iter().copied().chain([k]) {
+            if !total.2.contains(&m) {
+                total.2.push(m);
+            }
+        }
+    }
+    // From the top down, so a stack is blamed where it first tips: an object that tips
+    // over itself, or carries one that does, is not reported again as a tipping stack.
+    let rests = &kept.objects[i].rests;
+    if rests.is_empty() {
+        return (total, false, None);
+    }
+    let points: Vec<[f64; 2]> = rests.iter().flat_map(|(_, c)| c.iter().copied()).collect();
+    let hull = convex_hull(points);
+    let centre = b.centre.translation.vector;
+    let d = inside_by(&hull, [centre.x, centre.y]);
+    if d <= 1e-9 {
+        let v = Violation::OverEdge {
+            object: i,
+            supports: rests.iter().map(|(s, _)| *s).collect(),
+            by: -d,
+        };
+        return (total, true, Some(v));
+    }
+    let above_tips = total.2.iter().any(|&o| earlier(o) && kept.objects[o].tips);
+    if above_tips {
+        return (total, true, None);
+    }
+    let (w, m) = (total.0, total.1);
+    if !total.2.is_empty() && w > 0.0 {
+        let d = inside_by(&hull, [m[0] / w, m[1] / w]);
+        if d <= 1e-9 {
+            let mut load = total.2.clone();
+            load.sort_unstable();
+            let v = Violation::UnstableStack {
+                base: i,
+                load,
+                by: -d,
+            };
+            return (total, true, Some(v));
+        }
+    }
+    (total, false, None)
+}
+
+/// The overlap of two neighbours (`b` declared first), unless they are fastened or one is
+/// sunk into the other.
+fn overlap_of(s: &State, kept: &Bodies, b: &Body, c: &Body, tol: f64) -> Option<Violation> {
+    // The later declared one first: it is the one placed into the other.
+    let (x, y) = (b.object.max(c.object), b.object.min(c.object));
+    let fastened = &kept.fastened;
+    if fastened.contains(&(x, y)) || fastened.contains(&(y, x)) {
+        return None;
+    }
+    let sunk = |a: usize, into: usize| kept.objects[a].sunk_into == Some(into);
+    if sunk(x, y) || sunk(y, x) {
+        return None;
+    }
+    let depth = penetration_depth(&b.prim, &b.centre, &c.prim, &c.centre);
+    if depth <= tol {
+        return None;
+    }
+    let slot = match (s.loc.get(x), s.loc.get(y)) {
+        (Some(Loc::Slot(a)), Some(Loc::Slot(b))) if a == b => Some(*a),
+        _ => None,
+    };
+    Some(Violation::Overlap {
+        a: x,
+        b: y,
+        depth,
+        slot,
+    })
 }
 
 /// A goal region's centre frame in the cell, its parent posed as in `poses`.

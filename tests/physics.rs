@@ -473,3 +473,109 @@ fn kept_check_sequences_reach_every_violation() {
     ];
     assert_eq!(seen, want);
 }
+
+/// Whether the robot's base stands on an object: the distance test in front of the exact
+/// one never turns a base on it away (random objects' poses, bases near their boxes).
+#[test]
+fn what_carries_the_robot_is_found_past_the_distance_test() {
+    let p = kept_check_program(12);
+    let mut rng = SplitMix64::new(25);
+    let mut on = 0;
+    for _ in 0..200_000 {
+        let o = (rng.next_u64() % p.objects.len() as u64) as usize;
+        let Some(s) = p.objects[o].props.size else {
+            continue;
+        };
+        let rpy = [
+            rng.range(-3.2, 3.2),
+            rng.range(-3.2, 3.2),
+            rng.range(-3.2, 3.2),
+        ];
+        let at = robotc_geometry::pose::from_xyz_rpy(
+            [
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-1.0, 1.0),
+            ],
+            rpy,
+        );
+        // A base within a box around the object's, in its frame.
+        let local = nalgebra::Point3::new(
+            rng.range(-1.0, 1.0) * (s[0] / 2.0 + 0.06),
+            rng.range(-1.0, 1.0) * (s[1] / 2.0 + 0.06),
+            rng.range(-0.02, s[2] + 0.06),
+        );
+        let base = robotc_geometry::pose::from_xyz_rpy((at * local).coords.into(), [0.0; 3]);
+        let exact = {
+            let l = at.inverse_transform_point(&nalgebra::Point3::from(base.translation.vector));
+            l.x.abs() <= s[0] / 2.0 + 0.05
+                && l.y.abs() <= s[1] / 2.0 + 0.05
+                && l.z >= -0.01
+                && l.z <= s[2] + 0.05
+        };
+        assert_eq!(
+            robotc_cell::poses::supports_robot(&p, o, &at, &base),
+            exact,
+            "{local:?}"
+        );
+        on += exact as usize;
+    }
+    assert!(on > 50_000, "{on}");
+}
+
+/// The scene graph keeps the poses it composed at a revision: after random re-parentings,
+/// removals, arrivals, moves of the TCP and restores of earlier clones, every object's
+/// pose is the one composed afresh through its parents.
+#[test]
+fn the_scene_graphs_kept_poses_are_its_composed_ones() {
+    use robotc_runtime::scene_graph::{Frame, SceneGraph};
+    let p = kept_check_program(14);
+    let n = p.objects.len();
+    let mut rng = SplitMix64::new(7);
+    let random_pose = |rng: &mut SplitMix64| {
+        robotc_geometry::pose::from_xyz_rpy(
+            [
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(0.0, 1.0),
+            ],
+            [0.0, 0.0, rng.range(-3.2, 3.2)],
+        )
+    };
+    let mut scene = SceneGraph::new(&p, random_pose(&mut rng));
+    let mut snapshots = vec![scene.clone()];
+    for round in 0..2_000 {
+        let o = (rng.next_u64() % n as u64) as usize;
+        let x = (rng.next_u64() % n as u64) as usize;
+        match rng.next_u64() % 8 {
+            0 => scene.tcp = random_pose(&mut rng),
+            1 => scene.remove(o),
+            2 => scene.arrive(o),
+            3 => snapshots.push(scene.clone()),
+            4 => {
+                let k = (rng.next_u64() % snapshots.len() as u64) as usize;
+                scene = snapshots[k].clone();
+            }
+            r => {
+                let frame = match r {
+                    5 => Frame::Object(x),
+                    6 if !p.slots.is_empty() => {
+                        Frame::Slot((rng.next_u64() % p.slots.len() as u64) as usize)
+                    }
+                    6 => Frame::World,
+                    _ => Frame::Gripper,
+                };
+                let at = random_pose(&mut rng);
+                scene.place(&p, o, frame, &at);
+            }
+        }
+        for o in 0..n {
+            let kept = scene.pose(&p, o);
+            assert_eq!(
+                kept,
+                scene.frame_pose(&p, Frame::Object(o)),
+                "round {round}, object {o}"
+            );
+        }
+    }
+}

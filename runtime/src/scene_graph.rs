@@ -48,9 +48,29 @@ pub struct Obstacle {
 #[derive(Clone, Debug)]
 pub struct SceneGraph {
     nodes: Vec<Node>,
+    /// Changed by every change of the nodes (a parent, a local pose, a removal, an
+    /// arrival) to a number no scene graph had before: equal revisions, in clones too,
+    /// mean equal nodes — with the program and the TCP, what every pose depends on.
+    revision: u64,
+    /// The poses composed at `revision` for the program at that address, of the objects
+    /// that do not follow the TCP (those are composed each time); `None` until asked.
+    composed: std::cell::RefCell<Composed>,
     /// The TCP in the cell, which the gripper frame follows.
     pub tcp: Pose,
     pub obstacles: Vec<Obstacle>,
+}
+
+/// A revision no scene graph of this process had before.
+fn fresh_revision() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+#[derive(Clone, Debug, Default)]
+struct Composed {
+    revision: u64,
+    program: usize,
+    poses: Vec<Option<Pose>>,
 }
 
 impl SceneGraph {
@@ -72,6 +92,8 @@ impl SceneGraph {
             .collect();
         SceneGraph {
             nodes,
+            revision: fresh_revision(),
+            composed: Default::default(),
             tcp,
             obstacles: Vec::new(),
         }
@@ -95,6 +117,34 @@ impl SceneGraph {
 
     pub fn remove(&mut self, o: usize) {
         self.nodes[o].removed = true;
+        self.revision = fresh_revision();
+    }
+
+    /// Equal for two scene graphs (a scene and its clones, before and after) exactly when
+    /// their nodes are the same: the key of what is computed from them.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Whether `o`'s pose in the cell follows the TCP (it hangs from the gripper).
+    pub fn follows_tcp(&self, p: &Program, o: usize) -> bool {
+        let mut cur = Frame::Object(o);
+        for _ in 0..=self.nodes.len() + 1 {
+            let next = match cur {
+                Frame::World => return false,
+                Frame::Gripper => return true,
+                Frame::Object(x) | Frame::Hand(x) => x,
+                Frame::Slot(s) => p.slots[s].owner,
+                Frame::Region(r) => match p.regions[r].parent {
+                    Parent::World => return false,
+                    Parent::Object(x) => x,
+                    Parent::Slot(s) => p.slots[s].owner,
+                },
+            };
+            cur = self.nodes[next].parent;
+        }
+        // A cycle (which the resolver and `place` rule out): composed each time.
+        true
     }
 
     /// Whether `o` is a part of an arriving kind that has not arrived yet.
@@ -107,6 +157,7 @@ impl SceneGraph {
         let n = &mut self.nodes[o];
         n.absent = false;
         n.removed = false;
+        self.revision = fresh_revision();
     }
 
     /// The pose of a frame in the cell. Parent chains are acyclic by construction (the
@@ -140,7 +191,27 @@ impl SceneGraph {
 
     /// An object's pose in the cell.
     pub fn pose(&self, p: &Program, o: usize) -> Pose {
-        self.pose_bounded(p, o, 0)
+        let program = p as *const Program as usize;
+        {
+            let mut c = self.composed.borrow_mut();
+            if c.revision != self.revision || c.program != program {
+                *c = Composed {
+                    revision: self.revision,
+                    program,
+                    poses: vec![None; self.nodes.len()],
+                };
+            }
+            if let Some(Some(at)) = c.poses.get(o) {
+                return *at;
+            }
+        }
+        let at = self.pose_bounded(p, o, 0);
+        if !self.follows_tcp(p, o) {
+            if let Some(slot) = self.composed.borrow_mut().poses.get_mut(o) {
+                *slot = Some(at);
+            }
+        }
+        at
     }
 
     fn pose_bounded(&self, p: &Program, o: usize, depth: usize) -> Pose {
@@ -188,6 +259,7 @@ impl SceneGraph {
             removed: self.nodes[o].removed,
             absent: self.nodes[o].absent,
         };
+        self.revision = fresh_revision();
         true
     }
 

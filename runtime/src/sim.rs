@@ -180,6 +180,9 @@ struct Machine<'a> {
     /// The obstacles of the last collision world, brought to the scene of the next one
     /// (only the objects that moved, came or went are built again).
     kept_obstacles: std::cell::RefCell<std::sync::Arc<Obstacles>>,
+    /// The scene revision the kept obstacles' objects were last brought to, with those
+    /// objects and their poses (not kept while one of them follows the TCP).
+    placed: std::cell::RefCell<Option<(u64, std::rc::Rc<[(usize, Pose)]>)>>,
     /// The objects' solids of the last physics check, for the next.
     kept_bodies: std::cell::RefCell<robotc_cell::physics::Bodies>,
 }
@@ -286,6 +289,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         grasp_lost: false,
         unnoticed: Vec::new(),
         kept_obstacles: Default::default(),
+        placed: Default::default(),
         kept_bodies: Default::default(),
         model,
         tool,
@@ -1233,11 +1237,26 @@ impl Machine<'_> {
     }
 
     fn collision_world(&self) -> (CollisionWorld<'_>, Vec<(PartId, PartId)>) {
-        let objects = self.scene.obstacle_objects(self.p);
         let mut kept = self.kept_obstacles.borrow_mut();
         // The worlds of earlier moves are gone, so the set is updated in place.
         let set = std::sync::Arc::make_mut(&mut kept);
-        robotc_cell::place_obstacles(self.p, &self.base, set, &objects);
+        // The object slots hold the objects of the scene they were last brought to: at
+        // the same revision (and no object following the TCP) they are those of this one.
+        let revision = self.scene.revision();
+        let last = self.placed.borrow().clone();
+        let objects = match last {
+            Some((r, objects)) if r == revision => objects,
+            _ => {
+                let objects: std::rc::Rc<[(usize, Pose)]> =
+                    self.scene.obstacle_objects(self.p).into();
+                robotc_cell::place_obstacles(self.p, &self.base, set, &objects);
+                let follows = objects
+                    .iter()
+                    .any(|(o, _)| self.scene.follows_tcp(self.p, *o));
+                *self.placed.borrow_mut() = (!follows).then(|| (revision, objects.clone()));
+                objects
+            }
+        };
         // The fault obstacles, in the slots after the objects'.
         let n = self.p.objects.len();
         set.truncate(n + self.scene.obstacles.len());

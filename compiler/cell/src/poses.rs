@@ -325,6 +325,19 @@ pub fn supports_robot(p: &Program, o: usize, at: &Pose, base: &Pose) -> bool {
     let Some(s) = p.objects[o].props.size else {
         return false;
     };
+    // Farther from the object's frame than the box below reaches: not on it (the test
+    // of most objects of a large cell; 1 µm of margin covers the rounding of the exact
+    // test's transform, which keeps distances).
+    let reach = [
+        s[0] / 2.0 + 0.05,
+        s[1] / 2.0 + 0.05,
+        (s[2] + 0.05).max(0.01),
+    ];
+    let d = base.translation.vector - at.translation.vector;
+    let r = reach.iter().map(|v| v * v).sum::<f64>().sqrt() + 1e-6;
+    if d.norm_squared() > r * r {
+        return false;
+    }
     let local = at.inverse_transform_point(&nalgebra::Point3::from(base.translation.vector));
     local.x.abs() <= s[0] / 2.0 + 0.05
         && local.y.abs() <= s[1] / 2.0 + 0.05

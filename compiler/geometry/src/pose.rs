@@ -79,10 +79,15 @@ pub fn from_xyz_quat_wxyz(xyz: [f64; 3], wxyz: [f64; 4]) -> Result<Pose, PoseErr
 /// Builds a pose from a position (m) and fixed-axis roll, pitch, yaw (rad): the URDF
 /// `<origin xyz rpy>` convention, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
 pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
-    Pose::from_parts(
-        Translation3::new(xyz[0], xyz[1], xyz[2]),
-        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-    )
+    // No rotation (every angle +0.0, as most declared frames and shape centres are): the
+    // identity, bit for bit what the Euler construction gives for it, without its six
+    // sines and cosines (per object and per world in a large cell).
+    let rotation = if rpy.iter().all(|a| a.to_bits() == 0) {
+        UnitQuaternion::identity()
+    } else {
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
+    };
+    Pose::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation)
 }
 
 /// Builds a pose from a position (m) and KUKA A, B, C (rad): `R = Rz(A)·Ry(B)·Rx(C)`.
@@ -254,6 +259,18 @@ mod tests {
 
     fn same_rotation(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, tol: f64) -> bool {
         a.angle_to(b) < tol
+    }
+
+    #[test]
+    fn no_rotation_is_the_euler_construction_bit_for_bit() {
+        let euler = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.0);
+        let fast = from_xyz_rpy([1.0, 2.0, 3.0], [0.0; 3]).rotation;
+        let bits = |q: &UnitQuaternion<f64>| q.coords.map(f64::to_bits);
+        assert_eq!(bits(&fast), bits(&euler));
+        // A negative zero is not the fast case: its sine keeps the sign.
+        let negative = from_xyz_rpy([0.0; 3], [-0.0, 0.0, 0.0]).rotation;
+        let want = UnitQuaternion::from_euler_angles(-0.0, 0.0, 0.0);
+        assert_eq!(bits(&negative), bits(&want));
     }
 
     #[test]

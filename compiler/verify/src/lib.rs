@@ -762,16 +762,22 @@ impl<'a> TaskVerifier<'a> {
     /// their poses and the involved objects are exactly those it was built from.
     fn world(&self, involved: &[usize]) -> Rc<StepWorld<'a>> {
         let objects = self.scene.obstacles(self.p, self.held.map(|h| h.0));
+        let mut placed = false;
         if let Some(c) = self.world_cache.borrow().as_ref() {
             if c.objects == objects && c.involved == involved {
                 return c.world.clone();
             }
+            // The kept set was last brought to the cached world's objects (it is changed
+            // here alone): with the same objects, only the allowed contacts differ.
+            placed = c.objects == objects;
         }
         // Drop the old world first, so the kept set is updated in place.
         *self.world_cache.borrow_mut() = None;
         let mut kept = self.kept_obstacles.borrow_mut();
         let set = std::sync::Arc::make_mut(&mut kept);
-        place_obstacles(self.p, &self.base, set, &objects);
+        if !placed {
+            place_obstacles(self.p, &self.base, set, &objects);
+        }
         let ignore = intended_contacts(
             self.p,
             &self.base,

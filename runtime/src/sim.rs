@@ -182,10 +182,13 @@ struct Machine<'a> {
     kept_obstacles: std::cell::RefCell<std::sync::Arc<Obstacles>>,
     /// The scene revision the kept obstacles' objects were last brought to, with those
     /// objects and their poses (not kept while one of them follows the TCP).
-    placed: std::cell::RefCell<Option<(u64, std::rc::Rc<[(usize, Pose)]>)>>,
+    placed: std::cell::RefCell<Option<(u64, PlacedObjects)>>,
     /// The objects' solids of the last physics check, for the next.
     kept_bodies: std::cell::RefCell<robotc_cell::physics::Bodies>,
 }
+
+/// The obstacle objects of a scene and their poses in the cell.
+type PlacedObjects = std::rc::Rc<[(usize, Pose)]>;
 
 /// A sensor of the tool that tells whether a part is between the jaws.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1247,8 +1250,7 @@ impl Machine<'_> {
         let objects = match last {
             Some((r, objects)) if r == revision => objects,
             _ => {
-                let objects: std::rc::Rc<[(usize, Pose)]> =
-                    self.scene.obstacle_objects(self.p).into();
+                let objects: PlacedObjects = self.scene.obstacle_objects(self.p).into();
                 robotc_cell::place_obstacles(self.p, &self.base, set, &objects);
                 let follows = objects
                     .iter()

@@ -579,3 +579,64 @@ fn the_scene_graphs_kept_poses_are_its_composed_ones() {
         }
     }
 }
+
+/// An obstacle set brought from scene to scene by `place_obstacles_since` (only the objects
+/// at another pose than last time looked at) holds what one placed afresh holds: the same
+/// slots, and the robot meets the same first contact at random configurations.
+#[test]
+fn obstacles_placed_since_the_last_scene_are_those_placed_afresh() {
+    let p = kept_check_program(10);
+    let (model, tool) = robotc_cell::robot_models(&p.robots[0], None).unwrap();
+    let base = robotc_geometry::pose::from_xyz_rpy([0.0, 0.0, 0.0], [0.0, 0.0, 0.3]);
+    let (declared, _) = physics::declared(&p);
+    let mut rng = SplitMix64::new(11);
+    let mut kept = robotc_geometry::Obstacles::new();
+    let mut last: Option<Vec<(usize, robotc_geometry::Pose)>> = None;
+    let mut poses = declared.clone();
+    let mut contacts = 0;
+    for round in 0..60 {
+        for _ in 0..1 + rng.next_u64() % 4 {
+            let o = (rng.next_u64() % p.objects.len() as u64) as usize;
+            let t = declared[o].translation.vector;
+            poses[o] = robotc_geometry::pose::from_xyz_rpy(
+                [
+                    t.x - rng.range(0.0, 0.4),
+                    t.y + rng.range(-0.2, 0.2),
+                    t.z + rng.range(0.0, 0.4),
+                ],
+                [0.0, 0.0, rng.range(-3.2, 3.2)],
+            );
+        }
+        let objects: Vec<_> = (0..p.objects.len())
+            .filter(|_| !rng.next_u64().is_multiple_of(8))
+            .map(|o| (o, poses[o]))
+            .collect();
+        robotc_cell::place_obstacles_since(&p, &base, &mut kept, &objects, last.as_deref());
+        let mut fresh = robotc_geometry::Obstacles::new();
+        robotc_cell::place_obstacles(&p, &base, &mut fresh, &objects);
+        for o in 0..p.objects.len() {
+            assert_eq!(
+                kept.occupied(o),
+                fresh.occupied(o),
+                "round {round}, slot {o}"
+            );
+        }
+        let a = robotc_cell::kept_collision_world(&model, tool.as_ref(), kept.clone().into());
+        let b = robotc_cell::kept_collision_world(&model, tool.as_ref(), fresh.into());
+        for _ in 0..50 {
+            let q: Vec<f64> = model
+                .joints
+                .iter()
+                .map(|j| rng.range(j.limits.lower.max(-2.0), j.limits.upper.min(2.0)))
+                .collect();
+            let (x, y) = (
+                a.first_collision(&q, None, &[]),
+                b.first_collision(&q, None, &[]),
+            );
+            contacts += matches!(x, Ok(Some(_))) as usize;
+            assert_eq!(format!("{x:?}"), format!("{y:?}"), "round {round}");
+        }
+        last = Some(objects);
+    }
+    assert!(contacts > 100, "{contacts}");
+}

@@ -180,15 +180,26 @@ struct Machine<'a> {
     /// The obstacles of the last collision world, brought to the scene of the next one
     /// (only the objects that moved, came or went are built again).
     kept_obstacles: std::cell::RefCell<std::sync::Arc<Obstacles>>,
-    /// The scene revision the kept obstacles' objects were last brought to, with those
-    /// objects and their poses (not kept while one of them follows the TCP).
-    placed: std::cell::RefCell<Option<(u64, PlacedObjects)>>,
+    /// The objects and poses the kept obstacles were last brought to, with the scene
+    /// revision they are those of (none while one of them follows the TCP), and the
+    /// contacts a world allowed at that revision for the involved objects and the feed.
+    placed: std::cell::RefCell<Option<(Option<u64>, PlacedObjects)>>,
+    contacts: std::cell::RefCell<Option<AllowedContacts>>,
     /// The objects' solids of the last physics check, for the next.
     kept_bodies: std::cell::RefCell<robotc_cell::physics::Bodies>,
 }
 
 /// The obstacle objects of a scene and their poses in the cell.
 type PlacedObjects = std::rc::Rc<[(usize, Pose)]>;
+
+/// The contacts a collision world allowed: at a scene revision, for the involved objects
+/// and the feed's partners.
+struct AllowedContacts {
+    revision: u64,
+    involved: Vec<usize>,
+    feeding: Option<Vec<usize>>,
+    ignore: Vec<(PartId, PartId)>,
+}
 
 /// A sensor of the tool that tells whether a part is between the jaws.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -293,6 +304,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         unnoticed: Vec::new(),
         kept_obstacles: Default::default(),
         placed: Default::default(),
+        contacts: Default::default(),
         kept_bodies: Default::default(),
         model,
         tool,
@@ -1247,16 +1259,18 @@ impl Machine<'_> {
         // the same revision (and no object following the TCP) they are those of this one.
         let revision = self.scene.revision();
         let last = self.placed.borrow().clone();
-        let objects = match last {
-            Some((r, objects)) if r == revision => objects,
-            _ => {
+        let (objects, kept_revision) = match last {
+            Some((Some(r), objects)) if r == revision => (objects, Some(r)),
+            last => {
                 let objects: PlacedObjects = self.scene.obstacle_objects(self.p).into();
-                robotc_cell::place_obstacles(self.p, &self.base, set, &objects);
+                let last = last.as_ref().map(|(_, o)| &o[..]);
+                robotc_cell::place_obstacles_since(self.p, &self.base, set, &objects, last);
                 let follows = objects
                     .iter()
                     .any(|(o, _)| self.scene.follows_tcp(self.p, *o));
-                *self.placed.borrow_mut() = (!follows).then(|| (revision, objects.clone()));
-                objects
+                let r = (!follows).then_some(revision);
+                *self.placed.borrow_mut() = Some((r, objects.clone()));
+                (objects, r)
             }
         };
         // The fault obstacles, in the slots after the objects'.
@@ -1277,7 +1291,26 @@ impl Machine<'_> {
             Some(partners) => robotc_cell::Touch::Feed(partners),
             None => robotc_cell::Touch::Step(&self.involved),
         };
-        let ignore = robotc_cell::intended_contacts(self.p, &self.base, set, &objects, touch);
+        let kept_contacts = self.contacts.borrow().as_ref().and_then(|c| {
+            (Some(c.revision) == kept_revision
+                && c.involved == self.involved
+                && c.feeding == self.feeding)
+                .then(|| c.ignore.clone())
+        });
+        let ignore = match kept_contacts {
+            Some(ignore) => ignore,
+            None => {
+                let ignore =
+                    robotc_cell::intended_contacts(self.p, &self.base, set, &objects, touch);
+                *self.contacts.borrow_mut() = kept_revision.map(|revision| AllowedContacts {
+                    revision,
+                    involved: self.involved.clone(),
+                    feeding: self.feeding.clone(),
+                    ignore: ignore.clone(),
+                });
+                ignore
+            }
+        };
         let w = robotc_cell::kept_collision_world(&self.model, self.tool.as_ref(), kept.clone());
         (w, ignore)
     }

@@ -271,9 +271,35 @@ pub fn kept_collision_world<'m>(
 /// whose object moved, came or went change, so the slots' order, and with it which contact
 /// a query reports first, is that of the objects.
 pub fn place_obstacles(p: &Program, base: &Pose, set: &mut Obstacles, objects: &[(usize, Pose)]) {
+    place_obstacles_since(p, base, set, objects, None);
+}
+
+/// [`place_obstacles`] on a set this function last brought to `last` (with the same
+/// program and base): the objects at the same pose there are not looked at again (their
+/// slots are what the same arguments made them).
+pub fn place_obstacles_since(
+    p: &Program,
+    base: &Pose,
+    set: &mut Obstacles,
+    objects: &[(usize, Pose)],
+    last: Option<&[(usize, Pose)]>,
+) {
     let inv = base.inverse();
     let mut present = vec![false; p.objects.len()];
+    let mut before: Vec<Option<Pose>> = Vec::new();
+    if let Some(last) = last {
+        before.resize(p.objects.len(), None);
+        for (o, at) in last {
+            if let Some(b) = before.get_mut(*o) {
+                *b = Some(*at);
+            }
+        }
+    }
     for (o, at) in objects {
+        if before.get(*o) == Some(&Some(*at)) {
+            present[*o] = set.occupied(*o);
+            continue;
+        }
         let Some(obj) = p.objects.get(*o) else {
             continue;
         };

@@ -34,7 +34,7 @@ use robotc_cell::physics;
 use robotc_cell::poses::{self as scene, pose_record, Scene};
 use robotc_cell::{
     cell_collision_world, held_attached, intended_contacts, involved_objects, kept_collision_world,
-    place_obstacles, robot_models, target_pose,
+    place_obstacles_since, robot_models, target_pose,
 };
 use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap};
 use robotc_geometry::ik::{IkOptions, IkOutcome, JointSolution, Unreachable};
@@ -762,21 +762,23 @@ impl<'a> TaskVerifier<'a> {
     /// their poses and the involved objects are exactly those it was built from.
     fn world(&self, involved: &[usize]) -> Rc<StepWorld<'a>> {
         let objects = self.scene.obstacles(self.p, self.held.map(|h| h.0));
-        let mut placed = false;
-        if let Some(c) = self.world_cache.borrow().as_ref() {
+        let mut last = None;
+        let cached = self.world_cache.borrow_mut().take();
+        if let Some(c) = cached {
             if c.objects == objects && c.involved == involved {
-                return c.world.clone();
+                let world = c.world.clone();
+                *self.world_cache.borrow_mut() = Some(c);
+                return world;
             }
             // The kept set was last brought to the cached world's objects (it is changed
-            // here alone): with the same objects, only the allowed contacts differ.
-            placed = c.objects == objects;
+            // here alone): only the objects that differ from those are looked at. The old
+            // world is dropped first, so the kept set is updated in place.
+            last = Some(c.objects);
         }
-        // Drop the old world first, so the kept set is updated in place.
-        *self.world_cache.borrow_mut() = None;
         let mut kept = self.kept_obstacles.borrow_mut();
         let set = std::sync::Arc::make_mut(&mut kept);
-        if !placed {
-            place_obstacles(self.p, &self.base, set, &objects);
+        if last.as_ref() != Some(&objects) {
+            place_obstacles_since(self.p, &self.base, set, &objects, last.as_deref());
         }
         let ignore = intended_contacts(
             self.p,

@@ -523,12 +523,14 @@ fn what_carries_the_robot_is_found_past_the_distance_test() {
     assert!(on > 50_000, "{on}");
 }
 
-/// The scene graph keeps the poses it composed at a revision: after random re-parentings,
-/// removals, arrivals, moves of the TCP and restores of earlier clones, every object's
-/// pose is the one composed afresh through its parents.
+/// A scene graph's revision keys what the simulator keeps between worlds: after random
+/// re-parentings, removals, arrivals, moves of the TCP and restores of earlier clones, a
+/// revision seen before comes with the same locations and the same poses (of the objects
+/// that do not follow the TCP), and every change of a node gives a revision not seen before.
 #[test]
-fn the_scene_graphs_kept_poses_are_its_composed_ones() {
+fn a_scene_graph_revision_stands_for_its_nodes() {
     use robotc_runtime::scene_graph::{Frame, SceneGraph};
+    use std::collections::HashMap;
     let p = kept_check_program(14);
     let n = p.objects.len();
     let mut rng = SplitMix64::new(7);
@@ -544,40 +546,62 @@ fn the_scene_graphs_kept_poses_are_its_composed_ones() {
     };
     let mut scene = SceneGraph::new(&p, random_pose(&mut rng));
     let mut snapshots = vec![scene.clone()];
+    let mut seen = HashMap::new();
+    let (mut repeats, mut changes) = (0, 0);
     for round in 0..2_000 {
         let o = (rng.next_u64() % n as u64) as usize;
         let x = (rng.next_u64() % n as u64) as usize;
-        match rng.next_u64() % 8 {
-            0 => scene.tcp = random_pose(&mut rng),
-            1 => scene.remove(o),
-            2 => scene.arrive(o),
-            3 => snapshots.push(scene.clone()),
+        let before = scene.revision();
+        let changed = match rng.next_u64() % 8 {
+            0 => {
+                scene.tcp = random_pose(&mut rng);
+                false
+            }
+            1 => {
+                scene.remove(o);
+                true
+            }
+            2 => {
+                scene.arrive(o);
+                true
+            }
+            3 => {
+                snapshots.push(scene.clone());
+                false
+            }
             4 => {
                 let k = (rng.next_u64() % snapshots.len() as u64) as usize;
                 scene = snapshots[k].clone();
+                false
             }
             r => {
                 let frame = match r {
                     5 => Frame::Object(x),
-                    6 if !p.slots.is_empty() => {
-                        Frame::Slot((rng.next_u64() % p.slots.len() as u64) as usize)
-                    }
-                    6 => Frame::World,
+                    6 => Frame::Slot((rng.next_u64() % p.slots.len() as u64) as usize),
                     _ => Frame::Gripper,
                 };
                 let at = random_pose(&mut rng);
-                scene.place(&p, o, frame, &at);
+                scene.place(&p, o, frame, &at)
             }
+        };
+        if changed {
+            assert!(!seen.contains_key(&scene.revision()), "round {round}");
+            changes += 1;
+        } else if scene.revision() == before {
+            repeats += 1;
         }
-        for o in 0..n {
-            let kept = scene.pose(&p, o);
-            assert_eq!(
-                kept,
-                scene.frame_pose(&p, Frame::Object(o)),
-                "round {round}, object {o}"
-            );
-        }
+        let state: Vec<_> = (0..n)
+            .map(|o| {
+                let pose = (!scene.follows_tcp(&p, o)).then(|| scene.pose(&p, o));
+                (scene.loc(o), scene.removed(o), pose)
+            })
+            .collect();
+        let want = seen
+            .entry(scene.revision())
+            .or_insert_with(|| state.clone());
+        assert_eq!(*want, state, "round {round}");
     }
+    assert!(repeats > 100 && changes > 500, "{repeats} {changes}");
 }
 
 /// An obstacle set brought from scene to scene by `place_obstacles_since` (only the objects

@@ -50,11 +50,8 @@ pub struct SceneGraph {
     nodes: Vec<Node>,
     /// Changed by every change of the nodes (a parent, a local pose, a removal, an
     /// arrival) to a number no scene graph had before: equal revisions, in clones too,
-    /// mean equal nodes — with the program and the TCP, what every pose depends on.
+    /// mean equal nodes.
     revision: u64,
-    /// The poses composed at `revision` for the program at that address, of the objects
-    /// that do not follow the TCP (those are composed each time); `None` until asked.
-    composed: std::cell::RefCell<Composed>,
     /// The TCP in the cell, which the gripper frame follows.
     pub tcp: Pose,
     pub obstacles: Vec<Obstacle>,
@@ -64,13 +61,6 @@ pub struct SceneGraph {
 fn fresh_revision() -> u64 {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-}
-
-#[derive(Clone, Debug, Default)]
-struct Composed {
-    revision: u64,
-    program: usize,
-    poses: Vec<Option<Pose>>,
 }
 
 impl SceneGraph {
@@ -93,7 +83,6 @@ impl SceneGraph {
         SceneGraph {
             nodes,
             revision: fresh_revision(),
-            composed: Default::default(),
             tcp,
             obstacles: Vec::new(),
         }
@@ -120,8 +109,9 @@ impl SceneGraph {
         self.revision = fresh_revision();
     }
 
-    /// Equal for two scene graphs (a scene and its clones, before and after) exactly when
-    /// their nodes are the same: the key of what is computed from them.
+    /// Equal for two scene graphs (a scene and its clones, before and after) only when
+    /// their nodes are the same: with the program and the TCP, the key of what is computed
+    /// from them (the simulator's placed obstacles).
     pub fn revision(&self) -> u64 {
         self.revision
     }
@@ -191,27 +181,7 @@ impl SceneGraph {
 
     /// An object's pose in the cell.
     pub fn pose(&self, p: &Program, o: usize) -> Pose {
-        let program = p as *const Program as usize;
-        {
-            let mut c = self.composed.borrow_mut();
-            if c.revision != self.revision || c.program != program {
-                *c = Composed {
-                    revision: self.revision,
-                    program,
-                    poses: vec![None; self.nodes.len()],
-                };
-            }
-            if let Some(Some(at)) = c.poses.get(o) {
-                return *at;
-            }
-        }
-        let at = self.pose_bounded(p, o, 0);
-        if !self.follows_tcp(p, o) {
-            if let Some(slot) = self.composed.borrow_mut().poses.get_mut(o) {
-                *slot = Some(at);
-            }
-        }
-        at
+        self.pose_bounded(p, o, 0)
     }
 
     fn pose_bounded(&self, p: &Program, o: usize, depth: usize) -> Pose {

@@ -48,9 +48,19 @@ pub struct Obstacle {
 #[derive(Clone, Debug)]
 pub struct SceneGraph {
     nodes: Vec<Node>,
+    /// Changed by every change of the nodes (a parent, a local pose, a removal, an
+    /// arrival) to a number no scene graph had before: equal revisions, in clones too,
+    /// mean equal nodes.
+    revision: u64,
     /// The TCP in the cell, which the gripper frame follows.
     pub tcp: Pose,
     pub obstacles: Vec<Obstacle>,
+}
+
+/// A revision no scene graph of this process had before.
+fn fresh_revision() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl SceneGraph {
@@ -72,6 +82,7 @@ impl SceneGraph {
             .collect();
         SceneGraph {
             nodes,
+            revision: fresh_revision(),
             tcp,
             obstacles: Vec::new(),
         }
@@ -95,6 +106,35 @@ impl SceneGraph {
 
     pub fn remove(&mut self, o: usize) {
         self.nodes[o].removed = true;
+        self.revision = fresh_revision();
+    }
+
+    /// Equal for two scene graphs (a scene and its clones, before and after) only when
+    /// their nodes are the same: with the program and the TCP, the key of what is computed
+    /// from them (the simulator's placed obstacles).
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Whether `o`'s pose in the cell follows the TCP (it hangs from the gripper).
+    pub fn follows_tcp(&self, p: &Program, o: usize) -> bool {
+        let mut cur = Frame::Object(o);
+        for _ in 0..=self.nodes.len() + 1 {
+            let next = match cur {
+                Frame::World => return false,
+                Frame::Gripper => return true,
+                Frame::Object(x) | Frame::Hand(x) => x,
+                Frame::Slot(s) => p.slots[s].owner,
+                Frame::Region(r) => match p.regions[r].parent {
+                    Parent::World => return false,
+                    Parent::Object(x) => x,
+                    Parent::Slot(s) => p.slots[s].owner,
+                },
+            };
+            cur = self.nodes[next].parent;
+        }
+        // A cycle (which the resolver and `place` rule out): composed each time.
+        true
     }
 
     /// Whether `o` is a part of an arriving kind that has not arrived yet.
@@ -107,6 +147,7 @@ impl SceneGraph {
         let n = &mut self.nodes[o];
         n.absent = false;
         n.removed = false;
+        self.revision = fresh_revision();
     }
 
     /// The pose of a frame in the cell. Parent chains are acyclic by construction (the
@@ -188,6 +229,7 @@ impl SceneGraph {
             removed: self.nodes[o].removed,
             absent: self.nodes[o].absent,
         };
+        self.revision = fresh_revision();
         true
     }
 

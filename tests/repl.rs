@@ -685,7 +685,10 @@ fn stop_during_execution_halts_it_where_it_is() {
     let s = repl(PALETTE, "", Some("tests/repl/stop.jsonl"), "s1");
     has(&s, "executing 2 steps");
     has(&s, "STOP at 3.50 s: halted during move block3 palette.L10");
-    has(&s, "1 step(s) not executed were dropped");
+    has(
+        &s,
+        "1 step(s) not executed were dropped from the queue, of `move block1 to palette.L3`; give them again",
+    );
     // Halted between the pick and the place: the block is still in the gripper, and the
     // second command never ran.
     assert_eq!(parent(&s, "block3"), "gripper");
@@ -1589,4 +1592,158 @@ fn two_clicks_for_one_role_are_a_question_even_with_one_reading_left() {
     );
     let asked = s.out.find("? two clicks").unwrap();
     assert!(!s.out[..asked].contains("queued 3"), "{}", s.out);
+}
+
+/// A typed statement during an open question is a new command: the question is closed
+/// with a reply naming its readings, the statement is handled, and a later answer answers
+/// nothing.
+#[test]
+fn a_typed_statement_supersedes_an_open_question() {
+    let s = run(
+        PALETTE,
+        &format!("{STACKED}move block3 to palette.L10\nsay \"the second\"\n"),
+        "q-superseded",
+    );
+    has(&s, ASKED);
+    has(
+        &s,
+        "(question about `pick block1`, `pick block3`, `pick block4`, `pick block5` dropped: new command)\nqueued 3: move block3 to palette.L10",
+    );
+    assert_eq!(
+        queue(&s),
+        [
+            "pick block1",
+            "stack block1 on block2",
+            "move block3 to palette.L10"
+        ],
+        "{}",
+        s.out
+    );
+}
+
+/// What a typed `stop` drops is said: a command being given, inputs waiting for one, an
+/// open question (issue 21, item 6).
+#[test]
+fn stop_names_what_it_drops() {
+    let s = run(
+        PALETTE,
+        "say \"move\"\nclick block3\nstop\nqueue\n",
+        "stop-giving",
+    );
+    has(
+        &s,
+        "  (dropped by stop: the command being given)\nstopped (nothing was running)",
+    );
+    has(&s, "queue: empty");
+    let s = run(PALETTE, "click block3\nstop\n", "stop-waiting");
+    has(
+        &s,
+        "  (dropped by stop: 1 click(s), point(s) or gesture(s) waiting for a command)",
+    );
+    let s = run(
+        PALETTE,
+        &format!("{STACKED}stop\nsay \"the second\"\n"),
+        "stop-question",
+    );
+    has(&s, ASKED);
+    has(
+        &s,
+        "  (dropped by stop: the question about `pick block1`, `pick block3`, `pick block4`, `pick block5`)",
+    );
+    assert_eq!(queue(&s).len(), 2, "{}", s.out);
+}
+
+/// A very long line is echoed cut in the middle (its start and its end, with how much was
+/// cut), and the session goes on; a click no command can use yet is held, and says so.
+#[test]
+fn a_very_long_line_is_echoed_cut_and_the_session_goes_on() {
+    let long = format!(
+        "pick {}\nsay \"{}\"\npick block3\n",
+        "x".repeat(5000),
+        "move ".repeat(2000)
+    );
+    let s = run(PALETTE, &long, "long-line");
+    has(&s, "rejected: pick xxxx");
+    has(&s, "characters cut) … xxxx");
+    has(&s, "not understood: \"move move");
+    has(&s, "queued 1: pick block3");
+    let longest = s.out.lines().map(|l| l.chars().count()).max().unwrap_or(0);
+    assert!(longest < 600, "a line of {longest} characters:\n{}", s.out);
+    let s = run(
+        PALETTE,
+        "say \"pick up\"\nclick palette.L10\n",
+        "pickup-slot",
+    );
+    has(&s, "(waiting: palette.L10 is held for a command for 10 s)");
+}
+
+/// Found by tests/fusion_order.rs: with "stack this on" said whole, the first click went
+/// to the slot the grammar expected next (what it is stacked on), not to "this", still
+/// waiting; clicks pair with the inputs of their kind in order ("stack on that", which
+/// was right, stays so).
+#[test]
+fn stack_this_on_then_two_clicks_stacks_the_first_on_the_second() {
+    for said in ["stack this on", "stack on that"] {
+        let s = run(
+            PALETTE,
+            &format!("say \"{said}\"\nclick block3\nclick block4\n"),
+            "stack-this-on",
+        );
+        assert_eq!(
+            queue(&s),
+            ["pick block3; stack block3 on block4"],
+            "{said}: {}",
+            s.out
+        );
+    }
+}
+
+/// "move it here" (and "put it here/there"): "it" is what the gripper holds after the
+/// queue, else the object the last command acted on; the place is a click or a point,
+/// before the words or after them.
+#[test]
+fn move_it_here_moves_what_is_held_or_the_last_commands_object() {
+    for say in ["move it here", "move it there"] {
+        phrase(
+            PALETTE,
+            "pick block3\n",
+            say,
+            &["palette.L10"],
+            &["pick block3", "putin block3 in palette.L10"],
+        );
+    }
+    for say in [
+        "move it here",
+        "move it there",
+        "put it here",
+        "put it there",
+    ] {
+        phrase(
+            PALETTE,
+            "move block3 to palette.L10\n",
+            say,
+            &["palette.L7"],
+            &["move block3 to palette.L10", "move block3 to palette.L7"],
+        );
+    }
+    // A point at palette.L10, before or after the words.
+    for lines in [
+        "pick block3\nsay \"move it here\"\npoint 550 200 30\n",
+        "pick block3\npoint 550 200 30\nsay \"move it here\"\n",
+    ] {
+        let s = run(PALETTE, lines, "move-it-point");
+        assert_eq!(
+            queue(&s),
+            ["pick block3", "putin block3 in palette.L10"],
+            "{lines}: {}",
+            s.out
+        );
+    }
+    // Nothing held and no command before: there is no "it", and nothing is queued.
+    let s = run(
+        PALETTE,
+        "say \"move it here\"\nclick palette.L10\n",
+        "move-it-none",
+    );
+    assert!(queue(&s).is_empty(), "{}", s.out);
 }

@@ -219,6 +219,7 @@ impl Fixture {
             world: &world,
             scene: &scene,
             lexicon: &self.lexicon,
+            last_object: None,
         };
         let ws: Vec<String> = sentence.split_whitespace().map(String::from).collect();
         let text = sentences::to_parser_words(&self.sg, &ws).join(" ");

@@ -10,6 +10,10 @@ use std::collections::HashMap;
 /// The modalities the runtime has parsers for.
 pub const MODALITIES: &[&str] = &["select", "point", "gesture"];
 
+/// Constraints of the session that are not predicates of the world: `last(c)` binds `c`
+/// to the object the last command acted on (docs/repl.md, *The standard phrases*).
+pub const SESSION_CONSTRAINTS: &[&str] = &["last"];
+
 /// Actions that are not skills: they drive the command queue.
 pub const CONTROL_ACTIONS: &[&str] = &["execute", "stop", "undo"];
 
@@ -333,6 +337,7 @@ fn actions(
     for a in &alt.actions {
         if let Action::Call(name, args, _) = a {
             if crate::skills::BUILTIN_PREDICATES.contains(&name.name.as_str())
+                || SESSION_CONSTRAINTS.contains(&name.name.as_str())
                 || p.facts.iter().any(|f| f.name == name.name)
             {
                 for e in args {
@@ -357,6 +362,7 @@ fn actions(
             Action::Call(name, args, span) => {
                 let n = name.name.as_str();
                 let is_pred = crate::skills::BUILTIN_PREDICATES.contains(&n)
+                    || SESSION_CONSTRAINTS.contains(&n)
                     || p.facts.iter().any(|f| f.name == n);
                 if !is_pred && !CONTROL_ACTIONS.contains(&n) {
                     match p.skill_named(n) {

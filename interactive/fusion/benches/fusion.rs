@@ -102,6 +102,7 @@ fn bench(c: &mut Criterion) {
         world: &world,
         scene: &scene,
         lexicon: &lexicon,
+        last_object: None,
     };
     let mut parser = Parser::new(g);
     let b50 = Entity::Object(p.object_named("b50").unwrap());

@@ -170,8 +170,10 @@ impl GrammarGraph {
 /// Names that are actions but not skills: they drive the queue.
 pub const CONTROL_ACTIONS: &[&str] = &["execute", "stop", "undo"];
 /// Constraints a command may carry: `holding(c)` binds `c` to the held object,
-/// `property(o, name, v)` restricts `o` to the objects whose name, kind, colour or label is `v`.
-pub const CONSTRAINTS: &[&str] = &["holding", "property"];
+/// `last(c)` to the object the last command acted on when nothing is held ("move it
+/// here" after "move block3 to palette L10"), `property(o, name, v)` restricts `o` to the
+/// objects whose name, kind, colour or label is `v`.
+pub const CONSTRAINTS: &[&str] = &["holding", "last", "property"];
 
 /// Skill names of other grammars (the Prolog predicates of `.3mg` files) and what they mean here.
 pub const SKILL_SYNONYMS: &[(&str, &str)] = &[

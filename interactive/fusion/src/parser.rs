@@ -133,6 +133,9 @@ pub struct Context<'a> {
     pub world: &'a World,
     pub scene: &'a SceneIndex,
     pub lexicon: &'a Lexicon,
+    /// What "it" is when the gripper holds nothing (`last(c)`): the object the last
+    /// command acted on.
+    pub last_object: Option<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -250,6 +253,11 @@ impl Parser {
     /// The live hypotheses.
     pub fn pool_len(&self) -> usize {
         self.pool.len()
+    }
+
+    /// The clicks, points and gestures that wait for a command.
+    pub fn waiting_inputs(&self) -> usize {
+        self.loose.len()
     }
 
     /// What a command being given waits for when only clicks or points for its deictic
@@ -411,6 +419,15 @@ impl Parser {
     /// are used up.
     pub fn settle_question(&mut self) {
         self.reset();
+    }
+
+    /// Closes the open question (a new command supersedes it): the readings it offered,
+    /// in its order; none when no question was open.
+    pub fn drop_question(&mut self) -> Vec<Vec<Effect>> {
+        std::mem::take(&mut self.choices)
+            .into_iter()
+            .map(|(_, c)| c)
+            .collect()
     }
 
     /// Forgets every hypothesis and unplaced input.
@@ -914,16 +931,16 @@ impl Parser {
     fn apply_entity(&self, h: &Hyp, e: Entity, ev: usize, scene: &SceneIndex, out: &mut Vec<Hyp>) {
         let lg = &self.events[ev];
         let val = SemTerm::Entity(e);
-        // Deictic words and clicks pair in order: while the input expected now is only
-        // pointed at ("… on that"), an earlier deictic input still waiting takes the click
-        // first ("stack this on that", then two clicks: the first is "this").
-        let deictic_now = h.describing.as_ref().is_some_and(|d| d.words.is_empty());
+        // Clicks pair with the inputs of their kind in order: while an earlier input the
+        // click fits still waits (skipped, or a deictic word's), it takes the click before
+        // the input expected now ("stack this on that", or "stack on that", then two
+        // clicks: the first is what is stacked) — whenever the click comes.
         let earlier_waits = h
             .deferred
             .iter()
             .any(|d| self.modalities.fills(&lg.modality, &d.modality) && fits(d.role, e, scene));
         // The input the grammar expects now.
-        if let Some(f) = h.stack.last().filter(|_| !(deictic_now && earlier_waits)) {
+        if let Some(f) = h.stack.last().filter(|_| !earlier_waits) {
             if let Some(Item::Input {
                 modality,
                 var,
@@ -1834,6 +1851,28 @@ fn evaluate(g: &GrammarGraph, h: &Hyp, cx: &Context) -> Eval {
                     )
                 }
             },
+            ("last", [x]) => match (cx.world.holding, cx.last_object) {
+                (Some(o), _) => {
+                    return Eval::Invalid(format!(
+                        "the gripper holds {}: \"it\" is what it holds",
+                        p.objects[o].name
+                    ))
+                }
+                (None, Some(o)) => {
+                    if !b.unify(x, &SemTerm::Entity(Entity::Object(o))) {
+                        return Eval::Invalid(format!(
+                            "\"it\" is {}, not what the command names",
+                            p.objects[o].name
+                        ));
+                    }
+                }
+                (None, None) => {
+                    return Eval::Invalid(
+                        "the gripper holds nothing and no command so far acted on an object, so there is no \"it\""
+                            .into(),
+                    )
+                }
+            },
             ("property", [x, _, v]) => {
                 let val = match v {
                     SemTerm::Atom(s) => s.to_lowercase(),
@@ -1898,7 +1937,7 @@ fn evaluate(g: &GrammarGraph, h: &Hyp, cx: &Context) -> Eval {
             }
             continue;
         };
-        if n == "holding" || n == "property" {
+        if crate::graph::CONSTRAINTS.contains(&n.as_str()) {
             continue;
         }
         if crate::graph::CONTROL_ACTIONS.contains(&n.as_str()) {

@@ -100,7 +100,8 @@ impl Reply {
                 s
             }
             Reply::Rejected { text, queue_len } => format!(
-                "rejected: {text} (the queue is unchanged, {queue_len} command{})",
+                "rejected: {} (the queue is unchanged, {queue_len} command{})",
+                cut(text),
                 if *queue_len == 1 { "" } else { "s" }
             ),
             Reply::Diagnostic {
@@ -112,11 +113,12 @@ impl Reply {
                 notes,
             } => {
                 let mut s = format!(
-                    "  {}[{code}]: {message}",
+                    "  {}[{code}]: {}",
                     match severity {
                         Severity::Error => "error",
                         Severity::Warning => "warning",
-                    }
+                    },
+                    cut(message)
                 );
                 if let Some(at) = at {
                     s.push_str(&format!("\n    at {at}"));
@@ -130,9 +132,9 @@ impl Reply {
                 s
             }
             Reply::Refused { reason } => format!("refused: {reason}"),
-            Reply::NotUnderstood { reason } => format!("not understood: {reason}"),
+            Reply::NotUnderstood { reason } => format!("not understood: {}", cut(reason)),
             Reply::Question { text } => format!("? {text}"),
-            Reply::Error { message } => format!("error: {message}"),
+            Reply::Error { message } => format!("error: {}", cut(message)),
             Reply::Progress { done, total, step } => format!("  done {done}/{total}: {step}"),
             Reply::Code { file, contents } => {
                 let mut s = format!("--- {file} ---");
@@ -171,6 +173,22 @@ impl Reply {
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::to_value(self).unwrap_or_else(|_| serde_json::json!({"kind": "info"}))
     }
+}
+
+/// The most characters of an input a text reply echoes: past it the middle is cut (the
+/// start says what it was, the end why it was not taken). JSON replies keep it whole.
+pub const MAX_ECHO_CHARS: usize = 320;
+
+/// `text` with its middle cut when it is longer than [`MAX_ECHO_CHARS`].
+fn cut(text: &str) -> std::borrow::Cow<'_, str> {
+    let n = text.chars().count();
+    if n <= MAX_ECHO_CHARS {
+        return text.into();
+    }
+    let (head, tail) = (MAX_ECHO_CHARS * 2 / 3, MAX_ECHO_CHARS / 3);
+    let start: String = text.chars().take(head).collect();
+    let end: String = text.chars().skip(n - tail).collect();
+    format!("{start} … ({} characters cut) … {end}", n - head - tail).into()
 }
 
 /// The text lines of replies, as the terminal prints them.

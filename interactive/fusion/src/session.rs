@@ -86,6 +86,8 @@ pub struct Session {
     /// command's text): the final result queues it, or drops it with a reply.
     prepared: Option<(String, String)>,
     utterances: usize,
+    /// Words of a command not yet complete were said (for what a `stop` drops).
+    giving: bool,
     /// The cell's inputs as `input NAME on|off` set them (all off at the start), by signal.
     inputs: Vec<bool>,
     /// The lines of a statement whose braces are still open (`if part_good {`), and how
@@ -161,6 +163,7 @@ impl Session {
             partial: None,
             prepared: None,
             utterances: 0,
+            giving: false,
             inputs: vec![false; program.signals.len()],
             block: None,
             quit: false,
@@ -304,7 +307,9 @@ impl Session {
         })
     }
 
-    fn scene(&mut self) -> &SceneIndex {
+    /// How the things of the world after the queue can be spoken of and pointed at (their
+    /// words, positions and sizes), as the parser resolves inputs against it.
+    pub fn scene(&mut self) -> &SceneIndex {
         if self.scene.is_none() {
             let st = self.predicted_state().clone();
             let p = &self.program;
@@ -510,13 +515,49 @@ impl Session {
             "input" => self.set_input(rest),
             _ => match (self.typed_answer(line), open_braces(line)) {
                 (Some(answer), _) => self.perceived(t, answer),
-                (None, n) if n > 0 => {
-                    self.block = Some((line.to_string(), n));
-                    vec![Reply::info(block_open(n))]
+                (None, n) => {
+                    // A typed statement is a new command: it supersedes an open question.
+                    let mut out = self.drop_question();
+                    if n > 0 {
+                        self.block = Some((line.to_string(), n));
+                        out.push(Reply::info(block_open(n)));
+                    } else {
+                        out.extend(self.statement(line));
+                    }
+                    out
                 }
-                (None, _) => self.statement(line),
             },
         }
+    }
+
+    /// What "it" is when the gripper holds nothing: the object the last command acted on
+    /// (the last queued one's last step, else the last executed step).
+    fn last_object(&self) -> Option<usize> {
+        let step = match self.queue.last() {
+            Some(q) => q.steps.last(),
+            None => self.history.last(),
+        }?;
+        step.args.iter().find_map(|a| match a {
+            robotc_sema::ir::Value::Object(o) => Some(*o),
+            _ => None,
+        })
+    }
+
+    /// Closes the open question, if any, with a reply naming its readings: a new command
+    /// supersedes it.
+    fn drop_question(&mut self) -> Vec<Reply> {
+        let readings = self.parser.drop_question();
+        if readings.is_empty() {
+            return Vec::new();
+        }
+        let listed: Vec<String> = readings
+            .iter()
+            .map(|c| format!("`{}`", self.effects_text(c)))
+            .collect();
+        vec![Reply::info(format!(
+            "  (question about {} dropped: new command)",
+            listed.join(", ")
+        ))]
     }
 
     /// A typed line that answers the open question (`2`, `the second`, `block4`), or names
@@ -534,11 +575,13 @@ impl Session {
         self.scene();
         let scene = self.scene.clone().unwrap_or_default();
         let world = self.predicted_world().clone();
+        let last_object = self.last_object();
         let cx = Context {
             program: &self.program,
             world: &world,
             scene: &scene,
             lexicon: &self.lexicon,
+            last_object,
         };
         self.parser.answers(&p, &cx).then_some(p)
     }
@@ -667,6 +710,7 @@ impl Session {
         // What the command being given would make of each: tried on the parser, which is
         // then put back as it was.
         let world = self.predicted_world().clone();
+        let last_object = self.last_object();
         let mut usable: Vec<Pointed> = Vec::new();
         let asking = self.parser.is_asking();
         {
@@ -675,6 +719,7 @@ impl Session {
                 world: &world,
                 scene,
                 lexicon: &self.lexicon,
+                last_object,
             };
             for &(e, d) in near.iter().take(MAX_POINTED) {
                 let before = self.parser.snapshot();
@@ -774,11 +819,13 @@ impl Session {
         self.scene();
         let scene = self.scene.clone().unwrap_or_default();
         let world = self.predicted_world().clone();
+        let last_object = self.last_object();
         let cx = Context {
             program: &self.program,
             world: &world,
             scene: &scene,
             lexicon: &self.lexicon,
+            last_object,
         };
         let modality = p.modality.clone();
         let said: Option<String> = p.readings.first().map(|r| {
@@ -796,6 +843,10 @@ impl Session {
         let partial = p.utterance.as_ref().is_some_and(|u| !u.is_final);
         let outcome = self.parser.feed(t, &p, &cx);
         let (gone, command_gone) = self.parser.take_expired();
+        self.giving = match &outcome {
+            Outcome::Listening { .. } => (self.giving && !command_gone) || modality == "speech",
+            _ => false,
+        };
         let dropped = self.parser.take_dropped();
         let window = self.parser.window_s;
         let max_loose = self.parser.max_loose;
@@ -1067,12 +1118,36 @@ impl Session {
             "execute" => self.execute(t, ""),
             "undo" => self.undo(),
             "stop" => {
+                // What was being given is dropped, and said so: every input gets a reply.
+                let mut out = Vec::new();
+                let readings = self.parser.drop_question();
+                if !readings.is_empty() {
+                    let listed: Vec<String> = readings
+                        .iter()
+                        .map(|c| format!("`{}`", self.effects_text(c)))
+                        .collect();
+                    out.push(Reply::info(format!(
+                        "  (dropped by stop: the question about {})",
+                        listed.join(", ")
+                    )));
+                }
+                // The inputs waiting in a command being given go with it.
+                match self.parser.waiting_inputs() {
+                    _ if self.giving && self.parser.pool_len() > 0 => {
+                        out.push(Reply::info("  (dropped by stop: the command being given)"))
+                    }
+                    0 => {}
+                    n => out.push(Reply::info(format!(
+                        "  (dropped by stop: {n} click(s), point(s) or gesture(s) waiting for a command)"
+                    ))),
+                }
                 self.parser.reset();
                 if self.run.is_some() {
-                    self.halt(t)
+                    out.extend(self.halt(t));
                 } else {
-                    vec![Reply::info("stopped (nothing was running)")]
+                    out.push(Reply::info("stopped (nothing was running)"));
                 }
+                out
             }
             other => vec![Reply::error(format!("unknown control action `{other}`"))],
         }
@@ -1597,8 +1672,15 @@ impl Session {
         };
         let mut steps: Vec<Step> = Vec::new();
         let mut discarded = 0;
+        // The commands a stop drops, whole or in part, for the reply.
+        let mut dropped_commands: Vec<String> = Vec::new();
         for (ci, q) in run.batch.iter().enumerate() {
             for (si, s) in q.steps.iter().enumerate() {
+                if let Some((c, st, _)) = cut {
+                    if (ci, si) > (c, st) && !dropped_commands.contains(&q.text) {
+                        dropped_commands.push(q.text.clone());
+                    }
+                }
                 match cut {
                     Some((c, st, m)) if (ci, si) == (c, st) => {
                         let mut partial = s.clone();
@@ -1665,7 +1747,12 @@ impl Session {
                 self.state = st;
                 if discarded > 0 {
                     out.push(Reply::info(format!(
-                        "  {discarded} step(s) not executed were dropped from the queue; give them again"
+                        "  {discarded} step(s) not executed were dropped from the queue, of {}; give them again",
+                        dropped_commands
+                            .iter()
+                            .map(|c| format!("`{c}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     )));
                 }
             }

@@ -1747,3 +1747,25 @@ fn move_it_here_moves_what_is_held_or_the_last_commands_object() {
     );
     assert!(queue(&s).is_empty(), "{}", s.out);
 }
+
+/// Words of a new command said during an open question let it lapse, and the reply says
+/// so, as for a typed statement; an answer is not a new command.
+#[test]
+fn a_spoken_command_during_a_question_says_the_question_was_dropped() {
+    let s = run(
+        PALETTE,
+        &format!("{STACKED}say \"move block 3 to palette L10\"\n"),
+        "q-spoken-superseded",
+    );
+    has(
+        &s,
+        "(question about `pick block1`, `pick block3`, `pick block4`, `pick block5` dropped: new command)\nqueued 3: move block3 to palette.L10",
+    );
+    let s = run(
+        PALETTE,
+        &format!("{STACKED}say \"the second\"\n"),
+        "q-answered",
+    );
+    assert!(!s.out.contains("dropped: new command"), "{}", s.out);
+    assert_eq!(queue(&s).len(), 3, "{}", s.out);
+}

@@ -421,6 +421,11 @@ impl Parser {
         self.reset();
     }
 
+    /// The readings the open question offers, in its order (none when no question is open).
+    pub fn question_readings(&self) -> Vec<Vec<Effect>> {
+        self.choices.iter().map(|(_, c)| c.clone()).collect()
+    }
+
     /// Closes the open question (a new command supersedes it): the readings it offered,
     /// in its order; none when no question was open.
     pub fn drop_question(&mut self) -> Vec<Vec<Effect>> {

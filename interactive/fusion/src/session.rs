@@ -550,14 +550,19 @@ impl Session {
         if readings.is_empty() {
             return Vec::new();
         }
+        vec![self.question_dropped(&readings)]
+    }
+
+    /// The reply that a new command closed the question offering `readings`.
+    fn question_dropped(&self, readings: &[Vec<Effect>]) -> Reply {
         let listed: Vec<String> = readings
             .iter()
             .map(|c| format!("`{}`", self.effects_text(c)))
             .collect();
-        vec![Reply::info(format!(
+        Reply::info(format!(
             "  (question about {} dropped: new command)",
             listed.join(", ")
-        ))]
+        ))
     }
 
     /// A typed line that answers the open question (`2`, `the second`, `block4`), or names
@@ -841,7 +846,15 @@ impl Session {
                 .join(" ")
         });
         let partial = p.utterance.as_ref().is_some_and(|u| !u.is_final);
+        // The question open before this input (the window applied first: a question the
+        // window closes lapses with it, not with the input).
+        self.parser.expire(t);
+        let asked = self.parser.question_readings();
         let outcome = self.parser.feed(t, &p, &cx);
+        // Words of a new command let the question lapse: said, as for a typed statement.
+        let superseded = !asked.is_empty()
+            && !self.parser.is_asking()
+            && !matches!(&outcome, Outcome::Command(c) if asked.contains(c));
         let (gone, command_gone) = self.parser.take_expired();
         self.giving = match &outcome {
             Outcome::Listening { .. } => (self.giving && !command_gone) || modality == "speech",
@@ -888,6 +901,9 @@ impl Session {
             _ => String::new(),
         };
         let mut replies = expired;
+        if superseded {
+            replies.push(self.question_dropped(&asked));
+        }
         if partial {
             // A partial result may prepare a command — what its words would queue were
             // they final — but never queues it: only the final result does.

@@ -95,7 +95,7 @@ pub fn build_doc(
         }
     }
     let setup = RobotSetup::of(&c.program, robot).ok();
-    let mut doc = robotc_view::view_doc_owned(
+    let mut doc = robotc_view::view_doc(
         title,
         &c.program,
         setup.as_ref(),

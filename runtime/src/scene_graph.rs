@@ -120,16 +120,11 @@ impl SceneGraph {
     pub fn follows_tcp(&self, p: &Program, o: usize) -> bool {
         let mut cur = Frame::Object(o);
         for _ in 0..=self.nodes.len() + 1 {
-            let next = match cur {
-                Frame::World => return false,
-                Frame::Gripper => return true,
-                Frame::Object(x) | Frame::Hand(x) => x,
-                Frame::Slot(s) => p.slots[s].owner,
-                Frame::Region(r) => match p.regions[r].parent {
-                    Parent::World => return false,
-                    Parent::Object(x) => x,
-                    Parent::Slot(s) => p.slots[s].owner,
-                },
+            if cur == Frame::Gripper {
+                return true;
+            }
+            let Some(next) = frame_object(p, cur) else {
+                return false;
             };
             cur = self.nodes[next].parent;
         }
@@ -198,15 +193,8 @@ impl SceneGraph {
     fn descends_from(&self, p: &Program, f: Frame, o: usize) -> bool {
         let mut cur = f;
         for _ in 0..=self.nodes.len() {
-            let next = match cur {
-                Frame::World | Frame::Gripper => return false,
-                Frame::Object(x) | Frame::Hand(x) => x,
-                Frame::Slot(s) => p.slots[s].owner,
-                Frame::Region(r) => match p.regions[r].parent {
-                    Parent::World => return false,
-                    Parent::Object(x) => x,
-                    Parent::Slot(s) => p.slots[s].owner,
-                },
+            let Some(next) = frame_object(p, cur) else {
+                return false;
             };
             if next == o {
                 return true;
@@ -298,5 +286,20 @@ impl SceneGraph {
             frame,
             robotc_geometry::pose::from_xyz_rpy([origin.x, origin.y, z], [0.0, 0.0, yaw]),
         )
+    }
+}
+
+/// The object a frame hangs on (a slot's or a region's owner), or `None` for the cell, the
+/// gripper and a region of the cell.
+fn frame_object(p: &Program, f: Frame) -> Option<usize> {
+    match f {
+        Frame::World | Frame::Gripper => None,
+        Frame::Object(x) | Frame::Hand(x) => Some(x),
+        Frame::Slot(s) => Some(p.slots[s].owner),
+        Frame::Region(r) => match p.regions[r].parent {
+            Parent::World => None,
+            Parent::Object(x) => Some(x),
+            Parent::Slot(s) => Some(p.slots[s].owner),
+        },
     }
 }

@@ -1508,29 +1508,9 @@ pub fn plan_views_owned(
     plan_views(p, r, map, &task, verified, diags)
 }
 
-/// The whole document for `robotc preview`.
+/// The whole document for `robotc preview`. The tasks are taken: each step of the IR is
+/// dropped once it is replayed (see [`plan_view_owned`]).
 pub fn view_doc(
-    title: &str,
-    p: &Program,
-    r: Option<&RobotSetup>,
-    map: &SourceMap,
-    tasks: &[&TaskIr],
-    verified: bool,
-    diags: &[Diagnostic],
-) -> ViewDoc {
-    let plans = match r {
-        Some(r) => tasks
-            .iter()
-            .flat_map(|t| plan_views(p, r, map, t, verified, diags))
-            .collect(),
-        None => Vec::new(),
-    };
-    doc_of(title, p, r, map, plans, diags)
-}
-
-/// [`view_doc`] of tasks that are not needed afterwards: each step of the IR is dropped
-/// once it is replayed (see [`plan_view_owned`]).
-pub fn view_doc_owned(
     title: &str,
     p: &Program,
     r: Option<&RobotSetup>,
@@ -1546,17 +1526,6 @@ pub fn view_doc_owned(
             .collect(),
         None => Vec::new(),
     };
-    doc_of(title, p, r, map, plans, diags)
-}
-
-fn doc_of(
-    title: &str,
-    p: &Program,
-    r: Option<&RobotSetup>,
-    map: &SourceMap,
-    plans: Vec<PlanView>,
-    diags: &[Diagnostic],
-) -> ViewDoc {
     ViewDoc {
         version: 2,
         title: title.to_string(),

@@ -15,6 +15,6 @@ pub mod html;
 pub mod svg;
 
 pub use doc::{
-    cell_view, plan_view, plan_view_owned, plan_views, plan_views_owned, view_doc, view_doc_owned,
-    PlanView, Replay, RobotSetup, ViewDoc, MAX_PREVIEW_PATHS,
+    cell_view, plan_view, plan_view_owned, plan_views, plan_views_owned, view_doc, PlanView,
+    Replay, RobotSetup, ViewDoc, MAX_PREVIEW_PATHS,
 };

@@ -242,20 +242,7 @@ fn an_l_shaped_fixture_collides_as_its_mesh() {
         assert!(errors(&c).is_empty(), "{file}: {:?}", errors(&c));
         // …and the program builds and runs in the simulator.
         assert!(driver::generate(&c, &loaded.map, None, None).is_ok());
-        let faults = robotc_runtime::Faults::default();
-        let locate = |_: &robotc_sema::ir::Step| robotc_runtime::SourceLoc {
-            file: "cell.robo".into(),
-            line: 0,
-        };
-        let setup = robotc_runtime::Setup {
-            program: &c.program,
-            task: &c.ir.tasks[0],
-            robot: None,
-            faults: &faults,
-            inputs: robotc_runtime::Inputs::NONE,
-            locate: &locate,
-        };
-        let o = robotc_runtime::simulate(&setup, &mut robotc_runtime::Quiet).expect("it runs");
+        let o = common::run_schedule(&c, "", &mut robotc_runtime::Quiet);
         assert_eq!(o.report.stopped, None);
         // The preview draws the mesh's own triangles (the L's 20), in its frame.
         let view = robotc_view::doc::cell_view(&c.program, None);

@@ -1772,6 +1772,18 @@ const ROOM_CAP: f64 = 0.05;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pose at a random point of the box `xyz` (each axis's `(lo, hi)`) with random roll,
+    /// pitch and yaw.
+    fn random_pose(rng: &mut SplitMix64, xyz: [(f64, f64); 3]) -> Pose {
+        let at = xyz.map(|(lo, hi)| rng.range(lo, hi));
+        let rpy = [
+            rng.range(-3.0, 3.0),
+            rng.range(-1.5, 1.5),
+            rng.range(-3.0, 3.0),
+        ];
+        crate::pose::from_xyz_rpy(at, rpy)
+    }
     use crate::rng::SplitMix64;
 
     impl CollisionWorld<'_> {
@@ -1971,18 +1983,7 @@ mod tests {
                         let size = rng.range(0.01, 0.06);
                         random_primitive(&mut rng, i as u64).clone_sized(size)
                     };
-                    let at = crate::pose::from_xyz_rpy(
-                        [
-                            rng.range(-1.0, 1.0),
-                            rng.range(-1.0, 1.0),
-                            rng.range(0.0, 1.3),
-                        ],
-                        [
-                            rng.range(-3.0, 3.0),
-                            rng.range(-1.5, 1.5),
-                            rng.range(-3.0, 3.0),
-                        ],
-                    );
+                    let at = random_pose(&mut rng, [(-1.0, 1.0), (-1.0, 1.0), (0.0, 1.3)]);
                     w.add_obstacle(&format!("o{i}"), prim, at).unwrap();
                 }
                 for k in 0..20 {
@@ -2103,18 +2104,7 @@ mod tests {
                         half_length: rng.range(0.0, 0.04),
                     },
                 };
-                let at = crate::pose::from_xyz_rpy(
-                    [
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                        rng.range(0.1, 1.3),
-                    ],
-                    [
-                        rng.range(-3.0, 3.0),
-                        rng.range(-1.5, 1.5),
-                        rng.range(-3.0, 3.0),
-                    ],
-                );
+                let at = random_pose(&mut rng, [(-1.0, 1.0), (-1.0, 1.0), (0.1, 1.3)]);
                 w.add_obstacle(&format!("o{i}"), prim, at).unwrap();
             }
             let ignore = [
@@ -2325,18 +2315,7 @@ mod tests {
                     };
                     let (pa, ina, outa) = solid(ka, &mut rng);
                     let (pb, inb, outb) = solid(kb, &mut rng);
-                    let wa = crate::pose::from_xyz_rpy(
-                        [
-                            rng.range(-0.04, 0.04),
-                            rng.range(-0.04, 0.04),
-                            rng.range(-0.04, 0.04),
-                        ],
-                        [
-                            rng.range(-3.0, 3.0),
-                            rng.range(-1.5, 1.5),
-                            rng.range(-3.0, 3.0),
-                        ],
-                    );
+                    let wa = random_pose(&mut rng, [(-0.04, 0.04), (-0.04, 0.04), (-0.04, 0.04)]);
                     let wb = Pose::identity();
                     let ca = compile(&[LinkShape {
                         name: "a".into(),
@@ -2453,18 +2432,7 @@ mod tests {
                         SharedShape::cuboid((r * 0.7) as f32, (r * 0.7) as f32, h as f32),
                     ),
                 };
-                let wb = crate::pose::from_xyz_rpy(
-                    [
-                        rng.range(-0.06, 0.06),
-                        rng.range(-0.06, 0.06),
-                        rng.range(-0.06, 0.06),
-                    ],
-                    [
-                        rng.range(-3.0, 3.0),
-                        rng.range(-1.5, 1.5),
-                        rng.range(-3.0, 3.0),
-                    ],
-                );
+                let wb = random_pose(&mut rng, [(-0.06, 0.06), (-0.06, 0.06), (-0.06, 0.06)]);
                 let link = |name: &str, primitive: Primitive| {
                     compile(&[LinkShape {
                         name: name.into(),

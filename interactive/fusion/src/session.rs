@@ -567,6 +567,14 @@ impl Session {
 
     /// A typed line that answers the open question (`2`, `the second`, `block4`), or names
     /// what it did not list, as the words it would be said as.
+    /// What the parser reads an input against: the scene and the world after the queue,
+    /// and what "it" is. Copies, as the parser is borrowed mutably beside them.
+    fn reading_state(&mut self) -> (SceneIndex, World, Option<usize>) {
+        self.scene();
+        let scene = self.scene.clone().unwrap_or_default();
+        (scene, self.predicted_world().clone(), self.last_object())
+    }
+
     fn typed_answer(&mut self, line: &str) -> Option<Perceived> {
         if !self.parser.is_asking() {
             return None;
@@ -577,10 +585,7 @@ impl Session {
             readings,
             utterance: None,
         };
-        self.scene();
-        let scene = self.scene.clone().unwrap_or_default();
-        let world = self.predicted_world().clone();
-        let last_object = self.last_object();
+        let (scene, world, last_object) = self.reading_state();
         let cx = Context {
             program: &self.program,
             world: &world,
@@ -821,10 +826,7 @@ impl Session {
     }
 
     fn perceived(&mut self, t: f64, p: Perceived) -> Vec<Reply> {
-        self.scene();
-        let scene = self.scene.clone().unwrap_or_default();
-        let world = self.predicted_world().clone();
-        let last_object = self.last_object();
+        let (scene, world, last_object) = self.reading_state();
         let cx = Context {
             program: &self.program,
             world: &world,

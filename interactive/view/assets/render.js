@@ -480,16 +480,9 @@ const RV = (() => {
       }
     }
     line3(B, a, b) {
-      let ca = this.toCam(B, a), cb = this.toCam(B, b);
-      const near = 0.05;
-      if (ca[2] < near && cb[2] < near) return;
-      if (ca[2] < near || cb[2] < near) {
-        const t = (near - ca[2]) / (cb[2] - ca[2]);
-        const m = add(ca, scl(sub(cb, ca), t));
-        if (ca[2] < near) ca = m; else cb = m;
-      }
-      const pa = this.proj(B, ca), pb = this.proj(B, cb), ctx = this.ctx;
-      ctx.beginPath(); ctx.moveTo(pa[0], pa[1]); ctx.lineTo(pb[0], pb[1]); ctx.stroke();
+      this.ctx.beginPath();
+      this.path3(B, [a[0], a[1], a[2], b[0], b[1], b[2]]);
+      this.ctx.stroke();
     }
   }
   function wrap(text, n) {

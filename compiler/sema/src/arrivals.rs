@@ -5,7 +5,7 @@
 use crate::model::*;
 use crate::resolve::{slot_ref, Resolver};
 use crate::values::{expr, is_word, word};
-use robotc_diagnostics::{did_you_mean, registry as codes, Diagnostic};
+use robotc_diagnostics::{registry as codes, Diagnostic};
 use robotc_syntax::ast::{self, Clause, ExprKind};
 
 const SHAPE_HELP: &str =
@@ -194,32 +194,13 @@ fn arrival_slot(r: &mut Resolver, place: &robotc_syntax::ast::Arg) -> Option<Slo
 
 /// The cell input of `when SIGNAL`.
 fn arrival_signal(r: &mut Resolver, signal: &robotc_syntax::ast::Arg) -> Option<SignalId> {
-    let Some(w) = word(signal) else {
-        r.err(
-            Diagnostic::error(
-                codes::WRONG_ARG_KIND,
-                "expected an input of the cell",
-                signal.span(),
-            )
-            .with_help(SHAPE_HELP),
-        );
-        return None;
-    };
-    let Some(id) = r.p.signal_named(&w.name) else {
-        let hint = did_you_mean(&w.name, r.p.signals.iter().map(|x| x.name.as_str()));
-        r.err(
-            Diagnostic::error(
-                codes::UNKNOWN_NAME,
-                format!("unknown signal `{}`", w.name),
-                w.span,
-            )
-            .with_primary_message("no signal of the cell has this name")
-            .with_help(match hint {
-                Some(h) => format!("did you mean `{h}`?"),
-                None => "declare the part sensor in the cell: `signal NAME: di N`".into(),
-            }),
-        );
-        return None;
+    let declare = "declare the part sensor in the cell: `signal NAME: di N`";
+    let id = match crate::cell_io::cell_signal(&r.p, signal, "an input", SHAPE_HELP, declare) {
+        Ok(id) => id,
+        Err(d) => {
+            r.err(d);
+            return None;
+        }
     };
     let sig = &r.p.signals[id];
     if sig.output {
@@ -230,7 +211,7 @@ fn arrival_signal(r: &mut Resolver, signal: &robotc_syntax::ast::Arg) -> Option<
                 sig.name,
                 sig.declared()
             ),
-            w.span,
+            signal.span(),
         )
         .with_primary_message("an output of the cell")
         .with_label(sig.span, format!("declared `{}` here", sig.declared()))

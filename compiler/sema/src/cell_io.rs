@@ -369,45 +369,56 @@ impl Lowerer<'_> {
 
     /// The cell signal an argument names, or an error saying what it is instead.
     pub(crate) fn signal_ref(&mut self, a: &Arg, usage: &str) -> Option<SignalId> {
-        let p = self.p;
-        let Some(w) = word(a) else {
-            self.diags.push(
-                Diagnostic::error(
-                    codes::WRONG_ARG_KIND,
-                    "expected a signal of the cell",
-                    a.span(),
-                )
-                .with_help(usage),
-            );
-            return None;
-        };
-        if let Some(id) = p.signal_named(&w.name) {
-            return Some(id);
+        let declare = "declare it in the cell: `signal NAME: di N` or `signal NAME: do N`";
+        match cell_signal(self.p, a, "a signal", usage, declare) {
+            Ok(id) => Some(id),
+            Err(d) => {
+                self.diags.push(d);
+                None
+            }
         }
-        let hint = did_you_mean(&w.name, p.signals.iter().map(|x| x.name.as_str()));
-        let tool_signal = p
-            .robots
-            .iter()
-            .filter_map(|r| r.tool.as_ref())
-            .any(|t| t.signals.iter().any(|s| s.name == w.name));
-        self.diags.push(
-            Diagnostic::error(
-                codes::UNKNOWN_NAME,
-                format!("unknown signal `{}`", w.name),
-                w.span,
-            )
-            .with_primary_message("no signal of the cell has this name")
-            .with_help(match (hint, tool_signal) {
-                (Some(h), _) => format!("did you mean `{h}`?"),
-                (None, true) => format!(
-                    "`{}` is the tool's signal, which its skills drive (`open`, `close`); declare the cell's own at cell level",
-                    w.name
-                ),
-                (None, false) => {
-                    "declare it in the cell: `signal NAME: di N` or `signal NAME: do N`".into()
-                }
-            }),
-        );
-        None
     }
+}
+
+/// The cell signal an argument names, or the diagnostic saying what it is instead: `what`
+/// the argument should be (`a signal`, `an input`), `usage` the help for an argument that
+/// is no name, `declare` how to declare the signal when no name is near.
+pub(crate) fn cell_signal(
+    p: &Program,
+    a: &Arg,
+    what: &str,
+    usage: &str,
+    declare: &str,
+) -> Result<SignalId, Diagnostic> {
+    let Some(w) = word(a) else {
+        return Err(Diagnostic::error(
+            codes::WRONG_ARG_KIND,
+            format!("expected {what} of the cell"),
+            a.span(),
+        )
+        .with_help(usage));
+    };
+    if let Some(id) = p.signal_named(&w.name) {
+        return Ok(id);
+    }
+    let hint = did_you_mean(&w.name, p.signals.iter().map(|x| x.name.as_str()));
+    let tool_signal = p
+        .robots
+        .iter()
+        .filter_map(|r| r.tool.as_ref())
+        .any(|t| t.signals.iter().any(|s| s.name == w.name));
+    Err(Diagnostic::error(
+        codes::UNKNOWN_NAME,
+        format!("unknown signal `{}`", w.name),
+        w.span,
+    )
+    .with_primary_message("no signal of the cell has this name")
+    .with_help(match (hint, tool_signal) {
+        (Some(h), _) => format!("did you mean `{h}`?"),
+        (None, true) => format!(
+            "`{}` is the tool's signal, which its skills drive (`open`, `close`); declare the cell's own at cell level",
+            w.name
+        ),
+        (None, false) => declare.to_string(),
+    }))
 }

@@ -19,6 +19,8 @@ pub fn build_main(a: &BuildArgs) -> i32 {
         Ok(l) => l,
         Err(code) => return code,
     };
+    // The cross-check's linear moves are the verifier's, remembered (`PathMemo`).
+    let _memo = robotc_geometry::path::memo::PathMemo::open();
     let mut c = driver::check_for_robot(&loaded, a.task, a.robot);
     if let Some(msg) = driver::unknown_task(&c.program, a.file, a.task) {
         eprintln!("{msg}");

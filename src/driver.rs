@@ -333,6 +333,8 @@ pub fn load_str(name: &str, text: &str) -> Loaded {
 /// then the simulator's cross-check ([`cross_check`]), as `robotc check` does.
 /// Geometric verification runs only when the program is symbolically sound.
 pub fn check(l: &Loaded, task: Option<&str>) -> Compilation {
+    // The cross-check's linear moves are the verifier's, remembered (`PathMemo`).
+    let _memo = robotc_geometry::path::memo::PathMemo::open();
     let mut c = check_for_robot(l, task, None);
     let _ = cross_check(&mut c, &l.map, task, None);
     c

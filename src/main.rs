@@ -428,6 +428,8 @@ fn check(
             Ok(l) => l,
             Err(c) => return c,
         };
+        // The cross-check's linear moves are the verifier's, remembered (`PathMemo`).
+        let memo = robotc_geometry::path::memo::PathMemo::open();
         let mut c = driver::check_for_robot(&loaded, None, robot);
         let mut built_for = None;
         if !c.diagnostics.iter().any(|d| d.is_error()) && target != Some("sim") {
@@ -443,6 +445,10 @@ fn check(
             }
         }
         let run = driver::cross_check(&mut c, &loaded.map, None, robot);
+        if std::env::var_os("ROBOTC_MEMO_HITS").is_some() {
+            eprintln!("path memo: {} hits", memo.hits());
+        }
+        drop(memo);
         report.print_check(&c.diagnostics, &loaded.map);
         if c.diagnostics.iter().any(|d| d.is_error()) {
             code = code.max(1);

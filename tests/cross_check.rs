@@ -107,3 +107,58 @@ fn a_run_that_contradicts_verification_on_one_path_names_the_path() {
         d.notes
     );
 }
+
+/// `check` and `build` hold the verified-move memo (`robotc_geometry::path::memo`) over
+/// verification and the cross-check: the simulator's linear moves and joint paths with
+/// the verifier's exact inputs are answered from it. On every example the memo answers
+/// most of the simulator's queries and changes nothing: the same diagnostics, the same
+/// cycle times as computing every query again.
+#[test]
+fn the_cross_check_with_the_memo_is_the_cross_check_without_it() {
+    for dir in std::fs::read_dir("examples").unwrap() {
+        let file = dir.unwrap().path().join("main.robo");
+        let loaded = driver::load(std::slice::from_ref(&file)).unwrap();
+        let run = |memo: bool| {
+            let m = memo.then(robotc_geometry::path::memo::PathMemo::open);
+            let mut c = driver::check_for_robot(&loaded, None, None);
+            let runs = driver::cross_check(&mut c, &loaded.map, None, None);
+            let times: Vec<f64> = runs
+                .iter()
+                .flat_map(|r| r.paths.iter().map(|p| p.report.cycle_time_s))
+                .collect();
+            let diags: Vec<String> = c
+                .diagnostics
+                .iter()
+                .map(|d| format!("{} {}", d.code.0, d.message))
+                .collect();
+            let ir = format!("{:?}", c.ir.tasks);
+            (diags, times, ir, m.map_or(0, |m| m.hits()))
+        };
+        let (plain, with) = (run(false), run(true));
+        assert_eq!(with.0, plain.0, "{}: diagnostics", file.display());
+        assert_eq!(with.1, plain.1, "{}: cycle times", file.display());
+        assert_eq!(with.2, plain.2, "{}: the IR", file.display());
+        if !with.1.is_empty() {
+            assert!(with.3 > 0, "{}: the memo answered nothing", file.display());
+        }
+    }
+}
+
+/// With the memo open, a simulated world that differs from the verified one (the palette
+/// lifted by 60 mm) is still E0770: its queries have other digests and are computed.
+#[test]
+fn the_memo_does_not_hide_a_contradiction() {
+    let loaded = palette();
+    let _memo = robotc_geometry::path::memo::PathMemo::open();
+    let mut c = driver::check_for_robot(&loaded, None, None);
+    assert!(!c.diagnostics.iter().any(|d| d.is_error()));
+    let palette = c
+        .program
+        .objects
+        .iter_mut()
+        .find(|o| o.name == "palette")
+        .expect("the example has a palette");
+    palette.offset.xyz[2] += 0.06;
+    driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
+    assert!(c.diagnostics.iter().any(|d| d.code.0 == "E0770"));
+}

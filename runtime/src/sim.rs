@@ -25,7 +25,7 @@ use robotc_geometry::{
     CollisionWorld, JointPath, Obstacles, PartId, Primitive, RobotModel, ToolModel,
 };
 use robotc_sema::conditions::{apply, eval, show_cond};
-use robotc_sema::ir::{Motion, MotionNode, PoseRecord, Step, Target, TaskIr, Value};
+use robotc_sema::ir::{Motion, MotionNode, Step, Target, TaskIr, Value};
 use robotc_sema::model::{CondExpr, Pred, Program};
 use robotc_sema::world::{FactEntry, Loc, World};
 
@@ -533,9 +533,7 @@ pub fn simulate_from(
     ))
 }
 
-pub(crate) fn pose_of(r: &PoseRecord) -> Pose {
-    pose::from_xyz_quat_wxyz(r.position_m, r.quaternion_wxyz).unwrap_or_else(|_| Pose::identity())
-}
+pub(crate) use robotc_cell::poses::pose_of_record as pose_of;
 
 /// Applies the process facts of an `ensures` (fastened, aligned, user facts): the
 /// simulator establishes them when the skill's motions ran to their end. Locations and

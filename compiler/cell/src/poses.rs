@@ -46,6 +46,14 @@ pub fn pose_record(p: &Pose) -> PoseRecord {
     }
 }
 
+/// The pose an IR record stands for: what the simulator and the backends move to (a
+/// record that is no pose, which verification never writes, is the identity). The round
+/// trip through [`pose_record`] may move the last bits (the quaternion is normalised
+/// again), so verification checks a motion to this pose, the one that is executed.
+pub fn pose_of_record(r: &PoseRecord) -> Pose {
+    pose::from_xyz_quat_wxyz(r.position_m, r.quaternion_wxyz).unwrap_or_else(|_| Pose::identity())
+}
+
 /// The collision shape of an object and its centre relative to the object's frame (whose
 /// origin is the centre of its bottom face). A mesh body is its solid (the checker loaded
 /// it; a file changed since that cannot be read again is its bounding box, which contains

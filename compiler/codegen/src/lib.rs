@@ -17,7 +17,7 @@ use robotc_diagnostics::{registry as codes, Diagnostic, SourceMap, Span};
 use robotc_geometry::pose::{self, Pose};
 use robotc_geometry::speeds::{self, CartesianSettings, JointProfile, JointSettings};
 use robotc_geometry::Configuration;
-use robotc_sema::ir::{BranchKind, Flow, Motion, PoseRecord, TaskIr};
+use robotc_sema::ir::{BranchKind, Flow, Motion, TaskIr};
 use robotc_sema::model::Program;
 
 /// The object and grasp a motion goes to, if it targets a grasp (directly or above it).
@@ -707,9 +707,7 @@ pub struct Plan {
     pub cell_signals: Vec<robotc_sema::model::CellSignal>,
 }
 
-pub fn pose_of(r: &PoseRecord) -> Pose {
-    pose::from_xyz_quat_wxyz(r.position_m, r.quaternion_wxyz).unwrap_or_else(|_| Pose::identity())
-}
+pub use robotc_cell::poses::pose_of_record as pose_of;
 
 /// Builds the plan of the verified IR. `robot_model` is the model verification used.
 pub fn plan(p: &Program, tasks: &[TaskIr], map: &SourceMap, robot_model: &str) -> Plan {

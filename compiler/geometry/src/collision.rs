@@ -507,6 +507,8 @@ pub struct CollisionWorld<'m> {
     bodies: Vec<Vec<Compiled>>,
     self_pairs: Vec<(usize, usize)>,
     tool: Option<(String, Vec<Compiled>)>,
+    /// A digest of the tool's shapes (0: no tool).
+    tool_digest: u128,
     obstacles: ObstacleStore<'m>,
 }
 
@@ -545,12 +547,17 @@ pub struct Obstacles {
     tree: std::sync::OnceLock<ObstacleTree>,
     /// Slots changed since the tree was built.
     changed: usize,
+    /// The sum (wrapping) of the occupied slots' digests: what the set holds where
+    /// ([`Obstacles::digest`]).
+    digest: u128,
 }
 
 #[derive(Clone)]
 struct Obstacle {
     /// The caller's identity of the shape ([`Obstacles::place`]).
     key: u64,
+    /// A digest of its slot, solid and pose.
+    digest: u128,
     name: String,
     compiled: Compiled,
     pose: Pose,
@@ -653,10 +660,16 @@ impl Obstacles {
         };
         let p = posed(&compiled, &pose);
         let posed = (p.pose, p.centre, p.rot, p.quat);
+        let digest = crate::digest::Digest::new("obstacle")
+            .u64(at as u64)
+            .primitive(&primitive)
+            .pose(&pose)
+            .finish();
         self.set_slot(
             at,
             Some(Obstacle {
                 key,
+                digest,
                 name: name.to_string(),
                 compiled,
                 pose,
@@ -678,6 +691,9 @@ impl Obstacles {
     /// Empties every slot from `len` on and drops them.
     pub fn truncate(&mut self, len: usize) {
         if len < self.slots.len() {
+            for o in self.slots[len..].iter().flatten() {
+                self.digest = self.digest.wrapping_sub(o.digest);
+            }
             self.slots.truncate(len);
             self.aabbs.truncate(len);
             self.tree = std::sync::OnceLock::new();
@@ -691,6 +707,12 @@ impl Obstacles {
             self.aabbs.resize(at + 1, Aabb::EMPTY);
             // New slots are not in the tree.
             self.tree = std::sync::OnceLock::new();
+        }
+        if let Some(old) = &self.slots[at] {
+            self.digest = self.digest.wrapping_sub(old.digest);
+        }
+        if let Some(new) = &o {
+            self.digest = self.digest.wrapping_add(new.digest);
         }
         self.slots[at] = o;
         self.aabbs[at] = aabb;
@@ -706,6 +728,13 @@ impl Obstacles {
         } else {
             self.changed = 0;
         }
+    }
+
+    /// A digest of what the set holds where: equal for two sets with the same solids at
+    /// the same poses in the same slots, however they were placed (names are not part of
+    /// it). Kept up to date by every change, so reading it costs nothing.
+    pub fn digest(&self) -> u128 {
+        self.digest
     }
 
     /// Whether slot `i` holds an obstacle.
@@ -1341,6 +1370,7 @@ impl<'m> CollisionWorld<'m> {
             bodies,
             self_pairs,
             tool: None,
+            tool_digest: 0,
             obstacles: ObstacleStore::Own(Obstacles::new()),
         }
     }
@@ -1367,6 +1397,19 @@ impl<'m> CollisionWorld<'m> {
     /// Mounts a tool (shapes in the flange frame).
     pub fn set_tool(&mut self, tool: &Attached) {
         self.tool = Some((tool.name.clone(), compile(&tool.shapes)));
+        self.tool_digest = crate::digest::Digest::new("tool")
+            .shapes(&tool.shapes)
+            .finish();
+    }
+
+    /// A digest of what the world's queries answer from: the robot model, the tool and the
+    /// obstacles (not their names, which only name a contact).
+    pub fn digest(&self) -> u128 {
+        crate::digest::Digest::new("world")
+            .u128(self.model.digest())
+            .u128(self.tool_digest)
+            .u128(self.obstacles.digest())
+            .finish()
     }
 
     /// Adds a fixed obstacle at a pose in the robot's base frame, in a new slot; returns
@@ -1683,6 +1726,25 @@ impl<'m> CollisionWorld<'m> {
     /// one proven clear by the rooms of the last tested sample ([`Self::still_clear`]) is
     /// not queried again, so the answer is that of querying each sample.
     pub fn first_collision_along(
+        &self,
+        path: &[Vec<f64>],
+        held: Option<&Attached>,
+        ignore: &[(PartId, PartId)],
+    ) -> Result<Option<PathContact>, KinError> {
+        // A path proven clear in this world before (`path::memo`) is clear.
+        let key = crate::path::memo::active()
+            .then(|| crate::path::memo::clear_path_key(self, path, held, ignore));
+        if key.is_some_and(crate::path::memo::known_clear) {
+            return Ok(None);
+        }
+        let found = self.first_collision_along_unmemoised(path, held, ignore);
+        if let (Some(k), Ok(None)) = (key, &found) {
+            crate::path::memo::put_clear(k);
+        }
+        found
+    }
+
+    fn first_collision_along_unmemoised(
         &self,
         path: &[Vec<f64>],
         held: Option<&Attached>,

@@ -38,6 +38,7 @@
 
 pub mod collision;
 pub mod contact;
+pub mod digest;
 pub mod ik;
 pub mod kinematics;
 pub mod mesh;

@@ -368,6 +368,9 @@ pub struct MeshSolid {
     /// Why the file's surface is not closed and consistently oriented, if it is not (only a
     /// hull can be made of it).
     pub open: Option<String>,
+    /// A digest of what [`PartialEq`] compares (file, collision mode, centre, points,
+    /// triangles), made once at load: a memo key's stand-in for the solid.
+    pub digest: u128,
     /// The parry3d shape, in the solid's frame.
     pub(crate) shape: SharedShape,
 }
@@ -451,7 +454,7 @@ impl MeshSolid {
         }
         let to64 = |p: &Point3<f32>| p.cast::<f64>();
         let open = mesh.closed_surface_fault();
-        Ok(match collision {
+        let mut solid = match collision {
             MeshCollision::Hull => {
                 let points: Vec<Point3<f64>> = hull.points().iter().map(to64).collect();
                 let triangles = hull_triangles(&hull);
@@ -464,6 +467,7 @@ impl MeshSolid {
                     triangles,
                     volume: hull_volume,
                     open,
+                    digest: 0,
                     shape: SharedShape::new(hull),
                 }
             }
@@ -494,10 +498,31 @@ impl MeshSolid {
                     triangles: mesh.triangles.clone(),
                     volume,
                     open: None,
+                    digest: 0,
                     shape: SharedShape::new(trimesh),
                 }
             }
-        })
+        };
+        solid.digest = solid.content_digest();
+        Ok(solid)
+    }
+
+    /// The digest of what [`PartialEq`] compares.
+    fn content_digest(&self) -> u128 {
+        let mut d = crate::digest::Digest::new("mesh");
+        d.str(&self.path.to_string_lossy())
+            .u64(self.collision as u64)
+            .f64s(self.centre.as_slice());
+        d.u64(self.points.len() as u64);
+        for p in &self.points {
+            d.f64s(p.coords.as_slice());
+        }
+        d.u64(self.triangles.len() as u64);
+        for t in &self.triangles {
+            d.u64(u64::from(t[0]) | u64::from(t[1]) << 32)
+                .u64(u64::from(t[2]));
+        }
+        d.finish()
     }
 
     /// The radius of a sphere about the solid's centre that contains it.

@@ -310,11 +310,14 @@ pub fn interpolate_joint_move(
     let n = ((span / step).ceil() as usize).max(1);
     let mut samples = Vec::with_capacity(n + 1);
     let mut fractions = Vec::with_capacity(n + 1);
-    for i in 0..=n {
+    for i in 0..n {
         let t = i as f64 / n as f64;
         samples.push(from.iter().zip(to).map(|(a, b)| a + (b - a) * t).collect());
         fractions.push(t);
     }
+    // The move ends at its target, bit for bit (`a + (b - a) · 1` need not be `b`).
+    samples.push(to.to_vec());
+    fractions.push(1.0);
     Ok(JointPath { samples, fractions })
 }
 
@@ -347,9 +350,19 @@ pub fn check_linear_move_collision_free(
     held: Option<&crate::collision::Attached>,
     ignore: &[(crate::collision::PartId, crate::collision::PartId)],
 ) -> Result<JointPath, LinearMoveError> {
+    let key =
+        memo::active().then(|| memo::linear_move_key(world, start, target, opts, held, ignore));
+    if let Some(path) = key.and_then(memo::get) {
+        return Ok(path);
+    }
     let path = check_linear_move(world.model(), start, target, opts)?;
     match world.first_collision_along(&path.samples, held, ignore) {
-        Ok(None) => Ok(path),
+        Ok(None) => {
+            if let Some(k) = key {
+                memo::put(k, &path);
+            }
+            Ok(path)
+        }
         Ok(Some(hit)) => Err(LinearMoveError {
             fraction: path.fractions[hit.index],
             failure: LinearMoveFailure::Collision {
@@ -362,5 +375,187 @@ pub fn check_linear_move_collision_free(
                 message: e.to_string(),
             },
         }),
+    }
+}
+
+/// Verified moves remembered between the verifier and the simulator's cross-check.
+///
+/// `robotc check` verifies every linear move, then simulates the task, and the simulated
+/// controller checks every linear move again: the same IK along the line and the same
+/// collision queries, about half of the whole check's time. While a [`PathMemo`] lives, a
+/// linear move that [`check_linear_move_collision_free`] proved clear is remembered under a
+/// digest of everything its answer depends on — the world ([`CollisionWorld::digest`]: the
+/// robot model, the tool, every obstacle's solid, slot and pose), the start joints, the
+/// target, the options, the held object's shapes and the allowed contacts — and a second
+/// query with the same digest gets the same path back without being computed again. So
+/// the simulator's check still fails wherever its state differs in any bit from the
+/// verifier's (it then computes its own answer); where they agree, it would have computed
+/// the same answer. Only paths proven clear are remembered (a failure's report names
+/// the parts, which the digest leaves out), and at most [`MEMO_SAMPLES`] joint samples in
+/// all (then no more are added).
+///
+/// [`CollisionWorld::digest`]: crate::collision::CollisionWorld::digest
+pub mod memo {
+    use super::{JointPath, LinearMoveOptions};
+    use crate::collision::{Attached, CollisionWorld, PartId};
+    use crate::digest::Digest;
+    use crate::pose::Pose;
+    use std::cell::RefCell;
+    use std::collections::HashMap;
+
+    /// At most this many joint samples (of all the remembered paths together) are kept:
+    /// about 25 MB for a six-axis robot.
+    pub const MEMO_SAMPLES: usize = 500_000;
+
+    /// At most this many joint paths proven clear are kept (16 bytes each).
+    pub const MEMO_CLEAR_PATHS: usize = 1_000_000;
+
+    #[derive(Default)]
+    struct State {
+        depth: usize,
+        paths: HashMap<u128, JointPath>,
+        clear: std::collections::HashSet<u128>,
+        samples: usize,
+        hits: usize,
+    }
+
+    thread_local! {
+        static MEMO: RefCell<State> = RefCell::default();
+    }
+
+    /// While it lives, proven linear moves are remembered on this thread (see the module).
+    /// Guards nest: the memo is emptied when the outermost one is dropped.
+    pub struct PathMemo {
+        // Bound to the thread whose memo it opened.
+        _thread: std::marker::PhantomData<*const ()>,
+    }
+
+    impl PathMemo {
+        /// Opens the memo of this thread (or joins the one open).
+        pub fn open() -> PathMemo {
+            MEMO.with(|m| m.borrow_mut().depth += 1);
+            PathMemo {
+                _thread: std::marker::PhantomData,
+            }
+        }
+
+        /// How many queries the memo has answered so far.
+        pub fn hits(&self) -> usize {
+            MEMO.with(|m| m.borrow().hits)
+        }
+    }
+
+    impl Drop for PathMemo {
+        fn drop(&mut self) {
+            MEMO.with(|m| {
+                let mut m = m.borrow_mut();
+                m.depth -= 1;
+                if m.depth == 0 {
+                    *m = State::default();
+                }
+            });
+        }
+    }
+
+    pub(crate) fn active() -> bool {
+        MEMO.with(|m| m.borrow().depth > 0)
+    }
+
+    pub(super) fn get(key: u128) -> Option<JointPath> {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            let path = m.paths.get(&key).cloned();
+            m.hits += usize::from(path.is_some());
+            path
+        })
+    }
+
+    pub(super) fn put(key: u128, path: &JointPath) {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.samples + path.samples.len() <= MEMO_SAMPLES {
+                m.samples += path.samples.len();
+                m.paths.insert(key, path.clone());
+            }
+        })
+    }
+
+    /// The digest of a linear move's query: everything its answer depends on.
+    pub(super) fn linear_move_key(
+        world: &CollisionWorld,
+        start: &[f64],
+        target: &Pose,
+        opts: &LinearMoveOptions,
+        held: Option<&Attached>,
+        ignore: &[(PartId, PartId)],
+    ) -> u128 {
+        let mut d = Digest::new("linear move");
+        d.u128(world.digest())
+            .f64s(start)
+            .pose(target)
+            .f64(opts.max_step_m)
+            .f64(opts.max_step_rad)
+            .f64(opts.min_manipulability.unwrap_or(f64::NAN))
+            .u64(u64::from(opts.min_manipulability.is_some()))
+            .f64(opts.max_joint_step_rad)
+            .pose(&opts.tcp);
+        held_and_ignored(&mut d, held, ignore);
+        d.finish()
+    }
+
+    /// The digest of a collision query along a joint path: the world, every sample, the
+    /// held object's shapes and the allowed contacts.
+    pub(crate) fn clear_path_key(
+        world: &CollisionWorld,
+        path: &[Vec<f64>],
+        held: Option<&Attached>,
+        ignore: &[(PartId, PartId)],
+    ) -> u128 {
+        let mut d = Digest::new("joint path");
+        d.u128(world.digest()).u64(path.len() as u64);
+        for q in path {
+            d.f64s(q);
+        }
+        held_and_ignored(&mut d, held, ignore);
+        d.finish()
+    }
+
+    fn held_and_ignored(d: &mut Digest, held: Option<&Attached>, ignore: &[(PartId, PartId)]) {
+        match held {
+            Some(h) => d.u64(1).shapes(&h.shapes),
+            None => d.u64(0),
+        };
+        // The allowed contacts as a set: their order does not change an answer.
+        let part = |p: &PartId| match *p {
+            PartId::Link(i) => (i as u64) << 2,
+            PartId::Tool => 1,
+            PartId::Held => 2,
+            PartId::Obstacle(i) => (i as u64) << 2 | 3,
+        };
+        let mut pairs: Vec<(u64, u64)> = ignore.iter().map(|(a, b)| (part(a), part(b))).collect();
+        pairs.sort_unstable();
+        d.u64(pairs.len() as u64);
+        for (a, b) in pairs {
+            d.u64(a).u64(b);
+        }
+    }
+
+    /// Whether a path with this key was proven clear.
+    pub(crate) fn known_clear(key: u128) -> bool {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            let known = m.clear.contains(&key);
+            m.hits += usize::from(known);
+            known
+        })
+    }
+
+    pub(crate) fn put_clear(key: u128) {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.clear.len() < MEMO_CLEAR_PATHS {
+                m.clear.insert(key);
+            }
+        })
     }
 }

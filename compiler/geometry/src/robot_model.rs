@@ -306,6 +306,9 @@ pub struct RobotModel {
     /// `joints` and `flange_offset` folded for the fast forward kinematics of the hot paths
     /// (built once at load; the model is immutable afterwards).
     pub(crate) folded: crate::kinematics::FoldedChain,
+    /// A digest of everything above but the notes, made once at load (the model is
+    /// immutable afterwards, as `folded` already assumes): a memo key's stand-in for it.
+    digest: u128,
 }
 
 /// One shipped robot: its name, URDF and metadata, embedded.
@@ -714,9 +717,34 @@ impl RobotModel {
             notes,
             reach_centre,
             reach_bound,
+            digest: 0,
         };
         model.check_solver()?;
+        model.digest = model.content_digest();
         Ok(model)
+    }
+
+    /// The digest of the model (see its field).
+    pub fn digest(&self) -> u128 {
+        self.digest
+    }
+
+    /// Its metadata, joints and flange by their debug text (every number printed so it
+    /// reads back to the same bits), its bodies by their shapes and masses.
+    fn content_digest(&self) -> u128 {
+        let mut d = crate::digest::Digest::new("robot model");
+        // The data sheets' sources are a map (printed in no fixed order) and change no
+        // answer.
+        let info = RobotInfo {
+            sources: Default::default(),
+            ..self.info.clone()
+        };
+        d.str(&format!("{:?}", (&info, &self.joints, &self.flange_offset)));
+        d.u64(self.bodies.len() as u64);
+        for b in &self.bodies {
+            d.str(&b.link).f64(b.mass).shapes(&b.shapes);
+        }
+        d.finish()
     }
 
     /// Number of moving joints.

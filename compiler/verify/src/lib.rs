@@ -1021,6 +1021,10 @@ impl<'a> TaskVerifier<'a> {
         describe: &str,
         step_world: &StepWorld<'a>,
     ) -> Result<Solution, Failure> {
+        // The move checked is the one the IR's record makes the simulator and the
+        // backends execute: to the record's pose, bit for bit.
+        let record = pose_record(tcp_world);
+        let tcp_world = &scene::pose_of_record(&record);
         let target_base = self.base.inverse() * tcp_world;
         let opts = LinearMoveOptions {
             tcp: self.tcp,
@@ -1044,7 +1048,7 @@ impl<'a> TaskVerifier<'a> {
                     .unwrap_or_else(|| self.q.clone());
                 self.q = end.clone();
                 Ok(Solution {
-                    tcp_world: pose_record(tcp_world),
+                    tcp_world: record,
                     flange_in_base: pose_record(&self.flange_in_base(tcp_world)),
                     config: self.model.configuration(&end),
                     joints_rad: end,

@@ -18,12 +18,12 @@
 //! two versions of a program's steps.
 
 use crate::{Snapshot, StepFailure, TaskVerifier};
-use robotc_geometry::pose::Pose;
+use robotc_geometry::digest::Digest;
 use robotc_sema::ir::{Motions, PoseRecord, Step};
 use robotc_sema::model::Program;
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
-use std::hash::{DefaultHasher, Hasher};
+use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What a verified step produced.
@@ -125,7 +125,7 @@ impl<'a> Run<'a> {
 
     /// The key of `step` verified from the verifier's state.
     fn key(&self, v: &mut TaskVerifier, step: &Step) -> u128 {
-        let mut h = Hash128::new();
+        let mut h = Digest::new("verified step");
         h.u128(self.fingerprint);
         for q in &v.q {
             h.f64(*q);
@@ -133,22 +133,27 @@ impl<'a> Run<'a> {
         for pose in v.scene.poses() {
             h.pose(&pose);
         }
-        h.write_fmt(format_args!("{:?}", v.scene.locs()));
+        let _ = h.write_fmt(format_args!("{:?}", v.scene.locs()));
         match &v.held {
             Some((o, rel)) => {
-                h.usize(*o + 1);
-                h.pose(rel);
+                h.u64(*o as u64 + 1).pose(rel);
             }
-            None => h.usize(0),
+            None => {
+                h.u64(0);
+            }
         }
         match &v.last_grasp {
-            Some((o, g)) => h.write_fmt(format_args!("{o} {g}")),
-            None => h.usize(0),
+            Some((o, g)) => {
+                let _ = write!(h, "{o} {g}");
+            }
+            None => {
+                h.u64(0);
+            }
         }
         let learnt = v.scene.take_region_priorities();
         let mut sorted: Vec<_> = learnt.iter().collect();
         sorted.sort();
-        h.write_fmt(format_args!("{sorted:?}"));
+        let _ = h.write_fmt(format_args!("{sorted:?}"));
         v.scene.set_region_priorities(learnt);
         // The step without its spans (serde skips them) and without what verification
         // writes (solutions, the region choice, rejected candidates).
@@ -218,7 +223,7 @@ impl<'a> Run<'a> {
 /// (they can change while their declarations do not); the tasks are left out: they are the steps. Spans are in it, so
 /// an edit before the cell's declarations starts a new memo; edits in tasks do not.
 pub(crate) fn fingerprint(p: &Program, robot_override: Option<&str>) -> u128 {
-    let mut h = Hash128::new();
+    let mut h = Digest::new("verifier constants");
     // A user's URDF: its text and its meshes' (the declaration names only the file).
     let mut urdf = |path: &std::path::Path| {
         let text = std::fs::read(path).unwrap_or_default();
@@ -249,7 +254,7 @@ pub(crate) fn fingerprint(p: &Program, robot_override: Option<&str>) -> u128 {
     for m in mesh_files {
         h.bytes(&std::fs::read(&m.path).unwrap_or_default());
     }
-    h.write_fmt(format_args!(
+    let _ = h.write_fmt(format_args!(
         "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
         p.cell_name,
         p.tolerance,
@@ -265,61 +270,6 @@ pub(crate) fn fingerprint(p: &Program, robot_override: Option<&str>) -> u128 {
         robot_override
     ));
     h.finish()
-}
-
-/// Two independent 64-bit SipHashes (told apart by a first byte) as one 128-bit key.
-struct Hash128(DefaultHasher, DefaultHasher);
-
-impl Hash128 {
-    fn new() -> Hash128 {
-        let (mut a, mut b) = (DefaultHasher::new(), DefaultHasher::new());
-        a.write_u8(1);
-        b.write_u8(2);
-        Hash128(a, b)
-    }
-    fn bytes(&mut self, b: &[u8]) {
-        self.0.write(b);
-        self.1.write(b);
-    }
-    fn u128(&mut self, v: u128) {
-        self.bytes(&v.to_le_bytes());
-    }
-    fn usize(&mut self, v: usize) {
-        self.bytes(&(v as u64).to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.bytes(&v.to_bits().to_le_bytes());
-    }
-    fn pose(&mut self, p: &Pose) {
-        let t = p.translation.vector;
-        let r = p.rotation.coords;
-        for v in [t.x, t.y, t.z, r.x, r.y, r.z, r.w] {
-            self.f64(v);
-        }
-    }
-    fn write_fmt(&mut self, args: std::fmt::Arguments) {
-        let _ = std::fmt::Write::write_fmt(self, args);
-    }
-    fn finish(&self) -> u128 {
-        (u128::from(self.0.finish()) << 64) | u128::from(self.1.finish())
-    }
-}
-
-impl std::fmt::Write for Hash128 {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        self.bytes(s.as_bytes());
-        Ok(())
-    }
-}
-
-impl std::io::Write for Hash128 {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.bytes(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
 }
 
 impl TaskVerifier<'_> {

@@ -656,6 +656,9 @@ fn run(a: &RunArgs) -> i32 {
         Err(c) => return c,
     };
     // `--task T` verifies T (and what it calls) only, as `build --task T` does.
+    // The simulated controller's linear moves are the verifier's, remembered (`PathMemo`);
+    // a fault that changes the world changes their digests, and they are computed.
+    let _memo = robotc_geometry::path::memo::PathMemo::open();
     let c = driver::check_for_robot(&loaded, a.task, a.robot);
     if let Some(msg) = driver::unknown_task(&c.program, &file, a.task) {
         eprintln!("{msg}");

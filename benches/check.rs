@@ -218,7 +218,39 @@ fn end_to_end(c: &mut Criterion) {
         b.iter(|| robotc_check(&big))
     });
     g.finish();
+    // `robotc preview` of 10 000 `move`s (10 under `cargo test --benches`): the page
+    // written, within issue 25's 100 MB (its peak memory: docs/performance.md, measured
+    // with `/usr/bin/time`; its load in Chromium: tests/browser/time_preview.mjs).
+    let m = if n == 1000 { 10_000 } else { 10 };
+    let long = dir.join("preview.robo");
+    std::fs::write(&long, palette_moves(m)).unwrap();
+    let page = dir.join("preview.html");
+    let mut g = c.benchmark_group("robotc_preview");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(m as u64));
+    g.bench_function(format!("palette_{m}_moves"), |b| {
+        b.iter(|| robotc_preview(&long, &page))
+    });
+    g.finish();
+    let size = std::fs::metadata(&page).map_or(0, |m| m.len());
+    assert!(size > 0 && size <= 100_000_000, "the page has {size} bytes");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `robotc preview FILE -o PAGE` as a user runs it (verification, the replay, the page).
+fn robotc_preview(path: &std::path::Path, page: &std::path::Path) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_robotc"))
+        .arg("preview")
+        .arg(path)
+        .arg("-o")
+        .arg(page)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 fn far_first() -> String {

@@ -175,3 +175,58 @@ fn retargeting_verifies_the_palette_for_the_other_robots() {
         assert_eq!(sol.joints_rad.len(), dof);
     }
 }
+
+/// A robot stands on the floor, upright, or on a face of a declared object, its z axis out
+/// of that face (a pedestal's top, a beam's underside, a wall); anywhere else it is held by
+/// something the cell does not model (E0751).
+#[test]
+fn a_robot_stands_on_the_floor_or_on_a_declared_face() {
+    let cell = |robot: &str, objects: &str| {
+        format!(
+            "cell c {{\n    robot arm: ur5e at {robot} {{\n        tool hand: robotiq_hand_e\n    }}\n    object bench1: bench at [450, 0, 0] mm {{\n        size [400, 600, 200] mm\n        slot a at [0, -100, 200] mm\n        slot b at [0, 100, 200] mm\n    }}\n    kind block: part {{ size [40, 40, 40] mm; mass 60 g }}\n    object block1: block in bench1.a\n{objects}}}\n\ntask shift {{\n    move block1 to bench1.b\n}}\n"
+        )
+    };
+    let pedestal = "    object pedestal: bench at [0, 0, 0] mm { size [200, 200, 200] mm }\n";
+    let beam = "    object beam: misc at [0, 0, 1200] mm { size [300, 300, 100] mm }\n";
+    let wall = "    object wall: misc at [-150, 0, 0] mm { size [100, 800, 1200] mm }\n";
+    let on = |robot: &str, objects: &str| {
+        let text = cell(robot, objects);
+        codes(&check(&text)).contains(&"E0751")
+    };
+    // Supported.
+    assert!(!on("[0, 0, 0] mm", ""), "on the floor");
+    assert!(!on("[0, 0, 200] mm", pedestal), "on a pedestal");
+    assert!(
+        !on("[50, -40, 200] mm", pedestal),
+        "off centre on the pedestal's top"
+    );
+    assert!(
+        !on("[0, 0, 1200] mm rot [180, 0, 0] deg", beam),
+        "under a beam"
+    );
+    assert!(
+        !on("[-100, 0, 600] mm rot [0, 90, 0] deg", wall),
+        "on a wall"
+    );
+    // Held by nothing the cell declares.
+    assert!(on("[0, 0, 200] mm", ""), "in mid-air");
+    assert!(on("[0, 0, 205] mm", pedestal), "5 mm above the pedestal");
+    assert!(on("[0, 300, 200] mm", pedestal), "beside the pedestal");
+    assert!(on("[0, 0, -50] mm", ""), "below the floor");
+    assert!(
+        on("[0, 0, 0] mm rot [180, 0, 0] deg", ""),
+        "upside down on the floor"
+    );
+    assert!(on("[0, 0, 1200] mm", beam), "upright on a beam's underside");
+    assert!(on("[-100, 0, 600] mm", wall), "upright against a wall");
+    // The diagnostic names the robot and the height, at the robot's declaration.
+    let text = cell("[0, 0, 200] mm", "");
+    let c = check(&text);
+    let d = c.diagnostics.iter().find(|d| d.code.0 == "E0751").unwrap();
+    assert!(
+        d.message.contains("robot `arm` (ur5e)") && d.message.contains("200 mm above the floor"),
+        "{}",
+        d.message
+    );
+    assert_eq!(line_of(&text, &c), 2);
+}

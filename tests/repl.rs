@@ -589,7 +589,7 @@ fn remove_on_a_part_with_bolts_and_burrs_asks_which() {
         &s,
         "? \"remove\" on die could mean: 1. `unscrew bolt_b`, 2. `unscrew bolt_d`, 3. `deburr die`? (cannot be executed: `unscrew bolt_a`: bolt_a is out of reach",
     );
-    has(&s, "`unscrew bolt_c`: the forearm hits base");
+    has(&s, "`unscrew bolt_c`: the wrist_1 hits pedestal");
     has(&s, "queued 1: unscrew bolt_b");
 }
 

@@ -1202,6 +1202,18 @@ The table reaches from x = 150 mm to 750 mm, and the IRB 140's base is wider tha
 Fix: Move the robot or the object so that they do not overlap (`object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }`)."#,
     ),
     (
+        ROBOT_UNSUPPORTED,
+        r#"Wrong (from `tests/corpus/geo_robot_in_mid_air.robo`):
+
+```robo
+    robot arm: ur5e at [0, 0, 200] mm {
+```
+
+The base is 200 mm above the floor, and the cell declares nothing under it.
+
+Fix: Declare what the robot stands on (`object pedestal: bench at [0, 0, 0] mm { size [200, 200, 200] mm }`), or put it on the floor."#,
+    ),
+    (
         NO_PATH_PLANNED,
         r#"Wrong (from `tests/corpus/geo_no_path_planned.robo`):
 

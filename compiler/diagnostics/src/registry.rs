@@ -363,6 +363,13 @@ codes! {
          inside a table, a bench declared over the robot's foot). No motion could start, so \
          this is reported once, at the declarations, instead of a collision at 0 % of every \
          task's first move. Move the robot or the object.";
+    ROBOT_UNSUPPORTED = "E0751", "the robot stands on nothing",
+        "A robot's base must stand on something the cell declares: the floor (z = 0, the \
+         robot upright) or a face of an object (a pedestal's top, a beam's underside, a \
+         wall), the robot's z axis pointing out of that face, within the cell's tolerance. \
+         A base in mid-air is held by something the cell does not model, and verification \
+         would let the arm pass through it. Declare what the robot stands on, or put it on \
+         the floor.";
     NO_PATH_PLANNED = "E0760", "no collision-free path found",
         "A joint move (`joint to`, `approach`, the free move between a retract and the \
          next approach) collides on its direct path to every joint solution of its target, \

@@ -170,9 +170,12 @@ fn verify_reporting(
             return (diags, scenes);
         }
     };
-    // A robot that stands inside an object cannot start any task: say so once, at the
-    // declarations, instead of a collision at 0 % of every task's first move.
-    if let Some(d) = layout_overlap(p, &model, tool.as_ref(), robot, &ir.tasks[0].initial) {
+    // A robot held by something the cell does not declare (E0751), or standing inside an
+    // object (E0750), cannot start any task: say so once, at the declarations, instead of
+    // a collision at 0 % of every task's first move.
+    if let Some(d) = unsupported_robot(p, &model, robot, &ir.tasks[0].initial)
+        .or_else(|| layout_overlap(p, &model, tool.as_ref(), robot, &ir.tasks[0].initial))
+    {
         diags.push(d);
         return (diags, vec![None; ir.tasks.len()]);
     }
@@ -227,6 +230,108 @@ fn verify_reporting(
         _ => d.with_note(format!("reached through the tasks {}", name_list(&tasks))),
     }));
     (diags, scenes)
+}
+
+/// A robot's base stands on the floor (z = 0, upright) or on a face of an object (a
+/// pedestal's top, a beam's underside, a wall: the base's origin on the face within the
+/// cell's tolerance, its z axis along the face's outward normal); else it is held by
+/// something the cell does not model, which verification cannot keep the arm out of
+/// (E0751, at the robot's declaration).
+fn unsupported_robot(
+    p: &Program,
+    model: &RobotModel,
+    robot: &robotc_sema::model::Robot,
+    initial: &robotc_sema::world::World,
+) -> Option<Diagnostic> {
+    let base = pose::from_xyz_rpy(robot.base.xyz, robot.base.rpy);
+    let tol = p.tolerance();
+    let up = base.rotation * nalgebra::Vector3::z();
+    let origin = nalgebra::Point3::from(base.translation.vector);
+    // Within about 2.6° of the face's normal.
+    let along = |normal: nalgebra::Vector3<f64>| up.dot(&normal) >= 0.999;
+    if origin.z.abs() <= tol && along(nalgebra::Vector3::z()) {
+        return None;
+    }
+    let mut scene = Scene::new(p);
+    scene.reset(p, initial);
+    for (o, obj) in p.objects.iter().enumerate() {
+        let Some(size) = obj.props.size else { continue };
+        let at = scene.pose(o);
+        // In the object's frame: the origin at the centre of its bottom face.
+        let local = at.inverse_transform_point(&origin);
+        let half = [size[0] / 2.0, size[1] / 2.0];
+        let within = |v: f64, h: f64| v.abs() <= h + tol;
+        let faces = [
+            (
+                local.z - size[2],
+                within(local.x, half[0]) && within(local.y, half[1]),
+                nalgebra::Vector3::z(),
+            ),
+            (
+                -local.z,
+                within(local.x, half[0]) && within(local.y, half[1]),
+                -nalgebra::Vector3::z(),
+            ),
+            (
+                local.x - half[0],
+                within(local.y, half[1]) && local.z >= -tol && local.z <= size[2] + tol,
+                nalgebra::Vector3::x(),
+            ),
+            (
+                -local.x - half[0],
+                within(local.y, half[1]) && local.z >= -tol && local.z <= size[2] + tol,
+                -nalgebra::Vector3::x(),
+            ),
+            (
+                local.y - half[1],
+                within(local.x, half[0]) && local.z >= -tol && local.z <= size[2] + tol,
+                nalgebra::Vector3::y(),
+            ),
+            (
+                -local.y - half[1],
+                within(local.x, half[0]) && local.z >= -tol && local.z <= size[2] + tol,
+                -nalgebra::Vector3::y(),
+            ),
+        ];
+        if faces
+            .iter()
+            .any(|(gap, inside, n)| gap.abs() <= tol && *inside && along(at.rotation * n))
+        {
+            return None;
+        }
+    }
+    let z_mm = origin.z * 1000.0;
+    let where_ = if origin.z.abs() > tol {
+        format!(
+            "its base is {:.0} mm {} the floor and on no face of an object",
+            z_mm.abs(),
+            if origin.z > 0.0 { "above" } else { "below" }
+        )
+    } else {
+        "its base is on the floor but not upright".to_string()
+    };
+    let help = if origin.z > tol {
+        format!(
+            "declare what it stands on, e.g. `object pedestal: bench at [{:.0}, {:.0}, 0] mm {{ size [300, 300, {z_mm:.0}] mm }}`, or put the robot on the floor",
+            origin.x * 1000.0,
+            origin.y * 1000.0
+        )
+    } else {
+        "put the robot on the floor (z = 0) or on a face of a declared object, its z axis pointing out of that face".to_string()
+    };
+    Some(
+        Diagnostic::error(
+            codes::ROBOT_UNSUPPORTED,
+            format!(
+                "robot `{}` ({}) stands on nothing: {where_}",
+                robot.name,
+                model.name()
+            ),
+            robot.span,
+        )
+        .with_primary_message(format!("robot `{}` is declared here", robot.name))
+        .with_help(help),
+    )
 }
 
 /// The robot at its home pose, in the declared cell: its base or another link inside an

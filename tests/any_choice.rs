@@ -302,3 +302,125 @@ fn lowering_again_from_the_choice_gives_the_whole_lowering() {
         assert_eq!(key(a), key(b), "step {k}");
     }
 }
+
+/// A random task on the workload's cell with a third block: `move any block` to fresh
+/// slots (lowering's first candidate, `block0`, out of reach, so each is lowered again),
+/// moves of a named block, a `for` loop over slots and a called task. `shape` holds one
+/// statement kind per entry; `plain` tasks use the first two kinds only.
+fn random_any_program(shape: &[u8], plain: bool) -> String {
+    let cell = any_workload::any_moves(0, 6, 40);
+    let cell = cell
+        .replace(
+            "    object block1: block in palette.L1\n",
+            "    object block1: block in palette.L1\n    object block2: block in palette.L2\n",
+        )
+        .replace("task shuffle {\n}\n", "");
+    // Slots 3.. are fresh, each used once.
+    let mut slot = 3;
+    let mut fresh = || {
+        slot += 1;
+        slot - 1
+    };
+    let mut body = String::new();
+    let mut sub = None;
+    for &k in shape {
+        match if plain { k % 2 } else { k % 4 } {
+            0 => body.push_str(&format!("    move any block to palette.L{}\n", fresh())),
+            1 => body.push_str(&format!("    move block2 to palette.L{}\n", fresh())),
+            2 => {
+                let a = fresh();
+                let b = fresh();
+                body.push_str(&format!(
+                    "    for s in palette.L{a}..L{b} {{\n        move any block to s\n    }}\n"
+                ));
+            }
+            _ if sub.is_none() => {
+                sub = Some(fresh());
+                body.push_str("    sub\n");
+            }
+            _ => body.push_str(&format!("    move any block to palette.L{}\n", fresh())),
+        }
+    }
+    let mut s = format!("{cell}task shuffle {{\n{body}}}\n");
+    if let Some(k) = sub {
+        s.push_str(&format!(
+            "\ntask sub {{\n    move any block to palette.L{k}\n}}\n"
+        ));
+    }
+    s
+}
+
+/// The steps verification ends with are those a whole lowering with the same choices
+/// forced gives — for plain tasks, which are lowered again one statement at a time as
+/// verification reaches them, and for tasks with loops and called tasks, lowered whole.
+fn same_as_the_whole_lowering(text: &str) {
+    let loaded = driver::load_str("random_any.robo", text);
+    let c = driver::check(&loaded, Some("shuffle"));
+    assert!(c.diagnostics.is_empty(), "{text}\n{:#?}", c.diagnostics);
+    let ir = &c.ir.tasks[0];
+    let forced: Vec<_> = ir
+        .steps
+        .iter()
+        .flat_map(|s| s.choices.iter().map(|ch| (ch.site, ch.object)))
+        .collect();
+    let task = c.program.task_named("shuffle").unwrap();
+    let mut lw = robotc_sema::lower::Lowerer::new(&c.program, &loaded.map);
+    let whole = lw.task_with_choices(&c.program.tasks[task], ir.initial.clone(), &forced);
+    assert!(lw.diags.iter().all(|d| !d.is_error()), "{text}");
+    assert_eq!(whole.steps.len(), ir.steps.len(), "{text}");
+    let key = |s: &robotc_sema::ir::Step| {
+        serde_json::to_value((&s.args, &s.choices, &*s.pre, &*s.post, &s.skill)).unwrap()
+    };
+    for (k, (a, b)) in ir.steps.iter().zip(&whole.steps).enumerate() {
+        assert_eq!(a.span, b.span, "step {k} of\n{text}");
+        assert_eq!(key(a), key(b), "step {k} of\n{text}");
+    }
+    // Every `any` step passed over block0, which is out of reach.
+    for s in &ir.steps {
+        for ch in &s.choices {
+            assert_ne!(name(&c, ch.object), "block0", "{text}");
+        }
+    }
+}
+
+#[test]
+fn lazy_lowering_again_gives_the_whole_lowering_on_random_tasks() {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, TestRunner};
+    let mut runner = TestRunner::new(Config {
+        cases: 12,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let shapes = (prop::collection::vec(0u8..4, 1..=7), any::<bool>());
+    runner
+        .run(&shapes, |(shape, plain)| {
+            same_as_the_whole_lowering(&random_any_program(&shape, plain));
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// A choice after which a later statement fails symbolically: lowering again lazily meets
+/// the failure only when verification reaches that statement, then verification starts
+/// over lowering the whole rest of the task at each choice, which rejects such a choice
+/// at once. So the message is the one the eager lowering gives: block1 and block2 are
+/// rejected for line 29, not line 29's own error after every choice was tried.
+#[test]
+fn a_later_statement_that_fails_symbolically_after_a_choice_rejects_it() {
+    let loaded = driver::load(&["tests/any/later_fails.robo".into()]).expect("readable");
+    let c = driver::check(&loaded, None);
+    assert_eq!(c.diagnostics.len(), 1, "{:#?}", c.diagnostics);
+    let d = &c.diagnostics[0];
+    assert_eq!(d.code.0, "E0709", "{d:#?}");
+    assert!(
+        d.message
+            .contains("block1, block2: then line 29 fails: `place` requires free(far.P)"),
+        "{}",
+        d.message
+    );
+    assert!(d
+        .notes
+        .iter()
+        .any(|n| n == "tried in this order: block0, block1, block2"));
+}

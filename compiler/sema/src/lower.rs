@@ -284,9 +284,8 @@ impl<'a> Lowerer<'a> {
     /// The steps [`Lowerer::task_with_choices`] makes of the statements `t.body[from..]`,
     /// lowered from `world` (the world after the statements before) alone: what lets the
     /// verifier try another `any` candidate at statement `from` without lowering the
-    /// statements before it again. `None` when the task's body is not all skill calls (a
-    /// loop or a called task repeats statements, whose choices then count occurrences
-    /// from earlier statements): then the caller lowers the whole task.
+    /// statements before it again. `None` when the task's body is not all skill calls
+    /// ([`Lowerer::plain_body`]): then the caller lowers the whole task.
     pub fn task_tail_with_choices(
         &mut self,
         t: &Task,
@@ -294,8 +293,18 @@ impl<'a> Lowerer<'a> {
         world: Arc<World>,
         forced: &[(ChoiceSite, ObjectId)],
     ) -> Option<Vec<Step>> {
-        let plain = t.body.iter().all(|s| match s {
-            // A binding (`pick any can as p`) is seen by the statements after it.
+        if !self.plain_body(t) || from > t.body.len() {
+            return None;
+        }
+        Some(self.task_statements_with_choices(t, from..t.body.len(), world, forced))
+    }
+
+    /// Whether every statement of `t` is a plain skill call, lowered from the world
+    /// before it alone: no loop or called task (which repeat statements, whose choices
+    /// then count occurrences from earlier statements), no binding (`let`, `… as p`, seen
+    /// by the statements after it), no block and no `achieve`.
+    pub fn plain_body(&self, t: &Task) -> bool {
+        t.body.iter().all(|s| match s {
             ast::Stmt::Call(c) => {
                 !self.index.tasks.contains_key(c.name.name.as_str())
                     && crate::bind::split_as(c).is_none()
@@ -305,22 +314,37 @@ impl<'a> Lowerer<'a> {
             | ast::Stmt::Achieve(_)
             | ast::Stmt::Block(_)
             | ast::Stmt::Let(_) => false,
-        });
-        if !plain || from > t.body.len() {
-            return None;
-        }
+        })
+    }
+
+    /// The steps the statements `t.body[range]` make, lowered from `world` with `forced`
+    /// choices. When [`Lowerer::plain_body`] holds, these are the steps
+    /// [`Lowerer::task_with_choices`] makes of those statements when `world` is the world
+    /// it reaches before them: each statement is its own `any` site and is lowered from
+    /// the world before it alone. The verifier lowers one statement at a time so (the
+    /// statements after an `any` step lowered again are lowered when verification
+    /// reaches them), with one `Lowerer` for the task: the diagnostics of earlier calls
+    /// are the caller's to clear.
+    pub fn task_statements_with_choices(
+        &mut self,
+        t: &Task,
+        range: std::ops::Range<usize>,
+        world: Arc<World>,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> Vec<Step> {
         self.forced.clear();
         self.forced.extend_from_slice(forced);
-        // Each statement is its own site: none of the tail's was met before it.
+        // Each statement is its own site: none of these was met before them.
         self.occurrences.clear();
         self.world_unknown = false;
         self.guard.clear();
         self.branches.clear();
         self.stack.push(Cow::Owned(t.name.clone()));
         let mut steps = Vec::new();
-        self.stmts(&t.body[from..], vec![Live::new(world)], &mut steps);
+        let body = t.body.get(range).unwrap_or_default();
+        self.stmts(body, vec![Live::new(world)], &mut steps);
         self.stack.pop();
-        Some(steps)
+        steps
     }
 
     /// Lowers `body` on every path of `lives` (the paths the statements before left, each

@@ -190,24 +190,73 @@ impl TaskVerifier<'_> {
     /// it (at most [`MAX_BACKTRACKS`] times); `task.steps` then holds the lowering with the
     /// choices that worked. When nothing works, the error is the first one met, with the
     /// task as it was lowered then.
+    ///
+    /// A task of plain skill calls ([`Lowerer::plain_body`]) is lowered again lazily
+    /// ([`Relowering`]): another choice lowers its own statement, and each later one is
+    /// lowered when verification reaches it. When such a later statement then fails
+    /// symbolically, verification starts over with the eager lowering (each choice
+    /// lowering the whole rest of the task at once, which rejects a choice a later
+    /// statement fails after), so that lowering lazily never changes the outcome there.
     pub(crate) fn steps(
         &mut self,
         task: &mut TaskIr,
         lowering: Option<&Lowering>,
     ) -> Result<(), Diagnostic> {
+        let p = self.p;
+        let lazy = lowering.filter(|l| {
+            task.steps.iter().any(|s| !s.choices.is_empty())
+                && task.steps.len() == l.task.body.len()
+                && Lowerer::new(p, l.map).plain_body(l.task)
+        });
+        let Some(l) = lazy else {
+            let mut rl = lowering.map(|l| Relowering::eager(p, l));
+            return self.steps_with(task, rl.as_mut()).map_err(Stop::diagnostic);
+        };
+        let start = (
+            self.save(),
+            self.last_grasp.clone(),
+            self.priorities.clone(),
+            task.steps.clone(),
+        );
+        let mut rl = Relowering::lazy(p, l);
+        match self.steps_with(task, Some(&mut rl)) {
+            Ok(()) => Ok(()),
+            Err(Stop::Failed(d)) => Err(d),
+            Err(Stop::Eager(_)) => {
+                let (snap, grasp, priorities, steps) = start;
+                self.q = snap.q;
+                self.scene = snap.scene;
+                self.held = snap.held;
+                self.last_grasp = grasp;
+                self.priorities = priorities;
+                task.steps = steps;
+                let mut rl = Relowering::eager(p, l);
+                self.steps_with(task, Some(&mut rl))
+                    .map_err(Stop::diagnostic)
+            }
+        }
+    }
+
+    /// The loop of [`TaskVerifier::steps`], lowering again as `rl` says.
+    fn steps_with(
+        &mut self,
+        task: &mut TaskIr,
+        mut rl: Option<&mut Relowering>,
+    ) -> Result<(), Stop> {
         let mut forced = Forced::new();
         let mut points: Vec<ChoicePoint> = Vec::new();
-        let mut first: Option<(Diagnostic, Vec<Step>)> = None;
+        let mut first: Option<(Diagnostic, Vec<Step>, Option<Pending>)> = None;
         let mut backtracks = 0;
         let mut replans = crate::achieve::Replans::default();
         let mut i = 0;
         while i < task.steps.len() {
-            if lowering.is_some() {
+            if let Some(r) = rl.as_deref_mut() {
+                r.lower_pending(task, i)?;
                 self.achieve_enter(task, i, &mut replans);
             }
-            let result = match lowering {
-                Some(l) if !task.steps[i].choices.is_empty() => self
-                    .choose(task, i, l, &mut forced)
+            let result = match rl.as_deref_mut() {
+                Some(r) if !task.steps[i].choices.is_empty() => self
+                    .choose(task, i, r, &mut forced)
                     .map(|cp| points.push(cp)),
                 _ => self
                     .memo_step(&mut task.steps[i])
@@ -217,26 +266,34 @@ impl TaskVerifier<'_> {
                 i += 1;
                 continue;
             };
+            let Some(r) = rl.as_deref_mut() else {
+                return Err(Stop::Failed(d));
+            };
             // A planned step that cannot be executed: plan the goal again without it.
-            if let (Some(l), true) = (lowering, task.steps[i].achieve.is_some()) {
-                i = self.replan(task, i, l, &forced, &mut replans, d)?;
+            if task.steps[i].achieve.is_some() {
+                i = self
+                    .replan(task, i, r.l, &forced, &mut replans, d)
+                    .map_err(Stop::Failed)?;
                 continue;
             }
             // No earlier choice to go back to: this is the error.
-            let (Some(l), false) = (lowering, first.is_none() && points.is_empty()) else {
-                return Err(d);
-            };
-            let (first_d, first_steps) =
-                first.get_or_insert_with(|| (d.clone(), task.steps.clone()));
-            match self.backtrack(task, l, &mut forced, &mut points, &mut backtracks, &d) {
+            if first.is_none() && points.is_empty() {
+                r.complete(task)?;
+                return Err(Stop::Failed(d));
+            }
+            let (first_d, first_steps, first_pending) =
+                first.get_or_insert_with(|| (d.clone(), task.steps.clone(), r.pending()));
+            match self.backtrack(task, r, &mut forced, &mut points, &mut backtracks, &d) {
                 Some(next) => i = next,
                 None => {
                     task.steps = std::mem::take(first_steps);
-                    return Err(first_d.clone().with_note(format!(
+                    r.set_pending(first_pending.take());
+                    r.complete(task)?;
+                    return Err(Stop::Failed(first_d.clone().with_note(format!(
                         "other `any` choices of the steps before were tried too \
                          ({backtracks} time{}): none lets this step be executed",
                         if backtracks == 1 { "" } else { "s" }
-                    )));
+                    ))));
                 }
             }
         }
@@ -250,13 +307,13 @@ impl TaskVerifier<'_> {
     fn backtrack(
         &mut self,
         task: &mut TaskIr,
-        l: &Lowering,
+        rl: &mut Relowering,
         forced: &mut Forced,
         points: &mut Vec<ChoicePoint>,
         backtracks: &mut usize,
         d: &Diagnostic,
     ) -> Option<usize> {
-        let line = d.primary_span().map_or(0, |s| l.map.line_col(s).line);
+        let line = d.primary_span().map_or(0, |s| rl.l.map.line_col(s).line);
         while let Some(mut cp) = points.pop() {
             if *backtracks >= MAX_BACKTRACKS {
                 return None;
@@ -275,7 +332,8 @@ impl TaskVerifier<'_> {
                 ),
             });
             let tried = std::mem::take(&mut cp.attempts);
-            if let Ok(attempts) = self.choose_from(task, cp.i, l, forced, &cp.start, tried, false) {
+            if let Ok(attempts) = self.choose_from(task, cp.i, rl, forced, &cp.start, tried, false)
+            {
                 cp.attempts = attempts;
                 let next = cp.i + 1;
                 points.push(cp);
@@ -291,13 +349,13 @@ impl TaskVerifier<'_> {
         &mut self,
         task: &mut TaskIr,
         i: usize,
-        l: &Lowering,
+        rl: &mut Relowering,
         forced: &mut Forced,
     ) -> Result<ChoicePoint, Diagnostic> {
         let start = self.save();
         let before = forced.clone();
-        self.prefer(task, i, l, forced);
-        let attempts = self.choose_from(task, i, l, forced, &start, Vec::new(), true)?;
+        self.prefer(task, i, rl, forced);
+        let attempts = self.choose_from(task, i, rl, forced, &start, Vec::new(), true)?;
         Ok(ChoicePoint {
             i,
             start,
@@ -314,7 +372,7 @@ impl TaskVerifier<'_> {
         &mut self,
         task: &mut TaskIr,
         i: usize,
-        l: &Lowering,
+        rl: &mut Relowering,
         forced: &mut Forced,
         start: &Snapshot,
         mut attempts: Vec<Attempt>,
@@ -353,9 +411,9 @@ impl TaskVerifier<'_> {
                     .then(|| self.next_choice(&task.steps[i], &attempts, forced))
                     .flatten();
                 let Some((next, prefix)) = next else {
-                    return Err(self.no_candidate(task, i, l, forced, attempts));
+                    return Err(self.no_candidate(task, i, rl, forced, attempts));
                 };
-                match relower(l, self.p, task, i, &next) {
+                match rl.relower(task, i, &next) {
                     Ok(()) => {
                         *forced = next;
                         break;
@@ -372,7 +430,7 @@ impl TaskVerifier<'_> {
 
     /// Before step `i` is first tried: when the priorities put another candidate before
     /// lowering's first one, lower again with that one.
-    fn prefer(&mut self, task: &mut TaskIr, i: usize, l: &Lowering, forced: &mut Forced) {
+    fn prefer(&mut self, task: &mut TaskIr, i: usize, rl: &mut Relowering, forced: &mut Forced) {
         if self.priorities.outcomes.is_empty() {
             return;
         }
@@ -387,7 +445,7 @@ impl TaskVerifier<'_> {
             }
             let objects = chosen(step);
             let next = forcing(forced, step, &objects[..k], best);
-            if relower(l, self.p, task, i, &next).is_ok() {
+            if rl.relower(task, i, &next).is_ok() {
                 *forced = next;
             }
         }
@@ -424,7 +482,7 @@ impl TaskVerifier<'_> {
         &mut self,
         task: &mut TaskIr,
         i: usize,
-        l: &Lowering,
+        rl: &mut Relowering,
         forced: &Forced,
         attempts: Vec<Attempt>,
     ) -> Diagnostic {
@@ -445,7 +503,7 @@ impl TaskVerifier<'_> {
                         .into_iter()
                         .zip(attempts[best].objects.iter().copied()),
                 );
-                if relower(l, p, task, i, &next).is_ok() {
+                if rl.relower(task, i, &next).is_ok() {
                     let _ = self.step(&mut task.steps[i]);
                 }
             }
@@ -544,12 +602,233 @@ fn forcing(forced: &Forced, step: &Step, keep: &[ObjectId], cand: ObjectId) -> F
     next
 }
 
-/// Lowers `task` again with `forced` and takes the new steps from `i` on (the steps before
-/// are the same and keep their solutions); `Err` when the lowering has errors. A task of
-/// plain skill calls is lowered from step `i` on only, from the world before it: the
-/// statements before lower as they did (their choices are forced as they were), so that
-/// is the same tail, at the cost of the tail alone.
-fn relower(
+/// How verification lowers a task again after another `any` choice at step `i`.
+///
+/// Eager: the steps from `i` on are lowered again at once (the whole task when it is not
+/// made of plain skill calls), and a choice after which a later statement fails
+/// symbolically is rejected then. Lazy (a task of plain skill calls, one step each):
+/// only statement `i` is lowered again, from the world before it; the statements after
+/// it are [`Pending`] and each is lowered when verification reaches it, from the world
+/// after the step before it, with the same forced choices: the steps the eager lowering
+/// makes, one at a time, so that a task of N `any` statements costs N lowerings of one
+/// statement instead of N lowerings of the rest of the task.
+pub(crate) struct Relowering<'a> {
+    pub(crate) l: &'a Lowering<'a>,
+    p: &'a Program,
+    lazy: Option<Lazy<'a>>,
+}
+
+/// The lazy state: one lowerer for the task's statements (its name index and motion
+/// lists built once), and the statements not lowered again yet.
+struct Lazy<'a> {
+    lw: Option<Lowerer<'a>>,
+    pending: Option<Pending>,
+}
+
+/// The statements from `from` on hold steps of an earlier lowering: they are lowered
+/// again, with `forced` (the forced choices of those statements, from the lowering again
+/// that left them pending), before verification uses them.
+#[derive(Clone)]
+struct Pending {
+    from: usize,
+    forced: Forced,
+}
+
+/// Why [`TaskVerifier::steps_with`] stopped: a step's error, or a lazily lowered
+/// statement that failed symbolically (or made other steps), after which the task is
+/// verified again with the eager lowering.
+enum Stop {
+    Failed(Diagnostic),
+    Eager(Diagnostic),
+}
+
+impl Stop {
+    fn diagnostic(self) -> Diagnostic {
+        match self {
+            Stop::Failed(d) | Stop::Eager(d) => d,
+        }
+    }
+}
+
+impl<'a> Relowering<'a> {
+    fn eager(p: &'a Program, l: &'a Lowering<'a>) -> Self {
+        Relowering { l, p, lazy: None }
+    }
+
+    fn lazy(p: &'a Program, l: &'a Lowering<'a>) -> Self {
+        Relowering {
+            l,
+            p,
+            lazy: Some(Lazy {
+                lw: None,
+                pending: None,
+            }),
+        }
+    }
+
+    fn pending(&self) -> Option<Pending> {
+        self.lazy.as_ref().and_then(|z| z.pending.clone())
+    }
+
+    fn set_pending(&mut self, pending: Option<Pending>) {
+        if let Some(z) = self.lazy.as_mut() {
+            z.pending = pending;
+        }
+    }
+
+    /// Lowers `task` again with `forced` and takes the new steps from `i` on (the steps
+    /// before are the same and keep their solutions); `Err` when the lowering has errors.
+    /// A task of plain skill calls is lowered from step `i` on only, from the world before
+    /// it: the statements before lower as they did (their choices are forced as they
+    /// were), so that is the same tail, at the cost of the tail alone; lazily, step `i`
+    /// alone and the rest when verification reaches it.
+    fn relower(
+        &mut self,
+        task: &mut TaskIr,
+        i: usize,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> Result<(), String> {
+        let l = self.l;
+        if let Some(z) = self.lazy.as_mut() {
+            let span = task.steps[i].span;
+            let here: Forced = forced
+                .iter()
+                .filter(|(s, _)| within(s.span, span))
+                .copied()
+                .collect();
+            let mut steps = z.lower(self.p, l, i..i + 1, task.steps[i].pre.clone(), &here)?;
+            let Some(step) = steps
+                .pop()
+                .filter(|s| steps.is_empty() && same_call(s, &task.steps[i]))
+            else {
+                return Err(OTHER_STEPS.into());
+            };
+            task.steps[i] = step;
+            z.pending = (i + 1 < task.steps.len()).then(|| Pending {
+                from: i + 1,
+                forced: forced
+                    .iter()
+                    .filter(|(s, _)| s.span.file == span.file && s.span.start >= span.end)
+                    .copied()
+                    .collect(),
+            });
+            return Ok(());
+        }
+        relower_eager(l, self.p, task, i, forced)
+    }
+
+    /// Before verification uses step `i`: the pending statements up to it lowered
+    /// again. A symbolic failure (or a statement making other steps than one) stops the
+    /// lazy verification: see [`TaskVerifier::steps`].
+    fn lower_pending(&mut self, task: &mut TaskIr, i: usize) -> Result<(), Stop> {
+        let l = self.l;
+        let Some(z) = self.lazy.as_mut() else {
+            return Ok(());
+        };
+        while let Some(pd) = z.pending.take_if(|pd| pd.from <= i) {
+            let j = pd.from;
+            let span = task.steps[j].span;
+            let here: Forced = pd
+                .forced
+                .iter()
+                .filter(|(s, _)| within(s.span, span))
+                .copied()
+                .collect();
+            let world = task.steps[j - 1].post.clone();
+            let mut steps = z
+                .lower(self.p, l, j..j + 1, world, &here)
+                .map_err(|_| z.error())?;
+            let Some(step) = steps.pop().filter(|_| steps.is_empty()) else {
+                return Err(Stop::Eager(Diagnostic::error(
+                    codes::NO_EXECUTABLE_CANDIDATE,
+                    OTHER_STEPS,
+                    span,
+                )));
+            };
+            task.steps[j] = step;
+            z.pending = (j + 1 < task.steps.len()).then(|| Pending { from: j + 1, ..pd });
+        }
+        Ok(())
+    }
+
+    /// The pending statements lowered again all at once, when verification stops: the
+    /// task as it was lowered then, as the eager lowering leaves it.
+    fn complete(&mut self, task: &mut TaskIr) -> Result<(), Stop> {
+        let l = self.l;
+        let Some(z) = self.lazy.as_mut() else {
+            return Ok(());
+        };
+        let Some(pd) = z.pending.take() else {
+            return Ok(());
+        };
+        let n = task.steps.len();
+        let world = task.steps[pd.from - 1].post.clone();
+        let steps = z
+            .lower(self.p, l, pd.from..n, world, &pd.forced)
+            .map_err(|_| z.error())?;
+        if steps.len() != n - pd.from {
+            return Err(Stop::Eager(Diagnostic::error(
+                codes::NO_EXECUTABLE_CANDIDATE,
+                OTHER_STEPS,
+                task.steps[pd.from].span,
+            )));
+        }
+        task.steps.truncate(pd.from);
+        task.steps.extend(steps);
+        Ok(())
+    }
+}
+
+impl<'a> Lazy<'a> {
+    /// The steps of the statements `range` lowered from `world`; `Err` with the first
+    /// symbolic error they have.
+    fn lower(
+        &mut self,
+        p: &'a Program,
+        l: &Lowering<'a>,
+        range: std::ops::Range<usize>,
+        world: Arc<World>,
+        forced: &[(ChoiceSite, ObjectId)],
+    ) -> Result<Vec<Step>, String> {
+        let lw = self.lw.get_or_insert_with(|| Lowerer::new(p, l.map));
+        lw.diags.clear();
+        let steps = lw.task_statements_with_choices(l.task, range, world, forced);
+        l.first_error(lw).map(|()| steps)
+    }
+
+    /// The first symbolic error of the last lowering, as the verification's stop.
+    fn error(&self) -> Stop {
+        let d = self
+            .lw
+            .as_ref()
+            .and_then(|lw| lw.diags.iter().find(|d| d.is_error()));
+        Stop::Eager(d.cloned().unwrap_or_else(|| {
+            Diagnostic::error(codes::NO_EXECUTABLE_CANDIDATE, OTHER_STEPS, None)
+        }))
+    }
+}
+
+const OTHER_STEPS: &str = "the task then lowers to other steps";
+
+/// Whether `inner` lies within `outer` (an `any` argument within its statement).
+fn within(inner: Span, outer: Span) -> bool {
+    inner.file == outer.file && outer.start <= inner.start && inner.end <= outer.end
+}
+
+/// Whether a step lowered again is the same call as the one it replaces: the same
+/// statement with the same `any` sites.
+fn same_call(new: &Step, old: &Step) -> bool {
+    new.span == old.span
+        && new.choices.len() == old.choices.len()
+        && new
+            .choices
+            .iter()
+            .zip(&old.choices)
+            .all(|(a, b)| a.site == b.site)
+}
+
+/// [`Relowering::relower`] eagerly: the steps from `i` on lowered again at once.
+fn relower_eager(
     l: &Lowering,
     p: &Program,
     task: &mut TaskIr,
@@ -558,32 +837,20 @@ fn relower(
 ) -> Result<(), String> {
     if let Some(tail) = l.lower_tail(p, task, i, forced) {
         let tail = tail?;
-        let same_call = tail.first().is_some_and(|s| {
-            s.span == task.steps[i].span
-                && s.choices.len() == task.steps[i].choices.len()
-                && s.choices
-                    .iter()
-                    .zip(&task.steps[i].choices)
-                    .all(|(a, b)| a.site == b.site)
-        });
-        if !same_call {
-            return Err("the task then lowers to other steps".into());
+        if !tail.first().is_some_and(|s| same_call(s, &task.steps[i])) {
+            return Err(OTHER_STEPS.into());
         }
         task.steps.truncate(i);
         task.steps.extend(tail);
         return Ok(());
     }
     let new = l.lower(p, &task.initial, forced)?;
-    let same_call = new.steps.get(i).is_some_and(|s| {
-        s.span == task.steps[i].span
-            && s.choices.len() == task.steps[i].choices.len()
-            && s.choices
-                .iter()
-                .zip(&task.steps[i].choices)
-                .all(|(a, b)| a.site == b.site)
-    });
-    if !same_call {
-        return Err("the task then lowers to other steps".into());
+    if !new
+        .steps
+        .get(i)
+        .is_some_and(|s| same_call(s, &task.steps[i]))
+    {
+        return Err(OTHER_STEPS.into());
     }
     task.steps.truncate(i);
     task.steps.extend(new.steps.into_iter().skip(i));

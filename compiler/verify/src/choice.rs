@@ -20,6 +20,7 @@ use robotc_sema::ir::{Choice, ChoiceSite, RejectedChoice, Step, TaskIr};
 use robotc_sema::lower::Lowerer;
 use robotc_sema::model::{KindId, ObjectId, Parent, Program, Task};
 use robotc_sema::world::{Loc, World};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// At most this many combinations of `any` choices are tried for one step.
@@ -87,48 +88,50 @@ impl Lowering<'_> {
 /// place it stands on (the object itself, or a neighbour on the same shelf or tray) and
 /// falls with each failure of the object itself; outcomes at the same `any` argument (a
 /// loop's earlier iterations) count twice as much as outcomes elsewhere.
+///
+/// The outcomes are kept as counts (a success by its object's kind and support, with and
+/// without its `any` argument; a failure by its object, the same), so that a candidate's
+/// score is four look-ups, not a pass over every outcome so far: a task of N `any`
+/// statements would otherwise cost O(N²) in scoring.
 #[derive(Clone, Debug, Default)]
 pub struct Priorities {
-    outcomes: Vec<Outcome>,
-}
-
-#[derive(Clone, Debug)]
-struct Outcome {
-    site: Span,
-    object: ObjectId,
-    kind: KindId,
-    support: Option<ObjectId>,
-    success: bool,
+    worked: HashMap<(KindId, Option<ObjectId>), i64>,
+    worked_at: HashMap<(Span, KindId, Option<ObjectId>), i64>,
+    failed: HashMap<ObjectId, i64>,
+    failed_at: HashMap<(Span, ObjectId), i64>,
 }
 
 impl Priorities {
     /// Records whether the step's choices worked.
     fn record(&mut self, p: &Program, step: &Step, success: bool) {
         for c in &step.choices {
-            self.outcomes.push(Outcome {
-                site: c.site.span,
-                object: c.object,
-                kind: p.objects[c.object].kind,
-                support: support(p, &step.pre, c.object),
-                success,
-            });
+            let site = c.site.span;
+            if success {
+                let kind = p.objects[c.object].kind;
+                let sup = support(p, &step.pre, c.object);
+                *self.worked.entry((kind, sup)).or_default() += 1;
+                *self.worked_at.entry((site, kind, sup)).or_default() += 1;
+            } else {
+                *self.failed.entry(c.object).or_default() += 1;
+                *self.failed_at.entry((site, c.object)).or_default() += 1;
+            }
         }
     }
 
+    /// Nothing recorded yet.
+    fn is_empty(&self) -> bool {
+        self.worked.is_empty() && self.failed.is_empty()
+    }
+
+    /// Each success of the kind from the same support counts 1, and 2 at the same `any`
+    /// argument; each failure of the object itself −1, and −2 at the same argument.
     fn score(&self, p: &Program, w: &World, site: Span, o: ObjectId) -> i64 {
         let kind = p.objects[o].kind;
         let sup = support(p, w, o);
-        self.outcomes
-            .iter()
-            .map(|x| {
-                let weight = if x.site == site { 2 } else { 1 };
-                match x.success {
-                    true if x.kind == kind && x.support == sup => weight,
-                    false if x.object == o => -weight,
-                    _ => 0,
-                }
-            })
-            .sum()
+        let count = |n: Option<&i64>| n.copied().unwrap_or(0);
+        count(self.worked.get(&(kind, sup))) + count(self.worked_at.get(&(site, kind, sup)))
+            - count(self.failed.get(&o))
+            - count(self.failed_at.get(&(site, o)))
     }
 
     /// A choice's candidates, highest priority first (ties in declaration order).
@@ -178,7 +181,10 @@ type Forced = Vec<(ChoiceSite, ObjectId)>;
 struct ChoicePoint {
     i: usize,
     start: Snapshot,
-    forced: Forced,
+    /// How many forced choices there were before the step: the forced choices are a
+    /// stack, each `any` step's after those of the steps before it (a step's choices
+    /// replace only its own), so going back to the step truncates them to this.
+    forced: usize,
     attempts: Vec<Attempt>,
 }
 
@@ -320,7 +326,7 @@ impl TaskVerifier<'_> {
             }
             *backtracks += 1;
             self.restore(&cp.start);
-            forced.clone_from(&cp.forced);
+            forced.truncate(cp.forced);
             let step = &task.steps[cp.i];
             cp.attempts.push(Attempt {
                 objects: chosen(step),
@@ -353,7 +359,7 @@ impl TaskVerifier<'_> {
         forced: &mut Forced,
     ) -> Result<ChoicePoint, Diagnostic> {
         let start = self.save();
-        let before = forced.clone();
+        let before = forced.len();
         self.prefer(task, i, rl, forced);
         let attempts = self.choose_from(task, i, rl, forced, &start, Vec::new(), true)?;
         Ok(ChoicePoint {
@@ -431,7 +437,7 @@ impl TaskVerifier<'_> {
     /// Before step `i` is first tried: when the priorities put another candidate before
     /// lowering's first one, lower again with that one.
     fn prefer(&mut self, task: &mut TaskIr, i: usize, rl: &mut Relowering, forced: &mut Forced) {
-        if self.priorities.outcomes.is_empty() {
+        if self.priorities.is_empty() {
             return;
         }
         for k in 0..task.steps[i].choices.len() {

@@ -5,7 +5,9 @@
 //! cannot be executed (out of reach, a collision on the way, …), the verifier lowers the
 //! task again with the next candidate forced at that argument
 //! ([`Lowerer::task_with_choices`]), so that every later step follows from the new choice,
-//! and verifies on from the same state; the steps before are not verified again. The
+//! and verifies on from the same state; the steps before are not verified again (in a task
+//! of plain skill calls the later steps are lowered again one by one as verification
+//! reaches them: [`Relowering`]). The
 //! candidates are tried in the order of their priority: verification raises the priority of a
 //! goal sample each time it works and lowers it each time it fails, and so do
 //! [`Priorities`], per `any` argument and object. The first combination that verifies is

@@ -381,6 +381,26 @@ fn same_as_the_whole_lowering(text: &str) {
             assert_ne!(name(&c, ch.object), "block0", "{text}");
         }
     }
+    // And lowering again lazily chose what lowering the rest of the task again at each
+    // choice chooses, with the same candidates rejected for the same reasons.
+    same_as_eager(&loaded, &c, text);
+}
+
+/// The check of `text` with every choice lowered again eagerly gives the same IR (as
+/// `robotc ir` prints it, and every field of every step, the verified motions included)
+/// and the same diagnostics.
+fn same_as_eager(loaded: &driver::Loaded, lazy: &robotc_sema::Compilation, text: &str) {
+    let eager = robotc_verify::choice::eagerly(|| driver::check(loaded, Some("shuffle")));
+    let printed =
+        |c: &robotc_sema::Compilation| robotc_sema::print::ir_text(&c.program, &c.ir, &loaded.map);
+    assert_eq!(printed(lazy), printed(&eager), "{text}");
+    let json = |c: &robotc_sema::Compilation| serde_json::to_string(&c.ir.tasks).unwrap();
+    assert!(json(lazy) == json(&eager), "{text}");
+    assert_eq!(
+        format!("{:?}", lazy.diagnostics),
+        format!("{:?}", eager.diagnostics),
+        "{text}"
+    );
 }
 
 #[test]
@@ -410,6 +430,12 @@ fn lazy_lowering_again_gives_the_whole_lowering_on_random_tasks() {
 fn a_later_statement_that_fails_symbolically_after_a_choice_rejects_it() {
     let loaded = driver::load(&["tests/any/later_fails.robo".into()]).expect("readable");
     let c = driver::check(&loaded, None);
+    let eager = robotc_verify::choice::eagerly(|| driver::check(&loaded, None));
+    assert_eq!(
+        robotc_sema::print::ir_text(&c.program, &c.ir, &loaded.map),
+        robotc_sema::print::ir_text(&eager.program, &eager.ir, &loaded.map)
+    );
+    assert_eq!(c.diagnostics, eager.diagnostics);
     assert_eq!(c.diagnostics.len(), 1, "{:#?}", c.diagnostics);
     let d = &c.diagnostics[0];
     assert_eq!(d.code.0, "E0709", "{d:#?}");
@@ -423,4 +449,30 @@ fn a_later_statement_that_fails_symbolically_after_a_choice_rejects_it() {
         .notes
         .iter()
         .any(|n| n == "tried in this order: block0, block1, block2"));
+}
+
+/// Every file of tests/any/ and the workload: lowering again lazily and eagerly give the
+/// same IR and the same diagnostics.
+#[test]
+fn lowering_again_lazily_changes_no_outcome_of_the_any_tests() {
+    let mut files: Vec<_> = std::fs::read_dir("tests/any")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "robo"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3, "{files:?}");
+    let mut loaded: Vec<driver::Loaded> = files
+        .iter()
+        .map(|f| driver::load(std::slice::from_ref(f)).expect("readable"))
+        .collect();
+    loaded.push(driver::load_str("plain_any.robo", &plain_any_task(12)));
+    for l in &loaded {
+        let lazy = driver::check(l, None);
+        let eager = robotc_verify::choice::eagerly(|| driver::check(l, None));
+        let printed =
+            |c: &robotc_sema::Compilation| robotc_sema::print::ir_text(&c.program, &c.ir, &l.map);
+        assert_eq!(printed(&lazy), printed(&eager));
+        assert_eq!(lazy.diagnostics, eager.diagnostics);
+    }
 }

@@ -85,6 +85,21 @@ impl Lowering<'_> {
     }
 }
 
+thread_local! {
+    /// Set by [`eagerly`]: every task is lowered again eagerly.
+    static EAGER_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with every `any` choice lowered again eagerly (the rest of the task at once),
+/// as before the lazy lowering again ([`Relowering`]): what the tests compare the lazy one
+/// with. Verification on this thread only.
+pub fn eagerly<R>(f: impl FnOnce() -> R) -> R {
+    let was = EAGER_ONLY.replace(true);
+    let r = f();
+    EAGER_ONLY.set(was);
+    r
+}
+
 /// The goal regions' prioritisation, for `any` choices: what worked and what failed so far.
 /// A candidate's priority rises with each success of an object of its kind from the
 /// place it stands on (the object itself, or a neighbour on the same shelf or tray) and
@@ -212,7 +227,8 @@ impl TaskVerifier<'_> {
     ) -> Result<(), Diagnostic> {
         let p = self.p;
         let lazy = lowering.filter(|l| {
-            task.steps.iter().any(|s| !s.choices.is_empty())
+            !EAGER_ONLY.get()
+                && task.steps.iter().any(|s| !s.choices.is_empty())
                 && task.steps.len() == l.task.body.len()
                 && Lowerer::new(p, l.map).plain_body(l.task)
         });

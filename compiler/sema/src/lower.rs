@@ -293,7 +293,8 @@ impl<'a> Lowerer<'a> {
         world: Arc<World>,
         forced: &[(ChoiceSite, ObjectId)],
     ) -> Option<Vec<Step>> {
-        if !self.plain_body(t) || from > t.body.len() {
+        let index = &self.index.tasks;
+        if !plain_body_with(t, |name| index.contains_key(name)) || from > t.body.len() {
             return None;
         }
         Some(self.task_statements_with_choices(t, from..t.body.len(), world, forced))
@@ -303,18 +304,10 @@ impl<'a> Lowerer<'a> {
     /// before it alone: no loop or called task (which repeat statements, whose choices
     /// then count occurrences from earlier statements), no binding (`let`, `… as p`, seen
     /// by the statements after it), no block and no `achieve`.
-    pub fn plain_body(&self, t: &Task) -> bool {
-        t.body.iter().all(|s| match s {
-            ast::Stmt::Call(c) => {
-                !self.index.tasks.contains_key(c.name.name.as_str())
-                    && crate::bind::split_as(c).is_none()
-            }
-            ast::Stmt::For(_)
-            | ast::Stmt::Repeat(_)
-            | ast::Stmt::Achieve(_)
-            | ast::Stmt::Block(_)
-            | ast::Stmt::Let(_) => false,
-        })
+    pub fn plain_body(p: &Program, t: &Task) -> bool {
+        let tasks: std::collections::HashSet<&str> =
+            p.tasks.iter().map(|t| t.name.as_str()).collect();
+        plain_body_with(t, |name| tasks.contains(name))
     }
 
     /// The steps the statements `t.body[range]` make, lowered from `world` with `forced`
@@ -1683,6 +1676,18 @@ pub fn usage(_p: &Program, s: &Skill) -> String {
 /// waiting at its kind's arrival slot first (the one that just came: `wait for
 /// part_present` then `pick any widget`), then every other present object of the kind in
 /// declaration order. Parts of an arriving kind still on their way are none.
+/// [`Lowerer::plain_body`], with `is_task` saying which names are the program's tasks.
+fn plain_body_with(t: &Task, is_task: impl Fn(&str) -> bool) -> bool {
+    t.body.iter().all(|s| match s {
+        ast::Stmt::Call(c) => !is_task(c.name.name.as_str()) && crate::bind::split_as(c).is_none(),
+        ast::Stmt::For(_)
+        | ast::Stmt::Repeat(_)
+        | ast::Stmt::Achieve(_)
+        | ast::Stmt::Block(_)
+        | ast::Stmt::Let(_) => false,
+    })
+}
+
 pub(crate) fn any_candidates(p: &Program, world: &World, kind: KindId) -> Vec<ObjectId> {
     let mut out: Vec<ObjectId> = (0..p.objects.len())
         .filter(|&o| p.kind_is(p.objects[o].kind, kind) && world.loc[o] != Loc::Absent)

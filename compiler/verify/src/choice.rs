@@ -230,7 +230,7 @@ impl TaskVerifier<'_> {
             !EAGER_ONLY.get()
                 && task.steps.iter().any(|s| !s.choices.is_empty())
                 && task.steps.len() == l.task.body.len()
-                && Lowerer::new(p, l.map).plain_body(l.task)
+                && Lowerer::plain_body(p, l.task)
         });
         let Some(l) = lazy else {
             let mut rl = lowering.map(|l| Relowering::eager(p, l));

@@ -558,15 +558,12 @@ const TRIALS_PER_COMMAND: usize = 6;
 /// The kinds of difference the property still finds, with how many orders each made in
 /// the run that committed this test (issue 21, item 1 is open while any remains). A
 /// difference of no listed kind fails the test, and so does a kind growing past its count;
-/// when a fix shrinks one, lower its count.
+/// when a fix shrinks one, lower its count. (Points are resolved by the role they fill
+/// when placed, so no kind is about points any more; the trials with points that differ
+/// for another kind's reason count for it — before, every difference of a trial with a
+/// point was counted as the point's.)
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 enum Known {
-    /// A point is resolved to one thing when it comes, by the role the command being
-    /// given needs then; words said after it can want another role (a point at a free
-    /// slot after "put" is taken as the fixture to move, then "it in here" wants a place;
-    /// before the words, a point just above a block is the block, after "stack it on the
-    /// this" its top slot). The fix: keep a point's candidates until it is placed.
-    PointResolvedOnArrival,
     /// A lexicon verb's target clicked before its optional words ("remove the", a click,
     /// "bolt"): the command is complete at the click and refused with the reason of every
     /// sense, while the words whole name one sense. Both are refusals; the texts differ.
@@ -587,18 +584,13 @@ enum Known {
 
 /// Each kind and the most orders it may account for.
 const KNOWN: &[(Known, usize)] = &[
-    (Known::PointResolvedOnArrival, 664),
-    (Known::LexiconCompleteAtItsTarget, 288),
-    (Known::SameRoleAcrossUtterances, 64),
+    (Known::LexiconCompleteAtItsTarget, 576),
+    (Known::SameRoleAcrossUtterances, 132),
     (Known::DeicticThenName, 23),
     (Known::DeicticAfterItsClickInANewUtterance, 2),
 ];
 
 fn known(c: &Concrete, a: &[String], oa: &Outcome, b: &[String], ob: &Outcome) -> Option<Known> {
-    let points = |l: &[String]| l.iter().any(|x| x.starts_with("point "));
-    if points(a) || points(b) {
-        return Some(Known::PointResolvedOnArrival);
-    }
     let refused =
         |o: &Outcome| o.queue.is_empty() && o.said.iter().all(|x| x.starts_with("refused"));
     if ["remove", "quitar", "unfasten"].contains(&c.words[0].as_str()) && refused(oa) && refused(ob)
@@ -662,7 +654,18 @@ fn every_command_form_gives_the_same_result_in_every_order() {
                     match &first {
                         None => first = Some((lines, o)),
                         Some((l0, o0)) if *o0 != o => match known(&c, l0, o0, &lines, &o) {
-                            Some(k) => *counts.entry(k).or_default() += 1,
+                            Some(k) => {
+                                *counts.entry(k).or_default() += 1;
+                                // `FUSION_ORDER_SHOW=Kind` prints the differences of a kind.
+                                if std::env::var("FUSION_ORDER_SHOW")
+                                    .is_ok_and(|v| v == format!("{k:?}"))
+                                {
+                                    eprintln!(
+                                        "{k:?} {}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
+                                        cell.name, c.words, l0, o0, lines, o
+                                    );
+                                }
+                            }
                             None => failures.push(format!(
                                 "{}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
                                 cell.name, c.words, l0, o0, lines, o

@@ -505,6 +505,78 @@ fn pointing_just_above_a_can_to_pick_it_in_another_cell() {
     has(&s, "queued 1: pick can1");
 }
 
+/// A point is resolved by the role it fills when it is placed, not by the command being
+/// given when it comes (issue 21, item 1): before the words that give its role, between
+/// them or after them, it is at the same thing. (It was resolved on arrival: a point at
+/// the free slot palette.L10 after "put" was taken as the palette to move, then "it in the
+/// here" put block5 in the palette; one after "move this" went to "this".)
+#[test]
+fn a_point_is_at_what_its_role_wants_whenever_it_comes() {
+    let cases: &[(&[&str], &[&str])] = &[
+        // palette.L10 as the place of "put it in the here".
+        (
+            &[
+                "pick block5",
+                "say \"put it in the here\"",
+                "point 550 200 30",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        (
+            &[
+                "pick block5",
+                "say \"put\"",
+                "point 550 200 30",
+                "say \"it\"",
+                "say \"in the here\"",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        (
+            &[
+                "pick block5",
+                "point 550 200 30",
+                "say \"move it\"",
+                "say \"here\"",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        // palette.L10 as the place of "move this", the click the object.
+        (
+            &["say \"move this\"", "click block3", "point 550 200 30"],
+            &["move block3 to palette.L10"],
+        ),
+        (
+            &["say \"move this\"", "point 550 200 30", "click block3"],
+            &["move block3 to palette.L10"],
+        ),
+        (
+            &["point 550 200 30", "click block3", "say \"move this here\""],
+            &["move block3 to palette.L10"],
+        ),
+        // 5 mm above block3 (at its top slot too), as the block to stack on: before or
+        // after the words (it was block3.top when the words came first).
+        (
+            &["pick block5", "say \"put it on the\"", "point 630 20 55"],
+            &["pick block5", "stack block5 on block3"],
+        ),
+        (
+            &[
+                "pick block5",
+                "point 630 20 55",
+                "say \"put\"",
+                "say \"it on the\"",
+            ],
+            &["pick block5", "stack block5 on block3"],
+        ),
+    ];
+    for (i, (lines, expected)) in cases.iter().enumerate() {
+        let input = lines.join("\n") + "\n";
+        let s = run(PALETTE, &input, &format!("point-role-{i}"));
+        assert_eq!(queue(&s), *expected, "{input}{}", s.out);
+    }
+}
+
 #[test]
 fn the_n_best_reading_naming_nothing_in_the_scene_is_dropped() {
     let s = run(

@@ -12,9 +12,38 @@ use serde_json::Value;
 pub enum Token {
     Word(String),
     Entity(Entity),
+    /// A point, kept raw until the role it fills is known: what it is at depends on what
+    /// the command wants there (docs/repl.md, *Pointing*).
+    Point(PointedAt),
     Symbol(String),
     /// A whole command (skill calls and control actions), e.g. from an external NLU.
     Command(Vec<SemTerm>),
+}
+
+/// Where a point points: the things within the tolerance, nearest first with their
+/// distances (m), resolved by role when the point is placed (`crate::parser::by_role`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointedAt {
+    pub near: Vec<(Entity, f64)>,
+    /// What it is at when no role says (pointing before speaking): the nearest, a slot
+    /// before the object around it ([`SceneIndex::nearest`]).
+    pub nearest: Entity,
+}
+
+impl PointedAt {
+    /// The point at `at` (m), or `None` when nothing is within `tolerance_m` of it.
+    pub fn new(scene: &SceneIndex, at: [f64; 3], tolerance_m: f64) -> Option<PointedAt> {
+        let (nearest, _) = scene.nearest(at, tolerance_m)?;
+        Some(PointedAt {
+            near: scene.within(at, tolerance_m),
+            nearest,
+        })
+    }
+
+    /// The distance (m) to one of the things it may be at.
+    pub fn distance(&self, e: Entity) -> Option<f64> {
+        self.near.iter().find(|(x, _)| *x == e).map(|(_, d)| *d)
+    }
 }
 
 /// One reading of an input, with the recogniser's confidence (0..1].
@@ -185,9 +214,8 @@ impl ModalityParser for Select {
 pub const POINT_TOLERANCE_M: f64 = 0.06;
 
 /// Pointing: a 3D point in mm, `{"x":…, "y":…, "z":…}` or a vision tracker's
-/// `{"points": [{"x":…}, …]}` (their centroid), resolved to the nearest object or slot
-/// within the tolerance. (The session resolves points by the role the command being given
-/// needs, from [`point_location`]; this is the reading without a command.)
+/// `{"points": [{"x":…}, …]}` (their centroid): the things within the tolerance, resolved
+/// by the role of the input the parser places it in ([`Token::Point`]).
 pub struct Point {
     pub tolerance_m: f64,
 }
@@ -239,8 +267,8 @@ impl ModalityParser for Point {
     }
     fn parse(&self, v: &Value, scene: &SceneIndex) -> Result<Perceived, InvalidEvent> {
         let c = point_location(v)?;
-        match scene.nearest(c, self.tolerance_m) {
-            Some((e, _)) => Ok(single("point", Token::Entity(e))),
+        match PointedAt::new(scene, c, self.tolerance_m) {
+            Some(p) => Ok(single("point", Token::Point(p))),
             None => Err(nothing_near(c, self.tolerance_m)),
         }
     }

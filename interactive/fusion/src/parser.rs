@@ -20,7 +20,7 @@
 
 use crate::graph::{Action, GrammarGraph, Item, Role};
 use crate::lexicon::{Lexicon, Meaning, SENSE};
-use crate::modality::{Modalities, Perceived, Token};
+use crate::modality::{Modalities, Perceived, PointedAt, Token};
 use crate::referents::{points_only, SceneIndex, FILLERS};
 use crate::term::{Bindings, Entity, SemTerm, VarId};
 use robotc_sema::model::Program;
@@ -64,6 +64,11 @@ pub struct Hyp {
     /// Event ids placed nowhere yet.
     pending: Vec<usize>,
     used: Vec<usize>,
+    /// What each point placed is at, by the role it fills (event id, thing).
+    points: Vec<(usize, Entity)>,
+    /// A point placed at one of two things about as near (event id): the readings are a
+    /// question "pointing between", never the nearer by a hair.
+    tie: Option<usize>,
     describing: Option<Describing>,
     /// Variables a spoken description narrowed to several entities.
     constraints: Vec<(VarId, Vec<Entity>)>,
@@ -183,6 +188,8 @@ pub struct Parser {
     expired_command: bool,
     /// The readings a question offered, in its order, by the thing each differs by.
     choices: Vec<(Entity, Vec<Effect>)>,
+    /// What the points of the last command made were placed as (event id, thing).
+    made_points: Vec<(usize, Entity)>,
     /// The question as asked (said again when a reply answers nothing) and when.
     asked: String,
     asked_t: f64,
@@ -193,6 +200,61 @@ const MAX_PENDING: usize = 4;
 /// The default of [`Parser::max_loose`]: far more clicks than any command takes, few
 /// enough that the work per input stays bounded (every input looks at the waiting ones).
 pub const MAX_LOOSE: usize = 64;
+
+/// Two things a point could be at whose distances differ by less than this (m) are a
+/// question, never the nearer by a hair.
+pub const POINT_MARGIN_M: f64 = 0.01;
+
+/// What a point is at in an input of `role` (docs/repl.md, *Pointing*). The point is at
+/// the things nothing else near stands on (a block, not the palette under it; a free
+/// slot, not its fixture) and at the object a slot of those belongs to (block3 for a point
+/// just above it, at `block3.top`), the nearest of them and those about as near; of these,
+/// the ones that fit the role (an object to act on, a place to fill) and are `among` the
+/// things a description names, when one does; of these, not one another stands on (a slot
+/// over its object); the nearest — or the two nearest when they are about as near (a
+/// question). Empty when none fits. It depends on the role only, not on when the point
+/// came: a point before the words is at what it is at after them.
+pub fn by_role(
+    p: &PointedAt,
+    role: Role,
+    scene: &SceneIndex,
+    among: Option<&[Entity]>,
+) -> Vec<(Entity, f64)> {
+    let near = &p.near;
+    let tops = near
+        .iter()
+        .filter(|(e, _)| !near.iter().any(|(x, _)| x != e && scene.stands_on(*e, *x)));
+    let mut at: Vec<(Entity, f64)> = Vec::new();
+    for &(e, d) in tops {
+        at.push((e, d));
+        let owner = scene.entry(e).and_then(|x| x.owner);
+        if let Some(&(o, od)) = owner.and_then(|o| near.iter().find(|(x, _)| *x == o)) {
+            if scene.entry(o).is_some_and(|x| x.movable) && !at.iter().any(|(x, _)| *x == o) {
+                at.push((o, od));
+            }
+        }
+    }
+    let Some(d0) = at.iter().map(|(_, d)| *d).min_by(f64::total_cmp) else {
+        return Vec::new();
+    };
+    let mut fit: Vec<(Entity, f64)> = at
+        .into_iter()
+        .filter(|&(e, d)| {
+            d - d0 < POINT_MARGIN_M && fits(role, e, scene) && among.is_none_or(|a| a.contains(&e))
+        })
+        .collect();
+    fit.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let top: Vec<(Entity, f64)> = fit
+        .iter()
+        .copied()
+        .filter(|(e, _)| !fit.iter().any(|(x, _)| x != e && scene.stands_on(*e, *x)))
+        .collect();
+    match top.as_slice() {
+        [] => Vec::new(),
+        [a, b, ..] if b.1 - a.1 < POINT_MARGIN_M => vec![*a, *b],
+        [a, ..] => vec![*a],
+    }
+}
 
 /// Whether `e` can stand for an input of `role`: a slot (or a fixture) is a place, a part or
 /// a tool an object.
@@ -223,6 +285,7 @@ impl Parser {
             dropped: Vec::new(),
             expired_command: false,
             choices: Vec::new(),
+            made_points: Vec::new(),
             asked: String::new(),
             asked_t: 0.0,
         }
@@ -384,6 +447,23 @@ impl Parser {
         self.pool.iter().any(|h| h.used.contains(&last))
     }
 
+    /// What the last input, a point, was placed as: in the command it made, or in every
+    /// command being given alike. `None` when it waits, or when they place it apart.
+    pub fn last_point_placed(&self) -> Option<Entity> {
+        let last = self.events.len().checked_sub(1)?;
+        let of =
+            |points: &[(usize, Entity)]| points.iter().find(|(ev, _)| *ev == last).map(|&(_, e)| e);
+        if let Some(e) = of(&self.made_points) {
+            return Some(e);
+        }
+        let mut each = self
+            .likeliest()
+            .filter(|h| h.used.contains(&last))
+            .map(|h| of(&h.points));
+        let first = each.next()??;
+        each.all(|e| e == Some(first)).then_some(first)
+    }
+
     /// Asks which of several commands is meant (`question` as the operator reads it, the
     /// readings in its order, each by the thing it differs by): the pool is given up, and
     /// a click or a point at one of the things, its spoken or typed name, or the reading's
@@ -512,6 +592,8 @@ impl Parser {
             deferred: vec![],
             pending: self.loose.clone(),
             used: vec![],
+            points: vec![],
+            tie: None,
             describing: None,
             constraints: vec![],
             score: 0.0,
@@ -635,37 +717,43 @@ impl Parser {
                         let gv = f.base + var;
                         for (k, &ev) in h.pending.iter().enumerate() {
                             let lg = &self.events[ev];
-                            let val = match &lg.token {
-                                Token::Entity(_)
-                                    if self.modalities.fills(&lg.modality, modality) =>
-                                {
-                                    self.waiting_as(ev, *role, scene).map(SemTerm::Entity)
-                                }
-                                Token::Symbol(_)
-                                    if self.modalities.fills(&lg.modality, modality) =>
-                                {
-                                    Some(token_value(&lg.token))
-                                }
-                                _ => None,
+                            if !self.modalities.fills(&lg.modality, modality) {
+                                continue;
+                            }
+                            let vals: Vec<(Option<Entity>, SemTerm)> = match &lg.token {
+                                Token::Entity(_) | Token::Point(_) => self
+                                    .as_input(ev, *role, scene, None)
+                                    .into_iter()
+                                    .map(|e| (Some(e), SemTerm::Entity(e)))
+                                    .collect(),
+                                Token::Symbol(_) => vec![(None, token_value(&lg.token))],
+                                _ => Vec::new(),
                             };
-                            if let Some(val) = val {
+                            let tie = vals.len() > 1;
+                            let mut placed = false;
+                            for (e, val) in vals {
                                 let mut h2 = h.clone();
                                 if h2.b.unify(&SemTerm::Var(gv), &val) {
                                     h2.pending.remove(k);
-                                    h2.used.push(ev);
+                                    match e {
+                                        Some(e) => self.place(&mut h2, ev, e, tie),
+                                        None => h2.used.push(ev),
+                                    }
                                     Self::advance(&mut h2);
                                     self.settle(h2, out, scene, depth + 1);
-                                    // Speech may still describe what was clicked ("pick up
-                                    // wooden block three" after the click): the input also
-                                    // stays open for a description, which then takes the
-                                    // click when they agree (`close_description`).
-                                    if words.is_empty()
-                                        && (modality == "select" || modality == "point")
-                                    {
-                                        out.push(h);
-                                    }
-                                    return;
+                                    placed = true;
                                 }
+                            }
+                            if placed {
+                                // Speech may still describe what was clicked ("pick up
+                                // wooden block three" after the click): the input also
+                                // stays open for a description, which then takes the
+                                // click when they agree (`close_description`).
+                                if words.is_empty() && (modality == "select" || modality == "point")
+                                {
+                                    out.push(h);
+                                }
+                                return;
                             }
                         }
                     }
@@ -684,7 +772,7 @@ impl Parser {
         let lg = &self.events[ev];
         match &lg.token {
             Token::Word(w) => self.apply_word(h, w, scene, out, depth),
-            Token::Entity(e) => self.apply_entity(h, *e, ev, scene, out),
+            Token::Entity(_) | Token::Point(_) => self.apply_entity(h, ev, scene, out),
             Token::Symbol(_) => self.apply_symbol(h, ev, scene, out),
             Token::Command(_) => {}
         }
@@ -861,48 +949,47 @@ impl Parser {
                     .is_some_and(|o| named.contains(&o))
             });
         }
-        if d.words.is_empty() {
-            // Only a deictic ("this", "that") or "the": nothing was described. A click of
-            // the right kind that came before is what it points at (the first one, so that
-            // deictic words and clicks pair in order); else it waits for a click.
-            let earlier = h.pending.iter().enumerate().find_map(|(k, &ev)| {
+        // A click of the right kind that came before, and what it stands for here: the
+        // first one, so that deictic words and clicks pair in order.
+        let earlier = |among: Option<&[Entity]>| {
+            h.pending.iter().enumerate().find_map(|(k, &ev)| {
                 let lg = &self.events[ev];
                 if !self.modalities.fills(&lg.modality, &d.modality) {
                     return None;
                 }
-                Some((k, self.waiting_as(ev, d.role, scene)?))
-            });
-            match earlier {
-                Some((k, e)) => {
-                    let ev = h.pending.remove(k);
-                    if !h.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
-                        return;
-                    }
-                    h.used.push(ev);
+                let es = self.as_input(ev, d.role, scene, among);
+                (!es.is_empty()).then_some((k, ev, es))
+            })
+        };
+        // Only a deictic ("this", "that") or "the": nothing was described, and an earlier
+        // click is what it points at; with words, an earlier click that fits what they
+        // describe: they name one thing together.
+        let taken = if d.words.is_empty() {
+            earlier(None)
+        } else {
+            earlier(Some(&d.cands))
+        };
+        if let Some((k, ev, es)) = taken {
+            h.pending.remove(k);
+            let tie = es.len() > 1;
+            for e in es {
+                let mut h2 = h.clone();
+                if h2.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
+                    self.place(&mut h2, ev, e, tie);
+                    Self::advance(&mut h2);
+                    self.settle(h2, out, scene, 0);
                 }
-                None => h.deferred.push(Deferred {
-                    modality: d.modality,
-                    var: d.var,
-                    role: d.role,
-                    word: d.said,
-                }),
             }
-        } else if let Some(k) = h.pending.iter().position(|&ev| {
-            matches!(&self.events[ev].token, Token::Entity(e) if d.cands.contains(e))
-                && self
-                    .modalities
-                    .fills(&self.events[ev].modality, &d.modality)
-        }) {
-            // A click that came before the words and fits what they describe: they
-            // name one thing together.
-            let ev = h.pending.remove(k);
-            let Token::Entity(e) = self.events[ev].token.clone() else {
-                return;
-            };
-            if !h.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
-                return;
-            }
-            h.used.push(ev);
+            return;
+        }
+        if d.words.is_empty() {
+            // Else it waits for a click.
+            h.deferred.push(Deferred {
+                modality: d.modality,
+                var: d.var,
+                role: d.role,
+                word: d.said,
+            });
         } else if d.cands.len() == 1 {
             if !h
                 .b
@@ -917,33 +1004,52 @@ impl Parser {
         self.settle(h, out, scene, 0);
     }
 
-    /// What a waiting click or point stands for in an input of `role`: what it is at, when
-    /// that fits; a point at an object's own slot (just above a block, which before the
-    /// command was said resolved to `block3.top`) is at the object when an object is wanted.
-    fn waiting_as(&self, ev: usize, role: Role, scene: &SceneIndex) -> Option<Entity> {
-        let lg = &self.events[ev];
-        let Token::Entity(e) = lg.token else {
-            return None;
-        };
-        if fits(role, e, scene) {
-            return Some(e);
+    /// What event `ev` can stand for in an input of `role` (and `among` the things a
+    /// description names, when one does): a click what it is at when that fits; a point
+    /// what it is at by the role ([`by_role`]), two things when they are about as near.
+    fn as_input(
+        &self,
+        ev: usize,
+        role: Role,
+        scene: &SceneIndex,
+        among: Option<&[Entity]>,
+    ) -> Vec<Entity> {
+        match &self.events[ev].token {
+            Token::Entity(e) if fits(role, *e, scene) && among.is_none_or(|a| a.contains(e)) => {
+                vec![*e]
+            }
+            Token::Point(p) => by_role(p, role, scene, among)
+                .into_iter()
+                .map(|(e, _)| e)
+                .collect(),
+            _ => Vec::new(),
         }
-        let owner = scene.entry(e).and_then(|x| x.owner)?;
-        (lg.modality == "point" && role == Role::Object && fits(role, owner, scene))
-            .then_some(owner)
     }
 
-    fn apply_entity(&self, h: &Hyp, e: Entity, ev: usize, scene: &SceneIndex, out: &mut Vec<Hyp>) {
+    /// Records that `h` placed event `ev` as `e` (a point at one of two things about as
+    /// near when `tie`).
+    fn place(&self, h: &mut Hyp, ev: usize, e: Entity, tie: bool) {
+        h.used.push(ev);
+        if matches!(self.events[ev].token, Token::Point(_)) {
+            h.points.push((ev, e));
+            if tie {
+                h.tie = Some(ev);
+            }
+        }
+    }
+
+    /// A click or a point: placed in the inputs it can stand for, earlier ones first.
+    fn apply_entity(&self, h: &Hyp, ev: usize, scene: &SceneIndex, out: &mut Vec<Hyp>) {
         let lg = &self.events[ev];
-        let val = SemTerm::Entity(e);
+        // What the input stands for in an input of `role` (a point: by the role).
+        let as_role = |role: Role| self.as_input(ev, role, scene, None);
         // Clicks pair with the inputs of their kind in order: while an earlier input the
         // click fits still waits (skipped, or a deictic word's), it takes the click before
         // the input expected now ("stack this on that", or "stack on that", then two
         // clicks: the first is what is stacked) — whenever the click comes.
-        let earlier_waits = h
-            .deferred
-            .iter()
-            .any(|d| self.modalities.fills(&lg.modality, &d.modality) && fits(d.role, e, scene));
+        let earlier_waits = h.deferred.iter().any(|d| {
+            self.modalities.fills(&lg.modality, &d.modality) && !as_role(d.role).is_empty()
+        });
         // The input the grammar expects now.
         if let Some(f) = h.stack.last().filter(|_| !earlier_waits) {
             if let Some(Item::Input {
@@ -953,49 +1059,69 @@ impl Parser {
                 ..
             }) = self.item(f)
             {
-                if self.modalities.fills(&lg.modality, modality) && fits(*role, e, scene) {
-                    let mut h2 = h.clone();
+                if self.modalities.fills(&lg.modality, modality) {
                     let gv = f.base + var;
-                    if h2
-                        .describing
-                        .as_ref()
-                        .is_some_and(|d| !d.cands.contains(&e))
-                    {
-                        // The click contradicts what was said.
-                    } else {
+                    // What was said of it, when something was: the click must agree.
+                    let among = h.describing.as_ref().map(|d| d.cands.as_slice());
+                    let es = self.as_input(ev, *role, scene, among);
+                    let tie = es.len() > 1;
+                    let mut placed = false;
+                    for e in es {
+                        let mut h2 = h.clone();
                         h2.describing = None;
-                        if h2.b.unify(&SemTerm::Var(gv), &val) {
-                            h2.used.push(ev);
+                        if h2.b.unify(&SemTerm::Var(gv), &SemTerm::Entity(e)) {
+                            self.place(&mut h2, ev, e, tie);
                             Self::advance(&mut h2);
                             self.settle(h2, out, scene, 0);
-                            return;
+                            placed = true;
                         }
+                    }
+                    if placed {
+                        return;
                     }
                 }
             }
         }
         // A deferred input of the right type.
         for (k, d) in h.deferred.iter().enumerate() {
-            if self.modalities.fills(&lg.modality, &d.modality) && fits(d.role, e, scene) {
+            if !self.modalities.fills(&lg.modality, &d.modality) {
+                continue;
+            }
+            let es = as_role(d.role);
+            let tie = es.len() > 1;
+            let mut placed = false;
+            for e in es {
                 let mut h2 = h.clone();
-                if h2.b.unify(&SemTerm::Var(d.var), &val) {
+                if h2.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
                     h2.deferred.remove(k);
-                    h2.used.push(ev);
+                    self.place(&mut h2, ev, e, tie);
                     out.push(h2);
-                    return;
+                    placed = true;
                 }
+            }
+            if placed {
+                return;
             }
         }
         // The answer to an ambiguous description.
         for (k, (v, cands)) in h.constraints.iter().enumerate() {
-            if cands.contains(&e) && !h.b.is_bound(*v) {
+            if h.b.is_bound(*v) {
+                continue;
+            }
+            let es = self.as_input(ev, Role::Any, scene, Some(cands));
+            let tie = es.len() > 1;
+            let mut placed = false;
+            for e in es {
                 let mut h2 = h.clone();
-                if h2.b.unify(&SemTerm::Var(*v), &val) {
+                if h2.b.unify(&SemTerm::Var(*v), &SemTerm::Entity(e)) {
                     h2.constraints.remove(k);
-                    h2.used.push(ev);
+                    self.place(&mut h2, ev, e, tie);
                     out.push(h2);
-                    return;
+                    placed = true;
                 }
+            }
+            if placed {
+                return;
             }
         }
         if h.pending.len() < MAX_PENDING && !h.stack.is_empty() {
@@ -1049,6 +1175,7 @@ impl Parser {
     /// Feeds one perceived input at time `t` (s) and says what came of it.
     pub fn feed(&mut self, t: f64, input: &Perceived, cx: &Context) -> Outcome {
         self.expire(t);
+        self.made_points.clear();
         // A whole command (an intent) needs no grammar.
         if let Some(Token::Command(cmd)) = input.readings.first().and_then(|r| r.tokens.first()) {
             self.choices.clear();
@@ -1106,6 +1233,21 @@ impl Parser {
                 None => {
                     Answer::NotOffered(format!("{} is not one of the readings", cx.scene.name(*e)))
                 }
+            };
+        }
+        // A point is at a listed reading's thing when one is within the tolerance, the
+        // nearest first.
+        if let Some(Token::Point(p)) = first.tokens.first() {
+            let listed = p
+                .near
+                .iter()
+                .find_map(|(e, _)| offered.iter().find(|&&i| self.choices[i].0 == *e).copied());
+            return match listed {
+                Some(i) => Answer::Reading(i),
+                None => Answer::NotOffered(format!(
+                    "{} is not one of the readings",
+                    cx.scene.name(p.nearest)
+                )),
             };
         }
         if input.modality != "speech" {
@@ -1268,6 +1410,7 @@ impl Parser {
                     .map(|t| match t {
                         Token::Word(w) => w.clone(),
                         Token::Entity(e) => cx.scene.name(*e),
+                        Token::Point(p) => cx.scene.name(p.nearest),
                         Token::Symbol(s) => s.clone(),
                         Token::Command(_) => "a command".into(),
                     })
@@ -1465,6 +1608,9 @@ impl Parser {
                 // Readings that disagree (an N-best list, two ways to parse the words): each
                 // by the thing it differs by, best first.
                 commands.sort_by(|a, b| b.1.total_cmp(&a.1));
+                if let Some(ask) = self.pointing_between(&commands, cx) {
+                    return Outcome::Ask(ask);
+                }
                 let all: Vec<Vec<Effect>> = commands.into_iter().map(|(c, _, _)| c).collect();
                 let readings = all
                     .iter()
@@ -1510,6 +1656,45 @@ impl Parser {
         self.pool.clear();
         self.loose.clear();
         Outcome::Refused(refusals.join("; "))
+    }
+
+    /// Readings that differ only by where one point is, at two things about as near: the
+    /// question "pointing between", never the nearer by a hair.
+    fn pointing_between(&self, commands: &[(Vec<Effect>, f64, Hyp)], cx: &Context) -> Option<Ask> {
+        let ev = commands.first()?.2.tie?;
+        let Token::Point(p) = &self.events[ev].token else {
+            return None;
+        };
+        let mut readings: Vec<(Entity, Vec<Effect>)> = Vec::new();
+        for (c, _, h) in commands {
+            if h.tie != Some(ev) {
+                return None;
+            }
+            let e = h.points.iter().find(|(x, _)| *x == ev)?.1;
+            readings.push((e, c.clone()));
+        }
+        readings.sort_by(|a, b| {
+            let d = |e: Entity| p.distance(e).unwrap_or(f64::MAX);
+            d(a.0).total_cmp(&d(b.0))
+        });
+        let [(a, _), (b, _)] = readings.as_slice() else {
+            return None;
+        };
+        let mm = |d: Option<f64>| format!("{:.0} mm", d.unwrap_or(0.0) * 1000.0);
+        let lead = format!(
+            "pointing between {} ({}) and {} ({}), both within {}",
+            cx.scene.name(*a),
+            mm(p.distance(*a)),
+            cx.scene.name(*b),
+            mm(p.distance(*b)),
+            mm(Some(crate::modality::POINT_TOLERANCE_M))
+        );
+        Some(Ask {
+            lead,
+            readings,
+            always: true,
+            more: 0,
+        })
     }
 
     /// The readings of a command whose spoken description fits several things: one per
@@ -1571,8 +1756,14 @@ impl Parser {
     /// command used one and left the other. That is a question, never a silent choice: it
     /// lists both readings, and a click or a spoken name answers it.
     fn second_click(&mut self, c: &[Effect], h: &Hyp, cx: &Context) -> Option<Outcome> {
+        // What a used input stood for in the command (a point: as it was placed).
         let entity = |ev: usize| match &self.events[ev].token {
             Token::Entity(e) => Some((*e, self.events[ev].modality.as_str())),
+            Token::Point(_) => h
+                .points
+                .iter()
+                .find(|(x, _)| *x == ev)
+                .map(|&(_, e)| (e, self.events[ev].modality.as_str())),
             _ => None,
         };
         let same_kind = |a: &Entity, b: &Entity| {
@@ -1588,27 +1779,29 @@ impl Parser {
             })
         };
         for &left in &h.pending {
-            let Some((b, mb)) = entity(left) else {
-                continue;
-            };
-            // A point waiting at an object's own slot is at the object when an object is
-            // wanted (`waiting_as`).
-            let b = match self.waiting_as(left, Role::Object, cx.scene) {
-                Some(o)
-                    if h.used
-                        .iter()
-                        .any(|&u| matches!(entity(u), Some((Entity::Object(_), m)) if m == mb)) =>
-                {
-                    o
+            let mb = self.events[left].modality.as_str();
+            // What the input left over would stand for in the role of one used: a point
+            // by that role.
+            let as_used = |a: Entity| match &self.events[left].token {
+                Token::Entity(b) => Some(*b),
+                Token::Point(_) => {
+                    let role = match a {
+                        Entity::Object(_) => Role::Object,
+                        Entity::Slot(_) => Role::Location,
+                    };
+                    self.as_input(left, role, cx.scene, None).first().copied()
                 }
-                _ => b,
+                _ => None,
             };
             let used = h
                 .used
                 .iter()
                 .filter_map(|&u| entity(u))
-                .find(|(a, ma)| *ma == mb && same_kind(a, &b) && *a != b && in_command(*a));
-            let Some((a, _)) = used else { continue };
+                .find_map(|(a, ma)| {
+                    let b = as_used(a)?;
+                    (ma == mb && same_kind(&a, &b) && a != b && in_command(a)).then_some((a, b))
+                });
+            let Some((a, b)) = used else { continue };
             let swapped: Vec<Effect> = c
                 .iter()
                 .map(|x| match x {
@@ -1636,7 +1829,8 @@ impl Parser {
         None
     }
 
-    fn consume(&mut self, _h: &Hyp) {
+    fn consume(&mut self, h: &Hyp) {
+        self.made_points = h.points.clone();
         self.pool.clear();
         self.loose.clear();
         self.choices.clear();
@@ -1697,6 +1891,7 @@ fn reading_number(words: &[String]) -> Option<usize> {
 fn token_value(t: &Token) -> SemTerm {
     match t {
         Token::Entity(e) => SemTerm::Entity(*e),
+        Token::Point(p) => SemTerm::Entity(p.nearest),
         Token::Symbol(s) => SemTerm::Symbol(s.clone()),
         Token::Word(w) => SemTerm::Atom(w.clone()),
         Token::Command(_) => SemTerm::Atom("command".into()),

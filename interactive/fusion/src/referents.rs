@@ -20,6 +20,9 @@ pub struct SceneEntry {
     pub half: [f64; 3],
     /// The object a slot belongs to (`block3` of `block3.top`).
     pub owner: Option<Entity>,
+    /// What it stands on in the world after the queue: a slot's object, an object's slot
+    /// or the object it is on or fixed to (set by the session; `None` when unknown).
+    pub on: Option<Entity>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -131,6 +134,7 @@ impl SceneIndex {
                 ) && !o.human,
                 half: o.size().map(|x| x / 2.0),
                 owner: None,
+                on: None,
             });
         }
         for (i, s) in p.slots.iter().enumerate() {
@@ -149,6 +153,7 @@ impl SceneIndex {
                 movable: false,
                 half: [0.0; 3],
                 owner: Some(Entity::Object(s.owner)),
+                on: Some(Entity::Object(s.owner)),
             });
         }
         SceneIndex { entries }
@@ -162,6 +167,19 @@ impl SceneIndex {
         self.entry(e)
             .map(|x| x.name.clone())
             .unwrap_or_else(|| format!("{e:?}"))
+    }
+
+    /// Whether `above` stands on `below`, directly or through what it stands on.
+    pub fn stands_on(&self, below: Entity, above: Entity) -> bool {
+        let mut cur = above;
+        for _ in 0..=self.entries.len() {
+            match self.entry(cur).and_then(|x| x.on) {
+                Some(x) if x == below => return true,
+                Some(x) => cur = x,
+                None => return false,
+            }
+        }
+        false
     }
 
     /// The entity a statement name refers to: `block3`, `palette.L10`.
@@ -220,7 +238,7 @@ impl SceneIndex {
     /// The entity nearest to a point (m), if within `tolerance_m` of it, whatever it is
     /// for: at the same distance the smaller thing (a slot before the object around it),
     /// an object before a slot of its size. The session resolves points by role instead
-    /// when a command is being given (`Session::point`).
+    /// when it is placed in an input (`crate::parser::by_role`).
     pub fn nearest(&self, at: [f64; 3], tolerance_m: f64) -> Option<(Entity, f64)> {
         let mut best: Option<(Entity, f64)> = None;
         let mut best_rank: Option<(f64, f64, bool)> = None;

@@ -313,10 +313,15 @@ impl Session {
         if self.scene.is_none() {
             let st = self.predicted_state().clone();
             let p = &self.program;
-            let idx = SceneIndex::new(p, &|e| match e {
+            let mut idx = SceneIndex::new(p, &|e| match e {
                 Entity::Object(o) => st.object_position(o),
                 Entity::Slot(s) => st.slot_position(p, s),
             });
+            // What each thing stands on, for pointing (a thing wins over what it stands on).
+            let w = self.predicted_world();
+            for x in &mut idx.entries {
+                x.on = support(p, w, x.entity);
+            }
             self.scene = Some(idx);
         }
         self.scene.get_or_insert_with(SceneIndex::default)
@@ -693,136 +698,57 @@ impl Session {
         }
     }
 
-    /// A point resolves by the role the command being given needs (docs/repl.md,
-    /// *Pointing*): of the things within the tolerance, those the command can use (an
-    /// object to act on, a free slot to fill), nearest first by the distance to their
-    /// geometry; a thing wins over what it stands on, and a slot over its object; two
-    /// usable things about as near are a question listing both, never a silent choice.
+    /// A point is kept raw, the things near it with their distances, and resolved by the
+    /// role of the input it fills when it is placed (docs/repl.md, *Pointing*;
+    /// [`crate::parser::by_role`]): by the role, not by when it came. The reply names what
+    /// it is at: as placed, or — waiting for a command — the nearest thing.
     fn point(&mut self, t: f64, v: &Value, scene: &SceneIndex) -> Vec<Reply> {
-        use crate::modality::{nothing_near, point_location, POINT_TOLERANCE_M};
+        use crate::modality::{nothing_near, point_location, PointedAt, POINT_TOLERANCE_M};
         let tol = POINT_TOLERANCE_M;
         let at = match point_location(v) {
             Ok(a) => a,
             Err(e) => return vec![Reply::error(format!("point: {e}"))],
         };
-        let near = scene.within(at, tol);
-        if near.is_empty() {
+        let Some(pointed) = PointedAt::new(scene, at, tol) else {
             return vec![Reply::error(format!("point: {}", nothing_near(at, tol)))];
-        }
-        let pointed = |e: Entity| Perceived {
+        };
+        let input = Perceived {
             modality: "point".into(),
             readings: vec![Reading {
-                tokens: vec![Token::Entity(e)],
+                tokens: vec![Token::Point(pointed.clone())],
                 confidence: 1.0,
             }],
             utterance: None,
         };
-        // What the command being given would make of each: tried on the parser, which is
-        // then put back as it was.
-        let world = self.predicted_world().clone();
-        let last_object = self.last_object();
-        let mut usable: Vec<Pointed> = Vec::new();
-        let asking = self.parser.is_asking();
-        {
-            let cx = Context {
-                program: &self.program,
-                world: &world,
-                scene,
-                lexicon: &self.lexicon,
-                last_object,
-            };
-            for &(e, d) in near.iter().take(MAX_POINTED) {
-                let before = self.parser.snapshot();
-                let o = self.parser.feed(t, &pointed(e), &cx);
-                let placed = self.parser.placed_last();
-                self.parser.restore(before);
-                let _ = (self.parser.take_expired(), self.parser.take_dropped());
-                match o {
-                    Outcome::Command(c) => {
-                        let text = self.effects_text(&c);
-                        usable.push((e, d, Some((c, text))));
-                    }
-                    // While a question is open only a listed reading's thing answers it.
-                    Outcome::Question(_) | Outcome::Ask(_) if !asking => usable.push((e, d, None)),
-                    Outcome::Listening { .. } if placed => usable.push((e, d, None)),
-                    _ => {}
-                }
-            }
-        }
-        // Deictic words and inputs pair in order: when the command's next input has a role
-        // ("this" in "move this here" wants an object), what fits it is meant.
-        if let Some(role) = self.parser.next_role() {
-            if usable
-                .iter()
-                .any(|(e, _, _)| crate::parser::fits(role, *e, scene))
-            {
-                usable.retain(|(e, _, _)| crate::parser::fits(role, *e, scene));
-            }
-        }
-        // A thing wins over what it stands on, a slot over its object: pointing at a block
-        // on the palette is at the block, at a free slot's place is at the slot.
-        let p = &self.program;
-        let under: Vec<bool> = usable
-            .iter()
-            .map(|(e, _, _)| {
-                usable
-                    .iter()
-                    .any(|(x, _, _)| x != e && supports(p, &world, *e, *x))
-            })
-            .collect();
-        let mut k = 0;
-        usable.retain(|_| {
-            k += 1;
-            !under[k - 1]
-        });
+        let replies = self.perceived(t, input);
         let mm = |d: f64| format!("{:.0} mm", d * 1000.0);
-        let at_note = |e: Entity, d: f64| {
-            format!(
-                "  (pointing at {}: {} from it, within the tolerance of {})",
-                scene.name(e),
-                mm(d),
-                mm(tol)
-            )
-        };
-        match usable.as_slice() {
-            [] => {
-                // Nothing being given can use it (yet): the nearest thing, which waits for a
-                // command as a click does.
-                let (e, d) = scene.nearest(at, tol).unwrap_or(near[0]);
-                let mut out = vec![Reply::info(at_note(e, d))];
-                out.extend(self.perceived(t, pointed(e)));
-                out
-            }
-            [(a, da, Some((ca, _))), (b, db, Some((cb, _))), ..] if db - da < POINT_MARGIN_M => {
-                let lead = format!(
-                    "pointing between {} ({}) and {} ({}), both within {}",
-                    scene.name(*a),
-                    mm(*da),
-                    scene.name(*b),
-                    mm(*db),
-                    mm(tol)
-                );
-                let ask = Ask {
-                    lead,
-                    readings: vec![(*a, ca.clone()), (*b, cb.clone())],
-                    always: true,
-                    more: 0,
-                };
-                self.choose(t, ask)
-            }
-            [(e, d, _), rest @ ..] => {
-                let (e, d) = (*e, *d);
-                let mut note = at_note(e, d);
-                if let Some((b, db, _)) = rest.first().filter(|(_, db, _)| db - d < POINT_MARGIN_M)
-                {
-                    note.pop();
-                    note.push_str(&format!("; {} is as near, {})", scene.name(*b), mm(*db)));
-                }
-                let mut out = vec![Reply::info(note)];
-                out.extend(self.perceived(t, pointed(e)));
-                out
+        // A question (two things about as near, or the answer to one) says it all.
+        if replies.iter().any(|r| matches!(r, Reply::Question { .. })) {
+            return replies;
+        }
+        let placed = self.parser.last_point_placed();
+        let e = placed.unwrap_or(pointed.nearest);
+        let d = pointed.distance(e).unwrap_or(0.0);
+        let mut note = format!(
+            "  (pointing at {}: {} from it, within the tolerance of {}",
+            scene.name(e),
+            mm(d),
+            mm(tol)
+        );
+        if placed.is_none() {
+            // Waiting: another thing as near may be what a command wants.
+            if let Some((b, db)) = pointed
+                .near
+                .iter()
+                .find(|(x, db)| *x != e && db - d < crate::parser::POINT_MARGIN_M)
+            {
+                note.push_str(&format!("; {} is as near, {}", scene.name(*b), mm(*db)));
             }
         }
+        note.push(')');
+        let mut out = vec![Reply::info(note)];
+        out.extend(replies);
+        out
     }
 
     fn perceived(&mut self, t: f64, p: Perceived) -> Vec<Reply> {
@@ -841,6 +767,7 @@ impl Session {
                 .map(|t| match t {
                     Token::Word(w) => w.clone(),
                     Token::Entity(e) => scene.name(*e),
+                    Token::Point(p) => scene.name(p.nearest),
                     Token::Symbol(s) => s.clone(),
                     Token::Command(_) => "a command".into(),
                 })
@@ -873,6 +800,7 @@ impl Session {
             };
             match tok {
                 Token::Entity(e) => format!("the {m} at {}", scene.name(*e)),
+                Token::Point(p) => format!("the {m} at {}", scene.name(p.nearest)),
                 Token::Symbol(s) => format!("the {m} `{s}`"),
                 Token::Word(w) => format!("\"{w}\""),
                 Token::Command(_) => "a command".into(),
@@ -1781,17 +1709,6 @@ impl Session {
     }
 }
 
-/// A thing a point may be at, its distance (m) and, when the command being given is then
-/// complete, that command and its text.
-type Pointed = (Entity, f64, Option<(Vec<Effect>, String)>);
-
-/// The most things within a point's tolerance tried for the command being given.
-const MAX_POINTED: usize = 16;
-
-/// Two things a point could mean whose distances differ by less than this (m) are a
-/// question.
-const POINT_MARGIN_M: f64 = 0.01;
-
 /// What `e` stands on in the world `w`: a slot's object, an object's slot or the object it
 /// is on or fixed to.
 fn support(p: &Program, w: &World, e: Entity) -> Option<Entity> {
@@ -1808,19 +1725,6 @@ fn support(p: &Program, w: &World, e: Entity) -> Option<Entity> {
             _ => None,
         },
     }
-}
-
-/// Whether `above` stands on `below`, directly or through what it stands on.
-fn supports(p: &Program, w: &World, below: Entity, above: Entity) -> bool {
-    let mut cur = above;
-    for _ in 0..=p.objects.len() + p.slots.len() {
-        match support(p, w, cur) {
-            Some(x) if x == below => return true,
-            Some(x) => cur = x,
-            None => return false,
-        }
-    }
-    false
 }
 
 /// A command of several lines as one: `if part_good { pick block1 } else { set lamp;

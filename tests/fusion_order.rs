@@ -564,10 +564,6 @@ const TRIALS_PER_COMMAND: usize = 6;
 /// point was counted as the point's.)
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 enum Known {
-    /// A lexicon verb's target clicked before its optional words ("remove the", a click,
-    /// "bolt"): the command is complete at the click and refused with the reason of every
-    /// sense, while the words whole name one sense. Both are refusals; the texts differ.
-    LexiconCompleteAtItsTarget,
     /// Two objects in one command ("stack this on that", "stack block 3 on the this")
     /// said in several utterances with a click between them: the click goes to the slot
     /// being said rather than the first one waiting, the readings tie ("did you mean"),
@@ -584,19 +580,12 @@ enum Known {
 
 /// Each kind and the most orders it may account for.
 const KNOWN: &[(Known, usize)] = &[
-    (Known::LexiconCompleteAtItsTarget, 576),
     (Known::SameRoleAcrossUtterances, 132),
     (Known::DeicticThenName, 23),
     (Known::DeicticAfterItsClickInANewUtterance, 2),
 ];
 
 fn known(c: &Concrete, a: &[String], oa: &Outcome, b: &[String], ob: &Outcome) -> Option<Known> {
-    let refused =
-        |o: &Outcome| o.queue.is_empty() && o.said.iter().all(|x| x.starts_with("refused"));
-    if ["remove", "quitar", "unfasten"].contains(&c.words[0].as_str()) && refused(oa) && refused(ob)
-    {
-        return Some(Known::LexiconCompleteAtItsTarget);
-    }
     let says = |l: &[String]| l.iter().filter(|x| x.starts_with("say ")).count();
     if c.object_slots == 2 && (says(a) > 1 || says(b) > 1) {
         return Some(Known::SameRoleAcrossUtterances);

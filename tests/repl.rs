@@ -505,6 +505,46 @@ fn pointing_just_above_a_can_to_pick_it_in_another_cell() {
     has(&s, "queued 1: pick can1");
 }
 
+/// A lexicon verb's target given before its optional words ("remove the", a click, then
+/// "bolt"): the reading complete at the click is not refused while words may still come
+/// and choose the sense — it is asked about, and the words said after the click refuse it
+/// as they do said before it (issue 21, item 1; the click was refused at once with every
+/// sense's reason, then "bolt" was not understood). With nothing more said, the refusal
+/// comes when the fusion window ends.
+#[test]
+fn a_lexicon_verb_waits_for_its_words_after_the_target() {
+    let refused = "refused: \"remove the bolt\" does not fit block3: block3 is not fastened to anything; nothing is fastened to block3";
+    for input in [
+        "say \"remove the bolt\"\nclick block3\nsay \"pick up block4\"\n",
+        "say \"remove the\"\nclick block3\nsay \"bolt\"\nsay \"pick up block4\"\n",
+        "click block3\nsay \"remove the\"\nsay \"bolt\"\nsay \"pick up block4\"\n",
+    ] {
+        let s = run(PALETTE, input, "lexicon-late-words");
+        has(&s, "? as given so far, \"remove");
+        has(&s, refused);
+        assert_eq!(s.out.matches("refused:").count(), 1, "{input}{}", s.out);
+        assert!(!s.out.contains("not understood"), "{input}{}", s.out);
+        assert_eq!(queue(&s), ["pick block4"], "{input}{}", s.out);
+    }
+    // Nothing more said: refused at the first input past the window.
+    let events =
+        std::env::temp_dir().join(format!("robotc-lexicon-late-{}.jsonl", std::process::id()));
+    std::fs::write(
+        &events,
+        "{\"t\": 0, \"modality\": \"speech\", \"text\": \"remove the\"}\n\
+         {\"t\": 1, \"modality\": \"select\", \"target\": \"block3\"}\n\
+         {\"t\": 20, \"modality\": \"command\", \"line\": \"queue\"}\n",
+    )
+    .unwrap();
+    let s = repl(
+        PALETTE,
+        "",
+        Some(events.to_str().unwrap()),
+        "lexicon-late-none",
+    );
+    has(&s, "refused: \"remove\" does not fit block3");
+}
+
 /// A point is resolved by the role it fills when it is placed, not by the command being
 /// given when it comes (issue 21, item 1): before the words that give its role, between
 /// them or after them, it is at the same thing. (It was resolved on arrival: a point at

@@ -77,6 +77,8 @@ pub struct Hyp {
     first_t: f64,
     /// A command given whole (an intent).
     direct: Option<Vec<SemTerm>>,
+    /// Which request it belongs to: the number of inputs logged when its root began.
+    born: usize,
 }
 
 /// A resolved argument of a command.
@@ -159,6 +161,7 @@ pub struct PoolState {
     utterance: Option<(String, Vec<Hyp>, Vec<usize>)>,
     choices: Vec<(Entity, Vec<Effect>)>,
     asked: String,
+    held: Option<(String, usize)>,
 }
 
 pub struct Parser {
@@ -190,6 +193,14 @@ pub struct Parser {
     choices: Vec<(Entity, Vec<Effect>)>,
     /// What the points of the last command made were placed as (event id, thing).
     made_points: Vec<(usize, Entity)>,
+    /// The refusal of a reading complete at an input while the request goes on ("remove
+    /// the", a click: the noun may still come and choose the sense), and the number of its
+    /// request: asked about while more may come, given when the request ends without more
+    /// (`take_held_refusal`), dropped when more words make it a command or a refusal.
+    held: Option<(String, usize)>,
+    /// A held refusal whose request ended (the fusion window, or new words that do not go
+    /// on with it), not yet replied to.
+    held_expired: Option<String>,
     /// The question as asked (said again when a reply answers nothing) and when.
     asked: String,
     asked_t: f64,
@@ -286,6 +297,8 @@ impl Parser {
             expired_command: false,
             choices: Vec::new(),
             made_points: Vec::new(),
+            held: None,
+            held_expired: None,
             asked: String::new(),
             asked_t: 0.0,
         }
@@ -301,6 +314,7 @@ impl Parser {
             utterance: self.utterance.clone(),
             choices: self.choices.clone(),
             asked: self.asked.clone(),
+            held: self.held.clone(),
         }
     }
 
@@ -311,6 +325,7 @@ impl Parser {
         self.utterance = s.utterance;
         self.choices = s.choices;
         self.asked = s.asked;
+        self.held = s.held;
     }
 
     /// The live hypotheses.
@@ -521,6 +536,22 @@ impl Parser {
         self.loose.clear();
         self.utterance = None;
         self.choices.clear();
+        self.held = None;
+    }
+
+    /// The question a held refusal asks: why it cannot be done as given so far, and that
+    /// more words may still say what is meant.
+    fn held_hint(&self) -> Option<String> {
+        let (why, _) = self.held.as_ref()?;
+        Some(format!(
+            "as given so far, {why}: say more within {} s, or it is refused",
+            self.window_s
+        ))
+    }
+
+    /// The refusal held for a request the fusion window ended since the last call.
+    pub fn take_held_refusal(&mut self) -> Option<String> {
+        self.held_expired.take()
     }
 
     /// Drops hypotheses and inputs older than the fusion window at time `t`.
@@ -550,6 +581,11 @@ impl Parser {
             ));
         }
         self.expired_command |= before > 0 && self.pool.is_empty();
+        if self.pool.is_empty() {
+            if let Some((r, _)) = self.held.take() {
+                self.held_expired = Some(r);
+            }
+        }
     }
 
     /// Drops the oldest waiting inputs past [`Parser::max_loose`], from every hypothesis
@@ -603,6 +639,7 @@ impl Parser {
                 .map(|&i| self.events[i].t)
                 .fold(t, f64::min),
             direct: None,
+            born: self.events.len(),
         }
     }
 
@@ -1501,6 +1538,12 @@ impl Parser {
             next = closed;
         }
         self.pool = next;
+        // A held refusal whose request the input did not go on with is over: it is given.
+        if let Some((_, born)) = &self.held {
+            if !self.pool.iter().any(|h| h.born == *born) {
+                self.held_expired = self.held.take().map(|(r, _)| r);
+            }
+        }
         let complete: Vec<Hyp> = self
             .pool
             .iter()
@@ -1508,9 +1551,14 @@ impl Parser {
             .cloned()
             .collect();
         if complete.is_empty() {
+            let hint = match self.held_hint() {
+                Some(h) => Some(h),
+                None if is_speech => self.hint(cx),
+                None => None,
+            };
             return Outcome::Listening {
                 live: self.pool.len(),
-                hint: if is_speech { self.hint(cx) } else { None },
+                hint,
             };
         }
         self.finish(complete, cx, t)
@@ -1566,6 +1614,9 @@ impl Parser {
     fn finish(&mut self, complete: Vec<Hyp>, cx: &Context, _t: f64) -> Outcome {
         // Hypotheses that left inputs unused are worse than those that used everything.
         let least_left = complete.iter().map(|h| h.pending.len()).min().unwrap_or(0);
+        // The request of the refused readings that took a click or a point (for a held
+        // refusal).
+        let mut refused_born: Option<usize> = None;
         let mut commands: Vec<(Vec<Effect>, f64, Hyp)> = Vec::new();
         let mut ambiguous: Vec<Ask> = Vec::new();
         let mut refusals: Vec<String> = Vec::new();
@@ -1587,6 +1638,12 @@ impl Parser {
                 }),
                 Eval::Describe(v, cands) => ambiguous.push(self.readings_of(&h, v, &cands, cx)),
                 Eval::Invalid(r) => {
+                    if h.used
+                        .iter()
+                        .any(|&ev| self.events[ev].modality != "speech")
+                    {
+                        refused_born.get_or_insert(h.born);
+                    }
                     if !refusals.contains(&r) {
                         refusals.push(r)
                     }
@@ -1652,10 +1709,37 @@ impl Parser {
                 hint: None,
             };
         }
+        // A reading complete at an input while the request it belongs to can still take
+        // words ("remove the", a click, then "bolt"): its refusal waits for them, so that
+        // words said after the input choose the sense as they do said before it. Only
+        // hypotheses that took words and the same inputs go on with the request.
+        let goes_on = refused_born.filter(|&b| {
+            self.pool
+                .iter()
+                .any(|h| h.born == b && !h.stack.is_empty() && self.takes_words(h))
+        });
+        if let Some(born) = goes_on {
+            self.held = Some((refusals.join("; "), born));
+            return Outcome::Listening {
+                live: self.pool.len(),
+                hint: self.held_hint(),
+            };
+        }
         // The request is over: what was given with it goes with it.
         self.pool.clear();
         self.loose.clear();
+        self.held = None;
         Outcome::Refused(refusals.join("; "))
+    }
+
+    /// Whether the next item of `h` is a word of the grammar: more speech can go on with
+    /// it. (A description left open at the end of an utterance is not: its closed twin
+    /// stands for it.)
+    fn takes_words(&self, h: &Hyp) -> bool {
+        let Some(f) = h.stack.last() else {
+            return false;
+        };
+        h.describing.is_none() && matches!(self.item(f), Some(Item::Word { .. } | Item::Wildcard))
     }
 
     /// Readings that differ only by where one point is, at two things about as near: the
@@ -1831,6 +1915,7 @@ impl Parser {
 
     fn consume(&mut self, h: &Hyp) {
         self.made_points = h.points.clone();
+        self.held = None;
         self.pool.clear();
         self.loose.clear();
         self.choices.clear();

@@ -407,10 +407,20 @@ impl Session {
     }
 
     fn take(&mut self, t: f64, input: Input) -> Vec<Reply> {
-        match input {
+        // The fusion window applies first: a refusal held for words that did not come
+        // within it is given now, whatever the input is.
+        self.parser.expire(t);
+        let mut out: Vec<Reply> = self
+            .parser
+            .take_held_refusal()
+            .map(|reason| Reply::Refused { reason })
+            .into_iter()
+            .collect();
+        out.extend(match input {
             Input::Line(l) => self.line(t, &l),
             Input::Event(v) => self.event(t, &v),
-        }
+        });
+        out
     }
 
     fn line(&mut self, t: f64, line: &str) -> Vec<Reply> {
@@ -825,6 +835,10 @@ impl Session {
             expired.push(Reply::info(format!(
                 "  (expired: the command being given, older than the fusion window of {window} s)"
             )));
+        }
+        // A refusal held while more words could come: nothing more came.
+        if let Some(reason) = self.parser.take_held_refusal() {
+            expired.push(Reply::Refused { reason });
         }
         let text = match &outcome {
             Outcome::Command(effects) => show(effects, &cx),

@@ -233,8 +233,6 @@ struct Concrete {
     inputs: Vec<Gesture>,
     holds: bool,
     last: bool,
-    /// How many of its slots may take an object.
-    object_slots: usize,
 }
 
 /// How a select or point slot is filled.
@@ -302,11 +300,6 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
             inputs: Vec::new(),
             holds: form.holds,
             last: form.last,
-            object_slots: form
-                .elems
-                .iter()
-                .filter(|e| matches!(e, Elem::Slot { role, .. } if *role != Role::Location))
-                .count(),
         },
         0usize,
         0usize,
@@ -564,32 +557,16 @@ const TRIALS_PER_COMMAND: usize = 6;
 /// point was counted as the point's.)
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 enum Known {
-    /// Two objects in one command ("stack this on that", "stack block 3 on the this")
-    /// said in several utterances with a click between them: the click goes to the slot
-    /// being said rather than the first one waiting, the readings tie ("did you mean"),
-    /// or the command is lost (nothing queued, nothing asked).
-    SameRoleAcrossUtterances,
     /// "this" followed by a spoken name of the next slot in the same utterance ("move
     /// this palette l10" said whole, the click after) reads "this palette" as one
     /// description of the object; said apart, or after the click, it is the click.
     DeicticThenName,
-    /// A click right after the verb, its deictic word starting the next utterance
-    /// ("move", a click on block3, "this to palette l10"): not understood.
-    DeicticAfterItsClickInANewUtterance,
 }
 
 /// Each kind and the most orders it may account for.
-const KNOWN: &[(Known, usize)] = &[
-    (Known::SameRoleAcrossUtterances, 132),
-    (Known::DeicticThenName, 23),
-    (Known::DeicticAfterItsClickInANewUtterance, 2),
-];
+const KNOWN: &[(Known, usize)] = &[(Known::DeicticThenName, 23)];
 
-fn known(c: &Concrete, a: &[String], oa: &Outcome, b: &[String], ob: &Outcome) -> Option<Known> {
-    let says = |l: &[String]| l.iter().filter(|x| x.starts_with("say ")).count();
-    if c.object_slots == 2 && (says(a) > 1 || says(b) > 1) {
-        return Some(Known::SameRoleAcrossUtterances);
-    }
+fn known(c: &Concrete) -> Option<Known> {
     const GRAMMAR: &[&str] = &[
         "the", "to", "on", "onto", "into", "in", "up", "here", "there",
     ];
@@ -597,16 +574,7 @@ fn known(c: &Concrete, a: &[String], oa: &Outcome, b: &[String], ob: &Outcome) -
         let next = c.words[i + 1..].iter().find(|x| *x != "the");
         w == "this" && next.is_some_and(|n| !GRAMMAR.contains(&n.as_str()))
     });
-    if this_then_name {
-        return Some(Known::DeicticThenName);
-    }
-    let after_click = |l: &[String]| {
-        l.windows(2).any(|w| {
-            w[0].starts_with("click ")
-                && (w[1].starts_with("say \"this") || w[1].starts_with("say \"that"))
-        })
-    };
-    (after_click(a) || after_click(b)).then_some(Known::DeicticAfterItsClickInANewUtterance)
+    this_then_name.then_some(Known::DeicticThenName)
 }
 
 #[test]
@@ -642,7 +610,7 @@ fn every_command_form_gives_the_same_result_in_every_order() {
                     checked += 1;
                     match &first {
                         None => first = Some((lines, o)),
-                        Some((l0, o0)) if *o0 != o => match known(&c, l0, o0, &lines, &o) {
+                        Some((l0, o0)) if *o0 != o => match known(&c) {
                             Some(k) => {
                                 *counts.entry(k).or_default() += 1;
                                 // `FUSION_ORDER_SHOW=Kind` prints the differences of a kind.

@@ -505,6 +505,38 @@ fn pointing_just_above_a_can_to_pick_it_in_another_cell() {
     has(&s, "queued 1: pick can1");
 }
 
+/// Two objects of one command said over several utterances with the clicks between, and
+/// a deictic word said after its click: the clicks pair with the inputs in the order they
+/// came, whenever the words come (issue 21, item 1). (A click placed at once left no
+/// reading for "this" said after it: nothing was queued; a click that came before "stack"
+/// let a later one take the object, and the two readings were asked about.)
+#[test]
+fn clicks_pair_in_order_with_words_said_after_them() {
+    let stacked = ["pick block3; stack block3 on block4"];
+    for input in [
+        "say \"stack\"\nclick block3\nclick block4\nsay \"this on\"\nsay \"this\"\n",
+        "click block3\nsay \"stack\"\nclick block4\nsay \"this on\"\nsay \"this\"\n",
+        "say \"stack the\"\nclick block3\nclick block4\nsay \"this on this\"\n",
+        "click block3\nsay \"stack\"\nsay \"on\"\nsay \"this\"\nclick block4\n",
+    ] {
+        let s = run(PALETTE, input, "pair-in-order");
+        assert_eq!(queue(&s), stacked, "{input}{}", s.out);
+        assert!(!s.out.contains("did you mean"), "{input}{}", s.out);
+    }
+    for input in [
+        "say \"move\"\nclick block3\nsay \"this to palette l10\"\n",
+        "say \"move\"\nclick block3\nsay \"this\"\nsay \"to palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-after-click");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+    }
+}
+
 /// A lexicon verb's target given before its optional words ("remove the", a click, then
 /// "bolt"): the reading complete at the click is not refused while words may still come
 /// and choose the sense — it is asked about, and the words said after the click refuse it

@@ -79,6 +79,10 @@ pub struct Hyp {
     direct: Option<Vec<SemTerm>>,
     /// Which request it belongs to: the number of inputs logged when its root began.
     born: usize,
+    /// How many inputs it skipped to let words go on (filled later or not): inputs pair
+    /// with the grammar's in order, so of two complete readings the one that skipped
+    /// fewer is meant.
+    skipped: u32,
 }
 
 /// A resolved argument of a command.
@@ -640,6 +644,7 @@ impl Parser {
                 .fold(t, f64::min),
             direct: None,
             born: self.events.len(),
+            skipped: 0,
         }
     }
 
@@ -949,6 +954,7 @@ impl Parser {
                 // Fusion: the input is skipped for now and filled later.
                 if words.is_empty() || h.deferred.len() < 3 {
                     let mut h2 = h.clone();
+                    h2.skipped += 1;
                     h2.deferred.push(Deferred {
                         modality: modality.clone(),
                         var: gv,
@@ -1093,10 +1099,18 @@ impl Parser {
                 modality,
                 var,
                 role,
+                words,
                 ..
             }) = self.item(f)
             {
-                if self.modalities.fills(&lg.modality, modality) {
+                // A click that came before and can fill it still waits for it (the input
+                // is open for words describing that click): it goes first, and this one
+                // waits after it ("stack", clicks on block3 and block4, "this on this").
+                let earlier_pending = h.pending.iter().any(|&p| {
+                    self.modalities.fills(&self.events[p].modality, modality)
+                        && !self.as_input(p, *role, scene, None).is_empty()
+                });
+                if self.modalities.fills(&lg.modality, modality) && !earlier_pending {
                     let gv = f.base + var;
                     // What was said of it, when something was: the click must agree.
                     let among = h.describing.as_ref().map(|d| d.cands.as_slice());
@@ -1114,6 +1128,18 @@ impl Parser {
                         }
                     }
                     if placed {
+                        // Words said after the click may still speak of it ("stack", a
+                        // click, "this on that"): the input also stays open with the
+                        // click waiting for it, as for a click that came before the verb
+                        // (`settle`).
+                        if words.is_empty()
+                            && h.describing.is_none()
+                            && h.pending.len() < MAX_PENDING
+                        {
+                            let mut h2 = h.clone();
+                            h2.pending.push(ev);
+                            out.push(h2);
+                        }
                         return;
                     }
                 }
@@ -1614,6 +1640,14 @@ impl Parser {
     fn finish(&mut self, complete: Vec<Hyp>, cx: &Context, _t: f64) -> Outcome {
         // Hypotheses that left inputs unused are worse than those that used everything.
         let least_left = complete.iter().map(|h| h.pending.len()).min().unwrap_or(0);
+        // Of those, the ones that skipped the fewest inputs (a click that came before an
+        // input it fits fills it, not a later one).
+        let least_skipped = complete
+            .iter()
+            .filter(|h| h.pending.len() == least_left)
+            .map(|h| h.skipped)
+            .min()
+            .unwrap_or(0);
         // The request of the refused readings that took a click or a point (for a held
         // refusal).
         let mut refused_born: Option<usize> = None;
@@ -1622,7 +1656,7 @@ impl Parser {
         let mut refusals: Vec<String> = Vec::new();
         for h in complete
             .into_iter()
-            .filter(|h| h.pending.len() == least_left)
+            .filter(|h| h.pending.len() == least_left && h.skipped == least_skipped)
         {
             match evaluate(&self.graph, &h, cx) {
                 Eval::Command(c) => {

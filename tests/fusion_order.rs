@@ -548,40 +548,10 @@ fn spread<T: Clone>(v: Vec<T>, max: usize) -> Vec<T> {
 /// over them): the whole set is in the thousands for a three-input command.
 const TRIALS_PER_COMMAND: usize = 6;
 
-/// The kinds of difference the property still finds, with how many orders each made in
-/// the run that committed this test (issue 21, item 1 is open while any remains). A
-/// difference of no listed kind fails the test, and so does a kind growing past its count;
-/// when a fix shrinks one, lower its count. (Points are resolved by the role they fill
-/// when placed, so no kind is about points any more; the trials with points that differ
-/// for another kind's reason count for it — before, every difference of a trial with a
-/// point was counted as the point's.)
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
-enum Known {
-    /// "this" followed by a spoken name of the next slot in the same utterance ("move
-    /// this palette l10" said whole, the click after) reads "this palette" as one
-    /// description of the object; said apart, or after the click, it is the click.
-    DeicticThenName,
-}
-
-/// Each kind and the most orders it may account for.
-const KNOWN: &[(Known, usize)] = &[(Known::DeicticThenName, 23)];
-
-fn known(c: &Concrete) -> Option<Known> {
-    const GRAMMAR: &[&str] = &[
-        "the", "to", "on", "onto", "into", "in", "up", "here", "there",
-    ];
-    let this_then_name = c.words.iter().enumerate().any(|(i, w)| {
-        let next = c.words[i + 1..].iter().find(|x| *x != "the");
-        w == "this" && next.is_some_and(|n| !GRAMMAR.contains(&n.as_str()))
-    });
-    this_then_name.then_some(Known::DeicticThenName)
-}
-
 #[test]
 fn every_command_form_gives_the_same_result_in_every_order() {
     let started = std::time::Instant::now();
     let mut failures = Vec::new();
-    let mut counts: std::collections::HashMap<Known, usize> = Default::default();
     let mut checked = 0usize;
     let mut commands = 0usize;
     for cell in cells() {
@@ -610,24 +580,10 @@ fn every_command_form_gives_the_same_result_in_every_order() {
                     checked += 1;
                     match &first {
                         None => first = Some((lines, o)),
-                        Some((l0, o0)) if *o0 != o => match known(&c) {
-                            Some(k) => {
-                                *counts.entry(k).or_default() += 1;
-                                // `FUSION_ORDER_SHOW=Kind` prints the differences of a kind.
-                                if std::env::var("FUSION_ORDER_SHOW")
-                                    .is_ok_and(|v| v == format!("{k:?}"))
-                                {
-                                    eprintln!(
-                                        "{k:?} {}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
-                                        cell.name, c.words, l0, o0, lines, o
-                                    );
-                                }
-                            }
-                            None => failures.push(format!(
-                                "{}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
-                                cell.name, c.words, l0, o0, lines, o
-                            )),
-                        },
+                        Some((l0, o0)) if *o0 != o => failures.push(format!(
+                            "{}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
+                            cell.name, c.words, l0, o0, lines, o
+                        )),
                         Some(_) => {}
                     }
                 }
@@ -635,7 +591,7 @@ fn every_command_form_gives_the_same_result_in_every_order() {
         }
     }
     eprintln!(
-        "{commands} concrete commands, {checked} orders, {:.1} s; known differences: {counts:?}",
+        "{commands} concrete commands, {checked} orders, {:.1} s",
         started.elapsed().as_secs_f64()
     );
     assert!(
@@ -644,11 +600,4 @@ fn every_command_form_gives_the_same_result_in_every_order() {
         failures.len(),
         failures.join("\n")
     );
-    for (k, most) in KNOWN {
-        let n = counts.get(k).copied().unwrap_or(0);
-        assert!(
-            n <= *most,
-            "{k:?}: {n} orders differ, more than the {most} known"
-        );
-    }
 }

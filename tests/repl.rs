@@ -505,6 +505,38 @@ fn pointing_just_above_a_can_to_pick_it_in_another_cell() {
     has(&s, "queued 1: pick can1");
 }
 
+/// "this" and then a name: the name may begin the next input ("move this palette l10" is
+/// "this" and "palette l10" as well as "this palette"), and a deictic word with a name
+/// ("this block") stands for a click on what the name fits — never for the one thing the
+/// name alone fits (issue 21, item 1: said whole, "this palette" was the palette, and
+/// `move palette to palette.L10` was rejected; said in parts, it was the click).
+#[test]
+fn a_deictic_word_then_a_name_is_the_click() {
+    for input in [
+        "say \"move this palette l10\"\nclick block3\n",
+        "say \"move it the this the palette l10\"\nclick block3\n",
+        "click block3\nsay \"move this palette l10\"\n",
+        "say \"move this\"\nclick block3\nsay \"palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-then-name");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+        assert!(!s.out.contains("rejected"), "{input}{}", s.out);
+    }
+    // "this block" is the clicked block, whichever way round.
+    for input in [
+        "say \"pick up this block\"\nclick block4\n",
+        "click block4\nsay \"pick up this block\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-and-noun");
+        assert_eq!(queue(&s), ["pick block4"], "{input}{}", s.out);
+    }
+}
+
 /// Two objects of one command said over several utterances with the clicks between, and
 /// a deictic word said after its click: the clicks pair with the inputs in the order they
 /// came, whenever the words come (issue 21, item 1). (A click placed at once left no

@@ -832,7 +832,12 @@ impl Parser {
             if next_deictic {
                 // The first word's input waits for its click; the next one begins below.
             } else if points_only(w, d.role) && d.words.is_empty() {
-                out.push(h.clone());
+                // "the this": the description is begun by a deictic word all the same.
+                let mut h2 = h.clone();
+                if let Some(d2) = h2.describing.as_mut().filter(|d2| d2.said.is_none()) {
+                    d2.said = deictic(w);
+                }
+                out.push(h2);
             } else {
                 let cands: Vec<Entity> = d
                     .cands
@@ -853,13 +858,19 @@ impl Parser {
                     out.push(h2);
                     // A word that goes on describing does (the longest description):
                     // "move block three" names block3, it is not "move some block to
-                    // L3".
-                    return;
+                    // L3". Only a deictic word's first name may also begin the next
+                    // input: "move this palette l10" is "this" and "palette l10" as well
+                    // as "this palette" (the click decides), as it is said in parts.
+                    if d.said.is_none() || !d.words.is_empty() {
+                        return;
+                    }
                 }
             }
             // Only a deictic so far ("move that to …"): a word that is not one ends it,
             // and the input waits for its click.
-            if !d.words.is_empty() || !points_only(w, d.role) || next_deictic {
+            // A deictic word and a filler ("this the palette l10"): the filler may begin
+            // the next input too.
+            if !d.words.is_empty() || !points_only(w, d.role) || next_deictic || d.said.is_some() {
                 let mut closed = Vec::new();
                 self.close_description(h.clone(), scene, &mut closed);
                 for c in closed {
@@ -1027,6 +1038,15 @@ impl Parser {
         }
         if d.words.is_empty() {
             // Else it waits for a click.
+            h.deferred.push(Deferred {
+                modality: d.modality,
+                var: d.var,
+                role: d.role,
+                word: d.said,
+            });
+        } else if d.said.is_some() {
+            // A deictic word and a name ("this block"): a click on what the name fits.
+            h.constraints.push((d.var, d.cands));
             h.deferred.push(Deferred {
                 modality: d.modality,
                 var: d.var,

@@ -569,6 +569,31 @@ fn clicks_pair_in_order_with_words_said_after_them() {
     }
 }
 
+/// A point answers a question at a listed reading's thing within the tolerance, and the
+/// reply names that thing (it named the nearest thing of all, the palette under it).
+#[test]
+fn a_point_answering_a_question_names_the_reading_it_chose() {
+    let s = run(
+        PALETTE,
+        "pick block3\nsay \"put it in there\"\npoint 510 -140 35\npoint 510 -100 30\n",
+        "point-answer",
+    );
+    has(
+        &s,
+        "? pointing between palette.L7 (40 mm) and palette.L8 (40 mm)",
+    );
+    has(
+        &s,
+        "(pointing at palette.L7: 57 mm from it, within the tolerance of 60 mm)",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3", "putin block3 in palette.L7"],
+        "{}",
+        s.out
+    );
+}
+
 /// A lexicon verb's target given before its optional words ("remove the", a click, then
 /// "bolt"): the reading complete at the click is not refused while words may still come
 /// and choose the sense — it is asked about, and the words said after the click refuse it

@@ -525,6 +525,11 @@ impl Parser {
         self.choices.iter().map(|(_, c)| c.clone()).collect()
     }
 
+    /// The things by which the open question's readings differ, in its order.
+    pub fn question_things(&self) -> Vec<Entity> {
+        self.choices.iter().map(|(e, _)| *e).collect()
+    }
+
     /// Closes the open question (a new command supersedes it): the readings it offered,
     /// in its order; none when no question was open.
     pub fn drop_question(&mut self) -> Vec<Vec<Effect>> {

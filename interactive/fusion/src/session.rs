@@ -730,13 +730,23 @@ impl Session {
             }],
             utterance: None,
         };
+        // The things of the question open before it: a point at one of them answers it.
+        let asked = self.parser.question_things();
         let replies = self.perceived(t, input);
         let mm = |d: f64| format!("{:.0} mm", d * 1000.0);
         // A question (two things about as near, or the answer to one) says it all.
         if replies.iter().any(|r| matches!(r, Reply::Question { .. })) {
             return replies;
         }
-        let placed = self.parser.last_point_placed();
+        let answered = || {
+            let queued = replies.iter().any(|r| matches!(r, Reply::Queued { .. }));
+            pointed
+                .near
+                .iter()
+                .find(|(e, _)| queued && asked.contains(e))
+                .map(|(e, _)| *e)
+        };
+        let placed = self.parser.last_point_placed().or_else(answered);
         let e = placed.unwrap_or(pointed.nearest);
         let d = pointed.distance(e).unwrap_or(0.0);
         let mut note = format!(

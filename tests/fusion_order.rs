@@ -546,7 +546,7 @@ fn spread<T: Clone>(v: Vec<T>, max: usize) -> Vec<T> {
 
 /// The orders tried per concrete command (all when there are fewer, else spread evenly
 /// over them): the whole set is in the thousands for a three-input command.
-const TRIALS_PER_COMMAND: usize = 6;
+const TRIALS_PER_COMMAND: usize = 20;
 
 #[test]
 fn every_command_form_gives_the_same_result_in_every_order() {

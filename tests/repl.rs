@@ -609,7 +609,11 @@ fn a_lexicon_verb_waits_for_its_words_after_the_target() {
         "click block3\nsay \"remove the\"\nsay \"bolt\"\nsay \"pick up block4\"\n",
     ] {
         let s = run(PALETTE, input, "lexicon-late-words");
-        has(&s, "? as given so far, \"remove");
+        // Said whole, the click ends it: the optional words left ("from", "that") cannot
+        // change the reading, so it is refused at once.
+        if !input.starts_with("say \"remove the bolt\"") {
+            has(&s, "? as given so far, \"remove");
+        }
         has(&s, refused);
         assert_eq!(s.out.matches("refused:").count(), 1, "{input}{}", s.out);
         assert!(!s.out.contains("not understood"), "{input}{}", s.out);

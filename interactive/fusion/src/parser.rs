@@ -1676,6 +1676,9 @@ impl Parser {
         // The request of the refused readings that took a click or a point (for a held
         // refusal).
         let mut refused_born: Option<usize> = None;
+        // The grammar paths of the refused readings: more words matter only to a reading
+        // on another path (a noun choosing the sense), not to optional words of its own.
+        let mut refused_paths: Vec<Vec<(u32, u32)>> = Vec::new();
         let mut commands: Vec<(Vec<Effect>, f64, Hyp)> = Vec::new();
         let mut ambiguous: Vec<Ask> = Vec::new();
         let mut refusals: Vec<String> = Vec::new();
@@ -1703,6 +1706,7 @@ impl Parser {
                     {
                         refused_born.get_or_insert(h.born);
                     }
+                    refused_paths.push(grammar_path(&h));
                     if !refusals.contains(&r) {
                         refusals.push(r)
                     }
@@ -1773,9 +1777,12 @@ impl Parser {
         // words said after the input choose the sense as they do said before it. Only
         // hypotheses that took words and the same inputs go on with the request.
         let goes_on = refused_born.filter(|&b| {
-            self.pool
-                .iter()
-                .any(|h| h.born == b && !h.stack.is_empty() && self.takes_words(h))
+            self.pool.iter().any(|h| {
+                h.born == b
+                    && !h.stack.is_empty()
+                    && self.takes_words(h)
+                    && !refused_paths.contains(&grammar_path(h))
+            })
         });
         if let Some(born) = goes_on {
             self.held = Some((refusals.join("; "), born));
@@ -2040,6 +2047,20 @@ fn token_value(t: &Token) -> SemTerm {
         Token::Word(w) => SemTerm::Atom(w.clone()),
         Token::Command(_) => SemTerm::Atom("command".into()),
     }
+}
+
+/// The rule alternatives a hypothesis is in and has completed, in order of rule: which
+/// reading of the grammar it is, whatever optional words it took.
+fn grammar_path(h: &Hyp) -> Vec<(u32, u32)> {
+    let mut p: Vec<(u32, u32)> = h
+        .stack
+        .iter()
+        .map(|f| (f.rule, f.alt))
+        .chain(h.done.iter().map(|&(r, a, _)| (r, a)))
+        .collect();
+    p.sort_unstable();
+    p.dedup();
+    p
 }
 
 fn dedup(v: &mut Vec<Hyp>) {

@@ -22,21 +22,63 @@ pub enum Token {
 
 /// Where a point points: the things within the tolerance, nearest first with their
 /// distances (m), resolved by role when the point is placed (`crate::parser::by_role`).
+/// What the resolution needs of the scene is taken when the point comes (the scene does
+/// not change before it is placed: a queued command drops the waiting inputs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointedAt {
+    /// At most [`MAX_NEAR`] things.
     pub near: Vec<(Entity, f64)>,
     /// What it is at when no role says (pointing before speaking): the nearest, a slot
     /// before the object around it ([`SceneIndex::nearest`]).
     pub nearest: Entity,
+    /// Which of the things near stands on which (indices into `near`: below, above),
+    /// directly or through what it stands on.
+    pub stands: Vec<(usize, usize)>,
+    /// For each thing near, the movable object it belongs to when that is near too (a
+    /// block's top slot: the block), as an index into `near`.
+    pub owner: Vec<Option<usize>>,
+    /// For each thing near, whether it is a part or a tool (something to act on).
+    pub movable: Vec<bool>,
 }
+
+/// The most things a point is kept with, the nearest: far more than are ever about as near
+/// as the nearest, few enough that resolving it stays cheap in a crowded cell.
+pub const MAX_NEAR: usize = 16;
 
 impl PointedAt {
     /// The point at `at` (m), or `None` when nothing is within `tolerance_m` of it.
     pub fn new(scene: &SceneIndex, at: [f64; 3], tolerance_m: f64) -> Option<PointedAt> {
         let (nearest, _) = scene.nearest(at, tolerance_m)?;
+        let mut near = scene.within(at, tolerance_m);
+        near.truncate(MAX_NEAR);
+        let mut stands = Vec::new();
+        for (i, (below, _)) in near.iter().enumerate() {
+            for (j, (above, _)) in near.iter().enumerate() {
+                if i != j && scene.stands_on(*below, *above) {
+                    stands.push((i, j));
+                }
+            }
+        }
+        let entry = |e: Entity| scene.entry(e);
+        let movable: Vec<bool> = near
+            .iter()
+            .map(|(e, _)| entry(*e).is_some_and(|x| x.movable))
+            .collect();
+        let owner = near
+            .iter()
+            .map(|(e, _)| {
+                let o = entry(*e)?.owner?;
+                near.iter()
+                    .position(|(x, _)| *x == o)
+                    .filter(|&k| movable[k])
+            })
+            .collect();
         Some(PointedAt {
-            near: scene.within(at, tolerance_m),
+            near,
             nearest,
+            stands,
+            owner,
+            movable,
         })
     }
 

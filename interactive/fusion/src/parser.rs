@@ -229,40 +229,40 @@ pub const POINT_MARGIN_M: f64 = 0.01;
 /// over its object); the nearest — or the two nearest when they are about as near (a
 /// question). Empty when none fits. It depends on the role only, not on when the point
 /// came: a point before the words is at what it is at after them.
-pub fn by_role(
-    p: &PointedAt,
-    role: Role,
-    scene: &SceneIndex,
-    among: Option<&[Entity]>,
-) -> Vec<(Entity, f64)> {
-    let near = &p.near;
-    let tops = near
-        .iter()
-        .filter(|(e, _)| !near.iter().any(|(x, _)| x != e && scene.stands_on(*e, *x)));
-    let mut at: Vec<(Entity, f64)> = Vec::new();
-    for &(e, d) in tops {
-        at.push((e, d));
-        let owner = scene.entry(e).and_then(|x| x.owner);
-        if let Some(&(o, od)) = owner.and_then(|o| near.iter().find(|(x, _)| *x == o)) {
-            if scene.entry(o).is_some_and(|x| x.movable) && !at.iter().any(|(x, _)| *x == o) {
-                at.push((o, od));
+pub fn by_role(p: &PointedAt, role: Role, among: Option<&[Entity]>) -> Vec<(Entity, f64)> {
+    let on = |below: usize, above: usize| p.stands.contains(&(below, above));
+    let n = p.near.len();
+    let mut at: Vec<usize> = Vec::new();
+    for i in (0..n).filter(|&i| !(0..n).any(|j| on(i, j))) {
+        at.push(i);
+        if let Some(o) = p.owner.get(i).copied().flatten() {
+            if !at.contains(&o) {
+                at.push(o);
             }
         }
     }
-    let Some(d0) = at.iter().map(|(_, d)| *d).min_by(f64::total_cmp) else {
+    let d = |i: usize| p.near[i].1;
+    let Some(d0) = at.iter().map(|&i| d(i)).min_by(f64::total_cmp) else {
         return Vec::new();
     };
-    let mut fit: Vec<(Entity, f64)> = at
+    let fits = |i: usize| match (role, p.near[i].0) {
+        (Role::Any, _) | (Role::Location, Entity::Slot(_)) | (Role::Object, Entity::Object(_)) => {
+            true
+        }
+        (Role::Location, Entity::Object(_)) => !p.movable[i],
+        (Role::Object, Entity::Slot(_)) => false,
+    };
+    let mut fit: Vec<usize> = at
         .into_iter()
-        .filter(|&(e, d)| {
-            d - d0 < POINT_MARGIN_M && fits(role, e, scene) && among.is_none_or(|a| a.contains(&e))
+        .filter(|&i| {
+            d(i) - d0 < POINT_MARGIN_M && fits(i) && among.is_none_or(|a| a.contains(&p.near[i].0))
         })
         .collect();
-    fit.sort_by(|a, b| a.1.total_cmp(&b.1));
+    fit.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
     let top: Vec<(Entity, f64)> = fit
         .iter()
-        .copied()
-        .filter(|(e, _)| !fit.iter().any(|(x, _)| x != e && scene.stands_on(*e, *x)))
+        .filter(|&&i| !fit.iter().any(|&j| j != i && on(i, j)))
+        .map(|&i| p.near[i])
         .collect();
     match top.as_slice() {
         [] => Vec::new(),
@@ -1086,7 +1086,7 @@ impl Parser {
             Token::Entity(e) if fits(role, *e, scene) && among.is_none_or(|a| a.contains(e)) => {
                 vec![*e]
             }
-            Token::Point(p) => by_role(p, role, scene, among)
+            Token::Point(p) => by_role(p, role, among)
                 .into_iter()
                 .map(|(e, _)| e)
                 .collect(),
@@ -2415,4 +2415,57 @@ fn order_args(p: &Program, skill: &str, args: Vec<Arg>) -> Vec<Arg> {
         return a;
     }
     args
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point just above a block on a palette: block3.top and block3 5 mm away, the
+    /// palette under them 30 mm.
+    fn above_a_block() -> PointedAt {
+        let (top, block, palette) = (Entity::Slot(0), Entity::Object(0), Entity::Object(1));
+        PointedAt {
+            near: vec![(top, 0.005), (block, 0.005), (palette, 0.030)],
+            nearest: top,
+            // The block stands on the palette, its top slot on the block (and so on the
+            // palette).
+            stands: vec![(1, 0), (2, 1), (2, 0)],
+            owner: vec![Some(1), None, None],
+            movable: vec![false, true, false],
+        }
+    }
+
+    #[test]
+    fn a_point_is_at_what_the_role_wants() {
+        let p = above_a_block();
+        let at = |role| by_role(&p, role, None);
+        assert_eq!(at(Role::Object), [(Entity::Object(0), 0.005)]);
+        assert_eq!(at(Role::Location), [(Entity::Slot(0), 0.005)]);
+        // A slot wins over its object.
+        assert_eq!(at(Role::Any), [(Entity::Slot(0), 0.005)]);
+        // Words that name only the palette: it is not at the palette (the block is on it).
+        assert!(by_role(&p, Role::Object, Some(&[Entity::Object(1)])).is_empty());
+    }
+
+    #[test]
+    fn two_things_about_as_near_are_both_kept_and_a_far_one_is_not_at_all() {
+        let p = PointedAt {
+            near: vec![
+                (Entity::Slot(7), 0.040),
+                (Entity::Slot(8), 0.041),
+                (Entity::Object(2), 0.055),
+            ],
+            nearest: Entity::Slot(7),
+            stands: vec![],
+            owner: vec![None, None, None],
+            movable: vec![false, false, true],
+        };
+        assert_eq!(
+            by_role(&p, Role::Location, None),
+            [(Entity::Slot(7), 0.040), (Entity::Slot(8), 0.041)]
+        );
+        // The block 15 mm farther than the slots is not what the point is at.
+        assert!(by_role(&p, Role::Object, None).is_empty());
+    }
 }

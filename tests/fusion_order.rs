@@ -303,19 +303,18 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
         },
         0usize,
         0usize,
-        false,
     )];
     for (i, el) in form.elems.iter().enumerate() {
         let prev_deictic = i > 0
             && matches!(&form.elems[i - 1], Elem::Word(w)
                 if robotc_fusion::referents::DEICTICS.contains(&w.as_str()));
         let mut next = Vec::new();
-        for (c, no, np, varied) in acc {
+        for (c, no, np) in acc {
             match el {
                 Elem::Word(w) => {
                     let mut c = c.clone();
                     c.words.push(w.clone());
-                    next.push((c, no, np, varied));
+                    next.push((c, no, np));
                 }
                 Elem::Slot {
                     modality,
@@ -339,7 +338,7 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                                 line: format!("gesture {name}"),
                                 group: 2,
                             });
-                            next.push((c, no, np, varied));
+                            next.push((c, no, np));
                         }
                         continue;
                     }
@@ -351,7 +350,6 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                     };
                     let group = u8::from(place);
                     for t in &tied_choices {
-                        let mut base = true;
                         for fill in FILLS {
                             let allowed = match fill {
                                 // A word said before the slot already stands for its input
@@ -365,13 +363,6 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                                 Fill::DeicticPoint | Fill::Point => true,
                             };
                             if !allowed {
-                                continue;
-                            }
-                            // The first fill a slot allows is its base: every fill of every
-                            // slot is tried with the other slots at their base (the full
-                            // product of five fills per slot is too slow for a debug build).
-                            let deviates = !std::mem::replace(&mut base, false);
-                            if deviates && varied {
                                 continue;
                             }
                             let mut c = c.clone();
@@ -396,7 +387,7 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                             if let Some(line) = line {
                                 c.inputs.push(Gesture { line, group });
                             }
-                            next.push((c, no2, np2, varied || deviates));
+                            next.push((c, no2, np2));
                         }
                     }
                 }
@@ -546,7 +537,7 @@ fn spread<T: Clone>(v: Vec<T>, max: usize) -> Vec<T> {
 
 /// The orders tried per concrete command (all when there are fewer, else spread evenly
 /// over them): the whole set is in the thousands for a three-input command.
-const TRIALS_PER_COMMAND: usize = 20;
+const TRIALS_PER_COMMAND: usize = 12;
 
 #[test]
 fn every_command_form_gives_the_same_result_in_every_order() {

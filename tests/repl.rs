@@ -537,6 +537,35 @@ fn a_deictic_word_then_a_name_is_the_click() {
     }
 }
 
+/// A name that fits the object and the next input ("move palette l10": the palette to
+/// move, or the place palette.L10 with the object clicked): said whole before the click,
+/// the reading complete at the words cannot be executed, so the request waits for the
+/// click as it does in the other orders (it was rejected, `move palette to palette.L10`,
+/// and the click then began nothing).
+#[test]
+fn a_command_that_cannot_be_executed_waits_for_the_click_it_skipped() {
+    for input in [
+        "say \"move palette l10\"\nclick block3\n",
+        "click block3\nsay \"move palette l10\"\n",
+        "say \"move\"\nclick block3\nsay \"palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "waits-for-skipped-click");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+        assert!(!s.out.contains("rejected"), "{input}{}", s.out);
+    }
+    let s = run(
+        PALETTE,
+        "say \"move palette l10\"\n",
+        "waits-for-skipped-click-0",
+    );
+    has(&s, "(waiting: no reading so far can be executed (cannot be executed: `move palette to palette.L10`: `move` cannot take `palette`: it is a misc); click, point or say the rest within 10 s)");
+}
+
 /// Two objects of one command said over several utterances with the clicks between, and
 /// a deictic word said after its click: the clicks pair with the inputs in the order they
 /// came, whenever the words come (issue 21, item 1). (A click placed at once left no

@@ -1720,6 +1720,24 @@ impl Parser {
                 if let Some(q) = self.second_click(&c, &h, cx) {
                     return q;
                 }
+                // The request can also go on with a click for an input it skipped ("move
+                // palette l10" said whole: the palette to move, or — with a click for what
+                // to move — the place palette.L10): the command is offered as the one
+                // reading, verified before it is taken; when it cannot be executed the
+                // request goes on and waits for the click, as in the other orders.
+                let waits_for_click = self
+                    .pool
+                    .iter()
+                    .any(|x| x.born == h.born && x.stack.is_empty() && !x.deferred.is_empty());
+                let by = differing_entity(&c, std::slice::from_ref(&c));
+                if let Some(e) = by.filter(|_| waits_for_click) {
+                    return Outcome::Ask(Ask {
+                        lead: "did you mean".into(),
+                        readings: vec![(e, c)],
+                        always: false,
+                        more: 0,
+                    });
+                }
                 self.consume(&h);
                 return Outcome::Command(c);
             }

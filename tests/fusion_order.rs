@@ -233,8 +233,6 @@ struct Concrete {
     inputs: Vec<Gesture>,
     holds: bool,
     last: bool,
-    /// How many of its slots may take an object.
-    object_slots: usize,
 }
 
 /// How a select or point slot is filled.
@@ -302,27 +300,21 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
             inputs: Vec::new(),
             holds: form.holds,
             last: form.last,
-            object_slots: form
-                .elems
-                .iter()
-                .filter(|e| matches!(e, Elem::Slot { role, .. } if *role != Role::Location))
-                .count(),
         },
         0usize,
         0usize,
-        false,
     )];
     for (i, el) in form.elems.iter().enumerate() {
         let prev_deictic = i > 0
             && matches!(&form.elems[i - 1], Elem::Word(w)
                 if robotc_fusion::referents::DEICTICS.contains(&w.as_str()));
         let mut next = Vec::new();
-        for (c, no, np, varied) in acc {
+        for (c, no, np) in acc {
             match el {
                 Elem::Word(w) => {
                     let mut c = c.clone();
                     c.words.push(w.clone());
-                    next.push((c, no, np, varied));
+                    next.push((c, no, np));
                 }
                 Elem::Slot {
                     modality,
@@ -346,7 +338,7 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                                 line: format!("gesture {name}"),
                                 group: 2,
                             });
-                            next.push((c, no, np, varied));
+                            next.push((c, no, np));
                         }
                         continue;
                     }
@@ -358,7 +350,6 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                     };
                     let group = u8::from(place);
                     for t in &tied_choices {
-                        let mut base = true;
                         for fill in FILLS {
                             let allowed = match fill {
                                 // A word said before the slot already stands for its input
@@ -372,13 +363,6 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                                 Fill::DeicticPoint | Fill::Point => true,
                             };
                             if !allowed {
-                                continue;
-                            }
-                            // The first fill a slot allows is its base: every fill of every
-                            // slot is tried with the other slots at their base (the full
-                            // product of five fills per slot is too slow for a debug build).
-                            let deviates = !std::mem::replace(&mut base, false);
-                            if deviates && varied {
                                 continue;
                             }
                             let mut c = c.clone();
@@ -403,7 +387,7 @@ fn concretes(s: &mut Session, cell: &Cell, form: &Form) -> Vec<Concrete> {
                             if let Some(line) = line {
                                 c.inputs.push(Gesture { line, group });
                             }
-                            next.push((c, no2, np2, varied || deviates));
+                            next.push((c, no2, np2));
                         }
                     }
                 }
@@ -553,86 +537,12 @@ fn spread<T: Clone>(v: Vec<T>, max: usize) -> Vec<T> {
 
 /// The orders tried per concrete command (all when there are fewer, else spread evenly
 /// over them): the whole set is in the thousands for a three-input command.
-const TRIALS_PER_COMMAND: usize = 6;
-
-/// The kinds of difference the property still finds, with how many orders each made in
-/// the run that committed this test (issue 21, item 1 is open while any remains). A
-/// difference of no listed kind fails the test, and so does a kind growing past its count;
-/// when a fix shrinks one, lower its count.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
-enum Known {
-    /// A point is resolved to one thing when it comes, by the role the command being
-    /// given needs then; words said after it can want another role (a point at a free
-    /// slot after "put" is taken as the fixture to move, then "it in here" wants a place;
-    /// before the words, a point just above a block is the block, after "stack it on the
-    /// this" its top slot). The fix: keep a point's candidates until it is placed.
-    PointResolvedOnArrival,
-    /// A lexicon verb's target clicked before its optional words ("remove the", a click,
-    /// "bolt"): the command is complete at the click and refused with the reason of every
-    /// sense, while the words whole name one sense. Both are refusals; the texts differ.
-    LexiconCompleteAtItsTarget,
-    /// Two objects in one command ("stack this on that", "stack block 3 on the this")
-    /// said in several utterances with a click between them: the click goes to the slot
-    /// being said rather than the first one waiting, the readings tie ("did you mean"),
-    /// or the command is lost (nothing queued, nothing asked).
-    SameRoleAcrossUtterances,
-    /// "this" followed by a spoken name of the next slot in the same utterance ("move
-    /// this palette l10" said whole, the click after) reads "this palette" as one
-    /// description of the object; said apart, or after the click, it is the click.
-    DeicticThenName,
-    /// A click right after the verb, its deictic word starting the next utterance
-    /// ("move", a click on block3, "this to palette l10"): not understood.
-    DeicticAfterItsClickInANewUtterance,
-}
-
-/// Each kind and the most orders it may account for.
-const KNOWN: &[(Known, usize)] = &[
-    (Known::PointResolvedOnArrival, 664),
-    (Known::LexiconCompleteAtItsTarget, 288),
-    (Known::SameRoleAcrossUtterances, 64),
-    (Known::DeicticThenName, 23),
-    (Known::DeicticAfterItsClickInANewUtterance, 2),
-];
-
-fn known(c: &Concrete, a: &[String], oa: &Outcome, b: &[String], ob: &Outcome) -> Option<Known> {
-    let points = |l: &[String]| l.iter().any(|x| x.starts_with("point "));
-    if points(a) || points(b) {
-        return Some(Known::PointResolvedOnArrival);
-    }
-    let refused =
-        |o: &Outcome| o.queue.is_empty() && o.said.iter().all(|x| x.starts_with("refused"));
-    if ["remove", "quitar", "unfasten"].contains(&c.words[0].as_str()) && refused(oa) && refused(ob)
-    {
-        return Some(Known::LexiconCompleteAtItsTarget);
-    }
-    let says = |l: &[String]| l.iter().filter(|x| x.starts_with("say ")).count();
-    if c.object_slots == 2 && (says(a) > 1 || says(b) > 1) {
-        return Some(Known::SameRoleAcrossUtterances);
-    }
-    const GRAMMAR: &[&str] = &[
-        "the", "to", "on", "onto", "into", "in", "up", "here", "there",
-    ];
-    let this_then_name = c.words.iter().enumerate().any(|(i, w)| {
-        let next = c.words[i + 1..].iter().find(|x| *x != "the");
-        w == "this" && next.is_some_and(|n| !GRAMMAR.contains(&n.as_str()))
-    });
-    if this_then_name {
-        return Some(Known::DeicticThenName);
-    }
-    let after_click = |l: &[String]| {
-        l.windows(2).any(|w| {
-            w[0].starts_with("click ")
-                && (w[1].starts_with("say \"this") || w[1].starts_with("say \"that"))
-        })
-    };
-    (after_click(a) || after_click(b)).then_some(Known::DeicticAfterItsClickInANewUtterance)
-}
+const TRIALS_PER_COMMAND: usize = 12;
 
 #[test]
 fn every_command_form_gives_the_same_result_in_every_order() {
     let started = std::time::Instant::now();
     let mut failures = Vec::new();
-    let mut counts: std::collections::HashMap<Known, usize> = Default::default();
     let mut checked = 0usize;
     let mut commands = 0usize;
     for cell in cells() {
@@ -661,13 +571,10 @@ fn every_command_form_gives_the_same_result_in_every_order() {
                     checked += 1;
                     match &first {
                         None => first = Some((lines, o)),
-                        Some((l0, o0)) if *o0 != o => match known(&c, l0, o0, &lines, &o) {
-                            Some(k) => *counts.entry(k).or_default() += 1,
-                            None => failures.push(format!(
-                                "{}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
-                                cell.name, c.words, l0, o0, lines, o
-                            )),
-                        },
+                        Some((l0, o0)) if *o0 != o => failures.push(format!(
+                            "{}: {:?}\n  {:?}\n    -> {:?}\n  {:?}\n    -> {:?}",
+                            cell.name, c.words, l0, o0, lines, o
+                        )),
                         Some(_) => {}
                     }
                 }
@@ -675,7 +582,7 @@ fn every_command_form_gives_the_same_result_in_every_order() {
         }
     }
     eprintln!(
-        "{commands} concrete commands, {checked} orders, {:.1} s; known differences: {counts:?}",
+        "{commands} concrete commands, {checked} orders, {:.1} s",
         started.elapsed().as_secs_f64()
     );
     assert!(
@@ -684,11 +591,4 @@ fn every_command_form_gives_the_same_result_in_every_order() {
         failures.len(),
         failures.join("\n")
     );
-    for (k, most) in KNOWN {
-        let n = counts.get(k).copied().unwrap_or(0);
-        assert!(
-            n <= *most,
-            "{k:?}: {n} orders differ, more than the {most} known"
-        );
-    }
 }

@@ -505,6 +505,240 @@ fn pointing_just_above_a_can_to_pick_it_in_another_cell() {
     has(&s, "queued 1: pick can1");
 }
 
+/// "this" and then a name: the name may begin the next input ("move this palette l10" is
+/// "this" and "palette l10" as well as "this palette"), and a deictic word with a name
+/// ("this block") stands for a click on what the name fits — never for the one thing the
+/// name alone fits (issue 21, item 1: said whole, "this palette" was the palette, and
+/// `move palette to palette.L10` was rejected; said in parts, it was the click).
+#[test]
+fn a_deictic_word_then_a_name_is_the_click() {
+    for input in [
+        "say \"move this palette l10\"\nclick block3\n",
+        "say \"move it the this the palette l10\"\nclick block3\n",
+        "click block3\nsay \"move this palette l10\"\n",
+        "say \"move this\"\nclick block3\nsay \"palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-then-name");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+        assert!(!s.out.contains("rejected"), "{input}{}", s.out);
+    }
+    // "this block" is the clicked block, whichever way round.
+    for input in [
+        "say \"pick up this block\"\nclick block4\n",
+        "click block4\nsay \"pick up this block\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-and-noun");
+        assert_eq!(queue(&s), ["pick block4"], "{input}{}", s.out);
+    }
+}
+
+/// A name that fits the object and the next input ("move palette l10": the palette to
+/// move, or the place palette.L10 with the object clicked): said whole before the click,
+/// the reading complete at the words cannot be executed, so the request waits for the
+/// click as it does in the other orders (it was rejected, `move palette to palette.L10`,
+/// and the click then began nothing).
+#[test]
+fn a_command_that_cannot_be_executed_waits_for_the_click_it_skipped() {
+    for input in [
+        "say \"move palette l10\"\nclick block3\n",
+        "click block3\nsay \"move palette l10\"\n",
+        "say \"move\"\nclick block3\nsay \"palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "waits-for-skipped-click");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+        assert!(!s.out.contains("rejected"), "{input}{}", s.out);
+    }
+    let s = run(
+        PALETTE,
+        "say \"move palette l10\"\n",
+        "waits-for-skipped-click-0",
+    );
+    has(&s, "(waiting: no reading so far can be executed (cannot be executed: `move palette to palette.L10`: `move` cannot take `palette`: it is a misc); click, point or say the rest within 10 s)");
+}
+
+/// Two objects of one command said over several utterances with the clicks between, and
+/// a deictic word said after its click: the clicks pair with the inputs in the order they
+/// came, whenever the words come (issue 21, item 1). (A click placed at once left no
+/// reading for "this" said after it: nothing was queued; a click that came before "stack"
+/// let a later one take the object, and the two readings were asked about.)
+#[test]
+fn clicks_pair_in_order_with_words_said_after_them() {
+    let stacked = ["pick block3; stack block3 on block4"];
+    for input in [
+        "say \"stack\"\nclick block3\nclick block4\nsay \"this on\"\nsay \"this\"\n",
+        "click block3\nsay \"stack\"\nclick block4\nsay \"this on\"\nsay \"this\"\n",
+        "say \"stack the\"\nclick block3\nclick block4\nsay \"this on this\"\n",
+        "click block3\nsay \"stack\"\nsay \"on\"\nsay \"this\"\nclick block4\n",
+    ] {
+        let s = run(PALETTE, input, "pair-in-order");
+        assert_eq!(queue(&s), stacked, "{input}{}", s.out);
+        assert!(!s.out.contains("did you mean"), "{input}{}", s.out);
+    }
+    for input in [
+        "say \"move\"\nclick block3\nsay \"this to palette l10\"\n",
+        "say \"move\"\nclick block3\nsay \"this\"\nsay \"to palette l10\"\n",
+    ] {
+        let s = run(PALETTE, input, "deictic-after-click");
+        assert_eq!(
+            queue(&s),
+            ["move block3 to palette.L10"],
+            "{input}{}",
+            s.out
+        );
+    }
+}
+
+/// A point answers a question at a listed reading's thing within the tolerance, and the
+/// reply names that thing (it named the nearest thing of all, the palette under it).
+#[test]
+fn a_point_answering_a_question_names_the_reading_it_chose() {
+    let s = run(
+        PALETTE,
+        "pick block3\nsay \"put it in there\"\npoint 510 -140 35\npoint 510 -100 30\n",
+        "point-answer",
+    );
+    has(
+        &s,
+        "? pointing between palette.L7 (40 mm) and palette.L8 (40 mm)",
+    );
+    has(
+        &s,
+        "(pointing at palette.L7: 57 mm from it, within the tolerance of 60 mm)",
+    );
+    assert_eq!(
+        queue(&s),
+        ["pick block3", "putin block3 in palette.L7"],
+        "{}",
+        s.out
+    );
+}
+
+/// A lexicon verb's target given before its optional words ("remove the", a click, then
+/// "bolt"): the reading complete at the click is not refused while words may still come
+/// and choose the sense — it is asked about, and the words said after the click refuse it
+/// as they do said before it (issue 21, item 1; the click was refused at once with every
+/// sense's reason, then "bolt" was not understood). With nothing more said, the refusal
+/// comes when the fusion window ends.
+#[test]
+fn a_lexicon_verb_waits_for_its_words_after_the_target() {
+    let refused = "refused: \"remove the bolt\" does not fit block3: block3 is not fastened to anything; nothing is fastened to block3";
+    for input in [
+        "say \"remove the bolt\"\nclick block3\nsay \"pick up block4\"\n",
+        "say \"remove the\"\nclick block3\nsay \"bolt\"\nsay \"pick up block4\"\n",
+        "click block3\nsay \"remove the\"\nsay \"bolt\"\nsay \"pick up block4\"\n",
+    ] {
+        let s = run(PALETTE, input, "lexicon-late-words");
+        // Said whole, the click ends it: the optional words left ("from", "that") cannot
+        // change the reading, so it is refused at once.
+        if !input.starts_with("say \"remove the bolt\"") {
+            has(&s, "? as given so far, \"remove");
+        }
+        has(&s, refused);
+        assert_eq!(s.out.matches("refused:").count(), 1, "{input}{}", s.out);
+        assert!(!s.out.contains("not understood"), "{input}{}", s.out);
+        assert_eq!(queue(&s), ["pick block4"], "{input}{}", s.out);
+    }
+    // Nothing more said: refused at the first input past the window.
+    let events =
+        std::env::temp_dir().join(format!("robotc-lexicon-late-{}.jsonl", std::process::id()));
+    std::fs::write(
+        &events,
+        "{\"t\": 0, \"modality\": \"speech\", \"text\": \"remove the\"}\n\
+         {\"t\": 1, \"modality\": \"select\", \"target\": \"block3\"}\n\
+         {\"t\": 20, \"modality\": \"command\", \"line\": \"queue\"}\n",
+    )
+    .unwrap();
+    let s = repl(
+        PALETTE,
+        "",
+        Some(events.to_str().unwrap()),
+        "lexicon-late-none",
+    );
+    has(&s, "refused: \"remove\" does not fit block3");
+}
+
+/// A point is resolved by the role it fills when it is placed, not by the command being
+/// given when it comes (issue 21, item 1): before the words that give its role, between
+/// them or after them, it is at the same thing. (It was resolved on arrival: a point at
+/// the free slot palette.L10 after "put" was taken as the palette to move, then "it in the
+/// here" put block5 in the palette; one after "move this" went to "this".)
+#[test]
+fn a_point_is_at_what_its_role_wants_whenever_it_comes() {
+    let cases: &[(&[&str], &[&str])] = &[
+        // palette.L10 as the place of "put it in the here".
+        (
+            &[
+                "pick block5",
+                "say \"put it in the here\"",
+                "point 550 200 30",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        (
+            &[
+                "pick block5",
+                "say \"put\"",
+                "point 550 200 30",
+                "say \"it\"",
+                "say \"in the here\"",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        (
+            &[
+                "pick block5",
+                "point 550 200 30",
+                "say \"move it\"",
+                "say \"here\"",
+            ],
+            &["pick block5", "putin block5 in palette.L10"],
+        ),
+        // palette.L10 as the place of "move this", the click the object.
+        (
+            &["say \"move this\"", "click block3", "point 550 200 30"],
+            &["move block3 to palette.L10"],
+        ),
+        (
+            &["say \"move this\"", "point 550 200 30", "click block3"],
+            &["move block3 to palette.L10"],
+        ),
+        (
+            &["point 550 200 30", "click block3", "say \"move this here\""],
+            &["move block3 to palette.L10"],
+        ),
+        // 5 mm above block3 (at its top slot too), as the block to stack on: before or
+        // after the words (it was block3.top when the words came first).
+        (
+            &["pick block5", "say \"put it on the\"", "point 630 20 55"],
+            &["pick block5", "stack block5 on block3"],
+        ),
+        (
+            &[
+                "pick block5",
+                "point 630 20 55",
+                "say \"put\"",
+                "say \"it on the\"",
+            ],
+            &["pick block5", "stack block5 on block3"],
+        ),
+    ];
+    for (i, (lines, expected)) in cases.iter().enumerate() {
+        let input = lines.join("\n") + "\n";
+        let s = run(PALETTE, &input, &format!("point-role-{i}"));
+        assert_eq!(queue(&s), *expected, "{input}{}", s.out);
+    }
+}
+
 #[test]
 fn the_n_best_reading_naming_nothing_in_the_scene_is_dropped() {
     let s = run(

@@ -20,7 +20,7 @@
 
 use crate::graph::{Action, GrammarGraph, Item, Role};
 use crate::lexicon::{Lexicon, Meaning, SENSE};
-use crate::modality::{Modalities, Perceived, Token};
+use crate::modality::{Modalities, Perceived, PointedAt, Token};
 use crate::referents::{points_only, SceneIndex, FILLERS};
 use crate::term::{Bindings, Entity, SemTerm, VarId};
 use robotc_sema::model::Program;
@@ -64,6 +64,11 @@ pub struct Hyp {
     /// Event ids placed nowhere yet.
     pending: Vec<usize>,
     used: Vec<usize>,
+    /// What each point placed is at, by the role it fills (event id, thing).
+    points: Vec<(usize, Entity)>,
+    /// A point placed at one of two things about as near (event id): the readings are a
+    /// question "pointing between", never the nearer by a hair.
+    tie: Option<usize>,
     describing: Option<Describing>,
     /// Variables a spoken description narrowed to several entities.
     constraints: Vec<(VarId, Vec<Entity>)>,
@@ -72,6 +77,12 @@ pub struct Hyp {
     first_t: f64,
     /// A command given whole (an intent).
     direct: Option<Vec<SemTerm>>,
+    /// Which request it belongs to: the number of inputs logged when its root began.
+    born: usize,
+    /// How many inputs it skipped to let words go on (filled later or not): inputs pair
+    /// with the grammar's in order, so of two complete readings the one that skipped
+    /// fewer is meant.
+    skipped: u32,
 }
 
 /// A resolved argument of a command.
@@ -154,6 +165,7 @@ pub struct PoolState {
     utterance: Option<(String, Vec<Hyp>, Vec<usize>)>,
     choices: Vec<(Entity, Vec<Effect>)>,
     asked: String,
+    held: Option<(String, usize)>,
 }
 
 pub struct Parser {
@@ -183,6 +195,16 @@ pub struct Parser {
     expired_command: bool,
     /// The readings a question offered, in its order, by the thing each differs by.
     choices: Vec<(Entity, Vec<Effect>)>,
+    /// What the points of the last command made were placed as (event id, thing).
+    made_points: Vec<(usize, Entity)>,
+    /// The refusal of a reading complete at an input while the request goes on ("remove
+    /// the", a click: the noun may still come and choose the sense), and the number of its
+    /// request: asked about while more may come, given when the request ends without more
+    /// (`take_held_refusal`), dropped when more words make it a command or a refusal.
+    held: Option<(String, usize)>,
+    /// A held refusal whose request ended (the fusion window, or new words that do not go
+    /// on with it), not yet replied to.
+    held_expired: Option<String>,
     /// The question as asked (said again when a reply answers nothing) and when.
     asked: String,
     asked_t: f64,
@@ -193,6 +215,61 @@ const MAX_PENDING: usize = 4;
 /// The default of [`Parser::max_loose`]: far more clicks than any command takes, few
 /// enough that the work per input stays bounded (every input looks at the waiting ones).
 pub const MAX_LOOSE: usize = 64;
+
+/// Two things a point could be at whose distances differ by less than this (m) are a
+/// question, never the nearer by a hair.
+pub const POINT_MARGIN_M: f64 = 0.01;
+
+/// What a point is at in an input of `role` (docs/repl.md, *Pointing*). The point is at
+/// the things nothing else near stands on (a block, not the palette under it; a free
+/// slot, not its fixture) and at the object a slot of those belongs to (block3 for a point
+/// just above it, at `block3.top`), the nearest of them and those about as near; of these,
+/// the ones that fit the role (an object to act on, a place to fill) and are `among` the
+/// things a description names, when one does; of these, not one another stands on (a slot
+/// over its object); the nearest — or the two nearest when they are about as near (a
+/// question). Empty when none fits. It depends on the role only, not on when the point
+/// came: a point before the words is at what it is at after them.
+pub fn by_role(p: &PointedAt, role: Role, among: Option<&[Entity]>) -> Vec<(Entity, f64)> {
+    let on = |below: usize, above: usize| p.stands.contains(&(below, above));
+    let n = p.near.len();
+    let mut at: Vec<usize> = Vec::new();
+    for i in (0..n).filter(|&i| !(0..n).any(|j| on(i, j))) {
+        at.push(i);
+        if let Some(o) = p.owner.get(i).copied().flatten() {
+            if !at.contains(&o) {
+                at.push(o);
+            }
+        }
+    }
+    let d = |i: usize| p.near[i].1;
+    let Some(d0) = at.iter().map(|&i| d(i)).min_by(f64::total_cmp) else {
+        return Vec::new();
+    };
+    let fits = |i: usize| match (role, p.near[i].0) {
+        (Role::Any, _) | (Role::Location, Entity::Slot(_)) | (Role::Object, Entity::Object(_)) => {
+            true
+        }
+        (Role::Location, Entity::Object(_)) => !p.movable[i],
+        (Role::Object, Entity::Slot(_)) => false,
+    };
+    let mut fit: Vec<usize> = at
+        .into_iter()
+        .filter(|&i| {
+            d(i) - d0 < POINT_MARGIN_M && fits(i) && among.is_none_or(|a| a.contains(&p.near[i].0))
+        })
+        .collect();
+    fit.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
+    let top: Vec<(Entity, f64)> = fit
+        .iter()
+        .filter(|&&i| !fit.iter().any(|&j| j != i && on(i, j)))
+        .map(|&i| p.near[i])
+        .collect();
+    match top.as_slice() {
+        [] => Vec::new(),
+        [a, b, ..] if b.1 - a.1 < POINT_MARGIN_M => vec![*a, *b],
+        [a, ..] => vec![*a],
+    }
+}
 
 /// Whether `e` can stand for an input of `role`: a slot (or a fixture) is a place, a part or
 /// a tool an object.
@@ -223,6 +300,9 @@ impl Parser {
             dropped: Vec::new(),
             expired_command: false,
             choices: Vec::new(),
+            made_points: Vec::new(),
+            held: None,
+            held_expired: None,
             asked: String::new(),
             asked_t: 0.0,
         }
@@ -238,6 +318,7 @@ impl Parser {
             utterance: self.utterance.clone(),
             choices: self.choices.clone(),
             asked: self.asked.clone(),
+            held: self.held.clone(),
         }
     }
 
@@ -248,6 +329,7 @@ impl Parser {
         self.utterance = s.utterance;
         self.choices = s.choices;
         self.asked = s.asked;
+        self.held = s.held;
     }
 
     /// The live hypotheses.
@@ -384,6 +466,23 @@ impl Parser {
         self.pool.iter().any(|h| h.used.contains(&last))
     }
 
+    /// What the last input, a point, was placed as: in the command it made, or in every
+    /// command being given alike. `None` when it waits, or when they place it apart.
+    pub fn last_point_placed(&self) -> Option<Entity> {
+        let last = self.events.len().checked_sub(1)?;
+        let of =
+            |points: &[(usize, Entity)]| points.iter().find(|(ev, _)| *ev == last).map(|&(_, e)| e);
+        if let Some(e) = of(&self.made_points) {
+            return Some(e);
+        }
+        let mut each = self
+            .likeliest()
+            .filter(|h| h.used.contains(&last))
+            .map(|h| of(&h.points));
+        let first = each.next()??;
+        each.all(|e| e == Some(first)).then_some(first)
+    }
+
     /// Asks which of several commands is meant (`question` as the operator reads it, the
     /// readings in its order, each by the thing it differs by): the pool is given up, and
     /// a click or a point at one of the things, its spoken or typed name, or the reading's
@@ -426,6 +525,11 @@ impl Parser {
         self.choices.iter().map(|(_, c)| c.clone()).collect()
     }
 
+    /// The things by which the open question's readings differ, in its order.
+    pub fn question_things(&self) -> Vec<Entity> {
+        self.choices.iter().map(|(e, _)| *e).collect()
+    }
+
     /// Closes the open question (a new command supersedes it): the readings it offered,
     /// in its order; none when no question was open.
     pub fn drop_question(&mut self) -> Vec<Vec<Effect>> {
@@ -441,6 +545,22 @@ impl Parser {
         self.loose.clear();
         self.utterance = None;
         self.choices.clear();
+        self.held = None;
+    }
+
+    /// The question a held refusal asks: why it cannot be done as given so far, and that
+    /// more words may still say what is meant.
+    fn held_hint(&self) -> Option<String> {
+        let (why, _) = self.held.as_ref()?;
+        Some(format!(
+            "as given so far, {why}: say more within {} s, or it is refused",
+            self.window_s
+        ))
+    }
+
+    /// The refusal held for a request the fusion window ended since the last call.
+    pub fn take_held_refusal(&mut self) -> Option<String> {
+        self.held_expired.take()
     }
 
     /// Drops hypotheses and inputs older than the fusion window at time `t`.
@@ -470,6 +590,11 @@ impl Parser {
             ));
         }
         self.expired_command |= before > 0 && self.pool.is_empty();
+        if self.pool.is_empty() {
+            if let Some((r, _)) = self.held.take() {
+                self.held_expired = Some(r);
+            }
+        }
     }
 
     /// Drops the oldest waiting inputs past [`Parser::max_loose`], from every hypothesis
@@ -512,6 +637,8 @@ impl Parser {
             deferred: vec![],
             pending: self.loose.clone(),
             used: vec![],
+            points: vec![],
+            tie: None,
             describing: None,
             constraints: vec![],
             score: 0.0,
@@ -521,6 +648,8 @@ impl Parser {
                 .map(|&i| self.events[i].t)
                 .fold(t, f64::min),
             direct: None,
+            born: self.events.len(),
+            skipped: 0,
         }
     }
 
@@ -635,37 +764,43 @@ impl Parser {
                         let gv = f.base + var;
                         for (k, &ev) in h.pending.iter().enumerate() {
                             let lg = &self.events[ev];
-                            let val = match &lg.token {
-                                Token::Entity(_)
-                                    if self.modalities.fills(&lg.modality, modality) =>
-                                {
-                                    self.waiting_as(ev, *role, scene).map(SemTerm::Entity)
-                                }
-                                Token::Symbol(_)
-                                    if self.modalities.fills(&lg.modality, modality) =>
-                                {
-                                    Some(token_value(&lg.token))
-                                }
-                                _ => None,
+                            if !self.modalities.fills(&lg.modality, modality) {
+                                continue;
+                            }
+                            let vals: Vec<(Option<Entity>, SemTerm)> = match &lg.token {
+                                Token::Entity(_) | Token::Point(_) => self
+                                    .as_input(ev, *role, scene, None)
+                                    .into_iter()
+                                    .map(|e| (Some(e), SemTerm::Entity(e)))
+                                    .collect(),
+                                Token::Symbol(_) => vec![(None, token_value(&lg.token))],
+                                _ => Vec::new(),
                             };
-                            if let Some(val) = val {
+                            let tie = vals.len() > 1;
+                            let mut placed = false;
+                            for (e, val) in vals {
                                 let mut h2 = h.clone();
                                 if h2.b.unify(&SemTerm::Var(gv), &val) {
                                     h2.pending.remove(k);
-                                    h2.used.push(ev);
+                                    match e {
+                                        Some(e) => self.place(&mut h2, ev, e, tie),
+                                        None => h2.used.push(ev),
+                                    }
                                     Self::advance(&mut h2);
                                     self.settle(h2, out, scene, depth + 1);
-                                    // Speech may still describe what was clicked ("pick up
-                                    // wooden block three" after the click): the input also
-                                    // stays open for a description, which then takes the
-                                    // click when they agree (`close_description`).
-                                    if words.is_empty()
-                                        && (modality == "select" || modality == "point")
-                                    {
-                                        out.push(h);
-                                    }
-                                    return;
+                                    placed = true;
                                 }
+                            }
+                            if placed {
+                                // Speech may still describe what was clicked ("pick up
+                                // wooden block three" after the click): the input also
+                                // stays open for a description, which then takes the
+                                // click when they agree (`close_description`).
+                                if words.is_empty() && (modality == "select" || modality == "point")
+                                {
+                                    out.push(h);
+                                }
+                                return;
                             }
                         }
                     }
@@ -684,7 +819,7 @@ impl Parser {
         let lg = &self.events[ev];
         match &lg.token {
             Token::Word(w) => self.apply_word(h, w, scene, out, depth),
-            Token::Entity(e) => self.apply_entity(h, *e, ev, scene, out),
+            Token::Entity(_) | Token::Point(_) => self.apply_entity(h, ev, scene, out),
             Token::Symbol(_) => self.apply_symbol(h, ev, scene, out),
             Token::Command(_) => {}
         }
@@ -702,7 +837,12 @@ impl Parser {
             if next_deictic {
                 // The first word's input waits for its click; the next one begins below.
             } else if points_only(w, d.role) && d.words.is_empty() {
-                out.push(h.clone());
+                // "the this": the description is begun by a deictic word all the same.
+                let mut h2 = h.clone();
+                if let Some(d2) = h2.describing.as_mut().filter(|d2| d2.said.is_none()) {
+                    d2.said = deictic(w);
+                }
+                out.push(h2);
             } else {
                 let cands: Vec<Entity> = d
                     .cands
@@ -723,13 +863,19 @@ impl Parser {
                     out.push(h2);
                     // A word that goes on describing does (the longest description):
                     // "move block three" names block3, it is not "move some block to
-                    // L3".
-                    return;
+                    // L3". Only a deictic word's first name may also begin the next
+                    // input: "move this palette l10" is "this" and "palette l10" as well
+                    // as "this palette" (the click decides), as it is said in parts.
+                    if d.said.is_none() || !d.words.is_empty() {
+                        return;
+                    }
                 }
             }
             // Only a deictic so far ("move that to …"): a word that is not one ends it,
             // and the input waits for its click.
-            if !d.words.is_empty() || !points_only(w, d.role) || next_deictic {
+            // A deictic word and a filler ("this the palette l10"): the filler may begin
+            // the next input too.
+            if !d.words.is_empty() || !points_only(w, d.role) || next_deictic || d.said.is_some() {
                 let mut closed = Vec::new();
                 self.close_description(h.clone(), scene, &mut closed);
                 for c in closed {
@@ -824,6 +970,7 @@ impl Parser {
                 // Fusion: the input is skipped for now and filled later.
                 if words.is_empty() || h.deferred.len() < 3 {
                     let mut h2 = h.clone();
+                    h2.skipped += 1;
                     h2.deferred.push(Deferred {
                         modality: modality.clone(),
                         var: gv,
@@ -861,48 +1008,56 @@ impl Parser {
                     .is_some_and(|o| named.contains(&o))
             });
         }
-        if d.words.is_empty() {
-            // Only a deictic ("this", "that") or "the": nothing was described. A click of
-            // the right kind that came before is what it points at (the first one, so that
-            // deictic words and clicks pair in order); else it waits for a click.
-            let earlier = h.pending.iter().enumerate().find_map(|(k, &ev)| {
+        // A click of the right kind that came before, and what it stands for here: the
+        // first one, so that deictic words and clicks pair in order.
+        let earlier = |among: Option<&[Entity]>| {
+            h.pending.iter().enumerate().find_map(|(k, &ev)| {
                 let lg = &self.events[ev];
                 if !self.modalities.fills(&lg.modality, &d.modality) {
                     return None;
                 }
-                Some((k, self.waiting_as(ev, d.role, scene)?))
-            });
-            match earlier {
-                Some((k, e)) => {
-                    let ev = h.pending.remove(k);
-                    if !h.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
-                        return;
-                    }
-                    h.used.push(ev);
+                let es = self.as_input(ev, d.role, scene, among);
+                (!es.is_empty()).then_some((k, ev, es))
+            })
+        };
+        // Only a deictic ("this", "that") or "the": nothing was described, and an earlier
+        // click is what it points at; with words, an earlier click that fits what they
+        // describe: they name one thing together.
+        let taken = if d.words.is_empty() {
+            earlier(None)
+        } else {
+            earlier(Some(&d.cands))
+        };
+        if let Some((k, ev, es)) = taken {
+            h.pending.remove(k);
+            let tie = es.len() > 1;
+            for e in es {
+                let mut h2 = h.clone();
+                if h2.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
+                    self.place(&mut h2, ev, e, tie);
+                    Self::advance(&mut h2);
+                    self.settle(h2, out, scene, 0);
                 }
-                None => h.deferred.push(Deferred {
-                    modality: d.modality,
-                    var: d.var,
-                    role: d.role,
-                    word: d.said,
-                }),
             }
-        } else if let Some(k) = h.pending.iter().position(|&ev| {
-            matches!(&self.events[ev].token, Token::Entity(e) if d.cands.contains(e))
-                && self
-                    .modalities
-                    .fills(&self.events[ev].modality, &d.modality)
-        }) {
-            // A click that came before the words and fits what they describe: they
-            // name one thing together.
-            let ev = h.pending.remove(k);
-            let Token::Entity(e) = self.events[ev].token.clone() else {
-                return;
-            };
-            if !h.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
-                return;
-            }
-            h.used.push(ev);
+            return;
+        }
+        if d.words.is_empty() {
+            // Else it waits for a click.
+            h.deferred.push(Deferred {
+                modality: d.modality,
+                var: d.var,
+                role: d.role,
+                word: d.said,
+            });
+        } else if d.said.is_some() {
+            // A deictic word and a name ("this block"): a click on what the name fits.
+            h.constraints.push((d.var, d.cands));
+            h.deferred.push(Deferred {
+                modality: d.modality,
+                var: d.var,
+                role: d.role,
+                word: d.said,
+            });
         } else if d.cands.len() == 1 {
             if !h
                 .b
@@ -917,85 +1072,144 @@ impl Parser {
         self.settle(h, out, scene, 0);
     }
 
-    /// What a waiting click or point stands for in an input of `role`: what it is at, when
-    /// that fits; a point at an object's own slot (just above a block, which before the
-    /// command was said resolved to `block3.top`) is at the object when an object is wanted.
-    fn waiting_as(&self, ev: usize, role: Role, scene: &SceneIndex) -> Option<Entity> {
-        let lg = &self.events[ev];
-        let Token::Entity(e) = lg.token else {
-            return None;
-        };
-        if fits(role, e, scene) {
-            return Some(e);
+    /// What event `ev` can stand for in an input of `role` (and `among` the things a
+    /// description names, when one does): a click what it is at when that fits; a point
+    /// what it is at by the role ([`by_role`]), two things when they are about as near.
+    fn as_input(
+        &self,
+        ev: usize,
+        role: Role,
+        scene: &SceneIndex,
+        among: Option<&[Entity]>,
+    ) -> Vec<Entity> {
+        match &self.events[ev].token {
+            Token::Entity(e) if fits(role, *e, scene) && among.is_none_or(|a| a.contains(e)) => {
+                vec![*e]
+            }
+            Token::Point(p) => by_role(p, role, among)
+                .into_iter()
+                .map(|(e, _)| e)
+                .collect(),
+            _ => Vec::new(),
         }
-        let owner = scene.entry(e).and_then(|x| x.owner)?;
-        (lg.modality == "point" && role == Role::Object && fits(role, owner, scene))
-            .then_some(owner)
     }
 
-    fn apply_entity(&self, h: &Hyp, e: Entity, ev: usize, scene: &SceneIndex, out: &mut Vec<Hyp>) {
+    /// Records that `h` placed event `ev` as `e` (a point at one of two things about as
+    /// near when `tie`).
+    fn place(&self, h: &mut Hyp, ev: usize, e: Entity, tie: bool) {
+        h.used.push(ev);
+        if matches!(self.events[ev].token, Token::Point(_)) {
+            h.points.push((ev, e));
+            if tie {
+                h.tie = Some(ev);
+            }
+        }
+    }
+
+    /// A click or a point: placed in the inputs it can stand for, earlier ones first.
+    fn apply_entity(&self, h: &Hyp, ev: usize, scene: &SceneIndex, out: &mut Vec<Hyp>) {
         let lg = &self.events[ev];
-        let val = SemTerm::Entity(e);
+        // What the input stands for in an input of `role` (a point: by the role).
+        let as_role = |role: Role| self.as_input(ev, role, scene, None);
         // Clicks pair with the inputs of their kind in order: while an earlier input the
         // click fits still waits (skipped, or a deictic word's), it takes the click before
         // the input expected now ("stack this on that", or "stack on that", then two
         // clicks: the first is what is stacked) — whenever the click comes.
-        let earlier_waits = h
-            .deferred
-            .iter()
-            .any(|d| self.modalities.fills(&lg.modality, &d.modality) && fits(d.role, e, scene));
+        let earlier_waits = h.deferred.iter().any(|d| {
+            self.modalities.fills(&lg.modality, &d.modality) && !as_role(d.role).is_empty()
+        });
         // The input the grammar expects now.
         if let Some(f) = h.stack.last().filter(|_| !earlier_waits) {
             if let Some(Item::Input {
                 modality,
                 var,
                 role,
+                words,
                 ..
             }) = self.item(f)
             {
-                if self.modalities.fills(&lg.modality, modality) && fits(*role, e, scene) {
-                    let mut h2 = h.clone();
+                // A click that came before and can fill it still waits for it (the input
+                // is open for words describing that click): it goes first, and this one
+                // waits after it ("stack", clicks on block3 and block4, "this on this").
+                let earlier_pending = h.pending.iter().any(|&p| {
+                    self.modalities.fills(&self.events[p].modality, modality)
+                        && !self.as_input(p, *role, scene, None).is_empty()
+                });
+                if self.modalities.fills(&lg.modality, modality) && !earlier_pending {
                     let gv = f.base + var;
-                    if h2
-                        .describing
-                        .as_ref()
-                        .is_some_and(|d| !d.cands.contains(&e))
-                    {
-                        // The click contradicts what was said.
-                    } else {
+                    // What was said of it, when something was: the click must agree.
+                    let among = h.describing.as_ref().map(|d| d.cands.as_slice());
+                    let es = self.as_input(ev, *role, scene, among);
+                    let tie = es.len() > 1;
+                    let mut placed = false;
+                    for e in es {
+                        let mut h2 = h.clone();
                         h2.describing = None;
-                        if h2.b.unify(&SemTerm::Var(gv), &val) {
-                            h2.used.push(ev);
+                        if h2.b.unify(&SemTerm::Var(gv), &SemTerm::Entity(e)) {
+                            self.place(&mut h2, ev, e, tie);
                             Self::advance(&mut h2);
                             self.settle(h2, out, scene, 0);
-                            return;
+                            placed = true;
                         }
+                    }
+                    if placed {
+                        // Words said after the click may still speak of it ("stack", a
+                        // click, "this on that"): the input also stays open with the
+                        // click waiting for it, as for a click that came before the verb
+                        // (`settle`).
+                        if words.is_empty()
+                            && h.describing.is_none()
+                            && h.pending.len() < MAX_PENDING
+                        {
+                            let mut h2 = h.clone();
+                            h2.pending.push(ev);
+                            out.push(h2);
+                        }
+                        return;
                     }
                 }
             }
         }
         // A deferred input of the right type.
         for (k, d) in h.deferred.iter().enumerate() {
-            if self.modalities.fills(&lg.modality, &d.modality) && fits(d.role, e, scene) {
+            if !self.modalities.fills(&lg.modality, &d.modality) {
+                continue;
+            }
+            let es = as_role(d.role);
+            let tie = es.len() > 1;
+            let mut placed = false;
+            for e in es {
                 let mut h2 = h.clone();
-                if h2.b.unify(&SemTerm::Var(d.var), &val) {
+                if h2.b.unify(&SemTerm::Var(d.var), &SemTerm::Entity(e)) {
                     h2.deferred.remove(k);
-                    h2.used.push(ev);
+                    self.place(&mut h2, ev, e, tie);
                     out.push(h2);
-                    return;
+                    placed = true;
                 }
+            }
+            if placed {
+                return;
             }
         }
         // The answer to an ambiguous description.
         for (k, (v, cands)) in h.constraints.iter().enumerate() {
-            if cands.contains(&e) && !h.b.is_bound(*v) {
+            if h.b.is_bound(*v) {
+                continue;
+            }
+            let es = self.as_input(ev, Role::Any, scene, Some(cands));
+            let tie = es.len() > 1;
+            let mut placed = false;
+            for e in es {
                 let mut h2 = h.clone();
-                if h2.b.unify(&SemTerm::Var(*v), &val) {
+                if h2.b.unify(&SemTerm::Var(*v), &SemTerm::Entity(e)) {
                     h2.constraints.remove(k);
-                    h2.used.push(ev);
+                    self.place(&mut h2, ev, e, tie);
                     out.push(h2);
-                    return;
+                    placed = true;
                 }
+            }
+            if placed {
+                return;
             }
         }
         if h.pending.len() < MAX_PENDING && !h.stack.is_empty() {
@@ -1049,6 +1263,7 @@ impl Parser {
     /// Feeds one perceived input at time `t` (s) and says what came of it.
     pub fn feed(&mut self, t: f64, input: &Perceived, cx: &Context) -> Outcome {
         self.expire(t);
+        self.made_points.clear();
         // A whole command (an intent) needs no grammar.
         if let Some(Token::Command(cmd)) = input.readings.first().and_then(|r| r.tokens.first()) {
             self.choices.clear();
@@ -1106,6 +1321,21 @@ impl Parser {
                 None => {
                     Answer::NotOffered(format!("{} is not one of the readings", cx.scene.name(*e)))
                 }
+            };
+        }
+        // A point is at a listed reading's thing when one is within the tolerance, the
+        // nearest first.
+        if let Some(Token::Point(p)) = first.tokens.first() {
+            let listed = p
+                .near
+                .iter()
+                .find_map(|(e, _)| offered.iter().find(|&&i| self.choices[i].0 == *e).copied());
+            return match listed {
+                Some(i) => Answer::Reading(i),
+                None => Answer::NotOffered(format!(
+                    "{} is not one of the readings",
+                    cx.scene.name(p.nearest)
+                )),
             };
         }
         if input.modality != "speech" {
@@ -1268,6 +1498,7 @@ impl Parser {
                     .map(|t| match t {
                         Token::Word(w) => w.clone(),
                         Token::Entity(e) => cx.scene.name(*e),
+                        Token::Point(p) => cx.scene.name(p.nearest),
                         Token::Symbol(s) => s.clone(),
                         Token::Command(_) => "a command".into(),
                     })
@@ -1358,6 +1589,12 @@ impl Parser {
             next = closed;
         }
         self.pool = next;
+        // A held refusal whose request the input did not go on with is over: it is given.
+        if let Some((_, born)) = &self.held {
+            if !self.pool.iter().any(|h| h.born == *born) {
+                self.held_expired = self.held.take().map(|(r, _)| r);
+            }
+        }
         let complete: Vec<Hyp> = self
             .pool
             .iter()
@@ -1365,9 +1602,14 @@ impl Parser {
             .cloned()
             .collect();
         if complete.is_empty() {
+            let hint = match self.held_hint() {
+                Some(h) => Some(h),
+                None if is_speech => self.hint(cx),
+                None => None,
+            };
             return Outcome::Listening {
                 live: self.pool.len(),
-                hint: if is_speech { self.hint(cx) } else { None },
+                hint,
             };
         }
         self.finish(complete, cx, t)
@@ -1423,12 +1665,26 @@ impl Parser {
     fn finish(&mut self, complete: Vec<Hyp>, cx: &Context, _t: f64) -> Outcome {
         // Hypotheses that left inputs unused are worse than those that used everything.
         let least_left = complete.iter().map(|h| h.pending.len()).min().unwrap_or(0);
+        // Of those, the ones that skipped the fewest inputs (a click that came before an
+        // input it fits fills it, not a later one).
+        let least_skipped = complete
+            .iter()
+            .filter(|h| h.pending.len() == least_left)
+            .map(|h| h.skipped)
+            .min()
+            .unwrap_or(0);
+        // The request of the refused readings that took a click or a point (for a held
+        // refusal).
+        let mut refused_born: Option<usize> = None;
+        // The grammar paths of the refused readings: more words matter only to a reading
+        // on another path (a noun choosing the sense), not to optional words of its own.
+        let mut refused_paths: Vec<Vec<(u32, u32)>> = Vec::new();
         let mut commands: Vec<(Vec<Effect>, f64, Hyp)> = Vec::new();
         let mut ambiguous: Vec<Ask> = Vec::new();
         let mut refusals: Vec<String> = Vec::new();
         for h in complete
             .into_iter()
-            .filter(|h| h.pending.len() == least_left)
+            .filter(|h| h.pending.len() == least_left && h.skipped == least_skipped)
         {
             match evaluate(&self.graph, &h, cx) {
                 Eval::Command(c) => {
@@ -1444,6 +1700,13 @@ impl Parser {
                 }),
                 Eval::Describe(v, cands) => ambiguous.push(self.readings_of(&h, v, &cands, cx)),
                 Eval::Invalid(r) => {
+                    if h.used
+                        .iter()
+                        .any(|&ev| self.events[ev].modality != "speech")
+                    {
+                        refused_born.get_or_insert(h.born);
+                    }
+                    refused_paths.push(grammar_path(&h));
                     if !refusals.contains(&r) {
                         refusals.push(r)
                     }
@@ -1457,6 +1720,24 @@ impl Parser {
                 if let Some(q) = self.second_click(&c, &h, cx) {
                     return q;
                 }
+                // The request can also go on with a click for an input it skipped ("move
+                // palette l10" said whole: the palette to move, or — with a click for what
+                // to move — the place palette.L10): the command is offered as the one
+                // reading, verified before it is taken; when it cannot be executed the
+                // request goes on and waits for the click, as in the other orders.
+                let waits_for_click = self
+                    .pool
+                    .iter()
+                    .any(|x| x.born == h.born && x.stack.is_empty() && !x.deferred.is_empty());
+                let by = differing_entity(&c, std::slice::from_ref(&c));
+                if let Some(e) = by.filter(|_| waits_for_click) {
+                    return Outcome::Ask(Ask {
+                        lead: "did you mean".into(),
+                        readings: vec![(e, c)],
+                        always: false,
+                        more: 0,
+                    });
+                }
                 self.consume(&h);
                 return Outcome::Command(c);
             }
@@ -1465,6 +1746,9 @@ impl Parser {
                 // Readings that disagree (an N-best list, two ways to parse the words): each
                 // by the thing it differs by, best first.
                 commands.sort_by(|a, b| b.1.total_cmp(&a.1));
+                if let Some(ask) = self.pointing_between(&commands, cx) {
+                    return Outcome::Ask(ask);
+                }
                 let all: Vec<Vec<Effect>> = commands.into_iter().map(|(c, _, _)| c).collect();
                 let readings = all
                     .iter()
@@ -1506,10 +1790,79 @@ impl Parser {
                 hint: None,
             };
         }
+        // A reading complete at an input while the request it belongs to can still take
+        // words ("remove the", a click, then "bolt"): its refusal waits for them, so that
+        // words said after the input choose the sense as they do said before it. Only
+        // hypotheses that took words and the same inputs go on with the request.
+        let goes_on = refused_born.filter(|&b| {
+            self.pool.iter().any(|h| {
+                h.born == b
+                    && !h.stack.is_empty()
+                    && self.takes_words(h)
+                    && !refused_paths.contains(&grammar_path(h))
+            })
+        });
+        if let Some(born) = goes_on {
+            self.held = Some((refusals.join("; "), born));
+            return Outcome::Listening {
+                live: self.pool.len(),
+                hint: self.held_hint(),
+            };
+        }
         // The request is over: what was given with it goes with it.
         self.pool.clear();
         self.loose.clear();
+        self.held = None;
         Outcome::Refused(refusals.join("; "))
+    }
+
+    /// Whether the next item of `h` is a word of the grammar: more speech can go on with
+    /// it. (A description left open at the end of an utterance is not: its closed twin
+    /// stands for it.)
+    fn takes_words(&self, h: &Hyp) -> bool {
+        let Some(f) = h.stack.last() else {
+            return false;
+        };
+        h.describing.is_none() && matches!(self.item(f), Some(Item::Word { .. } | Item::Wildcard))
+    }
+
+    /// Readings that differ only by where one point is, at two things about as near: the
+    /// question "pointing between", never the nearer by a hair.
+    fn pointing_between(&self, commands: &[(Vec<Effect>, f64, Hyp)], cx: &Context) -> Option<Ask> {
+        let ev = commands.first()?.2.tie?;
+        let Token::Point(p) = &self.events[ev].token else {
+            return None;
+        };
+        let mut readings: Vec<(Entity, Vec<Effect>)> = Vec::new();
+        for (c, _, h) in commands {
+            if h.tie != Some(ev) {
+                return None;
+            }
+            let e = h.points.iter().find(|(x, _)| *x == ev)?.1;
+            readings.push((e, c.clone()));
+        }
+        readings.sort_by(|a, b| {
+            let d = |e: Entity| p.distance(e).unwrap_or(f64::MAX);
+            d(a.0).total_cmp(&d(b.0))
+        });
+        let [(a, _), (b, _)] = readings.as_slice() else {
+            return None;
+        };
+        let mm = |d: Option<f64>| format!("{:.0} mm", d.unwrap_or(0.0) * 1000.0);
+        let lead = format!(
+            "pointing between {} ({}) and {} ({}), both within {}",
+            cx.scene.name(*a),
+            mm(p.distance(*a)),
+            cx.scene.name(*b),
+            mm(p.distance(*b)),
+            mm(Some(crate::modality::POINT_TOLERANCE_M))
+        );
+        Some(Ask {
+            lead,
+            readings,
+            always: true,
+            more: 0,
+        })
     }
 
     /// The readings of a command whose spoken description fits several things: one per
@@ -1571,8 +1924,14 @@ impl Parser {
     /// command used one and left the other. That is a question, never a silent choice: it
     /// lists both readings, and a click or a spoken name answers it.
     fn second_click(&mut self, c: &[Effect], h: &Hyp, cx: &Context) -> Option<Outcome> {
+        // What a used input stood for in the command (a point: as it was placed).
         let entity = |ev: usize| match &self.events[ev].token {
             Token::Entity(e) => Some((*e, self.events[ev].modality.as_str())),
+            Token::Point(_) => h
+                .points
+                .iter()
+                .find(|(x, _)| *x == ev)
+                .map(|&(_, e)| (e, self.events[ev].modality.as_str())),
             _ => None,
         };
         let same_kind = |a: &Entity, b: &Entity| {
@@ -1588,27 +1947,29 @@ impl Parser {
             })
         };
         for &left in &h.pending {
-            let Some((b, mb)) = entity(left) else {
-                continue;
-            };
-            // A point waiting at an object's own slot is at the object when an object is
-            // wanted (`waiting_as`).
-            let b = match self.waiting_as(left, Role::Object, cx.scene) {
-                Some(o)
-                    if h.used
-                        .iter()
-                        .any(|&u| matches!(entity(u), Some((Entity::Object(_), m)) if m == mb)) =>
-                {
-                    o
+            let mb = self.events[left].modality.as_str();
+            // What the input left over would stand for in the role of one used: a point
+            // by that role.
+            let as_used = |a: Entity| match &self.events[left].token {
+                Token::Entity(b) => Some(*b),
+                Token::Point(_) => {
+                    let role = match a {
+                        Entity::Object(_) => Role::Object,
+                        Entity::Slot(_) => Role::Location,
+                    };
+                    self.as_input(left, role, cx.scene, None).first().copied()
                 }
-                _ => b,
+                _ => None,
             };
             let used = h
                 .used
                 .iter()
                 .filter_map(|&u| entity(u))
-                .find(|(a, ma)| *ma == mb && same_kind(a, &b) && *a != b && in_command(*a));
-            let Some((a, _)) = used else { continue };
+                .find_map(|(a, ma)| {
+                    let b = as_used(a)?;
+                    (ma == mb && same_kind(&a, &b) && a != b && in_command(a)).then_some((a, b))
+                });
+            let Some((a, b)) = used else { continue };
             let swapped: Vec<Effect> = c
                 .iter()
                 .map(|x| match x {
@@ -1636,7 +1997,9 @@ impl Parser {
         None
     }
 
-    fn consume(&mut self, _h: &Hyp) {
+    fn consume(&mut self, h: &Hyp) {
+        self.made_points = h.points.clone();
+        self.held = None;
         self.pool.clear();
         self.loose.clear();
         self.choices.clear();
@@ -1697,10 +2060,25 @@ fn reading_number(words: &[String]) -> Option<usize> {
 fn token_value(t: &Token) -> SemTerm {
     match t {
         Token::Entity(e) => SemTerm::Entity(*e),
+        Token::Point(p) => SemTerm::Entity(p.nearest),
         Token::Symbol(s) => SemTerm::Symbol(s.clone()),
         Token::Word(w) => SemTerm::Atom(w.clone()),
         Token::Command(_) => SemTerm::Atom("command".into()),
     }
+}
+
+/// The rule alternatives a hypothesis is in and has completed, in order of rule: which
+/// reading of the grammar it is, whatever optional words it took.
+fn grammar_path(h: &Hyp) -> Vec<(u32, u32)> {
+    let mut p: Vec<(u32, u32)> = h
+        .stack
+        .iter()
+        .map(|f| (f.rule, f.alt))
+        .chain(h.done.iter().map(|&(r, a, _)| (r, a)))
+        .collect();
+    p.sort_unstable();
+    p.dedup();
+    p
 }
 
 fn dedup(v: &mut Vec<Hyp>) {
@@ -2055,4 +2433,57 @@ fn order_args(p: &Program, skill: &str, args: Vec<Arg>) -> Vec<Arg> {
         return a;
     }
     args
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point just above a block on a palette: block3.top and block3 5 mm away, the
+    /// palette under them 30 mm.
+    fn above_a_block() -> PointedAt {
+        let (top, block, palette) = (Entity::Slot(0), Entity::Object(0), Entity::Object(1));
+        PointedAt {
+            near: vec![(top, 0.005), (block, 0.005), (palette, 0.030)],
+            nearest: top,
+            // The block stands on the palette, its top slot on the block (and so on the
+            // palette).
+            stands: vec![(1, 0), (2, 1), (2, 0)],
+            owner: vec![Some(1), None, None],
+            movable: vec![false, true, false],
+        }
+    }
+
+    #[test]
+    fn a_point_is_at_what_the_role_wants() {
+        let p = above_a_block();
+        let at = |role| by_role(&p, role, None);
+        assert_eq!(at(Role::Object), [(Entity::Object(0), 0.005)]);
+        assert_eq!(at(Role::Location), [(Entity::Slot(0), 0.005)]);
+        // A slot wins over its object.
+        assert_eq!(at(Role::Any), [(Entity::Slot(0), 0.005)]);
+        // Words that name only the palette: it is not at the palette (the block is on it).
+        assert!(by_role(&p, Role::Object, Some(&[Entity::Object(1)])).is_empty());
+    }
+
+    #[test]
+    fn two_things_about_as_near_are_both_kept_and_a_far_one_is_not_at_all() {
+        let p = PointedAt {
+            near: vec![
+                (Entity::Slot(7), 0.040),
+                (Entity::Slot(8), 0.041),
+                (Entity::Object(2), 0.055),
+            ],
+            nearest: Entity::Slot(7),
+            stands: vec![],
+            owner: vec![None, None, None],
+            movable: vec![false, false, true],
+        };
+        assert_eq!(
+            by_role(&p, Role::Location, None),
+            [(Entity::Slot(7), 0.040), (Entity::Slot(8), 0.041)]
+        );
+        // The block 15 mm farther than the slots is not what the point is at.
+        assert!(by_role(&p, Role::Object, None).is_empty());
+    }
 }

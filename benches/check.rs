@@ -174,9 +174,13 @@ pub fn any_moves(statements: usize) -> String {
 /// `robotc check FILE` as a user runs it (the release binary of this build: load, symbolic
 /// and geometric verification, code generation, the simulated cycle time).
 fn robotc_check(path: &std::path::Path) {
+    robotc(&["check".as_ref(), path.as_os_str()]);
+}
+
+/// The release binary of this build with `args`, which must succeed.
+fn robotc(args: &[&std::ffi::OsStr]) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .arg("check")
-        .arg(path)
+        .args(args)
         .output()
         .unwrap();
     assert!(
@@ -239,18 +243,12 @@ fn end_to_end(c: &mut Criterion) {
 
 /// `robotc preview FILE -o PAGE` as a user runs it (verification, the replay, the page).
 fn robotc_preview(path: &std::path::Path, page: &std::path::Path) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_robotc"))
-        .arg("preview")
-        .arg(path)
-        .arg("-o")
-        .arg(page)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    robotc(&[
+        "preview".as_ref(),
+        path.as_os_str(),
+        "-o".as_ref(),
+        page.as_os_str(),
+    ]);
 }
 
 fn far_first() -> String {

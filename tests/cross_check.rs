@@ -33,16 +33,7 @@ fn a_verified_program_passes_and_its_run_gives_the_cycle_time() {
 #[test]
 fn a_run_that_contradicts_verification_is_e0770_at_the_step() {
     let loaded = palette();
-    let mut c = driver::check_for_robot(&loaded, None, None);
-    assert!(!c.diagnostics.iter().any(|d| d.is_error()));
-    let palette = c
-        .program
-        .objects
-        .iter_mut()
-        .find(|o| o.name == "palette")
-        .expect("the example has a palette");
-    palette.offset.xyz[2] += 0.06;
-    let runs = driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
+    let (c, runs) = lifted_palette(&loaded);
     let run = &runs.paths[0].report;
     assert!(run.stopped.is_some() || !run.unnoticed.is_empty());
     let d = c
@@ -150,7 +141,14 @@ fn the_cross_check_with_the_memo_is_the_cross_check_without_it() {
 fn the_memo_does_not_hide_a_contradiction() {
     let loaded = palette();
     let _memo = robotc_geometry::path::memo::PathMemo::open();
-    let mut c = driver::check_for_robot(&loaded, None, None);
+    let (c, _) = lifted_palette(&loaded);
+    assert!(c.diagnostics.iter().any(|d| d.code.0 == "E0770"));
+}
+
+/// The palette example verified, then its palette lifted by 60 mm and the task simulated:
+/// the compilation with the cross-check's diagnostics, and its runs.
+fn lifted_palette(loaded: &driver::Loaded) -> (robotc_sema::Compilation, driver::SimulatedRuns) {
+    let mut c = driver::check_for_robot(loaded, None, None);
     assert!(!c.diagnostics.iter().any(|d| d.is_error()));
     let palette = c
         .program
@@ -159,6 +157,6 @@ fn the_memo_does_not_hide_a_contradiction() {
         .find(|o| o.name == "palette")
         .expect("the example has a palette");
     palette.offset.xyz[2] += 0.06;
-    driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
-    assert!(c.diagnostics.iter().any(|d| d.code.0 == "E0770"));
+    let runs = driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
+    (c, runs)
 }

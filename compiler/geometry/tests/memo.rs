@@ -84,21 +84,9 @@ fn a_remembered_answer_is_the_answer_computed() {
                 ..LinearMoveOptions::default()
             };
             let ignore = [(PartId::Tool, PartId::Obstacle(0))];
-            let fresh_line = check_linear_move_collision_free(
-                &world,
-                &start,
-                &to,
-                &opts,
-                held.as_ref(),
-                &ignore,
-            );
             let joint = interpolate_joint_move(&m, &start, &end, 1f64.to_radians()).unwrap();
-            let fresh_joint = world
-                .first_collision_along(&joint.samples, held.as_ref(), &ignore)
-                .unwrap();
-            let memo = PathMemo::open();
-            for round in 0..2 {
-                let hits = memo.hits();
+            // Both queries: the linear move, and the joint path's first collision.
+            let ask = || {
                 let line = check_linear_move_collision_free(
                     &world,
                     &start,
@@ -107,10 +95,17 @@ fn a_remembered_answer_is_the_answer_computed() {
                     held.as_ref(),
                     &ignore,
                 );
-                assert_eq!(line, fresh_line, "{name}, world {w}, round {round}");
                 let along = world
                     .first_collision_along(&joint.samples, held.as_ref(), &ignore)
                     .unwrap();
+                (line, along)
+            };
+            let (fresh_line, fresh_joint) = ask();
+            let memo = PathMemo::open();
+            for round in 0..2 {
+                let hits = memo.hits();
+                let (line, along) = ask();
+                assert_eq!(line, fresh_line, "{name}, world {w}, round {round}");
                 assert_eq!(along, fresh_joint, "{name}, world {w}, round {round}");
                 let expected = match round {
                     0 => 0,

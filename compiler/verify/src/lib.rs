@@ -259,44 +259,19 @@ fn unsupported_robot(
         let at = scene.pose(o);
         // In the object's frame: the origin at the centre of its bottom face.
         let local = at.inverse_transform_point(&origin);
-        let half = [size[0] / 2.0, size[1] / 2.0];
-        let within = |v: f64, h: f64| v.abs() <= h + tol;
-        let faces = [
-            (
-                local.z - size[2],
-                within(local.x, half[0]) && within(local.y, half[1]),
-                nalgebra::Vector3::z(),
-            ),
-            (
-                -local.z,
-                within(local.x, half[0]) && within(local.y, half[1]),
-                -nalgebra::Vector3::z(),
-            ),
-            (
-                local.x - half[0],
-                within(local.y, half[1]) && local.z >= -tol && local.z <= size[2] + tol,
-                nalgebra::Vector3::x(),
-            ),
-            (
-                -local.x - half[0],
-                within(local.y, half[1]) && local.z >= -tol && local.z <= size[2] + tol,
-                -nalgebra::Vector3::x(),
-            ),
-            (
-                local.y - half[1],
-                within(local.x, half[0]) && local.z >= -tol && local.z <= size[2] + tol,
-                nalgebra::Vector3::y(),
-            ),
-            (
-                -local.y - half[1],
-                within(local.x, half[0]) && local.z >= -tol && local.z <= size[2] + tol,
-                -nalgebra::Vector3::y(),
-            ),
-        ];
-        if faces
-            .iter()
-            .any(|(gap, inside, n)| gap.abs() <= tol && *inside && along(at.rotation * n))
-        {
+        // From the box's centre: a face is the plane at ±half along one axis, its
+        // extent the other two halves.
+        let c = local.coords - nalgebra::Vector3::new(0.0, 0.0, size[2] / 2.0);
+        let half = nalgebra::Vector3::new(size[0], size[1], size[2]) / 2.0;
+        let on_a_face = (0..3).any(|k| {
+            [1.0, -1.0].into_iter().any(|sign: f64| {
+                let gap = sign * c[k] - half[k];
+                let inside = (0..3).all(|j| j == k || c[j].abs() <= half[j] + tol);
+                let normal = nalgebra::Vector3::ith(k, sign);
+                gap.abs() <= tol && inside && along(at.rotation * normal)
+            })
+        });
+        if on_a_face {
             return None;
         }
     }

@@ -391,8 +391,8 @@ pub fn check_linear_move_collision_free(
 /// the simulator's check still fails wherever its state differs in any bit from the
 /// verifier's (it then computes its own answer); where they agree, it would have computed
 /// the same answer. Only paths proven clear are remembered (a failure's report names
-/// the parts, which the digest leaves out), and at most [`MEMO_SAMPLES`] joint samples in
-/// all (then no more are added).
+/// the parts, which the digest leaves out), and at most [`memo::MEMO_BYTES`] of joint
+/// samples (then no more are added).
 ///
 /// [`CollisionWorld::digest`]: crate::collision::CollisionWorld::digest
 pub mod memo {
@@ -403,9 +403,11 @@ pub mod memo {
     use std::cell::RefCell;
     use std::collections::HashMap;
 
-    /// At most this many joint samples (of all the remembered paths together) are kept:
-    /// about 25 MB for a six-axis robot.
-    pub const MEMO_SAMPLES: usize = 500_000;
+    /// At most this many bytes of joint samples (of all the remembered paths together,
+    /// kept flat: 56 bytes per six-axis sample with its fraction) are kept; the joint
+    /// paths proven clear are still kept beyond it (so a longer program's linear moves
+    /// are solved again by the simulator, but not collision-checked again).
+    pub const MEMO_BYTES: usize = 32 << 20;
 
     /// At most this many joint paths proven clear are kept (16 bytes each).
     pub const MEMO_CLEAR_PATHS: usize = 1_000_000;
@@ -413,10 +415,41 @@ pub mod memo {
     #[derive(Default)]
     struct State {
         depth: usize,
-        paths: HashMap<u128, JointPath>,
+        paths: HashMap<u128, Kept>,
         clear: std::collections::HashSet<u128>,
-        samples: usize,
+        bytes: usize,
         hits: usize,
+    }
+
+    /// A remembered path, flat: `joints` holds the samples one after the other.
+    struct Kept {
+        joints: Box<[f64]>,
+        fractions: Box<[f64]>,
+    }
+
+    impl Kept {
+        fn of(path: &JointPath) -> Kept {
+            Kept {
+                joints: path.samples.iter().flatten().copied().collect(),
+                fractions: path.fractions.clone().into_boxed_slice(),
+            }
+        }
+
+        fn path(&self) -> JointPath {
+            let dof = self.joints.len() / self.fractions.len().max(1);
+            JointPath {
+                samples: self
+                    .joints
+                    .chunks(dof.max(1))
+                    .map(<[f64]>::to_vec)
+                    .collect(),
+                fractions: self.fractions.to_vec(),
+            }
+        }
+
+        fn bytes(&self) -> usize {
+            8 * (self.joints.len() + self.fractions.len())
+        }
     }
 
     thread_local! {
@@ -464,7 +497,7 @@ pub mod memo {
     pub(super) fn get(key: u128) -> Option<JointPath> {
         MEMO.with(|m| {
             let mut m = m.borrow_mut();
-            let path = m.paths.get(&key).cloned();
+            let path = m.paths.get(&key).map(Kept::path);
             m.hits += usize::from(path.is_some());
             path
         })
@@ -473,9 +506,14 @@ pub mod memo {
     pub(super) fn put(key: u128, path: &JointPath) {
         MEMO.with(|m| {
             let mut m = m.borrow_mut();
-            if m.samples + path.samples.len() <= MEMO_SAMPLES {
-                m.samples += path.samples.len();
-                m.paths.insert(key, path.clone());
+            let kept = Kept::of(path);
+            // A path of no samples is no path (`check_linear_move` always has its start).
+            if !kept.fractions.is_empty()
+                && kept.joints.len().is_multiple_of(kept.fractions.len())
+                && m.bytes + kept.bytes() <= MEMO_BYTES
+            {
+                m.bytes += kept.bytes();
+                m.paths.insert(key, kept);
             }
         })
     }

@@ -33,7 +33,7 @@ fn a_verified_program_passes_and_its_run_gives_the_cycle_time() {
 #[test]
 fn a_run_that_contradicts_verification_is_e0770_at_the_step() {
     let loaded = palette();
-    let (c, runs) = lifted_palette(&loaded);
+    let (c, runs) = lifted(&loaded, "palette");
     let run = &runs.paths[0].report;
     assert!(run.stopped.is_some() || !run.unnoticed.is_empty());
     let d = c
@@ -68,16 +68,7 @@ fn check_exits_0_on_the_examples_with_their_cycle_time() {
 #[test]
 fn a_run_that_contradicts_verification_on_one_path_names_the_path() {
     let loaded = driver::load(&["tests/branches/irb140.robo".into()]).expect("readable");
-    let mut c = driver::check_for_robot(&loaded, None, None);
-    assert!(!c.diagnostics.iter().any(|d| d.is_error()));
-    let bin = c
-        .program
-        .objects
-        .iter_mut()
-        .find(|o| o.name == "bin")
-        .expect("the program has a bin");
-    bin.offset.xyz[2] += 0.06;
-    let runs = driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
+    let (c, runs) = lifted(&loaded, "bin");
     // The paths that read part_good on at line 27 come first and pass.
     let (last, before) = runs.paths.split_last().expect("paths");
     assert!(!before.is_empty());
@@ -141,22 +132,25 @@ fn the_cross_check_with_the_memo_is_the_cross_check_without_it() {
 fn the_memo_does_not_hide_a_contradiction() {
     let loaded = palette();
     let _memo = robotc_geometry::path::memo::PathMemo::open();
-    let (c, _) = lifted_palette(&loaded);
+    let (c, _) = lifted(&loaded, "palette");
     assert!(c.diagnostics.iter().any(|d| d.code.0 == "E0770"));
 }
 
-/// The palette example verified, then its palette lifted by 60 mm and the task simulated:
+/// The program verified, then its object `name` lifted by 60 mm and the task simulated:
 /// the compilation with the cross-check's diagnostics, and its runs.
-fn lifted_palette(loaded: &driver::Loaded) -> (robotc_sema::Compilation, driver::SimulatedRuns) {
+fn lifted(
+    loaded: &driver::Loaded,
+    name: &str,
+) -> (robotc_sema::Compilation, driver::SimulatedRuns) {
     let mut c = driver::check_for_robot(loaded, None, None);
     assert!(!c.diagnostics.iter().any(|d| d.is_error()));
-    let palette = c
+    let object = c
         .program
         .objects
         .iter_mut()
-        .find(|o| o.name == "palette")
-        .expect("the example has a palette");
-    palette.offset.xyz[2] += 0.06;
+        .find(|o| o.name == name)
+        .unwrap_or_else(|| panic!("the program has a `{name}`"));
+    object.offset.xyz[2] += 0.06;
     let runs = driver::cross_check(&mut c, &loaded.map, None, None).expect("main is simulated");
     (c, runs)
 }

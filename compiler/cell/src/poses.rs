@@ -327,6 +327,38 @@ impl Scene {
     }
 }
 
+/// Whether a robot's base at `base` stands on something the cell declares: on the floor
+/// (z = 0, upright), or on a face of an object of the scene (a pedestal's top, a beam's
+/// underside, a wall: the base's origin on the face of the object's box within `tol`, its
+/// z axis within about 2.6° of the face's outward normal). Stricter than
+/// [`supports_robot`], which says what the base may touch.
+pub fn robot_stands(p: &Program, scene: &Scene, base: &Pose, tol: f64) -> bool {
+    let up = base.rotation * nalgebra::Vector3::z();
+    let along = |normal: nalgebra::Vector3<f64>| up.dot(&normal) >= 0.999;
+    let origin = nalgebra::Point3::from(base.translation.vector);
+    if origin.z.abs() <= tol && along(nalgebra::Vector3::z()) {
+        return true;
+    }
+    p.objects.iter().enumerate().any(|(o, obj)| {
+        let Some(size) = obj.props.size else {
+            return false;
+        };
+        let at = scene.pose(o);
+        // From the box's centre (the frame's origin is its bottom face's): a face is the
+        // plane at ±half along one axis, its extent the other two halves.
+        let c = at.inverse_transform_point(&origin).coords
+            - nalgebra::Vector3::new(0.0, 0.0, size[2] / 2.0);
+        let half = nalgebra::Vector3::new(size[0], size[1], size[2]) / 2.0;
+        (0..3).any(|k| {
+            [1.0, -1.0].into_iter().any(|sign: f64| {
+                let gap = sign * c[k] - half[k];
+                let inside = (0..3).all(|j| j == k || c[j].abs() <= half[j] + tol);
+                gap.abs() <= tol && inside && along(at.rotation * nalgebra::Vector3::ith(k, sign))
+            })
+        })
+    })
+}
+
 /// Whether object `o`, at `at` in the cell, is the one the robot stands on (its base
 /// touches it).
 pub fn supports_robot(p: &Program, o: usize, at: &Pose, base: &Pose) -> bool {

@@ -173,8 +173,10 @@ fn verify_reporting(
     // A robot held by something the cell does not declare (E0751), or standing inside an
     // object (E0750), cannot start any task: say so once, at the declarations, instead of
     // a collision at 0 % of every task's first move.
-    if let Some(d) = unsupported_robot(p, &model, robot, &ir.tasks[0].initial)
-        .or_else(|| layout_overlap(p, &model, tool.as_ref(), robot, &ir.tasks[0].initial))
+    let mut declared = Scene::new(p);
+    declared.reset(p, &ir.tasks[0].initial);
+    if let Some(d) = unsupported_robot(p, &model, robot, &declared)
+        .or_else(|| layout_overlap(p, &model, tool.as_ref(), robot, &declared))
     {
         diags.push(d);
         return (diags, vec![None; ir.tasks.len()]);
@@ -232,49 +234,21 @@ fn verify_reporting(
     (diags, scenes)
 }
 
-/// A robot's base stands on the floor (z = 0, upright) or on a face of an object (a
-/// pedestal's top, a beam's underside, a wall: the base's origin on the face within the
-/// cell's tolerance, its z axis along the face's outward normal); else it is held by
-/// something the cell does not model, which verification cannot keep the arm out of
-/// (E0751, at the robot's declaration).
+/// A robot whose base does not stand on the floor or on a face of a declared object
+/// (`poses::robot_stands`) is held by something the cell does not model, which
+/// verification cannot keep the arm out of: E0751, at the robot's declaration.
 fn unsupported_robot(
     p: &Program,
     model: &RobotModel,
     robot: &robotc_sema::model::Robot,
-    initial: &robotc_sema::world::World,
+    scene: &Scene,
 ) -> Option<Diagnostic> {
     let base = pose::from_xyz_rpy(robot.base.xyz, robot.base.rpy);
     let tol = p.tolerance();
-    let up = base.rotation * nalgebra::Vector3::z();
-    let origin = nalgebra::Point3::from(base.translation.vector);
-    // Within about 2.6° of the face's normal.
-    let along = |normal: nalgebra::Vector3<f64>| up.dot(&normal) >= 0.999;
-    if origin.z.abs() <= tol && along(nalgebra::Vector3::z()) {
+    if scene::robot_stands(p, scene, &base, tol) {
         return None;
     }
-    let mut scene = Scene::new(p);
-    scene.reset(p, initial);
-    for (o, obj) in p.objects.iter().enumerate() {
-        let Some(size) = obj.props.size else { continue };
-        let at = scene.pose(o);
-        // In the object's frame: the origin at the centre of its bottom face.
-        let local = at.inverse_transform_point(&origin);
-        // From the box's centre: a face is the plane at ±half along one axis, its
-        // extent the other two halves.
-        let c = local.coords - nalgebra::Vector3::new(0.0, 0.0, size[2] / 2.0);
-        let half = nalgebra::Vector3::new(size[0], size[1], size[2]) / 2.0;
-        let on_a_face = (0..3).any(|k| {
-            [1.0, -1.0].into_iter().any(|sign: f64| {
-                let gap = sign * c[k] - half[k];
-                let inside = (0..3).all(|j| j == k || c[j].abs() <= half[j] + tol);
-                let normal = nalgebra::Vector3::ith(k, sign);
-                gap.abs() <= tol && inside && along(at.rotation * normal)
-            })
-        });
-        if on_a_face {
-            return None;
-        }
-    }
+    let origin = base.translation.vector;
     let z_mm = origin.z * 1000.0;
     let where_ = if origin.z.abs() > tol {
         format!(
@@ -316,11 +290,9 @@ fn layout_overlap(
     model: &RobotModel,
     tool: Option<&ToolModel>,
     robot: &robotc_sema::model::Robot,
-    initial: &robotc_sema::world::World,
+    scene: &Scene,
 ) -> Option<Diagnostic> {
     let base = pose::from_xyz_rpy(robot.base.xyz, robot.base.rpy);
-    let mut scene = Scene::new(p);
-    scene.reset(p, initial);
     let objects = scene.obstacles(p, None);
     let (world, ignore) = cell_collision_world(p, model, tool, &base, &objects, &[]);
     let contact = world.first_collision(&model.home(), None, &ignore).ok()??;

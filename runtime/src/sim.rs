@@ -1403,6 +1403,7 @@ impl Machine<'_> {
         self.force_n = 0.0;
         self.follow(
             &path,
+            None,
             duration,
             &|t| stretched_fraction(&profile, nominal, duration, t),
             Some(k),
@@ -1607,7 +1608,9 @@ impl Machine<'_> {
             Some((_, fr)) => fr(t),
             None => stretched_fraction(&shape, shape_nominal, full, t),
         };
-        self.follow(&path, duration, &progress, Some(k), Some(&force_of));
+        // The timing summed the TCP path's length already: the same sum, not computed again.
+        let length = Some(whole.length_m);
+        self.follow(&path, length, duration, &progress, Some(k), Some(&force_of));
         self.pressed = guard
             .filter(|g| end_force > 0.0 && g.ahead(to) < 0.0)
             .map(|g| g.dir * -g.ahead(to));
@@ -1657,11 +1660,12 @@ impl Machine<'_> {
     }
 
     /// Moves along a checked path in `duration` seconds, `fraction(t)` giving the progress;
-    /// records trace samples, adds the TCP path length, and lets an armed slip happen
-    /// halfway.
+    /// records trace samples, adds the TCP path length (`length` when the caller has summed
+    /// it already, by [`Machine::path_length`]'s sum), and lets an armed slip happen halfway.
     fn follow(
         &mut self,
         path: &JointPath,
+        length: Option<f64>,
         duration: f64,
         fraction: &dyn Fn(f64) -> f64,
         k: Option<usize>,
@@ -1669,7 +1673,7 @@ impl Machine<'_> {
     ) {
         self.pressed = None;
         self.fed = None;
-        self.path_length_m += self.path_length(path).0;
+        self.path_length_m += length.unwrap_or_else(|| self.path_length(path).0);
         // A screw in its thread cannot slip out of the jaws: a slip falls in the motion
         // after the feed.
         let slip = if self.feeding.is_some() {

@@ -1731,13 +1731,41 @@ impl<'m> CollisionWorld<'m> {
         held: Option<&Attached>,
         ignore: &[(PartId, PartId)],
     ) -> Result<Option<PathContact>, KinError> {
+        self.first_collision_along_with(path, None, held, ignore)
+    }
+
+    /// [`CollisionWorld::first_collision_along`] with every sample's body poses given
+    /// (`bodies`: [`RobotModel::body_poses`] of each sample, one after the other), as the
+    /// linear-move check has them already.
+    pub(crate) fn first_collision_along_posed(
+        &self,
+        path: &[Vec<f64>],
+        bodies: &[Pose],
+        held: Option<&Attached>,
+        ignore: &[(PartId, PartId)],
+    ) -> Result<Option<PathContact>, KinError> {
+        let per = self.model.dof() + 2;
+        if bodies.len() != path.len() * per {
+            // Not the poses of these samples: compute them.
+            return self.first_collision_along_with(path, None, held, ignore);
+        }
+        self.first_collision_along_with(path, Some(bodies), held, ignore)
+    }
+
+    fn first_collision_along_with(
+        &self,
+        path: &[Vec<f64>],
+        bodies: Option<&[Pose]>,
+        held: Option<&Attached>,
+        ignore: &[(PartId, PartId)],
+    ) -> Result<Option<PathContact>, KinError> {
         // A path proven clear in this world before (`path::memo`) is clear.
         let key = crate::path::memo::active()
             .then(|| crate::path::memo::clear_path_key(self, path, held, ignore));
         if key.is_some_and(crate::path::memo::known_clear) {
             return Ok(None);
         }
-        let found = self.first_collision_along_unmemoised(path, held, ignore);
+        let found = self.first_collision_along_unmemoised(path, bodies, held, ignore);
         if let (Some(k), Ok(None)) = (key, &found) {
             crate::path::memo::put_clear(k);
         }
@@ -1747,23 +1775,31 @@ impl<'m> CollisionWorld<'m> {
     fn first_collision_along_unmemoised(
         &self,
         path: &[Vec<f64>],
+        bodies: Option<&[Pose]>,
         held: Option<&Attached>,
         ignore: &[(PartId, PartId)],
     ) -> Result<Option<PathContact>, KinError> {
         let held_c = held.map(|h| compile(&h.shapes));
-        let mut poses = Vec::with_capacity(self.model.dof() + 2);
+        let per = self.model.dof() + 2;
+        let mut own = Vec::with_capacity(per);
         let mut scratch = Scratch::default();
         let mut anchored = false;
         let n = path.len();
         for (index, q) in path.iter().enumerate() {
             self.model.check_joints(q)?;
-            self.model.body_poses_into(q, &mut poses);
+            let poses: &[Pose] = match bodies {
+                Some(b) => &b[index * per..(index + 1) * per],
+                None => {
+                    self.model.body_poses_into(q, &mut own);
+                    &own
+                }
+            };
             let flange = poses[poses.len() - 1];
-            if anchored && self.still_clear(&poses, &flange, held_c.as_deref(), &mut scratch) {
+            if anchored && self.still_clear(poses, &flange, held_c.as_deref(), &mut scratch) {
                 continue;
             }
             if let Some((a, b)) = self.first_collision_scratch(
-                &poses,
+                poses,
                 &flange,
                 held_c.as_deref(),
                 ignore,

@@ -292,12 +292,40 @@ impl RobotModel {
     /// Fills `jac` (6 × n) and returns the flange frame (the frame [`RobotModel::fk_frame`]
     /// gives, bit for bit), with one pass over the folded chain.
     pub(crate) fn jacobian_into(&self, q: &[f64], jac: &mut Matrix6xX<f64>) -> Frame {
+        self.jacobian_pass(q, jac, None)
+    }
+
+    /// [`RobotModel::jacobian_into`] that also appends the body poses
+    /// [`RobotModel::body_poses_into`] gives (`dof() + 2` of them, bit for bit) to `bodies`,
+    /// from the same pass over the chain.
+    pub(crate) fn jacobian_and_bodies_into(
+        &self,
+        q: &[f64],
+        jac: &mut Matrix6xX<f64>,
+        bodies: &mut Vec<Pose>,
+    ) -> Frame {
+        self.jacobian_pass(q, jac, Some(bodies))
+    }
+
+    #[inline(always)]
+    fn jacobian_pass(
+        &self,
+        q: &[f64],
+        jac: &mut Matrix6xX<f64>,
+        mut bodies: Option<&mut Vec<Pose>>,
+    ) -> Frame {
         let mut t = Frame::IDENTITY;
+        if let Some(out) = bodies.as_deref_mut() {
+            out.push(Pose::identity());
+        }
         // First pass: store each joint's axis point and direction in the Jacobian's columns
         // (they are overwritten in the second pass, once the flange position is known).
         for (i, (j, &v)) in self.folded.joints.iter().zip(q).enumerate() {
             let r_before = mul3(&t.r, &j.a);
             let at = j.advance(&mut t, v);
+            if let Some(out) = bodies.as_deref_mut() {
+                out.push(t.to_pose());
+            }
             // The axis is fixed by the joint's own motion: R_o·axis = R_o·R(θ)·axis.
             let a = mul3v(&r_before, &j.axis);
             jac[(0, i)] = at.x;
@@ -308,6 +336,9 @@ impl RobotModel {
             jac[(5, i)] = a.z;
         }
         let flange = t.then(&self.folded.flange);
+        if let Some(out) = bodies {
+            out.push(flange.to_pose());
+        }
         let pe = flange.p;
         for (i, j) in self.folded.joints.iter().enumerate() {
             let p = Vector3::new(jac[(0, i)], jac[(1, i)], jac[(2, i)]);
@@ -366,6 +397,30 @@ pub(crate) fn jjt(j: &Matrix6xX<f64>) -> Matrix6<f64> {
 mod tests {
     use crate::pose;
     use crate::robot_model::RobotModel;
+
+    /// The linear-move check takes each sample's body poses from its Jacobian's pass and
+    /// the collision queries use them as theirs: they must be `body_poses`' bit for bit, and
+    /// the Jacobian and flange the same as without them.
+    #[test]
+    fn the_jacobian_pass_gives_the_body_poses_bit_for_bit() {
+        for name in crate::robot_model::shipped_robot_names() {
+            let m = RobotModel::shipped(name).unwrap();
+            let mut rng = crate::rng::SplitMix64::new(7);
+            let mut jac = nalgebra::Matrix6xX::zeros(m.dof());
+            let mut jac2 = nalgebra::Matrix6xX::zeros(m.dof());
+            let mut bodies = vec![pose::Pose::identity()];
+            for _ in 0..500 {
+                let q: Vec<f64> = (0..m.dof()).map(|_| rng.range(-7.0, 7.0)).collect();
+                bodies.truncate(1);
+                let flange = m.jacobian_and_bodies_into(&q, &mut jac, &mut bodies);
+                assert_eq!(flange, m.jacobian_into(&q, &mut jac2), "{name}");
+                assert_eq!(jac, jac2, "{name}");
+                // Appended after what the vector held.
+                assert_eq!(bodies[0], pose::Pose::identity());
+                assert_eq!(bodies[1..], m.body_poses(&q).unwrap()[..], "{name}");
+            }
+        }
+    }
 
     /// The folded chain against the URDF's own composition (origin, then the joint's
     /// rotation about its axis), written here with nalgebra's quaternions.

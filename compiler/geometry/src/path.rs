@@ -131,6 +131,19 @@ pub fn check_linear_move(
     target: &Pose,
     opts: &LinearMoveOptions,
 ) -> Result<JointPath, LinearMoveError> {
+    linear_samples(model, start, target, opts, None)
+}
+
+/// [`check_linear_move`]; with `bodies`, every sample's body poses
+/// ([`RobotModel::body_poses_into`], `dof() + 2` per sample, one sample after the other) are
+/// appended to it, from the pass that computes the sample's Jacobian.
+fn linear_samples(
+    model: &RobotModel,
+    start: &[f64],
+    target: &Pose,
+    opts: &LinearMoveOptions,
+    mut bodies: Option<&mut Vec<Pose>>,
+) -> Result<JointPath, LinearMoveError> {
     let fail = |fraction: f64, failure| Err(LinearMoveError { fraction, failure });
     if let Err(e) = model.check_joints(start) {
         return fail(
@@ -184,6 +197,12 @@ pub fn check_linear_move(
         ..ik_opts.clone()
     };
     let mut prev = start.to_vec();
+    if let Some(out) = bodies.as_deref_mut() {
+        let mut first = Vec::with_capacity(model.dof() + 2);
+        model.body_poses_into(start, &mut first);
+        out.reserve(first.len() * (steps + 1));
+        out.extend_from_slice(&first);
+    }
     for i in 1..=steps {
         let t = i as f64 / steps as f64;
         let flange = pose::interpolate(&from, target, t) * tcp_inv;
@@ -244,7 +263,10 @@ pub fn check_linear_move(
                 );
             }
         }
-        model.jacobian_into(&next, &mut jac);
+        match bodies.as_deref_mut() {
+            Some(out) => model.jacobian_and_bodies_into(&next, &mut jac, out),
+            None => model.jacobian_into(&next, &mut jac),
+        };
         let m = manipulability_of(&jac);
         if m < threshold {
             return fail(
@@ -264,9 +286,9 @@ pub fn check_linear_move(
                 },
             );
         }
-        samples.push(next.clone());
+        prev.copy_from_slice(&next);
+        samples.push(next);
         fractions.push(t);
-        prev = next;
     }
     Ok(JointPath { samples, fractions })
 }
@@ -355,8 +377,9 @@ pub fn check_linear_move_collision_free(
     if let Some(path) = key.and_then(memo::get) {
         return Ok(path);
     }
-    let path = check_linear_move(world.model(), start, target, opts)?;
-    match world.first_collision_along(&path.samples, held, ignore) {
+    let mut bodies = Vec::new();
+    let path = linear_samples(world.model(), start, target, opts, Some(&mut bodies))?;
+    match world.first_collision_along_posed(&path.samples, &bodies, held, ignore) {
         Ok(None) => {
             if let Some(k) = key {
                 memo::put(k, &path);

@@ -108,6 +108,21 @@ fn bench(c: &mut Criterion) {
             c.ir.tasks[0].steps.len()
         })
     });
+    // The same sort verified for one model of each other kinematic family (`--robot`):
+    // the UR family's closed form and the LBR's S-R-S one at its arm angles.
+    let loaded = robotc::driver::load_str("main.robo", &palette);
+    for robot in ["ur5e", "kuka_iiwa14"] {
+        g.bench_function(format!("palette_sort_full/{robot}"), |b| {
+            b.iter(|| {
+                let _memo = robotc_geometry::path::memo::PathMemo::open();
+                let mut c = robotc::driver::check_for_robot(&loaded, Some("sort"), Some(robot));
+                let run =
+                    robotc::driver::cross_check(&mut c, &loaded.map, Some("sort"), Some(robot));
+                assert!(c.diagnostics.is_empty() && run.is_some());
+                c.ir.tasks[0].steps.len()
+            })
+        });
+    }
     // `any cylinder` three times where lowering's first candidate is out of reach: one
     // rejected try, one re-lowering, then the priorities pick right at once.
     let far_first = far_first();
@@ -236,8 +251,11 @@ fn end_to_end(c: &mut Criterion) {
         b.iter(|| robotc_preview(&long, &page))
     });
     g.finish();
-    let size = std::fs::metadata(&page).map_or(0, |m| m.len());
-    assert!(size > 0 && size <= 100_000_000, "the page has {size} bytes");
+    // (No page when a filter left the preview bench out.)
+    if let Ok(meta) = std::fs::metadata(&page) {
+        let size = meta.len();
+        assert!(size > 0 && size <= 100_000_000, "the page has {size} bytes");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

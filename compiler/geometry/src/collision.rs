@@ -1713,11 +1713,17 @@ impl<'m> CollisionWorld<'m> {
                     b => pair_gap(&full(r.a), &full(b)).is_some(),
                 };
             }
-            let t = match r.b {
-                NO_SHAPE => travel[r.a],
-                b => travel[r.a] + travel[b],
-            };
-            t < r.room
+            match r.b {
+                NO_SHAPE => travel[r.a] < r.room,
+                // Two moving shapes: their distance is that of `b` to `a` in `a`'s frame, so
+                // `b`'s travel relative to `a` bounds how much it shrank. That is much less
+                // than their two travels when the joints between them hardly move (the
+                // wrist's links while the base turns); asked only when the sum is too much.
+                b => {
+                    travel[r.a] + travel[b] < r.room
+                        || relative_travel(&s.anchor, now, r.a, b) < r.room
+                }
+            }
         })
     }
 
@@ -1842,6 +1848,32 @@ struct Scratch<'a> {
     /// what it is.
     now: Vec<(Pose, &'a Compiled)>,
     travel: Vec<f64>,
+}
+
+/// How far any point of shape `b` has moved, in shape `a`'s frame, since the anchor:
+/// `|Δc| + ‖R − R₀‖·r_b` of `b`'s pose relative to `a`'s (see [`CollisionWorld::still_clear`]),
+/// plus a micrometre for the rounding of the relative poses.
+fn relative_travel(
+    anchor: &[(Vector3<f64>, UnitQuaternion<f64>, f64)],
+    now: &[(Pose, &Compiled)],
+    a: usize,
+    b: usize,
+) -> f64 {
+    let (ca0, qa0, _) = anchor[a];
+    let (cb0, qb0, rb) = anchor[b];
+    let (wa, wb) = (&now[a].0, &now[b].0);
+    let qa0_inv = qa0.inverse();
+    let qa_inv = wa.rotation.inverse();
+    let at0 = qa0_inv * (cb0 - ca0);
+    let at = qa_inv * (wb.translation.vector - wa.translation.vector);
+    let turn0 = qa0_inv * qb0;
+    let turn = qa_inv * wb.rotation;
+    let t = (at - at0).norm() + 2.0 * (turn0.inverse() * turn).imag().norm() * rb;
+    if t.is_finite() {
+        t + 1e-6
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// A clearance proven at a query: shape `a` (an index into the posed shapes) and shape `b`
@@ -2044,7 +2076,7 @@ mod tests {
     /// jump over), with the tool and a held box, at the 1° spacing of joint moves.
     #[test]
     fn rooms_skip_no_contact_along_a_path() {
-        for robot in ["abb_irb140", "ur5e"] {
+        for robot in ["abb_irb140", "ur5e", "kuka_iiwa14"] {
             let m = RobotModel::shipped(robot).unwrap();
             let mut rng = SplitMix64::new(23);
             let (mut hits, mut clear, mut skipped, mut total) = (0, 0, 0usize, 0usize);
@@ -2138,11 +2170,17 @@ mod tests {
                 hits > 50 && clear > 20,
                 "{robot}: {hits} hits, {clear} clear"
             );
-            // The IRB 140 proves 80 % of these samples clear; the UR5e's random paths run
-            // its wrist links within millimetres of each other, 2 %.
-            let share = if robot == "ur5e" { 100 } else { 2 };
+            // The IRB 140 proves 89 % of these samples clear, the LBR iiwa 14 82 %, the
+            // UR5e 65 %: its random paths run its wrist links within millimetres of each
+            // other, which only their travel relative to each other proves apart (2 % by
+            // their two travels alone).
+            let percent = match robot {
+                "ur5e" => 60,
+                "kuka_iiwa14" => 78,
+                _ => 85,
+            };
             assert!(
-                skipped * share > total,
+                skipped * 100 > total * percent,
                 "{robot}: {skipped} of {total} samples proven clear"
             );
         }

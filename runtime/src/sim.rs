@@ -647,6 +647,11 @@ impl Machine<'_> {
         self.base * self.model.fk(q).unwrap_or_else(|_| Pose::identity()) * self.tcp
     }
 
+    /// [`Machine::tcp_at`] of sample `i` of `path`, from the flange pose its check kept.
+    fn tcp_of(&self, path: &JointPath, i: usize) -> Pose {
+        self.base * path.flange(&self.model, i).unwrap_or_else(Pose::identity) * self.tcp
+    }
+
     fn name(&self, o: usize) -> String {
         self.p.objects[o].name.clone()
     }
@@ -1456,7 +1461,9 @@ impl Machine<'_> {
             &opts,
         )
         .map_err(|e| Stop::new(format!("`{text}` cannot be executed: {e}")))?;
-        let timed = timing::linear_move(&self.model, &path.samples, settings, &|q| self.tcp_at(q));
+        let timed = timing::linear_move(&self.model, &path.samples, settings, &|i| {
+            self.tcp_of(&path, i)
+        });
         let (cart, rot) = (timed.cart, timed.rot);
         let shape = if cart.duration() > 0.0 { cart } else { rot };
         let (nominal, duration) = (shape.duration(), timed.duration_s);
@@ -1592,7 +1599,9 @@ impl Machine<'_> {
             }
         }
         // Path length, rotation and duration: the time model's (runtime/src/timing.rs).
-        let whole = timing::linear_move(&self.model, &path.samples, settings, &|q| self.tcp_at(q));
+        let whole = timing::linear_move(&self.model, &path.samples, settings, &|i| {
+            self.tcp_of(&path, i)
+        });
         let (cart, rot) = (whole.cart, whole.rot);
         let nominal = cart.duration();
         let shape = if nominal > 0.0 { cart } else { rot };

@@ -41,7 +41,7 @@ pub struct LinearTiming {
 }
 
 /// A linear move along `samples` (joint vectors, first to last) with `settings`; `tcp_at`
-/// gives the TCP for a joint vector. The duration is the longest of the Cartesian profile
+/// gives the TCP of sample `i`. The duration is the longest of the Cartesian profile
 /// (path length at the settings' speed and acceleration), the reorientation profile
 /// ([`speeds::ANGULAR_SPEED`], [`speeds::ANGULAR_ACCEL`]) and the joints' own speed
 /// limits summed over the samples.
@@ -49,16 +49,17 @@ pub fn linear_move(
     model: &RobotModel,
     samples: &[Vec<f64>],
     settings: CartesianSettings,
-    tcp_at: &dyn Fn(&[f64]) -> Pose,
+    tcp_at: &dyn Fn(usize) -> Pose,
 ) -> LinearTiming {
-    let start = samples
-        .first()
-        .map(|q| tcp_at(q))
-        .unwrap_or_else(Pose::identity);
+    let start = if samples.is_empty() {
+        Pose::identity()
+    } else {
+        tcp_at(0)
+    };
     let mut len = 0.0;
     let mut prev = start;
-    for q in samples.iter().skip(1) {
-        let cur = tcp_at(q);
+    for i in 1..samples.len() {
+        let cur = tcp_at(i);
         len += (cur.translation.vector - prev.translation.vector).norm();
         prev = cur;
     }

@@ -414,6 +414,7 @@ mod tests {
                 bodies.truncate(1);
                 let flange = m.jacobian_and_bodies_into(&q, &mut jac, &mut bodies);
                 assert_eq!(flange, m.jacobian_into(&q, &mut jac2), "{name}");
+                assert_eq!(flange.to_pose(), m.fk(&q).unwrap(), "{name}");
                 assert_eq!(jac, jac2, "{name}");
                 // Appended after what the vector held.
                 assert_eq!(bodies[0], pose::Pose::identity());

@@ -44,6 +44,20 @@ pub struct JointPath {
     pub samples: Vec<Vec<f64>>,
     /// Fraction along the move of each sample.
     pub fractions: Vec<f64>,
+    /// The flange pose (base frame) of each sample where the check computed it on its
+    /// way — [`RobotModel::fk`] of the sample, bit for bit — else empty.
+    #[serde(skip)]
+    pub flanges: Vec<Pose>,
+}
+
+impl JointPath {
+    /// The flange pose of sample `i`: the one the check kept, or forward kinematics.
+    pub fn flange(&self, model: &RobotModel, i: usize) -> Option<Pose> {
+        match self.flanges.get(i) {
+            Some(f) if self.flanges.len() == self.samples.len() => Some(*f),
+            _ => model.fk(self.samples.get(i)?).ok(),
+        }
+    }
 }
 
 /// Why a linear move fails.
@@ -180,8 +194,10 @@ fn linear_samples(
 
     let mut samples = Vec::with_capacity(steps + 1);
     let mut fractions = Vec::with_capacity(steps + 1);
+    let mut flanges = Vec::with_capacity(steps + 1);
     samples.push(start.to_vec());
     fractions.push(0.0);
+    flanges.push(model.fk_unchecked(start));
     let mut jac = Matrix6xX::zeros(model.dof());
     let mut ik_opts = IkOptions {
         max_attempts: 1,
@@ -263,7 +279,7 @@ fn linear_samples(
                 );
             }
         }
-        match bodies.as_deref_mut() {
+        let flange = match bodies.as_deref_mut() {
             Some(out) => model.jacobian_and_bodies_into(&next, &mut jac, out),
             None => model.jacobian_into(&next, &mut jac),
         };
@@ -289,8 +305,13 @@ fn linear_samples(
         prev.copy_from_slice(&next);
         samples.push(next);
         fractions.push(t);
+        flanges.push(flange.to_pose());
     }
-    Ok(JointPath { samples, fractions })
+    Ok(JointPath {
+        samples,
+        fractions,
+        flanges,
+    })
 }
 
 /// Whether two configurations are the same arm branch. The quarter-turn counters of ABB
@@ -340,7 +361,11 @@ pub fn interpolate_joint_move(
     // The move ends at its target, bit for bit (`a + (b - a) · 1` need not be `b`).
     samples.push(to.to_vec());
     fractions.push(1.0);
-    Ok(JointPath { samples, fractions })
+    Ok(JointPath {
+        samples,
+        fractions,
+        flanges: Vec::new(),
+    })
 }
 
 /// Duration (s) of a synchronised joint move with trapezoidal velocity profiles at the
@@ -427,7 +452,8 @@ pub mod memo {
     use std::collections::HashMap;
 
     /// At most this many bytes of joint samples (of all the remembered paths together,
-    /// kept flat: 56 bytes per six-axis sample with its fraction) are kept; the joint
+    /// kept flat: 112 bytes per six-axis sample with its fraction and flange pose) are
+    /// kept; the joint
     /// paths proven clear are still kept beyond it (so a longer program's linear moves
     /// are solved again by the simulator, but not collision-checked again).
     pub const MEMO_BYTES: usize = 32 << 20;
@@ -448,6 +474,7 @@ pub mod memo {
     struct Kept {
         joints: Box<[f64]>,
         fractions: Box<[f64]>,
+        flanges: Box<[Pose]>,
     }
 
     impl Kept {
@@ -455,6 +482,7 @@ pub mod memo {
             Kept {
                 joints: path.samples.iter().flatten().copied().collect(),
                 fractions: path.fractions.clone().into_boxed_slice(),
+                flanges: path.flanges.clone().into_boxed_slice(),
             }
         }
 
@@ -467,11 +495,13 @@ pub mod memo {
                     .map(<[f64]>::to_vec)
                     .collect(),
                 fractions: self.fractions.to_vec(),
+                flanges: self.flanges.to_vec(),
             }
         }
 
         fn bytes(&self) -> usize {
             8 * (self.joints.len() + self.fractions.len())
+                + std::mem::size_of::<Pose>() * self.flanges.len()
         }
     }
 

@@ -1112,7 +1112,7 @@ impl<'a> Replay<'a> {
         let samples = self.linear_samples(s);
         let end = s.tcp_world.position_m.map(r6);
         let r = self.r;
-        let timed = timing::linear_move(&r.model, &samples, speed, &|q| r.tcp_world(q));
+        let timed = timing::linear_move(&r.model, &samples, speed, &|i| r.tcp_world(&samples[i]));
         // A guarded move stops where its contact trips the guard (the simulator's rule).
         let d = match guard {
             Some(threshold) => timing::guarded_move_s(timed.length_m, speed, threshold),

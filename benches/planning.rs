@@ -332,6 +332,8 @@ fn main() {
         println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     }
     let mut all_times = Vec::new();
+    // Why robotc's failed queries failed, printed after the table.
+    let mut failures: Vec<String> = Vec::new();
     for (family, model) in &models {
         for scene in scenes() {
             let st = setup(model, &scene, n);
@@ -344,6 +346,7 @@ fn main() {
             let mut times = Vec::new();
             let mut ratios = Vec::new();
             let mut found = 0;
+            let (mut unconnected, mut failed_check) = (0, 0);
             let (mut peer_times, mut peer_ratios, mut peer_found) = (Vec::new(), Vec::new(), 0);
             for (qi, (start, goal)) in st.queries.iter().enumerate() {
                 let t = Instant::now();
@@ -360,8 +363,10 @@ fn main() {
                     continue;
                 }
                 let cost = r.as_ref().ok().map(|p| planning::path_cost(model, &p.path));
-                if cost.is_some() {
-                    found += 1;
+                match &r {
+                    Ok(_) => found += 1,
+                    Err(e) if e.connected => failed_check += 1,
+                    Err(_) => unconnected += 1,
                 }
                 let t = Instant::now();
                 let pr = peer(
@@ -420,6 +425,12 @@ fn main() {
                     quality: percentile(&q, 0.5),
                 },
             );
+            if found < st.queries.len() {
+                failures.push(format!(
+                    "{family}, {}: {unconnected} not connected within the budget, {failed_check} connected but failed the final check",
+                    scene.name
+                ));
+            }
             let t = sorted(peer_times);
             let q = sorted(peer_ratios);
             report_line(
@@ -435,6 +446,9 @@ fn main() {
                 },
             );
         }
+    }
+    for f in &failures {
+        println!("failed: {f}");
     }
     let t = sorted(all_times);
     println!(

@@ -62,6 +62,9 @@ pub struct Planned {
 pub struct Exhausted {
     pub samples: usize,
     pub checks: usize,
+    /// Whether the search connected the trees, and every path it shortened from that
+    /// failed the final 1° / 1 mm check (else the trees never met within the budget).
+    pub connected: bool,
 }
 
 /// The joint-space view of a problem the search works in, counting its checks.
@@ -77,6 +80,9 @@ pub(crate) struct Space<'p, 'a, 'm> {
     fine: bool,
     /// Whether the shortcuts' edges are (they hug obstacles).
     shortcut_fine: bool,
+    /// Whether a shortcut also checks what stays of the two edges it cuts (sampled anew
+    /// from the cut, at other points than the whole edge was).
+    check_pieces: bool,
 }
 
 impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
@@ -102,6 +108,7 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
             checks: 0,
             fine: false,
             shortcut_fine: false,
+            check_pieces: false,
         }
     }
 
@@ -216,10 +223,12 @@ fn joint_samples(a: &[f64], b: &[f64], step: f64) -> Vec<Vec<f64>> {
 /// caller reports them otherwise); the goals are tried together, as the roots of one tree.
 ///
 /// The search checks its edges at 1° (the verifier's joint-move resolution), and so does
-/// the first shortcutting. When the shortened path then fails the 1 mm check (a tool
-/// corner grazing an obstacle between two 1° samples: shortcuts hug obstacles), the raw
-/// path is shortened again with every new edge checked at 1° / 1 mm; when even the raw
-/// path fails, the search runs again with every edge checked at 1° / 1 mm.
+/// the first shortcutting. When the shortened path then fails the final check, the raw
+/// path is shortened again with every new edge checked at 1° / 1 mm (a tool corner
+/// grazing an obstacle between two 1° samples: shortcuts hug obstacles) and the pieces of
+/// every cut edge checked as well (a piece is sampled anew from the cut, so the final
+/// check meets points the whole edge's samples stepped over); when that fails too, the
+/// search runs again with every edge checked at 1° / 1 mm, and so is its shortcutting.
 pub fn plan(
     problem: &Problem,
     start: &[f64],
@@ -229,6 +238,7 @@ pub fn plan(
 ) -> Result<Planned, Exhausted> {
     let mut space = Space::new(problem);
     let mut samples = 0;
+    let mut connected = false;
     for fine in [false, true] {
         space.fine = fine;
         let mut rng = SplitMix64::new(seed);
@@ -237,11 +247,19 @@ pub fn plan(
         let Some(raw) = found else {
             break;
         };
-        for fine_shortcuts in [false, true] {
-            if fine_shortcuts && fine {
-                break;
-            }
+        connected = true;
+        // Shortened as the search checked (quick, and enough for most paths); when the
+        // result fails the final check, shortened again with every new edge at 1° / 1 mm
+        // and the cut edges' pieces checked too. After a search at 1° / 1 mm, its edges
+        // and the pieces are checked at 1° / 1 mm.
+        let variants: &[(bool, bool)] = if fine {
+            &[(false, true)]
+        } else {
+            &[(false, false), (true, true)]
+        };
+        for &(fine_shortcuts, pieces) in variants {
             space.shortcut_fine = fine_shortcuts;
+            space.check_pieces = pieces;
             let mut shortcut_rng = rng.clone();
             let path = rrt::shortcut(&mut space, raw.clone(), &mut shortcut_rng);
             if let Ok(checked) = check_path(problem, &path) {
@@ -260,6 +278,7 @@ pub fn plan(
     Err(Exhausted {
         samples,
         checks: space.checks,
+        connected,
     })
 }
 

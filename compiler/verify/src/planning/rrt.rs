@@ -196,6 +196,16 @@ pub(super) fn shortcut(
         if !space.edge_free_shortcut(&qa, &qb) {
             continue;
         }
+        // What stays of the two cut edges is sampled anew from its new end (by the search's
+        // checks and by the final one), at other points than the whole edge was: checked
+        // as such, or the final check can meet what the whole edge's samples stepped over.
+        // (Asked only when a path shortened without it failed the final check.)
+        if space.check_pieces
+            && (!space.edge_free_shortcut(&path[i], &qa)
+                || !space.edge_free_shortcut(&qb, &path[j + 1]))
+        {
+            continue;
+        }
         idle = 0;
         // path[..=i], qa, qb, path[j+1..]: qa lies on edge (i, i+1), qb on edge (j, j+1).
         let mut next = path[..=i].to_vec();

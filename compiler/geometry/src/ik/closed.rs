@@ -4,7 +4,7 @@
 //! when every branch misses a limit. The families (`ur.rs`, `opw.rs`, `srs.rs`) only write
 //! their geometry.
 
-use super::{wrap, Configuration, IkOptions, IkOutcome, JointSolution, Unreachable};
+use super::{wrap, Configuration, IkOptions, IkOutcome, JointSolution, JointValues, Unreachable};
 use crate::kinematics::{mul3, Frame};
 use crate::pose::Pose;
 use crate::robot_model::{RobotModel, SolverSpec};
@@ -15,52 +15,114 @@ use smallvec::SmallVec;
 /// up, only their sum (or difference) is determined, and the seed decides the split.
 pub(super) const WRIST_SINGULAR: f64 = 1e-10;
 
-/// One geometric branch: the joint values (rad) of up to 7 joints, in the vendor's angles.
-pub(super) type Branch = [f64; 7];
+/// One geometric branch: the joint values (rad) of up to 7 joints, in the vendor's
+/// angles, and the sines and cosines the family computed on the way.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Branch {
+    /// The joint values.
+    pub(super) q: [f64; 7],
+    /// `Some((t, sin t, cos t))` where the branch computed `libm::sincos(t)` of joint `i`'s
+    /// family angle `t`; the re-check takes them when the returned value's family angle is
+    /// `t` to the bit, so it computes exactly what it would compute afresh.
+    pub(super) trig: [Option<(f64, f64, f64)>; 7],
+}
+
+impl Branch {
+    /// A branch of the values `q`, no sines known yet.
+    pub(super) fn new(q: [f64; 7]) -> Branch {
+        Branch { q, trig: [None; 7] }
+    }
+
+    /// Records `sincos(t)` as computed for joint `i`'s family angle `t`.
+    pub(super) fn knows(mut self, i: usize, t: f64, (s, c): (f64, f64)) -> Branch {
+        self.trig[i] = Some((t, s, c));
+        self
+    }
+}
 
 /// A family's branches of one query (up to 8).
 pub(super) type Branches = SmallVec<[Branch; 8]>;
 
+/// What `finish` needs of a family: its angles and its forward kinematics.
+pub(super) trait Family {
+    /// The family's angle of vendor joint `i` at `v` (rad).
+    fn angle(&self, i: usize, v: f64) -> f64;
+    /// The flange frame from the sines and cosines of the family's angles of every joint.
+    fn flange(&self, sc: &[(f64, f64); 7]) -> Frame;
+}
+
+/// The accepted distance of a closed-form solution from the target, squared: the
+/// tolerance or 1e-9, whichever is larger (closed-form solutions are exact up to rounding,
+/// so a tight numeric tolerance does not reject them). The rotation's is of the Frobenius
+/// norm of `R − T`, `8·sin²(θ/2)` at an angle `θ` between them.
+#[derive(Debug, Clone, Copy)]
+struct Tolerance {
+    position2: f64,
+    rotation2: f64,
+}
+
+impl Tolerance {
+    fn of(opts: &IkOptions) -> Tolerance {
+        let p = opts.position_tolerance_m.max(1e-9);
+        let half = libm::sin(0.5 * opts.orientation_tolerance_rad.max(1e-9).min(3.0));
+        Tolerance {
+            position2: p * p,
+            rotation2: 8.0 * half * half,
+        }
+    }
+
+    /// Whether `f` is within the tolerance of `t`.
+    fn accepts(&self, f: &Frame, t: &Frame) -> bool {
+        let dp = f.p - t.p;
+        let dr = f.r - t.r;
+        dp.norm_squared() <= self.position2 && dr.norm_squared() <= self.rotation2
+    }
+}
+
+/// A solution found: its travel from the seed, its joints and its flags.
+type Found = (f64, [f64; 7], Configuration);
+
 /// The answer of a closed-form query from its geometric `branches` (each `dof` values long):
-/// limits, representatives, the re-check by the model's forward kinematics, flags, order.
+/// limits, representatives, the re-check by the family's forward kinematics (which the
+/// loader holds to the URDF chain's, `RobotModel::check_solver`), flags, order.
 /// `arm_angle` is recorded on the solutions (S-R-S arms).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn finish(
+    family: &impl Family,
     model: &RobotModel,
     target: &Pose,
+    frame: &Frame,
     opts: &IkOptions,
-    seed: &[f64],
+    seed: &[f64; 7],
     branches: &[Branch],
     arm_angle: Option<f64>,
 ) -> IkOutcome {
     let dof = model.dof();
-    let frame = Frame::from_pose(target);
+    let tol = Tolerance::of(opts);
     let flags = super::config::FlagContext::new(model, target);
-    let mut found: SmallVec<[(f64, JointSolution); 8]> = SmallVec::new();
-    let push =
-        |q: &[f64], config: Configuration, found: &mut SmallVec<[(f64, JointSolution); 8]>| {
-            let travel: f64 = q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
-            // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
-            if found
-                .iter()
-                .any(|(_, s)| s.joints.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
-            {
-                return;
-            }
-            found.push((
-                travel,
-                JointSolution {
-                    joints: q.iter().copied().collect(),
-                    config,
-                    arm_angle_rad: arm_angle,
-                },
-            ));
-        };
+    let mut found: SmallVec<[Found; 8]> = SmallVec::new();
+    let push = |q: &[f64], config: Configuration, found: &mut SmallVec<[Found; 8]>| {
+        // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
+        if found
+            .iter()
+            .any(|(_, s, _)| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
+        {
+            return;
+        }
+        let travel: f64 = q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
+        let mut joints = [0.0; 7];
+        joints[..q.len()].copy_from_slice(q);
+        found.push((travel, joints, config));
+    };
+    // The family angles and their sines and cosines of the branches re-checked so far:
+    // branches share joint values (a wrist's twins share the arm's), computed once.
+    let mut seen: SmallVec<[([f64; 7], [(f64, f64); 7]); 8]> = SmallVec::new();
     let mut in_limits = 0;
     for b in branches {
         let mut q = [0.0; 7];
         let mut ok = true;
         for (i, j) in model.joints.iter().enumerate() {
-            match nearest_representative(wrap(b[i]), j.limits.lower, j.limits.upper, seed[i]) {
+            match nearest_representative(wrap(b.q[i]), j.limits.lower, j.limits.upper, seed[i]) {
                 Some(v) => q[i] = v,
                 None => ok = false,
             }
@@ -69,46 +131,67 @@ pub(super) fn finish(
             continue;
         }
         in_limits += 1;
+        let mut angles = [0.0; 7];
+        let mut sc = [(0.0, 1.0); 7];
+        for i in 0..dof {
+            let a = family.angle(i, q[i]);
+            angles[i] = a;
+            sc[i] = match b.trig[i] {
+                Some((t, s, c)) if t.to_bits() == a.to_bits() => (s, c),
+                _ => match seen.iter().find(|(x, _)| x[i].to_bits() == a.to_bits()) {
+                    Some((_, known)) => known[i],
+                    None => libm::sincos(a),
+                },
+            };
+        }
+        seen.push((angles, sc));
         let q = &q[..dof];
-        let config = flags.flags(model, q);
+        let config = flags.flags_with(model, q, &sc);
         if let Some(keep) = &opts.branch {
             if !crate::path::same_branch(&config, keep) {
                 continue;
             }
         }
-        let (verified, config) = if model.verify_frame(q, &frame, opts) {
-            (SmallVec::<[f64; 8]>::from_slice(q), config)
-        } else {
-            // Rounding near a singularity can leave a closed-form branch slightly off:
-            // polish it numerically from where it is; drop it if that fails.
-            let polish = IkOptions {
-                seed: Some(q.to_vec()),
-                max_attempts: 1,
-                max_iterations: 20,
-                null_space_gain: 0.0,
-                ..opts.clone()
-            };
-            let polished = match model.ik_numeric(target, &polish) {
-                IkOutcome::Solved { solutions } if solutions[0].travel_from(q) < 1e-3 => {
-                    solutions[0].joints.clone()
+        if tol.accepts(&family.flange(&sc), frame) {
+            if opts.all_turns {
+                for v in super::turn_variants(model, q) {
+                    let config = flags.flags(model, &v);
+                    push(&v, config, &mut found);
                 }
-                _ => continue,
-            };
-            let config = flags.flags(model, &polished);
-            if let Some(keep) = &opts.branch {
-                if !crate::path::same_branch(&config, keep) {
-                    continue;
-                }
+            } else {
+                push(q, config, &mut found);
             }
-            (polished, config)
+            continue;
+        }
+        // Rounding near a singularity can leave a closed-form branch slightly off: polish
+        // it numerically from where it is (the numeric solver re-checks by the URDF
+        // chain); drop it if that fails.
+        let polish = IkOptions {
+            seed: Some(q.to_vec()),
+            max_attempts: 1,
+            max_iterations: 20,
+            null_space_gain: 0.0,
+            ..opts.clone()
         };
+        let polished = match model.ik_numeric(target, &polish) {
+            IkOutcome::Solved { solutions } if solutions[0].travel_from(q) < 1e-3 => {
+                solutions[0].joints.clone()
+            }
+            _ => continue,
+        };
+        let config = flags.flags(model, &polished);
+        if let Some(keep) = &opts.branch {
+            if !crate::path::same_branch(&config, keep) {
+                continue;
+            }
+        }
         if opts.all_turns {
-            for v in super::turn_variants(model, &verified) {
+            for v in super::turn_variants(model, &polished) {
                 let config = flags.flags(model, &v);
                 push(&v, config, &mut found);
             }
         } else {
-            push(&verified, config, &mut found);
+            push(&polished, config, &mut found);
         }
     }
 
@@ -140,9 +223,13 @@ pub(super) fn finish(
     }
     // Nearest the seed first (a stable sort: equal travels keep the branch order).
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
-    IkOutcome::Solved {
-        solutions: found.into_iter().map(|(_, s)| s).collect(),
-    }
+    let mut solutions = Vec::with_capacity(found.len());
+    solutions.extend(found.iter().map(|(_, q, config)| JointSolution {
+        joints: JointValues::from_slice(&q[..dof]),
+        config: config.clone(),
+        arm_angle_rad: arm_angle,
+    }));
+    IkOutcome::Solved { solutions }
 }
 
 /// Of the branches with a joint out of limits, the one that misses least (by the sum over
@@ -156,7 +243,7 @@ fn best_miss(model: &RobotModel, branches: &[Branch], seed: &[f64]) -> Option<(f
         let mut total_miss = 0.0;
         for (i, j) in model.joints.iter().enumerate() {
             let (lo, hi) = (j.limits.lower, j.limits.upper);
-            let principal = wrap(b[i]);
+            let principal = wrap(b.q[i]);
             if nearest_representative(principal, lo, hi, seed[i]).is_none() {
                 // The representative nearest the allowed interval, and how far out it is.
                 let (needed, out) = nearest_to_interval(principal, lo, hi);
@@ -178,14 +265,43 @@ fn best_miss(model: &RobotModel, branches: &[Branch], seed: &[f64]) -> Option<(f
 /// Of `v + 2πk` within `[lo, hi]`, the one nearest `to`; ties (a seed exactly between two
 /// representatives) go to the smaller magnitude. `None` if no representative is in limits
 /// (or `v` is not finite).
+#[inline]
 pub(super) fn nearest_representative(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
-    use std::f64::consts::TAU;
     // The common case, without the four roundings below: `v` itself in limits and within
     // less than half a turn of `to`, so every other representative is more than half a
     // turn away (3 < π leaves room for rounding); what the general search returns too.
     if v >= lo && v <= hi && (to - v).abs() < 3.0 {
         return Some(v);
     }
+    // The next case: of the two representatives either side of `to`, those in limits.
+    // Any other is farther from `to` than the one on its side, and outside the limits if
+    // that one is; so if one of the two is in limits, the nearest of them is the answer
+    // (the candidates and the tie rule of the general search below, without its bounds).
+    let k0 = ((to - v) / std::f64::consts::TAU).floor();
+    if k0.is_finite() {
+        let x0 = v + k0 * std::f64::consts::TAU;
+        let x1 = v + (k0 + 1.0) * std::f64::consts::TAU;
+        match (x0 >= lo && x0 <= hi, x1 >= lo && x1 <= hi) {
+            (true, true) => {
+                let (d0, d1) = ((x0 - to).abs(), (x1 - to).abs());
+                return Some(if d1 < d0 || (d1 == d0 && x1.abs() < x0.abs()) {
+                    x1
+                } else {
+                    x0
+                });
+            }
+            (true, false) => return Some(x0),
+            (false, true) => return Some(x1),
+            (false, false) => {}
+        }
+    }
+    nearest_representative_search(v, lo, hi, to)
+}
+
+/// [`nearest_representative`] beyond its common case.
+#[inline(never)]
+fn nearest_representative_search(v: f64, lo: f64, hi: f64, to: f64) -> Option<f64> {
+    use std::f64::consts::TAU;
     let k_lo = if lo.is_finite() {
         ((lo - v) / TAU).ceil()
     } else {
@@ -246,10 +362,23 @@ fn nearest_to_interval(v: f64, lo: f64, hi: f64) -> (f64, f64) {
     best
 }
 
-/// The seed of a query ([`RobotModel::seed_of`]) as a fixed array (the first `dof` used).
+/// The seed of a query ([`RobotModel::seed_of`]) as a fixed array (the first `dof` used),
+/// without the `Vec`.
 pub(super) fn seed_array(model: &RobotModel, opts: &IkOptions) -> [f64; 7] {
-    let s = model.seed_of(opts);
-    std::array::from_fn(|i| s.get(i).copied().unwrap_or(0.0))
+    let mut out = [0.0; 7];
+    match &opts.seed {
+        Some(s) if s.len() == model.dof() && s.iter().all(|v| v.is_finite()) => {
+            for (o, v) in out.iter_mut().zip(s) {
+                *o = *v;
+            }
+        }
+        _ => {
+            for (o, d) in out.iter_mut().zip(&model.info.home_deg) {
+                *o = d.to_radians();
+            }
+        }
+    }
+    out
 }
 
 /// The forward kinematics of a closed-form solver's own parametrisation, used to check at

@@ -127,6 +127,38 @@ impl FlagContext {
         }
     }
 
+    /// [`FlagContext::flags`] of a closed-form solution whose sines and cosines are known:
+    /// `sc[i]` is `libm::sincos` of joint `i`'s family angle (the UR's joint value, the
+    /// ABB's `signs[i]·q[i] + offsets[i]`), so the same bits as `flags` computes.
+    pub(super) fn flags_with(
+        &self,
+        model: &RobotModel,
+        q: &[f64],
+        sc: &[(f64, f64); 7],
+    ) -> Configuration {
+        match self {
+            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, sc[2].0, sc[4].0),
+            FlagContext::Abb {
+                wc,
+                a1,
+                c1,
+                offsets,
+                signs,
+            } if q.len() == 6 => {
+                let t5 = signs[4] * q[4] + offsets[4];
+                // Joint 1's flags take the vendor angle; the same bits when it is the
+                // family's.
+                let s1 = if (signs[0] * q[0] + offsets[0]).to_bits() == q[0].to_bits() {
+                    sc[0]
+                } else {
+                    libm::sincos(q[0])
+                };
+                abb(wc, q, s1, sc[1], t5, *a1, *c1)
+            }
+            _ => self.flags(model, q),
+        }
+    }
+
     pub(super) fn flags(&self, model: &RobotModel, q: &[f64]) -> Configuration {
         match self {
             FlagContext::Ur { phi } if q.len() == 6 => {

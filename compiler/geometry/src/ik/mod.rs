@@ -6,8 +6,10 @@
 //! chain (`numeric.rs`).
 //!
 //! Architecture invariants:
-//! * every returned solution is within the joint limits and has been re-checked by the
-//!   URDF forward kinematics against the target;
+//! * every returned solution is within the joint limits and has been re-checked against the
+//!   target by forward kinematics at its returned joint values: a closed-form one by its
+//!   family's (`Family::flange`, which the loader holds to the URDF chain's,
+//!   `RobotModel::check_solver`), a numeric one by the URDF chain's;
 //! * [`IkOutcome::Unreachable`] is returned only with a proof (the target is beyond a proven
 //!   reach bound, or every closed-form branch violates a joint limit);
 //!   a numeric failure is [`IkOutcome::NoSolutionFound`], said as such.
@@ -291,9 +293,9 @@ impl RobotModel {
         config::configuration(self, q)
     }
 
-    /// Re-checks a candidate with the forward kinematics: within limits and within tolerance
-    /// of the target (closed-form solutions are exact up to rounding: the tolerance or 1e-9,
-    /// whichever is larger, so a tight numeric tolerance does not reject them).
+    /// Re-checks a numeric candidate with the URDF forward kinematics: within limits and
+    /// within tolerance of the target (the tolerance or 1e-9, whichever is larger, as for
+    /// the closed forms' re-check).
     pub(crate) fn verify_frame(&self, q: &[f64], target: &Frame, opts: &IkOptions) -> bool {
         q.len() == self.dof()
             && self.within_limits(q, 1e-12)

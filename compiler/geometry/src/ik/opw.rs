@@ -10,7 +10,7 @@
 //! branches (facing the wrist centre or reaching over backwards), two elbows, two wrists.
 
 use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{Branch, Branches};
+use super::closed::{Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -99,19 +99,70 @@ pub(crate) fn fk(p: &OpwParams, q: &[f64]) -> Option<Frame> {
     })
 }
 
+impl Family for OpwParams {
+    fn angle(&self, i: usize, v: f64) -> f64 {
+        self.solver_angle(i, v)
+    }
+
+    /// [`fk`] from the sines and cosines of the solver's angles.
+    fn flange(&self, sc: &[(f64, f64); 7]) -> Frame {
+        let [(s1, c1), (s2, c2), (s3, c3), (s4, c4), (s5, c5), (s6, c6)] =
+            [sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]];
+        let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
+        let r = self.a1 + self.c2 * s2 + self.a2 * c23 + self.c3 * s23;
+        let z = self.c1 + self.c2 * c2 - self.a2 * s23 + self.c3 * c23;
+        // R = Rz(θ1)·Ry(θ2 + θ3)·Rz(θ4)·Ry(θ5)·Rz(θ6), the wrist's part first.
+        let wrist = nalgebra::Matrix3::new(
+            c4 * c5 * c6 - s4 * s6,
+            -c4 * c5 * s6 - s4 * c6,
+            c4 * s5,
+            s4 * c5 * c6 + c4 * s6,
+            -s4 * c5 * s6 + c4 * c6,
+            s4 * s5,
+            -s5 * c6,
+            s5 * s6,
+            c5,
+        );
+        let arm = nalgebra::Matrix3::new(
+            c1 * c23,
+            -s1,
+            c1 * s23,
+            s1 * c23,
+            c1,
+            s1 * s23,
+            -s23,
+            0.0,
+            c23,
+        );
+        let rot = mul3(&arm, &wrist);
+        let centre = Vector3::new(c1 * r - s1 * self.b, s1 * r + c1 * self.b, z);
+        Frame {
+            p: centre + rot.column(2) * self.c4,
+            r: rot,
+        }
+    }
+}
+
 pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOutcome {
     let Some(p) = OpwParams::of(&model.info.solver) else {
         return model.ik_numeric(target, opts);
     };
     let seed = seed_array(model, opts);
-    match branches(&p, &Frame::from_pose(target), &seed) {
-        Ok(b) => finish(model, target, opts, &seed, &b, None),
+    let frame = Frame::from_pose(target);
+    let mut b = Branches::new();
+    match branches(&p, &frame, &seed, &mut b) {
+        Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
         Err(reason) => IkOutcome::Unreachable { reason },
     }
 }
 
 /// All geometric branches (up to 8) in the vendor's angles, or a proof that none exists.
-pub(super) fn branches(p: &OpwParams, t: &Frame, seed: &[f64; 7]) -> Result<Branches, Unreachable> {
+pub(super) fn branches(
+    p: &OpwParams,
+    t: &Frame,
+    seed: &[f64; 7],
+    out: &mut Branches,
+) -> Result<(), Unreachable> {
     // The wrist centre, c4 behind the flange along its z axis.
     let c = t.p - t.r.column(2) * p.c4;
     let rho2 = c.x * c.x + c.y * c.y - p.b * p.b;
@@ -132,7 +183,6 @@ pub(super) fn branches(p: &OpwParams, t: &Frame, seed: &[f64; 7]) -> Result<Bran
     let kappa = kappa2.sqrt();
     let psi3 = atan2(p.a2, p.c3);
     let seed_t4 = p.solver_angle(3, seed[3]);
-    let mut out = Branches::new();
     let mut nearest: Option<(f64, f64)> = None;
     for (t1, forward) in [(tmp1 - tmp2, nx1), (tmp1 + tmp2 - PI, -(nx1 + 2.0 * p.a1))] {
         // The distance from axis 2 to the wrist centre, and its direction from vertical.
@@ -156,7 +206,8 @@ pub(super) fn branches(p: &OpwParams, t: &Frame, seed: &[f64; 7]) -> Result<Bran
         } else {
             &[(-1.0, 1.0), (1.0, -1.0)]
         };
-        let (s1, c1) = libm::sincos(t1);
+        let sc1 = libm::sincos(t1);
+        let (s1, c1) = sc1;
         for &(e2, e3) in arms {
             let t2 = e2 * elbow + lean;
             let t3 = e3 * inner - psi3;
@@ -176,11 +227,11 @@ pub(super) fn branches(p: &OpwParams, t: &Frame, seed: &[f64; 7]) -> Result<Bran
             let m = mul3(&rc.transpose(), &t.r);
             for [t4, t5, t6] in zyz_angles(&m, seed_t4) {
                 let s = [t1, t2, t3, t4, t5, t6];
-                let mut b: Branch = [0.0; 7];
+                let mut b = [0.0; 7];
                 for i in 0..6 {
                     b[i] = p.vendor_angle(i, s[i]);
                 }
-                out.push(b);
+                out.push(Branch::new(b).knows(0, t1, sc1));
             }
         }
     }
@@ -200,5 +251,5 @@ pub(super) fn branches(p: &OpwParams, t: &Frame, seed: &[f64; 7]) -> Result<Bran
             }
         });
     }
-    Ok(out)
+    Ok(())
 }

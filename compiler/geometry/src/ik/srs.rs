@@ -12,7 +12,7 @@
 //! two elbows, two wrists) in closed form.
 
 use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{Branch, Branches};
+use super::closed::{Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -79,6 +79,29 @@ pub(crate) fn fk(p: &SrsParams, q: &[f64]) -> Option<Frame> {
     Some(Frame { r, p: x })
 }
 
+impl Family for SrsParams {
+    fn angle(&self, i: usize, v: f64) -> f64 {
+        self.signs[i] * v
+    }
+
+    /// [`fk`] from the sines and cosines of the solver's angles.
+    fn flange(&self, sc: &[(f64, f64); 7]) -> Frame {
+        let mut r = Matrix3::identity();
+        let mut x = shoulder(self);
+        let lengths = [0.0, self.d_se, 0.0, self.d_ew, 0.0, self.d_wf, 0.0];
+        for (i, &(s, c)) in sc.iter().enumerate() {
+            let m = if i % 2 == 0 {
+                Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+            } else {
+                Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+            };
+            r = mul3(&r, &m);
+            x += r.column(2) * lengths[i];
+        }
+        Frame { r, p: x }
+    }
+}
+
 /// The shoulder's rotation with joint 3 at zero (the reference plane) that puts the wrist at
 /// `v` from the shoulder for the elbow angle `t4`.
 fn reference_shoulder(p: &SrsParams, v: &Vector3<f64>, t4: f64) -> Matrix3<f64> {
@@ -133,15 +156,18 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
         .or_else(|| arm_angle(model, &seed[..7]))
         .unwrap_or(0.0);
     let steps: u32 = if opts.arm_angle.is_some() { 0 } else { 90 };
+    let mut b = Branches::new();
     for k in 0..=2 * steps {
         // ψ0, ψ0 + 2°, ψ0 − 2°, ψ0 + 4°, …
         let n = k.div_ceil(2) as f64;
         let psi = psi0 + if k % 2 == 1 { n } else { -n } * ARM_ANGLE_STEP;
-        let b = match branches(&p, &frame, &seed, psi) {
-            Ok(b) => b,
-            Err(reason) => return IkOutcome::Unreachable { reason },
-        };
-        if let out @ IkOutcome::Solved { .. } = finish(model, target, opts, &seed, &b, Some(psi)) {
+        b.clear();
+        if let Err(reason) = branches(&p, &frame, &seed, psi, &mut b) {
+            return IkOutcome::Unreachable { reason };
+        }
+        if let out @ IkOutcome::Solved { .. } =
+            finish(&p, model, target, &frame, opts, &seed, &b, Some(psi))
+        {
             return out;
         }
     }
@@ -165,7 +191,8 @@ pub(super) fn branches(
     t: &Frame,
     seed: &[f64; 7],
     psi: f64,
-) -> Result<Branches, Unreachable> {
+    out: &mut Branches,
+) -> Result<(), Unreachable> {
     let s = shoulder(p);
     let w = t.p - t.r.column(2) * p.d_wf;
     let v = w - s;
@@ -191,7 +218,6 @@ pub(super) fn branches(
     let rot = about(&u, psi);
     let seed_s: [f64; 7] = std::array::from_fn(|i| p.signs[i] * seed[i]);
     let elbows: &[f64] = if t4a == 0.0 { &[1.0] } else { &[1.0, -1.0] };
-    let mut out = Branches::new();
     for &e in elbows {
         let t4 = e * t4a;
         let r03 = mul3(&rot, &reference_shoulder(p, &v, t4));
@@ -200,10 +226,9 @@ pub(super) fn branches(
         for [t1, t2, t3] in zyz_angles(&r03, seed_s[0]) {
             for [t5, t6, t7] in zyz_angles(&r47, seed_s[4]) {
                 let sol = [t1, t2, t3, t4, t5, t6, t7];
-                let b: Branch = std::array::from_fn(|i| p.signs[i] * sol[i]);
-                out.push(b);
+                out.push(Branch::new(std::array::from_fn(|i| p.signs[i] * sol[i])));
             }
         }
     }
-    Ok(out)
+    Ok(())
 }

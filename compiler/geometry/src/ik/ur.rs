@@ -8,7 +8,8 @@
 //! `d4`; θ5 and θ6 follow from the orientation, and joints 2–4 are a planar two-link problem
 //! in the frame of joint 1.
 
-use super::closed::{acos_clamped, atan2, finish, seed_array, Branch, Branches, WRIST_SINGULAR};
+use super::closed::WRIST_SINGULAR;
+use super::closed::{acos_clamped, atan2, finish, seed_array, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::Frame;
 use crate::pose::Pose;
@@ -70,7 +71,12 @@ const SIN_ALPHA: [f64; 6] = [1.0, 0.0, 0.0, 1.0, -1.0, 0.0];
 /// The standard DH transform `Rz(θ)·Tz(d)·Tx(a)·Rx(α)` with `α ∈ {0, ±π/2}` given by its
 /// sine.
 fn dh(theta: f64, d: f64, a: f64, sin_alpha: f64) -> Frame {
-    let (s, c) = libm::sincos(theta);
+    dh_sc(libm::sincos(theta), d, a, sin_alpha)
+}
+
+/// [`dh`] from the sine and cosine of θ.
+#[inline]
+fn dh_sc((s, c): (f64, f64), d: f64, a: f64, sin_alpha: f64) -> Frame {
     let (sa, ca) = (sin_alpha, if sin_alpha == 0.0 { 1.0 } else { 0.0 });
     Frame {
         r: Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca),
@@ -91,19 +97,55 @@ pub(crate) fn fk(p: &UrParams, q: &[f64]) -> Option<Frame> {
     Some(t)
 }
 
+impl Family for UrParams {
+    fn angle(&self, _: usize, v: f64) -> f64 {
+        v
+    }
+
+    /// [`fk`] from the sines and cosines, with the structure written out: joints 2–4 are
+    /// one planar rotation by θ2 + θ3 + θ4, joints 5 and 6 one product.
+    fn flange(&self, sc: &[(f64, f64); 7]) -> Frame {
+        let [(s1, c1), (s2, c2), (s3, c3), (s4, c4), (s5, c5), (s6, c6)] =
+            [sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]];
+        let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
+        let (s234, c234) = (s23 * c4 + c23 * s4, c23 * c4 - s23 * s4);
+        let a1 = dh_sc((s1, c1), self.d1, 0.0, SIN_ALPHA[0]);
+        let middle = Frame {
+            r: Matrix3::new(c234, 0.0, s234, s234, 0.0, -c234, 0.0, 1.0, 0.0),
+            p: Vector3::new(
+                self.a2 * c2 + self.a3 * c23,
+                self.a2 * s2 + self.a3 * s23,
+                self.d4,
+            ),
+        };
+        let wrist = Frame {
+            r: Matrix3::new(c5 * c6, -c5 * s6, -s5, s5 * c6, -s5 * s6, c5, -s6, -c6, 0.0),
+            p: Vector3::new(-s5 * self.d6, c5 * self.d6, self.d5),
+        };
+        a1.then(&middle).then(&wrist)
+    }
+}
+
 pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOutcome {
     let Some(p) = UrParams::of(&model.info.solver) else {
         return model.ik_numeric(target, opts);
     };
     let seed = seed_array(model, opts);
-    match branches(&p, &Frame::from_pose(target), &seed) {
-        Ok(b) => finish(model, target, opts, &seed, &b, None),
+    let frame = Frame::from_pose(target);
+    let mut b = Branches::new();
+    match branches(&p, &frame, &seed, &mut b) {
+        Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
         Err(reason) => IkOutcome::Unreachable { reason },
     }
 }
 
 /// All geometric branches (up to 8), or a proof that none exists.
-pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branches, Unreachable> {
+pub(super) fn branches(
+    p: &UrParams,
+    t: &Frame,
+    seed: &[f64; 7],
+    out: &mut Branches,
+) -> Result<(), Unreachable> {
     let r = &t.r;
     let z = r.column(2);
     // The wrist-1 point, d6 behind the flange along its z axis.
@@ -118,19 +160,22 @@ pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branc
     }
     let psi = atan2(p05.y, p05.x);
     let phi = libm::acos(p.d4 / rho);
-    let mut out = Branches::new();
     // The smallest miss of the planar two-link problem, for the proof.
     let mut nearest: Option<(f64, f64)> = None;
     let (d, a) = (p.d(), p.a());
     for shoulder in [1.0, -1.0] {
         let t1 = psi + shoulder * phi + FRAC_PI_2;
-        let (s1, c1) = libm::sincos(t1);
+        let sc1 = libm::sincos(t1);
+        let (s1, c1) = sc1;
         // cos θ5 = z6 · (sin θ1, −cos θ1, 0), by the lateral offset.
         let c5 = ((t.p.x * s1 - t.p.y * c1 - p.d4) / p.d6).clamp(-1.0, 1.0);
         let t5a = libm::acos(c5);
+        let a1 = dh_sc(sc1, d[0], a[0], SIN_ALPHA[0]);
+        let a1_t = a1.inverse().then(t);
         for wrist in [1.0, -1.0] {
             let t5 = wrist * t5a;
-            let s5 = libm::sin(t5);
+            let sc5 = libm::sincos(t5);
+            let s5 = sc5.0;
             let t6 = if s5.abs() < WRIST_SINGULAR {
                 // Axes 4 and 6 line up: only θ2 + θ3 + θ4 ± θ6 is determined.
                 seed[5]
@@ -141,10 +186,10 @@ pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branc
                 )
             };
             // The frame of joint 4 relative to joint 1: A2·A3·A4 = A1⁻¹·T·A6⁻¹·A5⁻¹.
-            let a1 = dh(t1, d[0], a[0], SIN_ALPHA[0]);
-            let a5 = dh(t5, d[4], a[4], SIN_ALPHA[4]);
-            let a6 = dh(t6, d[5], a[5], SIN_ALPHA[5]);
-            let t14 = a1.inverse().then(t).then(&a6.inverse()).then(&a5.inverse());
+            let sc6 = libm::sincos(t6);
+            let a5 = dh_sc(sc5, d[4], a[4], SIN_ALPHA[4]);
+            let a6 = dh_sc(sc6, d[5], a[5], SIN_ALPHA[5]);
+            let t14 = a1_t.then(&a6.inverse()).then(&a5.inverse());
             let (x, y) = (t14.p.x, t14.p.y);
             let c3 = (x * x + y * y - p.a2 * p.a2 - p.a3 * p.a3) / (2.0 * p.a2 * p.a3);
             let Some(t3a) = acos_clamped(c3, 1e-12) else {
@@ -157,6 +202,7 @@ pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branc
                 continue;
             };
             let t234 = atan2(t14.r[(1, 0)], t14.r[(0, 0)]);
+            let towards = atan2(y, x);
             let elbows: &[f64] = if t3a == 0.0 || t3a == PI {
                 &[1.0]
             } else {
@@ -164,12 +210,17 @@ pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branc
             };
             for &elbow in elbows {
                 let t3 = elbow * t3a;
-                let (s3, c3) = libm::sincos(t3);
-                let t2 = atan2(y, x) - atan2(p.a3 * s3, p.a2 + p.a3 * c3);
+                let sc3 = libm::sincos(t3);
+                let (s3, c3) = sc3;
+                let t2 = towards - atan2(p.a3 * s3, p.a2 + p.a3 * c3);
                 let t4 = t234 - t2 - t3;
-                let mut b: Branch = [0.0; 7];
-                b[..6].copy_from_slice(&[t1, t2, t3, t4, t5, t6]);
-                out.push(b);
+                out.push(
+                    Branch::new([t1, t2, t3, t4, t5, t6, 0.0])
+                        .knows(0, t1, sc1)
+                        .knows(2, t3, sc3)
+                        .knows(4, t5, sc5)
+                        .knows(5, t6, sc6),
+                );
             }
         }
     }
@@ -190,5 +241,5 @@ pub(super) fn branches(p: &UrParams, t: &Frame, seed: &[f64; 7]) -> Result<Branc
             }
         });
     }
-    Ok(out)
+    Ok(())
 }

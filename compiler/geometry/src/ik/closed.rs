@@ -25,17 +25,31 @@ pub(super) struct Branch {
     /// family angle `t`; the re-check takes them when the returned value's family angle is
     /// `t` to the bit, so it computes exactly what it would compute afresh.
     pub(super) trig: [Option<(f64, f64, f64)>; 7],
+    /// `Some(k)`: this branch is the twin of branch `k` of a spherical wrist or shoulder,
+    /// `(a + π, −b, c − π)` for `(a, b, c)`, the same rotation; it reaches the target if
+    /// branch `k` does (up to the rounding of adding π), so it shares its re-check.
+    pub(super) twin_of: Option<usize>,
 }
 
 impl Branch {
     /// A branch of the values `q`, no sines known yet.
     pub(super) fn new(q: [f64; 7]) -> Branch {
-        Branch { q, trig: [None; 7] }
+        Branch {
+            q,
+            trig: [None; 7],
+            twin_of: None,
+        }
     }
 
     /// Records `sincos(t)` as computed for joint `i`'s family angle `t`.
     pub(super) fn knows(mut self, i: usize, t: f64, (s, c): (f64, f64)) -> Branch {
         self.trig[i] = Some((t, s, c));
+        self
+    }
+
+    /// Marks this branch as the twin of branch `k`.
+    pub(super) fn twin_of(mut self, k: Option<usize>) -> Branch {
+        self.twin_of = k;
         self
     }
 }
@@ -79,6 +93,21 @@ impl Tolerance {
     }
 }
 
+/// The family angles of a branch's returned joint values, and the sines and cosines of
+/// those known or computed so far.
+#[derive(Debug, Clone, Copy)]
+struct Trig {
+    angles: [f64; 7],
+    sc: [Option<(f64, f64)>; 7],
+}
+
+impl Trig {
+    /// `libm::sincos` of joint `i`'s angle, computed on first use.
+    fn get(&mut self, i: usize) -> (f64, f64) {
+        *self.sc[i].get_or_insert_with(|| libm::sincos(self.angles[i]))
+    }
+}
+
 /// A solution found: its travel from the seed, its joints and its flags.
 type Found = (f64, [f64; 7], Configuration);
 
@@ -114,11 +143,13 @@ pub(super) fn finish(
         joints[..q.len()].copy_from_slice(q);
         found.push((travel, joints, config));
     };
-    // The family angles and their sines and cosines of the branches re-checked so far:
+    // The family angles and the sines and cosines computed of the branches so far:
     // branches share joint values (a wrist's twins share the arm's), computed once.
-    let mut seen: SmallVec<[([f64; 7], [(f64, f64); 7]); 8]> = SmallVec::new();
+    let mut seen: SmallVec<[Trig; 8]> = SmallVec::new();
+    // Per branch: whether it passed the re-check, if it was made (for its twin).
+    let mut verdict: [Option<bool>; 8] = [None; 8];
     let mut in_limits = 0;
-    for b in branches {
+    for (index, b) in branches.iter().enumerate() {
         let mut q = [0.0; 7];
         let mut ok = true;
         for (i, j) in model.joints.iter().enumerate() {
@@ -131,28 +162,38 @@ pub(super) fn finish(
             continue;
         }
         in_limits += 1;
-        let mut angles = [0.0; 7];
-        let mut sc = [(0.0, 1.0); 7];
+        let mut trig = Trig {
+            angles: [0.0; 7],
+            sc: [None; 7],
+        };
         for i in 0..dof {
             let a = family.angle(i, q[i]);
-            angles[i] = a;
-            sc[i] = match b.trig[i] {
-                Some((t, s, c)) if t.to_bits() == a.to_bits() => (s, c),
-                _ => match seen.iter().find(|(x, _)| x[i].to_bits() == a.to_bits()) {
-                    Some((_, known)) => known[i],
-                    None => libm::sincos(a),
-                },
+            trig.angles[i] = a;
+            trig.sc[i] = match b.trig[i] {
+                Some((t, s, c)) if t.to_bits() == a.to_bits() => Some((s, c)),
+                _ => seen
+                    .iter()
+                    .find(|k| k.angles[i].to_bits() == a.to_bits() && k.sc[i].is_some())
+                    .and_then(|k| k.sc[i]),
             };
         }
-        seen.push((angles, sc));
         let q = &q[..dof];
-        let config = flags.flags_with(model, q, &sc);
+        let config = flags.flags_with(model, q, |i| trig.get(i));
         if let Some(keep) = &opts.branch {
             if !crate::path::same_branch(&config, keep) {
                 continue;
             }
         }
-        if tol.accepts(&family.flange(&sc), frame) {
+        let twin = b.twin_of.and_then(|k| verdict.get(k).copied().flatten());
+        let reaches = twin.unwrap_or_else(|| {
+            let sc: [(f64, f64); 7] = std::array::from_fn(|i| trig.get(i));
+            tol.accepts(&family.flange(&sc), frame)
+        });
+        if let Some(v) = verdict.get_mut(index) {
+            *v = Some(reaches);
+        }
+        seen.push(trig);
+        if reaches {
             if opts.all_turns {
                 for v in super::turn_variants(model, q) {
                     let config = flags.flags(model, &v);

@@ -35,12 +35,13 @@ fn snap(v: f64) -> f64 {
 /// `floor(a / 90°)`, with `a` within [`FLAG_SNAP`] of a multiple of 90° taken as that
 /// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
-    let x = a / FRAC_PI_2;
-    let n = x.round();
-    if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
-        n as i32
+    let f = (a / FRAC_PI_2).floor();
+    // The multiple nearest `a` is `f` or `f + 1` (`round` of the quotient, without the
+    // second library call): within the snap of one of them, that one.
+    if (a - (f + 1.0) * FRAC_PI_2).abs() < FLAG_SNAP {
+        (f + 1.0) as i32
     } else {
-        x.floor() as i32
+        f as i32
     }
 }
 
@@ -128,16 +129,16 @@ impl FlagContext {
     }
 
     /// [`FlagContext::flags`] of a closed-form solution whose sines and cosines are known:
-    /// `sc[i]` is `libm::sincos` of joint `i`'s family angle (the UR's joint value, the
+    /// `trig(i)` is `libm::sincos` of joint `i`'s family angle (the UR's joint value, the
     /// ABB's `signs[i]·q[i] + offsets[i]`), so the same bits as `flags` computes.
     pub(super) fn flags_with(
         &self,
         model: &RobotModel,
         q: &[f64],
-        sc: &[(f64, f64); 7],
+        mut trig: impl FnMut(usize) -> (f64, f64),
     ) -> Configuration {
         match self {
-            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, sc[2].0, sc[4].0),
+            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, trig(2).0, trig(4).0),
             FlagContext::Abb {
                 wc,
                 a1,
@@ -149,11 +150,11 @@ impl FlagContext {
                 // Joint 1's flags take the vendor angle; the same bits when it is the
                 // family's.
                 let s1 = if (signs[0] * q[0] + offsets[0]).to_bits() == q[0].to_bits() {
-                    sc[0]
+                    trig(0)
                 } else {
                     libm::sincos(q[0])
                 };
-                abb(wc, q, s1, sc[1], t5, *a1, *c1)
+                abb(wc, q, s1, trig(1), t5, *a1, *c1)
             }
             _ => self.flags(model, q),
         }

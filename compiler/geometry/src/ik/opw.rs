@@ -225,13 +225,15 @@ pub(super) fn branches(
                 c23,
             );
             let m = mul3(&rc.transpose(), &t.r);
-            for [t4, t5, t6] in zyz_angles(&m, seed_t4) {
+            let first = out.len();
+            for (k, [t4, t5, t6]) in zyz_angles(&m, seed_t4).into_iter().enumerate() {
                 let s = [t1, t2, t3, t4, t5, t6];
                 let mut b = [0.0; 7];
                 for i in 0..6 {
                     b[i] = p.vendor_angle(i, s[i]);
                 }
-                out.push(Branch::new(b).knows(0, t1, sc1));
+                let twin = (k > 0).then_some(first);
+                out.push(Branch::new(b).knows(0, t1, sc1).twin_of(twin));
             }
         }
     }

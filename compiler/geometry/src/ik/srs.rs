@@ -223,10 +223,14 @@ pub(super) fn branches(
         let r03 = mul3(&rot, &reference_shoulder(p, &v, t4));
         let r04 = mul3(&r03, &rot_y(t4));
         let r47 = mul3(&r04.transpose(), &t.r);
+        // Every branch of this elbow is a twin of the first (the same shoulder and wrist
+        // rotations), so they share its re-check.
+        let first = out.len();
         for [t1, t2, t3] in zyz_angles(&r03, seed_s[0]) {
             for [t5, t6, t7] in zyz_angles(&r47, seed_s[4]) {
                 let sol = [t1, t2, t3, t4, t5, t6, t7];
-                out.push(Branch::new(std::array::from_fn(|i| p.signs[i] * sol[i])));
+                let twin = (out.len() > first).then_some(first);
+                out.push(Branch::new(std::array::from_fn(|i| p.signs[i] * sol[i])).twin_of(twin));
             }
         }
     }

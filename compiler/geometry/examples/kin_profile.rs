@@ -1,6 +1,7 @@
 //! A fixed kinematics workload for instruction-count profiling (docs/performance.md,
 //! "Kinematics"): `valgrind --tool=callgrind target/release/examples/kin_profile WHAT`,
-//! where WHAT is `ur5e`, `abb_irb140` (1000 closed-form queries each), `iiwa` (1000 numeric
+//! where WHAT is a shipped model's name (1000 closed-form queries, an S-R-S arm at the
+//! generating configuration's arm angle, as `benches/kinematics.rs`), `iiwa` (1000 numeric
 //! solves from home) or `linear` (one verified 1 m linear move); an optional second argument
 //! N repeats the query part N times (N = 0 measures the set-up alone, to subtract).
 //! Instruction counts do not depend on machine load, so they compare two builds where
@@ -85,12 +86,22 @@ fn main() {
             }
         }
         name => {
+            // As the closed-form benchmark: an S-R-S arm at the generator's arm angle.
             let m = RobotModel::shipped(name).unwrap();
-            let opts = IkOptions::default();
-            let targets = random_targets(&m, 1000, 1);
+            let mut rng = SplitMix64::new(1);
+            let queries: Vec<(Pose, IkOptions)> = (0..1000)
+                .map(|_| {
+                    let q = m.random_joints(&mut rng);
+                    let opts = IkOptions {
+                        arm_angle: m.arm_angle(&q),
+                        ..IkOptions::default()
+                    };
+                    (m.fk(&q).unwrap(), opts)
+                })
+                .collect();
             for _ in 0..n {
-                for t in &targets {
-                    black_box(m.ik(t, &opts));
+                for (t, opts) in &queries {
+                    black_box(m.ik(t, opts));
                 }
             }
         }

@@ -93,21 +93,6 @@ impl Tolerance {
     }
 }
 
-/// The family angles of a branch's returned joint values, and the sines and cosines of
-/// those known or computed so far.
-#[derive(Debug, Clone, Copy)]
-struct Trig {
-    angles: [f64; 7],
-    sc: [Option<(f64, f64)>; 7],
-}
-
-impl Trig {
-    /// `libm::sincos` of joint `i`'s angle, computed on first use.
-    fn get(&mut self, i: usize) -> (f64, f64) {
-        *self.sc[i].get_or_insert_with(|| libm::sincos(self.angles[i]))
-    }
-}
-
 /// A solution found: its travel from the seed, its joints and its flags.
 type Found = (f64, [f64; 7], Configuration);
 
@@ -143,9 +128,11 @@ pub(super) fn finish(
         joints[..q.len()].copy_from_slice(q);
         found.push((travel, joints, config));
     };
-    // The family angles and the sines and cosines computed of the branches so far:
-    // branches share joint values (a wrist's twins share the arm's), computed once.
-    let mut seen: SmallVec<[Trig; 8]> = SmallVec::new();
+    // The family angles of the branches so far and the sines and cosines computed of them:
+    // branches share joint values (a wrist's twins share the arm's), computed once. In
+    // place, one row per branch (families give at most 8).
+    let mut angles = [[0.0f64; 7]; 8];
+    let mut known: [[Option<(f64, f64)>; 7]; 8] = [[None; 7]; 8];
     // Per branch: whether it passed the re-check, if it was made (for its twin).
     let mut verdict: [Option<bool>; 8] = [None; 8];
     let mut in_limits = 0;
@@ -161,24 +148,22 @@ pub(super) fn finish(
         if !ok {
             continue;
         }
-        in_limits += 1;
-        let mut trig = Trig {
-            angles: [0.0; 7],
-            sc: [None; 7],
-        };
+        let row = index.min(7);
         for i in 0..dof {
             let a = family.angle(i, q[i]);
-            trig.angles[i] = a;
-            trig.sc[i] = match b.trig[i] {
+            angles[row][i] = a;
+            known[row][i] = match b.trig[i] {
                 Some((t, s, c)) if t.to_bits() == a.to_bits() => Some((s, c)),
-                _ => seen
-                    .iter()
-                    .find(|k| k.angles[i].to_bits() == a.to_bits() && k.sc[i].is_some())
-                    .and_then(|k| k.sc[i]),
+                _ => (0..row)
+                    .find(|&k| angles[k][i].to_bits() == a.to_bits() && known[k][i].is_some())
+                    .and_then(|k| known[k][i]),
             };
         }
+        in_limits += 1;
+        let (angles, known) = (&angles[row], &mut known[row]);
+        let mut trig = |i: usize| *known[i].get_or_insert_with(|| libm::sincos(angles[i]));
         let q = &q[..dof];
-        let config = flags.flags_with(model, q, |i| trig.get(i));
+        let config = flags.flags_with(model, q, &mut trig);
         if let Some(keep) = &opts.branch {
             if !crate::path::same_branch(&config, keep) {
                 continue;
@@ -186,13 +171,12 @@ pub(super) fn finish(
         }
         let twin = b.twin_of.and_then(|k| verdict.get(k).copied().flatten());
         let reaches = twin.unwrap_or_else(|| {
-            let sc: [(f64, f64); 7] = std::array::from_fn(|i| trig.get(i));
+            let sc: [(f64, f64); 7] = std::array::from_fn(&mut trig);
             tol.accepts(&family.flange(&sc), frame)
         });
         if let Some(v) = verdict.get_mut(index) {
             *v = Some(reaches);
         }
-        seen.push(trig);
         if reaches {
             if opts.all_turns {
                 for v in super::turn_variants(model, q) {

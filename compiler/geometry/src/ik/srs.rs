@@ -86,19 +86,22 @@ impl Family for SrsParams {
 
     /// [`fk`] from the sines and cosines of the solver's angles.
     fn flange(&self, sc: &[(f64, f64); 7]) -> Frame {
-        let mut r = Matrix3::identity();
+        // A rotation about z or y mixes two columns of the frame: the columns x, y, z.
+        let mut col = [Vector3::x(), Vector3::y(), Vector3::z()];
         let mut x = shoulder(self);
         let lengths = [0.0, self.d_se, 0.0, self.d_ew, 0.0, self.d_wf, 0.0];
         for (i, &(s, c)) in sc.iter().enumerate() {
-            let m = if i % 2 == 0 {
-                Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
-            } else {
-                Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
-            };
-            r = mul3(&r, &m);
-            x += r.column(2) * lengths[i];
+            // R·Rz: x' = c·x + s·y, y' = c·y − s·x; R·Ry: z' = c·z + s·x, x' = c·x − s·z.
+            let (a, b) = if i % 2 == 0 { (0, 1) } else { (2, 0) };
+            let (u, v) = (col[a], col[b]);
+            col[a] = u * c + v * s;
+            col[b] = v * c - u * s;
+            x += col[2] * lengths[i];
         }
-        Frame { r, p: x }
+        Frame {
+            r: Matrix3::from_columns(&col),
+            p: x,
+        }
     }
 }
 
@@ -226,8 +229,9 @@ pub(super) fn branches(
         // Every branch of this elbow is a twin of the first (the same shoulder and wrist
         // rotations), so they share its re-check.
         let first = out.len();
+        let wrists = zyz_angles(&r47, seed_s[4]);
         for [t1, t2, t3] in zyz_angles(&r03, seed_s[0]) {
-            for [t5, t6, t7] in zyz_angles(&r47, seed_s[4]) {
+            for &[t5, t6, t7] in &wrists {
                 let sol = [t1, t2, t3, t4, t5, t6, t7];
                 let twin = (out.len() > first).then_some(first);
                 out.push(Branch::new(std::array::from_fn(|i| p.signs[i] * sol[i])).twin_of(twin));

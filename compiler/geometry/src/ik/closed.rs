@@ -78,7 +78,9 @@ struct Tolerance {
 impl Tolerance {
     fn of(opts: &IkOptions) -> Tolerance {
         let p = opts.position_tolerance_m.max(1e-9);
-        let half = libm::sin(0.5 * opts.orientation_tolerance_rad.max(1e-9).min(3.0));
+        // `max` first: a NaN tolerance is 1e-9; beyond π every rotation is within it.
+        let angle = opts.orientation_tolerance_rad.max(1e-9);
+        let half = libm::sin(0.5 * angle.min(std::f64::consts::PI));
         Tolerance {
             position2: p * p,
             rotation2: 8.0 * half * half,

@@ -6,7 +6,7 @@
 //! to the peer's sign convention), so they solve the same problem; before timing, the bench
 //! checks on every pose that the peer's solutions contain the generating configuration, and
 //! prints how far the peer's own parameter table (where it has the model) puts the flange
-//! from ours.
+//! from ours. Besides criterion's figures it prints the ratio of paired rounds (below).
 //!
 //! `cargo bench -p robotc-geometry --bench opw_peer`.
 
@@ -19,6 +19,7 @@ use rs_opw_kinematics::kinematic_traits::{Kinematics, Pose as PeerPose};
 use rs_opw_kinematics::kinematics_impl::OPWKinematics;
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 use std::hint::black_box;
+use std::time::Instant;
 
 /// Our OPW parameters in the peer's form. Ours map a vendor angle to the solver's as
 /// `θ = sign·q + offset`, the peer's as `θ = sign·q − offset`.
@@ -114,6 +115,28 @@ fn opw_peer(c: &mut Criterion) {
         }
 
         let opts = IkOptions::default();
+        // Paired rounds, alternating the two over all 10 000 poses, best round of each: on
+        // a shared machine the load shifts between criterion's separate measurements, and
+        // the best of alternating rounds sees both at their least disturbed.
+        let (mut best_ours, mut best_peer) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..15 {
+            let t0 = Instant::now();
+            for p in &ours {
+                black_box(m.ik(black_box(p), &opts));
+            }
+            best_ours = best_ours.min(t0.elapsed().as_secs_f64() / ours.len() as f64);
+            let t0 = Instant::now();
+            for p in &theirs {
+                black_box(peer.inverse(black_box(p)));
+            }
+            best_peer = best_peer.min(t0.elapsed().as_secs_f64() / theirs.len() as f64);
+        }
+        println!(
+            "{name}: paired rounds, best of 15: robotc {:.3} µs, rs-opw-kinematics {:.3} µs, ratio {:.2}",
+            best_ours * 1e6,
+            best_peer * 1e6,
+            best_peer / best_ours
+        );
         let mut i = 0;
         c.bench_function(&format!("opw_peer/robotc/{name}"), |b| {
             b.iter(|| {

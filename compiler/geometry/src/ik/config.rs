@@ -35,13 +35,26 @@ fn snap(v: f64) -> f64 {
 /// `floor(a / 90°)`, with `a` within [`FLAG_SNAP`] of a multiple of 90° taken as that
 /// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
-    let f = (a / FRAC_PI_2).floor();
+    let f = floor(a / FRAC_PI_2);
     // The multiple nearest `a` is `f` or `f + 1` (`round` of the quotient, without the
     // second library call): within the snap of one of them, that one.
     if (a - (f + 1.0) * FRAC_PI_2).abs() < FLAG_SNAP {
         (f + 1.0) as i32
     } else {
         f as i32
+    }
+}
+
+/// `x.floor()` without the library call (the default x86-64 target has no rounding
+/// instruction): the same value for every finite `x` below 2⁶³ in magnitude (beyond 2⁵²
+/// every double is an integer and the conversion exact); beyond that, and for infinities
+/// and NaN, a value that saturates to the same `i32` as `floor` does.
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
     }
 }
 
@@ -250,6 +263,26 @@ fn abb(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_library_floor() {
+        let mut rng = crate::rng::SplitMix64::new(19);
+        let specials = [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 4.5e15, -4.5e15, 1e300, -1e300,
+        ];
+        for x in specials
+            .into_iter()
+            .chain((0..200_000).map(|_| rng.range(-40.0, 40.0)))
+        {
+            assert_eq!(floor(x) as i32, x.floor() as i32, "{x}");
+            if x.abs() < 9e18 {
+                assert_eq!(floor(x), x.floor(), "{x}");
+            }
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(floor(x) as i32, x.floor() as i32, "{x}");
+        }
+    }
     use std::f64::consts::PI;
 
     fn flags(robot: &str, q: &[f64]) -> Configuration {

@@ -118,8 +118,12 @@ fn opw_peer(c: &mut Criterion) {
         // Paired rounds, alternating the two over all 10 000 poses, best round of each: on
         // a shared machine the load shifts between criterion's separate measurements, and
         // the best of alternating rounds sees both at their least disturbed.
+        // `cargo test --benches` runs this once, unoptimised where the peer is: one round,
+        // said to be no measurement.
+        let measuring = std::env::args().any(|a| a == "--bench");
+        let rounds = if measuring { 15 } else { 1 };
         let (mut best_ours, mut best_peer) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..15 {
+        for _ in 0..rounds {
             let t0 = Instant::now();
             for p in &ours {
                 black_box(m.ik(black_box(p), &opts));
@@ -132,10 +136,11 @@ fn opw_peer(c: &mut Criterion) {
             best_peer = best_peer.min(t0.elapsed().as_secs_f64() / theirs.len() as f64);
         }
         println!(
-            "{name}: paired rounds, best of 15: robotc {:.3} µs, rs-opw-kinematics {:.3} µs, ratio {:.2}",
+            "{name}: paired rounds, best of {rounds}: robotc {:.3} µs, rs-opw-kinematics {:.3} µs, ratio {:.2}{}",
             best_ours * 1e6,
             best_peer * 1e6,
-            best_peer / best_ours
+            best_peer / best_ours,
+            if measuring { "" } else { " (a test run, not a measurement)" }
         );
         let mut i = 0;
         c.bench_function(&format!("opw_peer/robotc/{name}"), |b| {

@@ -35,7 +35,10 @@ fn snap(v: f64) -> f64 {
 /// `floor(a / 90°)`, with `a` within [`FLAG_SNAP`] of a multiple of 90° taken as that
 /// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
-    let f = floor(a / FRAC_PI_2);
+    // A product, not the quotient: the two differ by a few ulp, so their floors differ only
+    // within ~1e-15 rad of a multiple of 90°, where the snap below gives that multiple
+    // either way.
+    let f = floor(a * std::f64::consts::FRAC_2_PI);
     // The multiple nearest `a` is `f` or `f + 1` (`round` of the quotient, without the
     // second library call): within the snap of one of them, that one.
     if (a - (f + 1.0) * FRAC_PI_2).abs() < FLAG_SNAP {
@@ -291,6 +294,38 @@ mod tests {
 
     /// Rounding noise around a flag boundary, the values solvers return for an exact 0.
     const NOISE: [f64; 7] = [0.0, -0.0, 1e-17, -1e-17, 4e-16, -4e-16, -1e-12];
+
+    /// `quarter` against its definition, `round` and `floor` of the quotient, on random
+    /// angles and on angles within a few ulp and within the snap of multiples of 90°.
+    #[test]
+    fn quarter_is_its_definition() {
+        let reference = |a: f64| {
+            let x = a / FRAC_PI_2;
+            let n = x.round();
+            if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
+                n as i32
+            } else {
+                x.floor() as i32
+            }
+        };
+        let mut rng = crate::rng::SplitMix64::new(90);
+        for _ in 0..200_000 {
+            let a = rng.range(-8.0, 8.0);
+            assert_eq!(quarter(a), reference(a), "{a}");
+        }
+        for m in -5..=5 {
+            let base = m as f64 * FRAC_PI_2;
+            for d in [
+                0.0, 1e-16, -1e-16, 1e-15, -1e-15, 0.9e-9, -0.9e-9, 1.1e-9, -1.1e-9,
+            ] {
+                let mut a = base + d;
+                for _ in 0..4 {
+                    assert_eq!(quarter(a), reference(a), "{a}");
+                    a = f64::from_bits(a.to_bits() + 1);
+                }
+            }
+        }
+    }
 
     #[test]
     fn quarter_snaps_to_exact_multiples_only() {

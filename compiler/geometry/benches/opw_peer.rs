@@ -115,31 +115,41 @@ fn opw_peer(c: &mut Criterion) {
         }
 
         let opts = IkOptions::default();
-        // Paired rounds, alternating the two over all 10 000 poses, best round of each: on
-        // a shared machine the load shifts between criterion's separate measurements, and
-        // the best of alternating rounds sees both at their least disturbed.
+        // Paired rounds: the two alternate on chunks of 100 poses (0.2–0.5 ms each), so a
+        // shift of the shared machine's load falls on both alike; each round covers all
+        // 10 000 poses; the best round of each side is taken, and the median of the rounds'
+        // ratios.
         // `cargo test --benches` runs this once, unoptimised where the peer is: one round,
         // said to be no measurement.
         let measuring = std::env::args().any(|a| a == "--bench");
         let rounds = if measuring { 15 } else { 1 };
         let (mut best_ours, mut best_peer) = (f64::INFINITY, f64::INFINITY);
+        let mut ratios = Vec::with_capacity(rounds);
         for _ in 0..rounds {
-            let t0 = Instant::now();
-            for p in &ours {
-                black_box(m.ik(black_box(p), &opts));
+            let (mut t_ours, mut t_peer) = (0.0, 0.0);
+            for (mine, peers) in ours.chunks(100).zip(theirs.chunks(100)) {
+                let t0 = Instant::now();
+                for p in mine {
+                    black_box(m.ik(black_box(p), &opts));
+                }
+                t_ours += t0.elapsed().as_secs_f64();
+                let t0 = Instant::now();
+                for p in peers {
+                    black_box(peer.inverse(black_box(p)));
+                }
+                t_peer += t0.elapsed().as_secs_f64();
             }
-            best_ours = best_ours.min(t0.elapsed().as_secs_f64() / ours.len() as f64);
-            let t0 = Instant::now();
-            for p in &theirs {
-                black_box(peer.inverse(black_box(p)));
-            }
-            best_peer = best_peer.min(t0.elapsed().as_secs_f64() / theirs.len() as f64);
+            ratios.push(t_peer / t_ours);
+            best_ours = best_ours.min(t_ours / ours.len() as f64);
+            best_peer = best_peer.min(t_peer / theirs.len() as f64);
         }
+        ratios.sort_by(f64::total_cmp);
         println!(
-            "{name}: paired rounds, best of {rounds}: robotc {:.3} µs, rs-opw-kinematics {:.3} µs, ratio {:.2}{}",
+            "{name}: paired rounds, best of {rounds}: robotc {:.3} µs, rs-opw-kinematics {:.3} µs, ratio {:.2}; median ratio of the rounds {:.2}{}",
             best_ours * 1e6,
             best_peer * 1e6,
             best_peer / best_ours,
+            ratios[ratios.len() / 2],
             if measuring { "" } else { " (a test run, not a measurement)" }
         );
         let mut i = 0;

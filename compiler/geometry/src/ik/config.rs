@@ -35,12 +35,29 @@ fn snap(v: f64) -> f64 {
 /// `floor(a / 90°)`, with `a` within [`FLAG_SNAP`] of a multiple of 90° taken as that
 /// multiple. Out-of-range values saturate (`as i32`), never panic.
 fn quarter(a: f64) -> i32 {
-    let x = a / FRAC_PI_2;
-    let n = x.round();
-    if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
-        n as i32
+    // A product, not the quotient: the two differ by a few ulp, so their floors differ only
+    // within ~1e-15 rad of a multiple of 90°, where the snap below gives that multiple
+    // either way.
+    let f = floor(a * std::f64::consts::FRAC_2_PI);
+    // The multiple nearest `a` is `f` or `f + 1` (`round` of the quotient, without the
+    // second library call): within the snap of one of them, that one.
+    if (a - (f + 1.0) * FRAC_PI_2).abs() < FLAG_SNAP {
+        (f + 1.0) as i32
     } else {
-        x.floor() as i32
+        f as i32
+    }
+}
+
+/// `x.floor()` without the library call (the default x86-64 target has no rounding
+/// instruction): the same value for every finite `x` below 2⁶³ in magnitude (beyond 2⁵²
+/// every double is an integer and the conversion exact); beyond that, and for infinities
+/// and NaN, a value that saturates to the same `i32` as `floor` does.
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
     }
 }
 
@@ -124,6 +141,38 @@ impl FlagContext {
                 signs: *signs,
             },
             _ => FlagContext::Joints,
+        }
+    }
+
+    /// [`FlagContext::flags`] of a closed-form solution whose sines and cosines are known:
+    /// `trig(i)` is `libm::sincos` of joint `i`'s family angle (the UR's joint value, the
+    /// ABB's `signs[i]·q[i] + offsets[i]`), so the same bits as `flags` computes.
+    pub(super) fn flags_with(
+        &self,
+        model: &RobotModel,
+        q: &[f64],
+        mut trig: impl FnMut(usize) -> (f64, f64),
+    ) -> Configuration {
+        match self {
+            FlagContext::Ur { phi } if q.len() == 6 => ur(*phi, q, trig(2).0, trig(4).0),
+            FlagContext::Abb {
+                wc,
+                a1,
+                c1,
+                offsets,
+                signs,
+            } if q.len() == 6 => {
+                let t5 = signs[4] * q[4] + offsets[4];
+                // Joint 1's flags take the vendor angle; the same bits when it is the
+                // family's.
+                let s1 = if (signs[0] * q[0] + offsets[0]).to_bits() == q[0].to_bits() {
+                    trig(0)
+                } else {
+                    libm::sincos(q[0])
+                };
+                abb(wc, q, s1, trig(1), t5, *a1, *c1)
+            }
+            _ => self.flags(model, q),
         }
     }
 
@@ -217,6 +266,26 @@ fn abb(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_library_floor() {
+        let mut rng = crate::rng::SplitMix64::new(19);
+        let specials = [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 4.5e15, -4.5e15, 1e300, -1e300,
+        ];
+        for x in specials
+            .into_iter()
+            .chain((0..200_000).map(|_| rng.range(-40.0, 40.0)))
+        {
+            assert_eq!(floor(x) as i32, x.floor() as i32, "{x}");
+            if x.abs() < 9e18 {
+                assert_eq!(floor(x), x.floor(), "{x}");
+            }
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(floor(x) as i32, x.floor() as i32, "{x}");
+        }
+    }
     use std::f64::consts::PI;
 
     fn flags(robot: &str, q: &[f64]) -> Configuration {
@@ -225,6 +294,38 @@ mod tests {
 
     /// Rounding noise around a flag boundary, the values solvers return for an exact 0.
     const NOISE: [f64; 7] = [0.0, -0.0, 1e-17, -1e-17, 4e-16, -4e-16, -1e-12];
+
+    /// `quarter` against its definition, `round` and `floor` of the quotient, on random
+    /// angles and on angles within a few ulp and within the snap of multiples of 90°.
+    #[test]
+    fn quarter_is_its_definition() {
+        let reference = |a: f64| {
+            let x = a / FRAC_PI_2;
+            let n = x.round();
+            if (a - n * FRAC_PI_2).abs() < FLAG_SNAP {
+                n as i32
+            } else {
+                x.floor() as i32
+            }
+        };
+        let mut rng = crate::rng::SplitMix64::new(90);
+        for _ in 0..200_000 {
+            let a = rng.range(-8.0, 8.0);
+            assert_eq!(quarter(a), reference(a), "{a}");
+        }
+        for m in -5..=5 {
+            let base = m as f64 * FRAC_PI_2;
+            for d in [
+                0.0, 1e-16, -1e-16, 1e-15, -1e-15, 0.9e-9, -0.9e-9, 1.1e-9, -1.1e-9,
+            ] {
+                let mut a = base + d;
+                for _ in 0..4 {
+                    assert_eq!(quarter(a), reference(a), "{a}");
+                    a = f64::from_bits(a.to_bits() + 1);
+                }
+            }
+        }
+    }
 
     #[test]
     fn quarter_snaps_to_exact_multiples_only() {

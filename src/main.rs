@@ -210,6 +210,14 @@ enum Command {
         /// (needs a build with `--features speech`; docs/speech.md).
         #[arg(long)]
         audio: Option<PathBuf>,
+        /// Decode live audio while the session runs: raw 16 kHz mono 16-bit little-endian
+        /// samples from this FIFO or file, or `-` for standard input (`--features speech`).
+        #[arg(long = "audio-stream")]
+        audio_stream: Option<PathBuf>,
+        /// Print, per command, the time spent decoding, in fusion and in verification
+        /// (and, for live audio, from the end of speech to the reply).
+        #[arg(long)]
+        timings: bool,
         /// The recogniser's pronunciation dictionary (default: Debian's cmudict-en-us.dict).
         #[arg(long)]
         dict: Option<PathBuf>,
@@ -367,16 +375,24 @@ fn main() {
             events,
             world_out,
             audio,
+            audio_stream,
+            timings,
             dict,
             format,
         } => {
             let report = reporter(format);
-            match audio::Options::new(audio.as_deref(), dict.as_deref(), report) {
+            match audio::Options::new(
+                audio.as_deref(),
+                audio_stream.as_deref(),
+                dict.as_deref(),
+                report,
+            ) {
                 Ok(speech) => repl::repl_main(
                     &file,
                     events.as_deref(),
                     world_out.as_deref(),
                     speech,
+                    timings,
                     report,
                 ),
                 Err(code) => code,

@@ -5,6 +5,10 @@
 //! Typed or piped lines are timed by the wall clock since the start; `--events` lines by
 //! their own `"t"`. While an execution runs, a timer lets the engine advance it in real
 //! time, so a `stop` typed (or piped) during it halts the robot where it is.
+//!
+//! `--audio-stream PATH` reads raw live audio on a thread of its own, which sends each
+//! read as it comes (timed by its arrival on the wall clock); the main loop feeds it to
+//! the recogniser between the other inputs (`audio.rs`).
 
 use robotc::driver;
 use robotc::report::Format;
@@ -18,9 +22,62 @@ use std::time::{Duration, Instant};
 
 enum Source {
     Line(String),
-    Event(f64, serde_json::Value),
+    /// An event and when its line was read.
+    Event(f64, serde_json::Value, Instant),
     Bad(String),
     End,
+    /// Live audio (16 kHz mono samples) and when it was read.
+    Audio(Instant, Vec<i16>),
+    /// The live audio stream ended, or could not be read (why).
+    AudioEnd(Instant, Option<String>),
+}
+
+/// Reads raw 16-bit little-endian samples from `r` as they come and sends each read (at
+/// most 20 ms of audio: the smaller the pieces, the sooner the recogniser hears the
+/// speech end) to the main loop. A byte of a sample split between reads waits for the
+/// next read.
+fn read_audio(mut r: impl std::io::Read, tx: mpsc::Sender<Source>) {
+    let mut buf = [0u8; 640];
+    let mut odd: Option<u8> = None;
+    loop {
+        match r.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => {
+                let at = Instant::now();
+                let mut bytes: Vec<u8> = odd.take().into_iter().collect();
+                bytes.extend_from_slice(&buf[..n]);
+                if bytes.len() % 2 == 1 {
+                    odd = bytes.pop();
+                }
+                let samples = bytes
+                    .chunks_exact(2)
+                    .map(|b| i16::from_le_bytes([b[0], b[1]]))
+                    .collect();
+                if tx.send(Source::Audio(at, samples)).is_err() {
+                    return;
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => {
+                let _ = tx.send(Source::AudioEnd(Instant::now(), Some(e.to_string())));
+                return;
+            }
+        }
+    }
+    let _ = tx.send(Source::AudioEnd(Instant::now(), None));
+}
+
+/// Whether replies answer a command (for `--timings`): queued, rejected, refused, asked.
+fn answers_a_command(replies: &[Reply]) -> bool {
+    replies.iter().any(|r| {
+        matches!(
+            r,
+            Reply::Queued { .. }
+                | Reply::Rejected { .. }
+                | Reply::Refused { .. }
+                | Reply::Question { .. }
+        )
+    })
 }
 
 /// The lines of `r`, each as text or, when it is not UTF-8, why it cannot be read: one bad
@@ -55,6 +112,7 @@ pub fn repl_main(
     events: Option<&Path>,
     world_out: Option<&Path>,
     speech: crate::audio::Options,
+    timings: bool,
     report: Reporter,
 ) -> i32 {
     let loaded = match driver::load_or_exit(&[file.to_path_buf()]) {
@@ -76,7 +134,9 @@ pub fn repl_main(
             return 1;
         }
     };
-    let interactive = events.is_none() && std::io::stdin().is_terminal();
+    // `--audio-stream -`: standard input is the audio, so lines come only from `--events`.
+    let audio_on_stdin = speech.stream.as_deref() == Some(Path::new("-"));
+    let interactive = events.is_none() && !audio_on_stdin && std::io::stdin().is_terminal();
     if interactive {
         println!(
             "robotc repl: {} objects, {} skills. `help` lists the commands.",
@@ -85,6 +145,26 @@ pub fn repl_main(
         );
     }
     let (tx, rx) = mpsc::channel::<Source>();
+    // The session ends when the lines (or events) have ended and so has the live audio.
+    let mut lines_open = true;
+    let mut audio_open = false;
+    if let Some(path) = speech.stream.clone() {
+        audio_open = true;
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            if path == Path::new("-") {
+                read_audio(std::io::stdin().lock(), tx);
+            } else {
+                // Opening a FIFO waits for its writer: here, not in the session.
+                match std::fs::File::open(&path) {
+                    Ok(f) => read_audio(f, tx),
+                    Err(e) => {
+                        let _ = tx.send(Source::AudioEnd(Instant::now(), Some(e.to_string())));
+                    }
+                }
+            }
+        });
+    }
     // On a terminal the line editor shows the prompt (with the queue length it reads here)
     // and waits for `ack` after each line, so a line's output comes before the next prompt.
     let queue_len = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
@@ -114,7 +194,7 @@ pub fn repl_main(
                     }
                     let msg = match serde_json::from_str::<serde_json::Value>(&line) {
                         Ok(v) => match v.get("t").and_then(serde_json::Value::as_f64) {
-                            Some(t) if t.is_finite() => Source::Event(t, v),
+                            Some(t) if t.is_finite() => Source::Event(t, v, Instant::now()),
                             _ => Source::Bad(format!(
                                 "events line {}: needs a numeric \"t\" (seconds)",
                                 n + 1
@@ -133,6 +213,10 @@ pub fn repl_main(
             let names = session.completions();
             let queued = std::sync::Arc::clone(&queue_len);
             std::thread::spawn(move || line_editor(names, queued, ack_rx, tx));
+        }
+        None if audio_on_stdin => {
+            lines_open = false;
+            drop(tx);
         }
         None => {
             std::thread::spawn(move || {
@@ -154,9 +238,23 @@ pub fn repl_main(
     let mut out = std::io::stdout().lock();
     // `--audio`: decoded first, from session time 0; the clock then starts at its end.
     let mut speech = crate::audio::Speech::new(speech);
+    let print_timing = |out: &mut dyn Write, t: Option<crate::audio::Timing>| {
+        if let (true, Some(t)) = (timings, t) {
+            let _ = match report.format {
+                Format::Human => writeln!(out, "{}", t.text()),
+                Format::Json => writeln!(out, "{}", t.to_json()),
+            };
+            let _ = out.flush();
+        }
+    };
+    if speech.opts.stream.is_some() {
+        let replies = speech.prepare(&session);
+        print_replies(&mut out, &replies, report.format);
+    }
     if let Some(path) = speech.opts.audio.clone() {
         let (replies, end) = speech.audio(&mut session, 0.0, &path);
         print_replies(&mut out, &replies, report.format);
+        print_timing(&mut out, speech.take_timing());
         start = Instant::now()
             .checked_sub(Duration::from_secs_f64(end.clamp(0.0, 1e6)))
             .unwrap_or(start);
@@ -188,13 +286,51 @@ pub fn repl_main(
             }
             None => rx.recv().unwrap_or(Source::End),
         };
+        // The time of a typed or scripted input's command; audio inputs keep their own.
+        let mut timing = None;
+        let mut typed = |session: &mut Session, t: f64, input: Input| {
+            let (replies, tm) = crate::audio::Timing::of(session, |s| s.input(t, input));
+            if answers_a_command(&replies) {
+                timing = Some(tm);
+            }
+            replies
+        };
         let replies = match msg {
-            Source::End => break,
+            Source::End => {
+                lines_open = false;
+                if audio_open && !interactive {
+                    continue;
+                }
+                break;
+            }
             Source::Bad(e) => vec![Reply::error(e)],
-            Source::Event(t, v) => match speech.event(&mut session, t, &v) {
+            Source::Event(t, v, arrived) => match speech.event(&mut session, t, &v, arrived) {
                 Some(lines) => lines,
-                None => session.input(t, Input::Event(v)),
+                None => typed(&mut session, t, Input::Event(v)),
             },
+            Source::Audio(arrived, samples) => {
+                let t_end = arrived.saturating_duration_since(start).as_secs_f64();
+                let t = t_end - samples.len() as f64 / f64::from(crate::audio::LIVE_RATE);
+                speech.live(&mut session, t.max(0.0), &samples, arrived)
+            }
+            Source::AudioEnd(arrived, why) => {
+                audio_open = false;
+                let t = arrived.saturating_duration_since(start).as_secs_f64();
+                let mut replies = speech.live_end(&mut session, t, arrived);
+                if let (Some(why), Some(path)) = (why, speech.opts.stream.as_deref()) {
+                    speech.failed = true;
+                    replies.push(Reply::diagnostic(
+                        &crate::audio::stream_error(path, &why),
+                        &robotc_diagnostics::SourceMap::new(),
+                    ));
+                }
+                print_replies(&mut out, &replies, report.format);
+                print_timing(&mut out, speech.take_timing());
+                if !lines_open {
+                    break;
+                }
+                continue;
+            }
             Source::Line(l) => {
                 let t = start.elapsed().as_secs_f64();
                 let trimmed = l.trim();
@@ -206,12 +342,14 @@ pub fn repl_main(
                         Some(path) if !session.is_running() => {
                             speech.audio(&mut session, t, Path::new(path.trim())).0
                         }
-                        _ => session.input(t, Input::Line(l)),
+                        _ => typed(&mut session, t, Input::Line(l)),
                     },
                 }
             }
         };
+        let timing = timing.or_else(|| speech.take_timing());
         print_replies(&mut out, &replies, report.format);
+        print_timing(&mut out, timing);
         if session.quit {
             break;
         }

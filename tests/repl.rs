@@ -1127,6 +1127,80 @@ fn json_replies_follow_the_documented_contract() {
     assert_eq!(replies[4]["text"], "  1. pick block3");
 }
 
+/// `robotc repl --timings`: after each input that answers a command, where its time went,
+/// in the documented form (docs/repl.md, *Timings*); as text and as JSON objects.
+#[test]
+fn timings_follow_each_command_in_the_documented_form() {
+    let run = |format: &str| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_robotc"))
+            .args(["repl", "--timings", "--format", format, PALETTE])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("robotc runs");
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(b"pick block3\nqueue\npick nothing_here\nsay \"put it in palette l ten\"\n")
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let out = run("human");
+    let timings: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("  (timings: "))
+        .collect();
+    // Queued, rejected, queued (spoken); the listing is no command.
+    assert_eq!(timings.len(), 3, "{out}");
+    for t in &timings {
+        let fields: Vec<&str> = t
+            .trim_start_matches("  (timings: ")
+            .trim_end_matches(')')
+            .split(", ")
+            .collect();
+        assert_eq!(fields.len(), 3, "{t}");
+        for (f, name) in fields.iter().zip(["decoding ", "fusion ", "verification "]) {
+            let ms = f
+                .strip_prefix(name)
+                .and_then(|v| v.strip_suffix(" ms"))
+                .unwrap_or_else(|| panic!("{t}"));
+            assert!(ms.parse::<f64>().is_ok_and(|v| v >= 0.0), "{t}");
+        }
+        assert!(t.starts_with("  (timings: decoding 0.0 ms, "), "typed: {t}");
+    }
+    let lines: Vec<&str> = out.lines().collect();
+    let after = |needle: &str| {
+        let i = lines.iter().position(|l| l.starts_with(needle)).unwrap();
+        lines[i + 1..]
+            .iter()
+            .find(|l| !l.starts_with("  error") && !l.starts_with("    "))
+            .copied()
+            .unwrap_or_default()
+    };
+    assert!(
+        after("queued 1: pick block3").starts_with("  (timings: "),
+        "{out}"
+    );
+    assert!(
+        after("rejected: pick nothing_here").starts_with("  (timings: "),
+        "{out}"
+    );
+    let json: Vec<Value> = run("json")
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    let t: Vec<&Value> = json.iter().filter(|r| r["kind"] == "timings").collect();
+    assert_eq!(t.len(), 3, "{json:?}");
+    assert!(t[0]["verification_ms"].as_f64().is_some(), "{:?}", t[0]);
+    assert!(t[0]["fusion_ms"].as_f64().is_some(), "{:?}", t[0]);
+    assert_eq!(t[0]["decoding_ms"], 0.0);
+    assert!(t[0]["end_of_speech_ms"].is_null());
+}
+
 // "remove that" with a click: the lexicon's verb, its target the click.
 #[test]
 fn remove_that_with_a_click_unscrews_the_bolt() {

@@ -111,3 +111,45 @@ fn without_the_speech_feature_audio_input_is_e1008_not_a_panic() {
         "{out}"
     );
 }
+
+/// Live audio in a build without the recogniser: `--audio-stream` is E1008 before the
+/// session; a stream of `pcm` chunks is one E1008 reply (not one per chunk) and the
+/// session goes on; a malformed chunk is still E1116.
+#[cfg(not(feature = "speech"))]
+#[test]
+fn without_the_speech_feature_live_audio_is_e1008_once() {
+    let (code, _, err) = run(
+        &["repl", "examples/palette/main.robo", "--audio-stream", "-"],
+        "",
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("error[E1008]"), "{err}");
+    let dir = common::tmpdir("cli-live");
+    let ev = dir.join("live.jsonl");
+    let mut lines: Vec<String> = (0..20)
+        .map(|k| {
+            format!(
+                "{{\"t\": {}, \"modality\": \"audio\", \"pcm\": \"AAABAP7/\"}}",
+                k as f64 * 0.02
+            )
+        })
+        .collect();
+    lines.push(r#"{"t": 0.5, "modality": "audio", "pcm": "AAAB"}"#.into());
+    lines.push(r#"{"t": 0.6, "modality": "audio", "end": true}"#.into());
+    lines.push(r#"{"t": 1, "modality": "statement", "text": "pick block3"}"#.into());
+    std::fs::write(&ev, lines.join("\n") + "\n").unwrap();
+    let (code, out, err) = run(
+        &[
+            "repl",
+            "examples/palette/main.robo",
+            "--events",
+            ev.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(code, 1, "{out}{err}");
+    assert_eq!(out.matches("error[E1008]").count(), 1, "{out}");
+    assert!(out.contains("error[E1116]"), "{out}");
+    assert!(out.contains("queued 1: pick block3"), "{out}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -1477,7 +1477,7 @@ Fix: Install `pocketsphinx-en-us`, or point `$ROBOTC_SPEECH_MODEL` at a director
         AUDIO_EVENT,
         r#"Wrong: `{"t": 0, "modality": "audio"}`
 
-Fix: `{"t": 0, "modality": "audio", "path": "command.wav"}`"#,
+Fix: `{"t": 0, "modality": "audio", "path": "command.wav"}`, or a chunk of live audio `{"t": 0, "modality": "audio", "pcm": "AAABAP7/"}`"#,
     ),
     (
         SERVE_BAD_REQUEST,
@@ -1524,11 +1524,24 @@ Fix: `curl -X POST -H 'Content-Type: application/json' --data '{"modality": "com
         SERVE_NOT_APPROVED,
         r#"Fix: Press **approve** (`POST /api/approve`), then **execute**.
 
-## Speech (E1001–E1010, W1021–W1023)
+## Speech (E1001–E1010, W1021–W1023; E1116, E1117)
 
 These come from `robotc grammar export` and from audio input of `robotc repl`
 (docs/speech.md). tests/speech.rs produces each of them (E1008 in tests/speech_cli.rs,
-in a build without the `speech` feature)."#,
+in a build without the `speech` feature); E1116 and E1117, of live audio, come from
+tests/speech_stream.rs."#,
+    ),
+    (
+        AUDIO_CHUNK,
+        r#"Wrong: `{"t": 0.0, "modality": "audio", "pcm": "AAAB"}` (three bytes: not whole 16-bit samples)
+
+Fix: `{"t": 0.0, "modality": "audio", "pcm": "AAABAP7/"}` (the samples 0, 1, -2), e.g. `base64 -w0` of 20 ms of `sox IN.wav -t raw -r 16000 -c 1 -b 16 -e signed -L -`"#,
+    ),
+    (
+        AUDIO_STREAM,
+        r#"Wrong: `robotc repl main.robo --audio-stream /tmp/mic.pcm` when `/tmp/mic.pcm` does not exist
+
+Fix: Make the FIFO first and write raw audio to it: `mkfifo /tmp/mic.pcm; arecord -f S16_LE -r 16000 -c 1 -t raw > /tmp/mic.pcm &`"#,
     ),
     (
         POSE_UNREACHABLE,

@@ -509,7 +509,8 @@ codes! {
          from Debian's `pocketsphinx-en-us` (set $ROBOTC_SPEECH_MODEL for another).";
     AUDIO_EVENT = "E1010", "malformed audio event",
         "An `audio` event of the JSON-lines protocol needs a string `path` naming a WAV \
-         file.";
+         file, a string `pcm` (a chunk of live audio), or `\"end\": true` (the live \
+         audio stopped).";
     SPEECH_LEXICON_WORD = "W1021", "lexicon word not in the recogniser's dictionary",
         "A verb or noun of the verb lexicon (stdlib/grammars/lexicon.txt) is not in the \
          recogniser's dictionary (the Spanish verbs in an English dictionary). Its \
@@ -560,6 +561,18 @@ codes! {
          must be approved before `execute` runs the queue (the user approves \
          the previewed plan or re-plans). Approve it, or reject it to take it off the \
          queue. The reply is HTTP 409; the queue is unchanged.";
+    AUDIO_CHUNK = "E1116", "malformed live audio chunk",
+        "A chunk of live audio (`{\"modality\": \"audio\", \"pcm\": …}` in the events \
+         protocol) must be standard base64 (RFC 4648, with padding) of 16-bit \
+         little-endian mono samples at 16 kHz: an even number of bytes. The chunk is \
+         skipped with this reply; the stream and the session go on (docs/speech.md, \
+         *Live audio*).";
+    AUDIO_STREAM = "E1117", "live audio stream cannot be read",
+        "`robotc repl --audio-stream PATH` reads raw 16 kHz mono 16-bit little-endian \
+         samples from PATH (a FIFO, a file, or `-` for standard input) while the session \
+         runs. PATH does not exist (exit status 2 before the session starts), or reading \
+         it failed (a reply; the audio stream ends, the session goes on and exits with \
+         status 1).";
     POSE_UNREACHABLE = "E1200", "named pose out of reach",
         "A `pose NAME: at [..] mm rot [..] deg` in a robot's block is a TCP pose in the \
          cell frame that the arm has no joint solution for: too far, too close, or only \

@@ -539,6 +539,24 @@ impl Parser {
             .collect()
     }
 
+    /// The utterance `id`, whose partial results were taken, gets no final result (the
+    /// recogniser rejected it): the hypotheses its partial results made are dropped, and
+    /// the pool and the inputs waiting for a command are what they were at its start
+    /// with the inputs given since. Whether it was the utterance under way.
+    pub fn abandon_utterance(&mut self, id: &str) -> bool {
+        match self.utterance.take() {
+            Some((u, pool, loose)) if u == id => {
+                self.pool = pool;
+                self.loose = loose;
+                true
+            }
+            other => {
+                self.utterance = other;
+                false
+            }
+        }
+    }
+
     /// Forgets every hypothesis and unplaced input.
     pub fn reset(&mut self) {
         self.pool.clear();

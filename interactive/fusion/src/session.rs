@@ -94,6 +94,9 @@ pub struct Session {
     /// many are.
     block: Option<(String, i64)>,
     pub quit: bool,
+    /// Wall time spent lowering and verifying commands (`statement`), for `repl
+    /// --timings`: a measurement only, no reply depends on it.
+    verifying: std::time::Duration,
     /// Diagnostics of the grammar in use (warnings of a loaded `.3mg`, say).
     pub grammar_diagnostics: Vec<Diagnostic>,
 }
@@ -167,6 +170,7 @@ impl Session {
             inputs: vec![false; program.signals.len()],
             block: None,
             quit: false,
+            verifying: std::time::Duration::ZERO,
             grammar_diagnostics: diags,
             program,
             map,
@@ -1158,9 +1162,39 @@ impl Session {
         parts.join(" ")
     }
 
+    /// The utterance `id` of a live audio stream ends without a final result (the
+    /// recogniser rejected it): what its partial results began is dropped, and a command
+    /// they prepared is named.
+    pub fn utterance_rejected(&mut self, id: &str) -> Vec<Reply> {
+        if !self.parser.abandon_utterance(id) {
+            return Vec::new();
+        }
+        self.giving = false;
+        match self.prepared.take() {
+            Some((said, c)) => vec![Reply::info(format!(
+                "  (dropped: `{c}`, prepared by the partial result \"{said}\": the utterance was not understood)"
+            ))],
+            None => Vec::new(),
+        }
+    }
+
+    /// The wall time spent so far lowering, planning and verifying commands (typed,
+    /// fused, or tried for a question): `robotc repl --timings` reads it before and
+    /// after an input, and counts the rest of the input's time as fusion.
+    pub fn verification_time(&self) -> std::time::Duration {
+        self.verifying
+    }
+
     /// Verifies statements (one command) against the world after the queue and queues
     /// them, or says why not.
     pub fn statement(&mut self, text: &str) -> Vec<Reply> {
+        let t = std::time::Instant::now();
+        let out = self.verify_statement(text);
+        self.verifying += t.elapsed();
+        out
+    }
+
+    fn verify_statement(&mut self, text: &str) -> Vec<Reply> {
         self.lines += 1;
         // Named as the command it becomes, so that a later rejection can say what made
         // its state so ("… since queued command 1"); one line when the text is one line.

@@ -162,6 +162,21 @@ impl Energies {
         self.pending.drain(..start);
     }
 
+    /// Whether the utterance so far has speech frames and ends in at least `frames`
+    /// frames without speech (by [`Energies::speech`]'s measure).
+    fn ends_in_silence(&self, frames: usize) -> bool {
+        if self.db.len() <= frames {
+            return false;
+        }
+        let trailing = self.trailing_silence();
+        trailing >= frames && trailing < self.db.len()
+    }
+
+    /// How many frames at the end carry no speech.
+    fn trailing_silence(&self) -> usize {
+        self.speech().iter().rev().take_while(|s| !**s).count()
+    }
+
     /// Which frames carry speech: this many dB above the utterance's own floor (the
     /// 10th percentile of its frame energies).
     fn speech(&self) -> Vec<bool> {
@@ -377,7 +392,33 @@ struct Stream {
     /// is over (as `pocketsphinx_continuous` ends it); later audio is not decoded.
     heard: bool,
     ended: bool,
+    /// A live stream (`begin_live`): audio of any length may come before the speech.
+    live: bool,
+    /// Frame energies dropped from the front while a live stream had heard no speech.
+    dropped_frames: usize,
 }
+
+/// Frame energies a live stream keeps before the voice-activity detector hears speech:
+/// 0.6 s, what an utterance of a WAV file of the tests has there (its 0.4 s of padding
+/// and the 0.2 s the detector takes to declare speech), so that the rejection's speech
+/// check sees the frames of a live utterance as it sees a file's.
+const LIVE_LEAD_FRAMES: usize = 60;
+
+/// A live utterance also ends after this many frames (0.4 s) without speech by the
+/// rejection's energy measure, once the detector has heard speech: pocketsphinx's
+/// voice-activity detector waits at least its `-vad_postspeech` (0.5 s) and, on the
+/// tests' noise floor, took 1.2–1.7 s after the last word — the whole of the latency an
+/// operator waits for. A pause inside a command longer than this ends it there
+/// (docs/speech.md, "Live audio").
+pub const LIVE_END_FRAMES: usize = 40;
+
+/// The frames of noise floor after the last word in the utterances the rejection margin
+/// was calibrated on (docs/speech.md, "Rejection"): espeak-ng's own 0.38 s of trailing
+/// silence and the 0.4 s of padding. The margin is a sum over the utterance divided by
+/// its frames, and on noise both decoders put silence and score alike, so a live
+/// utterance ended sooner ([`LIVE_END_FRAMES`]) is divided as if it had as many: its
+/// margin is then the one the same speech has in a file.
+const CALIBRATION_TRAIL_FRAMES: usize = 78;
 
 pub struct Recogniser {
     grammar: Decoder,
@@ -448,6 +489,35 @@ impl Recogniser {
     /// Starts an utterance: a stream of its own (the frame counter of word timings, the
     /// noise estimates and the cepstral mean start again).
     pub fn begin(&mut self, rate: u32) -> Result<(), RecogniserError> {
+        self.start(rate, false)
+    }
+
+    /// Starts an utterance of a live stream: audio comes as it is recorded, with any
+    /// amount of silence before the speech. Only the last 0.6 s of that silence is kept
+    /// for the rejection's speech check, as a WAV file of the tests has it; the
+    /// utterance ends where the voice-activity detector hears speech stop
+    /// ([`Recogniser::ended`]).
+    pub fn begin_live(&mut self, rate: u32) -> Result<(), RecogniserError> {
+        self.start(rate, true)
+    }
+
+    /// Whether an utterance is under way.
+    pub fn in_utterance(&self) -> bool {
+        self.stream.is_some()
+    }
+
+    /// Whether the voice-activity detector has heard the utterance's speech end (with
+    /// [`Recogniser::endpoint`]): later audio is not decoded; [`Recogniser::end`] it.
+    pub fn ended(&self) -> bool {
+        self.stream.as_ref().is_some_and(|s| s.ended)
+    }
+
+    /// Whether the voice-activity detector has heard speech in the utterance.
+    pub fn heard(&self) -> bool {
+        self.stream.as_ref().is_some_and(|s| s.heard)
+    }
+
+    fn start(&mut self, rate: u32, live: bool) -> Result<(), RecogniserError> {
         self.grammar.reset_cmn();
         self.phones.reset_cmn();
         // SAFETY: valid decoders.
@@ -469,6 +539,8 @@ impl Recogniser {
             partials: Vec::new(),
             heard: false,
             ended: false,
+            live,
+            dropped_frames: 0,
         });
         Ok(())
     }
@@ -492,9 +564,18 @@ impl Recogniser {
                 return Err(RecogniserError::Pocketsphinx("failed on the audio"));
             }
             let speech = ps_get_in_speech(g) != 0;
+            if st.live && !st.heard {
+                let excess = st.energies.db.len().saturating_sub(LIVE_LEAD_FRAMES);
+                st.energies.db.drain(..excess);
+                st.dropped_frames += excess;
+            }
             if speech {
                 st.heard = true;
             } else if st.heard && self.endpoint {
+                st.ended = true;
+            }
+            if st.live && st.heard && self.endpoint && st.energies.ends_in_silence(LIVE_END_FRAMES)
+            {
                 st.ended = true;
             }
         }
@@ -576,7 +657,11 @@ impl Recogniser {
                     p_ascr += i64::from(ascr);
                     seg = ps_seg_next(seg);
                 }
-                let span = (last_frame - base + 1).max(1);
+                let mut span = (last_frame - base + 1).max(1);
+                if st.live {
+                    let trail = st.energies.trailing_silence();
+                    span += CALIBRATION_TRAIL_FRAMES.saturating_sub(trail) as i32;
+                }
                 margin = (g_ascr - p_ascr) as f64 / f64::from(span);
                 let speech = st.energies.speech();
                 for (sf, ef) in fillers {
@@ -626,6 +711,7 @@ impl Recogniser {
             unexplained_s,
             frames,
             audio_s: st.samples as f64 / st.rate as f64,
+            lead_s: st.dropped_frames as f64 / FRAME_RATE,
         })
     }
 

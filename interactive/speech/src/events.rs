@@ -41,11 +41,46 @@ pub struct Decoded {
     pub unexplained_s: f64,
     pub frames: i32,
     pub audio_s: f64,
+    /// Audio time (s) before the frames the word timings count from: 0 for a file; in a
+    /// live stream the silence before the speech that was not kept.
+    pub lead_s: f64,
 }
 
 fn parser_text(sg: &SpeechGrammar, text: &str) -> String {
     let words: Vec<String> = text.split_whitespace().map(String::from).collect();
     crate::sentences::to_parser_words(sg, &words).join(" ")
+}
+
+/// A partial result of utterance `utterance` as a speech event at session time `t`.
+pub fn partial_event(sg: &SpeechGrammar, text: &str, t: f64, utterance: &str) -> Value {
+    json!({
+        "t": t,
+        "modality": "speech",
+        "text": parser_text(sg, text),
+        "utterance": utterance,
+        "final": false,
+    })
+}
+
+/// The final result of a decoded utterance that started at session time `t0`, at the
+/// end of its audio, with its word timings; `None` when it was rejected.
+pub fn final_event(sg: &SpeechGrammar, d: &Decoded, t0: f64, utterance: &str) -> Option<Value> {
+    let text = d.text.as_ref()?;
+    let timings: Vec<Value> = d
+        .words
+        .iter()
+        .map(|w| json!({"word": w.word, "start": t0 + d.lead_s + w.start, "end": t0 + d.lead_s + w.end}))
+        .collect();
+    Some(json!({
+        "t": t0 + d.audio_s,
+        "modality": "speech",
+        "text": parser_text(sg, text),
+        "utterance": utterance,
+        "final": true,
+        "heard": text,
+        "timings": timings,
+        "alternatives": d.nbest,
+    }))
 }
 
 /// The speech events of a decoded utterance that started at session time `t0`: the
@@ -55,33 +90,12 @@ pub fn speech_events(sg: &SpeechGrammar, d: &Decoded, t0: f64, utterance: &str) 
     let Some(text) = &d.text else {
         return Vec::new();
     };
-    let mut out = Vec::new();
-    for p in &d.partials {
-        if &p.text == text {
-            continue;
-        }
-        out.push(json!({
-            "t": t0 + p.t,
-            "modality": "speech",
-            "text": parser_text(sg, &p.text),
-            "utterance": utterance,
-            "final": false,
-        }));
-    }
-    let timings: Vec<Value> = d
-        .words
+    let mut out: Vec<Value> = d
+        .partials
         .iter()
-        .map(|w| json!({"word": w.word, "start": t0 + w.start, "end": t0 + w.end}))
+        .filter(|p| &p.text != text)
+        .map(|p| partial_event(sg, &p.text, t0 + p.t, utterance))
         .collect();
-    out.push(json!({
-        "t": t0 + d.audio_s,
-        "modality": "speech",
-        "text": parser_text(sg, text),
-        "utterance": utterance,
-        "final": true,
-        "heard": text,
-        "timings": timings,
-        "alternatives": d.nbest,
-    }));
+    out.extend(final_event(sg, d, t0, utterance));
     out
 }

@@ -641,8 +641,16 @@ fn not_understood(what: &str, d: &robotc_speech::decoder::Decoded) -> Reply {
             "{what} fits no command the grammar knows{}",
             match &d.best {
                 Some(b) => format!(
-                    " (the closest sentence, \"{b}\", fits the sounds {:.0} per frame worse than free speech and leaves {:.2} s of speech unexplained)",
-                    -d.margin_per_frame, d.unexplained_s
+                    " (the closest sentence, \"{b}\", fits the sounds {:.0} per frame worse than free speech and leaves {:.2} s of speech unexplained{})",
+                    -d.margin_per_frame,
+                    d.unexplained_s,
+                    match d.variation_db {
+                        Some(v) if v < robotc_speech::decoder::MIN_VARIATION_DB => format!(
+                            "; its loudness varies by {v:.1} dB, a steady sound rather than speech"
+                        ),
+                        Some(_) => String::new(),
+                        None => "; hardly any of it is louder than the noise floor".into(),
+                    }
                 ),
                 None => String::new(),
             }

@@ -20,6 +20,14 @@ use common::tmpdir;
 mod synth;
 
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
+
+/// One test at a time: the latency measured on a real-time stream must not share the
+/// two cores with another test's decoding (a file replayed as fast as it decodes).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
 const RATE: usize = 16_000;
 /// The padding `synth::synthesise` puts on both sides of the speech.
 const PAD_S: f64 = 0.4;
@@ -202,6 +210,7 @@ fn end_to_queued_ms(line: &str) -> Option<f64> {
 
 #[test]
 fn a_command_said_into_a_live_stream_is_decoded_as_it_comes_and_queued() {
+    let _serial = one_at_a_time();
     let dir = tmpdir("live");
     let said = utterance(&dir, "pick", "pick up block three", "en-us");
     let mut live = Live::start("examples/palette/main.robo", &dir);
@@ -254,6 +263,7 @@ fn base64(samples: &[i16]) -> String {
 
 #[test]
 fn live_audio_chunks_of_the_events_protocol_queue_and_bad_chunks_are_replies() {
+    let _serial = one_at_a_time();
     let dir = tmpdir("live-events");
     let (samples, _) = utterance(&dir, "pick", "pick up block three", "en-us");
     let mut seed = 7;
@@ -313,8 +323,93 @@ fn live_audio_chunks_of_the_events_protocol_queue_and_bad_chunks_are_replies() {
     assert_eq!(o.status.code(), Some(0), "{out}");
 }
 
+/// Runs `robotc repl examples/palette/main.robo --events` on `samples` sent as 0.1 s
+/// `pcm` chunks from `t0`, after the event lines `before` and with `queue` at the end.
+fn events_session(dir: &Path, before: &[&str], t0: f64, samples: &[i16]) -> String {
+    let mut lines: Vec<String> = before.iter().map(|l| l.to_string()).collect();
+    lines.extend(samples.chunks(RATE / 10).enumerate().map(|(k, piece)| {
+        let t = t0 + (k * RATE / 10) as f64 / RATE as f64;
+        format!(
+            r#"{{"t": {t:.3}, "modality": "audio", "pcm": "{}"}}"#,
+            base64(piece)
+        )
+    }));
+    let end = t0 + samples.len() as f64 / RATE as f64;
+    lines.push(format!(
+        r#"{{"t": {end:.3}, "modality": "command", "line": "queue"}}"#
+    ));
+    let events = dir.join("session.jsonl");
+    std::fs::write(&events, lines.join("\n") + "\n").unwrap();
+    let o = Command::new(BIN)
+        .args(["repl", "examples/palette/main.robo", "--events"])
+        .arg(&events)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    out
+}
+
+/// A steady loud tone in the live audio is not a command: it undoes nothing and queues
+/// nothing (speech is measured against the stream's quiet floor before the tone, so
+/// utterances that begin inside it cannot pass it off as silence).
+#[test]
+fn a_steady_tone_in_the_live_audio_is_no_command() {
+    let _serial = one_at_a_time();
+    let dir = tmpdir("live-tone");
+    let mut seed = 3;
+    let mut audio = floor(RATE / 2, &mut seed);
+    let noise = floor(20 * RATE, &mut seed);
+    audio.extend(noise.iter().enumerate().map(|(i, n)| {
+        let x = (i as f64 * 2.0 * std::f64::consts::PI * 440.0 / RATE as f64).sin();
+        (8000.0 * x) as i16 + n
+    }));
+    audio.extend(floor(RATE, &mut seed));
+    let out = events_session(
+        &dir,
+        &[r#"{"t": 0.0, "modality": "statement", "text": "pick block3"}"#],
+        0.1,
+        &audio,
+    );
+    assert!(out.contains("queued 1: pick block3"), "{out}");
+    assert!(!out.contains("undone"), "{out}");
+    assert!(!out.contains("queued 2"), "{out}");
+    assert!(out.contains("  1. pick block3"), "{out}");
+}
+
+/// Speech without a pause for 35 s is ended 30 s after it began (its utterance would
+/// otherwise grow without end), and a command said after it is heard and queued.
+#[test]
+fn a_live_utterance_ends_30_s_after_its_speech_began() {
+    let _serial = one_at_a_time();
+    let dir = tmpdir("live-long");
+    let story = "tell me a story about the sea and the ships and the sailors and the wind ";
+    let (long, _) = utterance(&dir, "long", &story.repeat(9), "en-us");
+    assert!(long.len() > 34 * RATE, "{} s", long.len() / RATE);
+    let (said, _) = utterance(&dir, "pick", "pick up block three", "en-us");
+    let mut seed = 5;
+    let mut audio = long;
+    audio.extend(floor(RATE, &mut seed));
+    audio.extend(said);
+    audio.extend(floor(RATE, &mut seed));
+    let out = events_session(&dir, &[], 0.0, &audio);
+    let ended: Vec<f64> = out
+        .lines()
+        .filter_map(|l| l.split("the speech ending at ").nth(1))
+        .filter_map(|r| r.split(" s ").next()?.parse().ok())
+        .collect();
+    assert!(
+        ended.first().is_some_and(|&t| t <= 31.5),
+        "{ended:?}\n{out}"
+    );
+    assert!(out.contains("queued 1: pick block3"), "{out}");
+    assert!(out.contains("  1. pick block3"), "{out}");
+}
+
 #[test]
 fn a_live_stream_that_cannot_be_read_is_a_diagnostic() {
+    let _serial = one_at_a_time();
     let o = Command::new(BIN)
         .args([
             "repl",
@@ -347,6 +442,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// which adds the detector's wait for silence.
 #[test]
 fn end_of_speech_to_queued_on_a_real_time_stream() {
+    let _serial = one_at_a_time();
     let dir = tmpdir("live-latency");
     const DIGITS: [&str; 10] = [
         "", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
@@ -405,6 +501,7 @@ fn end_of_speech_to_queued_on_a_real_time_stream() {
         }
         acoustic.push(t.duration_since(streamed.speech_ends[k]).as_secs_f64() * 1e3);
     }
+    println!("  end of speech -> queued, in the order said (ms): {vad:.1?}");
     vad.sort_by(f64::total_cmp);
     acoustic.sort_by(f64::total_cmp);
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();

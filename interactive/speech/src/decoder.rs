@@ -121,6 +121,14 @@ pub const DEFAULT_REJECT_MARGIN: f64 = 26.0;
 /// speech kept apart from the tests (docs/speech.md, "Rejection").
 pub const MAX_UNEXPLAINED_S: f64 = 0.2;
 
+/// The least variation (standard deviation, dB) of the speech frames' energies of an
+/// utterance that is accepted, which must also have ten or more speech frames: a steady
+/// loud tone in a live stream was heard as "undo" once a second with margins and
+/// unexplained speech both within their bounds (its frames vary by 0.0–0.8 dB, and once
+/// the stream's floor has risen to it none is 12 dB above it; speech varies by several
+/// dB, docs/speech.md "Rejection").
+pub const MIN_VARIATION_DB: f64 = 3.0;
+
 /// A frame (25 ms window every 10 ms, as the model's front end) is speech when its
 /// energy is this many dB above the utterance's quietest tenth.
 const SPEECH_ABOVE_FLOOR_DB: f64 = 12.0;
@@ -134,6 +142,9 @@ struct Energies {
     /// Samples not yet dropped (the last window's worth and what follows).
     pending: Vec<i16>,
     db: Vec<f64>,
+    /// A live stream's floor before this utterance ([`Recogniser::begin_live`]): the
+    /// floor is the lower of it and the utterance's own.
+    stream_floor: Option<f64>,
 }
 
 impl Energies {
@@ -144,6 +155,7 @@ impl Energies {
             win: step * 5 / 2,
             pending: Vec::new(),
             db: Vec::new(),
+            stream_floor: None,
         }
     }
 
@@ -172,20 +184,41 @@ impl Energies {
         trailing >= frames && trailing < self.db.len()
     }
 
+    /// The standard deviation (dB) of the speech frames' energies, when there are ten or
+    /// more: speech rises and falls with its syllables by several dB, a steady sound (a
+    /// tone, a machine's hum) hardly at all.
+    fn variation_db(&self) -> Option<f64> {
+        let sp = self.speech();
+        let e: Vec<f64> = self
+            .db
+            .iter()
+            .zip(&sp)
+            .filter(|(_, s)| **s)
+            .map(|(e, _)| *e)
+            .collect();
+        if e.len() < 10 {
+            return None;
+        }
+        let mean = e.iter().sum::<f64>() / e.len() as f64;
+        let var = e.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / e.len() as f64;
+        Some(var.sqrt())
+    }
+
     /// How many frames at the end carry no speech.
     fn trailing_silence(&self) -> usize {
         self.speech().iter().rev().take_while(|s| !**s).count()
     }
 
     /// Which frames carry speech: this many dB above the utterance's own floor (the
-    /// 10th percentile of its frame energies).
+    /// 10th percentile of its frame energies), or a live stream's floor when lower.
     fn speech(&self) -> Vec<bool> {
         if self.db.is_empty() {
             return Vec::new();
         }
         let mut sorted = self.db.clone();
         sorted.sort_by(f64::total_cmp);
-        let floor = sorted[sorted.len() / 10];
+        let own = sorted[sorted.len() / 10];
+        let floor = self.stream_floor.map_or(own, |f| f.min(own));
         self.db
             .iter()
             .map(|&e| e > floor + SPEECH_ABOVE_FLOOR_DB)
@@ -391,6 +424,8 @@ struct Stream {
     /// The voice-activity detector heard speech, and then heard it stop: the utterance
     /// is over (as `pocketsphinx_continuous` ends it); later audio is not decoded.
     heard: bool,
+    /// Samples fed when speech was first heard.
+    heard_at: usize,
     ended: bool,
     /// A live stream (`begin_live`): audio of any length may come before the speech.
     live: bool,
@@ -412,6 +447,14 @@ const LIVE_LEAD_FRAMES: usize = 60;
 /// (docs/speech.md, "Live audio").
 pub const LIVE_END_FRAMES: usize = 40;
 
+/// Frames of a live stream's recent utterances its floor is taken from (30 s).
+const LIVE_HISTORY_FRAMES: usize = 3000;
+
+/// A live utterance is ended after this much audio (s) since the detector heard speech,
+/// whatever it carries: noise the detector takes for speech (music, a machine running)
+/// would otherwise grow one utterance, and the decoder's memory with it, without end.
+pub const LIVE_MAX_S: f64 = 30.0;
+
 /// The frames of noise floor after the last word in the utterances the rejection margin
 /// was calibrated on (docs/speech.md, "Rejection"): espeak-ng's own 0.38 s of trailing
 /// silence and the 0.4 s of padding. The margin is a sum over the utterance divided by
@@ -424,6 +467,10 @@ pub struct Recogniser {
     grammar: Decoder,
     phones: Decoder,
     stream: Option<Stream>,
+    /// Frame energies (dB) of the last 30 s of live utterances: the stream's floor, so
+    /// that an utterance that begins inside a loud sound (a tone, a machine) measures
+    /// speech against the quiet before it, not against the sound.
+    live_history: std::collections::VecDeque<f64>,
     /// How many N-best entries to read at the end of an utterance (0, the default:
     /// none; the A* search over the grammar's lattice costs tens of milliseconds of
     /// latency, docs/speech.md).
@@ -478,6 +525,7 @@ impl Recogniser {
             grammar,
             phones,
             stream: None,
+            live_history: std::collections::VecDeque::new(),
             nbest: 0,
             endpoint: true,
             chunk: 1600,
@@ -499,6 +547,16 @@ impl Recogniser {
     /// ([`Recogniser::ended`]).
     pub fn begin_live(&mut self, rate: u32) -> Result<(), RecogniserError> {
         self.start(rate, true)
+    }
+
+    /// The 10th percentile of the live stream's recent frame energies.
+    fn live_floor(&self) -> Option<f64> {
+        if self.live_history.is_empty() {
+            return None;
+        }
+        let mut sorted: Vec<f64> = self.live_history.iter().copied().collect();
+        sorted.sort_by(f64::total_cmp);
+        Some(sorted[sorted.len() / 10])
     }
 
     /// Whether an utterance is under way.
@@ -535,9 +593,13 @@ impl Recogniser {
         self.stream = Some(Stream {
             rate,
             samples: 0,
-            energies: Energies::new(rate),
+            energies: Energies {
+                stream_floor: if live { self.live_floor() } else { None },
+                ..Energies::new(rate)
+            },
             partials: Vec::new(),
             heard: false,
+            heard_at: 0,
             ended: false,
             live,
             dropped_frames: 0,
@@ -570,11 +632,18 @@ impl Recogniser {
                 st.dropped_frames += excess;
             }
             if speech {
+                if !st.heard {
+                    st.heard_at = st.samples;
+                }
                 st.heard = true;
             } else if st.heard && self.endpoint {
                 st.ended = true;
             }
-            if st.live && st.heard && self.endpoint && st.energies.ends_in_silence(LIVE_END_FRAMES)
+            let too_long = (st.samples - st.heard_at) as f64 > LIVE_MAX_S * f64::from(st.rate);
+            if st.live
+                && st.heard
+                && self.endpoint
+                && (too_long || st.energies.ends_in_silence(LIVE_END_FRAMES))
             {
                 st.ended = true;
             }
@@ -597,6 +666,11 @@ impl Recogniser {
         let Some(st) = self.stream.take() else {
             return Err(RecogniserError::NoUtterance);
         };
+        if st.live {
+            self.live_history.extend(st.energies.db.iter().copied());
+            let excess = self.live_history.len().saturating_sub(LIVE_HISTORY_FRAMES);
+            self.live_history.drain(..excess);
+        }
         let (g, ph) = (self.grammar.ps, self.phones.ps);
         // SAFETY: valid decoders with an utterance started.
         unsafe {
@@ -698,9 +772,11 @@ impl Recogniser {
             }
         }
         let unexplained_s = unexplained as f64 / FRAME_RATE;
+        let variation_db = st.energies.variation_db();
         let accepted = best.is_some()
             && margin >= -self.reject_margin
-            && unexplained_s <= self.max_unexplained_s;
+            && unexplained_s <= self.max_unexplained_s
+            && variation_db.is_some_and(|v| v >= MIN_VARIATION_DB);
         Ok(Decoded {
             partials: st.partials,
             text: if accepted { best.clone() } else { None },
@@ -712,6 +788,7 @@ impl Recogniser {
             frames,
             audio_s: st.samples as f64 / st.rate as f64,
             lead_s: st.dropped_frames as f64 / FRAME_RATE,
+            variation_db,
         })
     }
 

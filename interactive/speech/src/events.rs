@@ -44,6 +44,8 @@ pub struct Decoded {
     /// Audio time (s) before the frames the word timings count from: 0 for a file; in a
     /// live stream the silence before the speech that was not kept.
     pub lead_s: f64,
+    /// The standard deviation (dB) of the speech frames' energies (ten or more of them).
+    pub variation_db: Option<f64>,
 }
 
 fn parser_text(sg: &SpeechGrammar, text: &str) -> String {

@@ -431,6 +431,9 @@ struct Stream {
     live: bool,
     /// Frame energies dropped from the front while a live stream had heard no speech.
     dropped_frames: usize,
+    /// A live utterance: the frame of `energies` the decoder's search began at (its
+    /// first segment), known when the detector first hears speech.
+    searched_from: Option<usize>,
 }
 
 /// Frame energies a live stream keeps before the voice-activity detector hears speech:
@@ -603,6 +606,7 @@ impl Recogniser {
             ended: false,
             live,
             dropped_frames: 0,
+            searched_from: None,
         });
         Ok(())
     }
@@ -634,6 +638,10 @@ impl Recogniser {
             if speech {
                 if !st.heard {
                     st.heard_at = st.samples;
+                    if st.live {
+                        let searched = ps_get_n_frames(g).max(0) as usize;
+                        st.searched_from = Some(st.energies.db.len().saturating_sub(searched));
+                    }
                 }
                 st.heard = true;
             } else if st.heard && self.endpoint {
@@ -738,8 +746,12 @@ impl Recogniser {
                 }
                 margin = (g_ascr - p_ascr) as f64 / f64::from(span);
                 let speech = st.energies.speech();
+                // A file's frames are counted from its start (the thresholds were chosen
+                // so); a live utterance's from where the search began, which its silence
+                // before the speech, of any length, would otherwise shift.
+                let shift = st.searched_from.unwrap_or(0) as i32;
                 for (sf, ef) in fillers {
-                    unexplained += (sf - base..=ef - base)
+                    unexplained += (sf - base + shift..=ef - base + shift)
                         .filter(|&t| t >= 0 && speech.get(t as usize) == Some(&true))
                         .count();
                 }

@@ -124,6 +124,10 @@ pub fn repl_main(
     if c.diagnostics.iter().any(|d| d.is_error()) {
         return 1;
     }
+    // A command's moves are verified when it is queued and simulated when it is executed:
+    // the simulator takes the verifier's clear paths from the memo for the whole session
+    // (at most `MEMO_BYTES` of paths, then only their verdicts).
+    let _memo = robotc_geometry::path::memo::PathMemo::open();
     let mut session = match Session::new(c.program, loaded.map, None) {
         Ok(s) => s,
         Err(e) => {

@@ -130,9 +130,17 @@ fn numeric(c: &mut Criterion) {
 }
 
 fn linear_move(c: &mut Criterion) {
-    // The palette cell's arm: IRB 140 with the pneumatic gripper, a table and a palette.
-    // A 1 m straight TCP move (1000 samples at 1 mm), IK and collisions at every sample.
-    let m = RobotModel::shipped("abb_irb140").unwrap();
+    // The palette cell's arm (IRB 140) and one model of each other family (the UR5e's
+    // offset wrist, the LBR iiwa 14's S-R-S arm at its arm angle), each with the pneumatic
+    // gripper, a table and a palette. A 1 m straight TCP move (1000 samples at 1 mm), IK
+    // and collisions at every sample.
+    for robot in ["abb_irb140", "ur5e", "kuka_iiwa14"] {
+        linear_move_of(c, robot);
+    }
+}
+
+fn linear_move_of(c: &mut Criterion, robot: &str) {
+    let m = RobotModel::shipped(robot).unwrap();
     let tool = ToolModel::shipped("pneumatic_gripper").unwrap();
     let mut world = CollisionWorld::new(&m);
     world.set_tool(&tool.attached("gripper"));
@@ -181,9 +189,9 @@ fn linear_move(c: &mut Criterion) {
         .joints
         .clone();
     let path = check_linear_move_collision_free(&world, &start, &to, &opts, None, &[])
-        .expect("the benchmark move must be valid");
+        .unwrap_or_else(|e| panic!("the benchmark move must be valid on {robot}: {e}"));
     assert_eq!(path.samples.len(), 1001);
-    c.bench_function("linear_move_1m_verified/abb_irb140", |b| {
+    c.bench_function(&format!("linear_move_1m_verified/{robot}"), |b| {
         b.iter(|| {
             black_box(check_linear_move_collision_free(
                 &world,

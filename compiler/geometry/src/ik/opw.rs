@@ -123,17 +123,7 @@ impl Family for OpwParams {
             s5 * s6,
             c5,
         );
-        let arm = nalgebra::Matrix3::new(
-            c1 * c23,
-            -s1,
-            c1 * s23,
-            s1 * c23,
-            c1,
-            s1 * s23,
-            -s23,
-            0.0,
-            c23,
-        );
+        let arm = arm_rotation((s1, c1), (s23, c23));
         let rot = mul3(&arm, &wrist);
         let centre = Vector3::new(c1 * r - s1 * self.b, s1 * r + c1 * self.b, z);
         Frame {
@@ -213,17 +203,7 @@ pub(super) fn branches(
             let t3 = e3 * inner - psi3;
             // The wrist: R_c⁻¹·R = Rz(θ4)·Ry(θ5)·Rz(θ6), R_c = Rz(θ1)·Ry(θ2 + θ3).
             let (s23, c23) = libm::sincos(t2 + t3);
-            let rc = nalgebra::Matrix3::new(
-                c1 * c23,
-                -s1,
-                c1 * s23,
-                s1 * c23,
-                c1,
-                s1 * s23,
-                -s23,
-                0.0,
-                c23,
-            );
+            let rc = arm_rotation((s1, c1), (s23, c23));
             let m = mul3(&rc.transpose(), &t.r);
             let first = out.len();
             for (k, [t4, t5, t6]) in zyz_angles(&m, seed_t4).into_iter().enumerate() {
@@ -254,4 +234,21 @@ pub(super) fn branches(
         });
     }
     Ok(())
+}
+
+/// `Rz(θ1)·Ry(θ2 + θ3)`, the arm's rotation up to the wrist, from the sines and cosines of
+/// `θ1` and `θ2 + θ3` (the forward kinematics and the wrist's z-y-z split share it).
+#[inline]
+fn arm_rotation((s1, c1): (f64, f64), (s23, c23): (f64, f64)) -> nalgebra::Matrix3<f64> {
+    nalgebra::Matrix3::new(
+        c1 * c23,
+        -s1,
+        c1 * s23,
+        s1 * c23,
+        c1,
+        s1 * s23,
+        -s23,
+        0.0,
+        c23,
+    )
 }

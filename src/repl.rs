@@ -127,7 +127,7 @@ pub fn repl_main(
     // A command's moves are verified when it is queued and simulated when it is executed:
     // the simulator takes the verifier's clear paths from the memo for the whole session
     // (at most `MEMO_BYTES` of paths, then only their verdicts).
-    let _memo = robotc_geometry::path::memo::PathMemo::open();
+    let memo = robotc_geometry::path::memo::PathMemo::open();
     let mut session = match Session::new(c.program, loaded.map, None) {
         Ok(s) => s,
         Err(e) => {
@@ -363,6 +363,9 @@ pub fn repl_main(
     print_replies(&mut out, &replies, report.format);
     if interactive {
         println!();
+    }
+    if std::env::var_os("ROBOTC_MEMO_HITS").is_some() {
+        eprintln!("path memo: {} hits", memo.hits());
     }
     if let Some(path) = world_out {
         let text = serde_json::to_string_pretty(&session.world_json()).unwrap_or_default();

@@ -2077,3 +2077,39 @@ fn a_spoken_command_during_a_question_says_the_question_was_dropped() {
     assert!(!s.out.contains("dropped: new command"), "{}", s.out);
     assert_eq!(queue(&s).len(), 3, "{}", s.out);
 }
+
+/// The session holds one path memo: executing a queued command takes the clear paths its
+/// verification found instead of checking them again (`ROBOTC_MEMO_HITS` prints how many
+/// queries the memo answered when the session ends).
+#[test]
+fn executing_takes_the_paths_verification_found() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_robotc"))
+        .args(["repl", PALETTE])
+        .env("ROBOTC_MEMO_HITS", "1")
+        .env("NO_COLOR", "1")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("robotc runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"move block1 to palette.L10\nexecute\nquit\n")
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(out.contains("done 1/1: move block1 palette.L10"), "{out}");
+    let hits: usize = err
+        .lines()
+        .find_map(|l| l.strip_prefix("path memo: "))
+        .and_then(|l| l.strip_suffix(" hits"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no memo count in {err}"));
+    // A `move` is two joint paths and four linear moves; the simulator asks for each.
+    assert!(hits >= 6, "{hits} hits");
+}

@@ -109,37 +109,26 @@ fn not_built() -> Diagnostic {
 }
 
 impl Options {
-    /// Checks what can be checked before the session starts: `--audio` in a build
-    /// without speech is E1008 (exit 2); a WAV file that cannot be used is E1006/E1007
-    /// (exit 2).
+    /// Checks what can be checked before the session starts: `--audio` or
+    /// `--audio-stream` in a build without speech is E1008 (exit 2); a WAV file that cannot
+    /// be used is E1006/E1007, a stream that does not exist E1117 (exit 2).
     pub fn new(
         audio: Option<&Path>,
         stream: Option<&Path>,
         dict: Option<&Path>,
         report: Reporter,
     ) -> Result<Options, i32> {
-        if let Some(path) = stream {
-            if !robotc_speech::HAS_RECOGNISER {
-                report.print(&[not_built()], &SourceMap::new());
-                return Err(2);
-            }
-            if path != Path::new("-") && !path.exists() {
-                report.print(
-                    &[stream_error(path, "it does not exist")],
-                    &SourceMap::new(),
-                );
-                return Err(2);
-            }
-        }
-        if let Some(path) = audio {
-            if !robotc_speech::HAS_RECOGNISER {
-                report.print(&[not_built()], &SourceMap::new());
-                return Err(2);
-            }
-            if let Err(d) = read_wav(path) {
-                report.print(&[d], &SourceMap::new());
-                return Err(2);
-            }
+        let problem = if (audio.is_some() || stream.is_some()) && !robotc_speech::HAS_RECOGNISER {
+            Some(not_built())
+        } else {
+            stream
+                .filter(|p| *p != Path::new("-") && !p.exists())
+                .map(|p| stream_error(p, "it does not exist"))
+                .or_else(|| audio.and_then(|p| read_wav(p).err()))
+        };
+        if let Some(d) = problem {
+            report.print(&[d], &SourceMap::new());
+            return Err(2);
         }
         Ok(Options {
             audio: audio.map(Path::to_path_buf),
@@ -171,10 +160,16 @@ fn pcm_samples(pcm: &str) -> Result<Vec<i16>, String> {
             bytes.len()
         ));
     }
-    Ok(bytes
+    Ok(le_samples(&bytes))
+}
+
+/// 16-bit little-endian samples of `bytes` (a last odd byte is left out): the format of
+/// live audio, on a stream and in `pcm` chunks.
+pub fn le_samples(bytes: &[u8]) -> Vec<i16> {
+    bytes
         .chunks_exact(2)
         .map(|b| i16::from_le_bytes([b[0], b[1]]))
-        .collect())
+        .collect()
 }
 
 /// The utterance of live audio being decoded.

@@ -49,10 +49,7 @@ fn read_audio(mut r: impl std::io::Read, tx: mpsc::Sender<Source>) {
                 if bytes.len() % 2 == 1 {
                     odd = bytes.pop();
                 }
-                let samples = bytes
-                    .chunks_exact(2)
-                    .map(|b| i16::from_le_bytes([b[0], b[1]]))
-                    .collect();
+                let samples = crate::audio::le_samples(&bytes);
                 if tx.send(Source::Audio(at, samples)).is_err() {
                     return;
                 }

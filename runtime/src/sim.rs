@@ -1655,17 +1655,17 @@ impl Machine<'_> {
             })
     }
 
-    /// The TCP's path length along a sampled path (forward kinematics at every sample) and
-    /// the TCP at its end.
-    fn path_length(&self, path: &JointPath) -> (f64, Pose) {
+    /// The TCP's path length along a sampled path (from the flange poses its check kept,
+    /// else forward kinematics at every sample).
+    fn path_length(&self, path: &JointPath) -> f64 {
         let mut len = 0.0;
-        let mut prev = self.tcp_at(&path.samples[0]);
-        for q in path.samples.iter().skip(1) {
-            let cur = self.tcp_at(q);
+        let mut prev = self.tcp_of(path, 0);
+        for i in 1..path.samples.len() {
+            let cur = self.tcp_of(path, i);
             len += (cur.translation.vector - prev.translation.vector).norm();
             prev = cur;
         }
-        (len, prev)
+        len
     }
 
     /// Moves along a checked path in `duration` seconds, `fraction(t)` giving the progress;
@@ -1682,7 +1682,7 @@ impl Machine<'_> {
     ) {
         self.pressed = None;
         self.fed = None;
-        self.path_length_m += length.unwrap_or_else(|| self.path_length(path).0);
+        self.path_length_m += length.unwrap_or_else(|| self.path_length(path));
         // A screw in its thread cannot slip out of the jaws: a slip falls in the motion
         // after the feed.
         let slip = if self.feeding.is_some() {

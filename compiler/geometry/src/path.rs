@@ -180,7 +180,8 @@ fn linear_samples(
         );
     }
     let tcp_inv = opts.tcp.inverse();
-    let from = model.fk_unchecked(start) * opts.tcp;
+    let start_flange = model.fk_unchecked(start);
+    let from = start_flange * opts.tcp;
     let (dp, da) = pose::distance(&from, target);
     let steps = ((dp / opts.max_step_m)
         .ceil()
@@ -197,7 +198,7 @@ fn linear_samples(
     let mut flanges = Vec::with_capacity(steps + 1);
     samples.push(start.to_vec());
     fractions.push(0.0);
-    flanges.push(model.fk_unchecked(start));
+    flanges.push(start_flange);
     let mut jac = Matrix6xX::zeros(model.dof());
     let mut ik_opts = IkOptions {
         max_attempts: 1,

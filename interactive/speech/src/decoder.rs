@@ -215,15 +215,25 @@ impl Energies {
         if self.db.is_empty() {
             return Vec::new();
         }
-        let mut sorted = self.db.clone();
-        sorted.sort_by(f64::total_cmp);
-        let own = sorted[sorted.len() / 10];
+        let Some(own) = tenth_percentile(self.db.clone()) else {
+            return Vec::new();
+        };
         let floor = self.stream_floor.map_or(own, |f| f.min(own));
         self.db
             .iter()
             .map(|&e| e > floor + SPEECH_ABOVE_FLOOR_DB)
             .collect()
     }
+}
+
+/// The 10th percentile of frame energies (the value a sort would put at `len / 10`), in
+/// linear time; `None` of none.
+fn tenth_percentile(mut db: Vec<f64>) -> Option<f64> {
+    if db.is_empty() {
+        return None;
+    }
+    let k = db.len() / 10;
+    Some(*db.select_nth_unstable_by(k, f64::total_cmp).1)
 }
 
 /// The grammar decoder's word insertion penalty (`-wip`): a probability that multiplies
@@ -554,12 +564,7 @@ impl Recogniser {
 
     /// The 10th percentile of the live stream's recent frame energies.
     fn live_floor(&self) -> Option<f64> {
-        if self.live_history.is_empty() {
-            return None;
-        }
-        let mut sorted: Vec<f64> = self.live_history.iter().copied().collect();
-        sorted.sort_by(f64::total_cmp);
-        Some(sorted[sorted.len() / 10])
+        tenth_percentile(self.live_history.iter().copied().collect())
     }
 
     /// Whether an utterance is under way.
@@ -820,6 +825,31 @@ impl Recogniser {
 #[cfg(test)]
 mod tests {
     use super::Energies;
+
+    /// The floor's percentile without a sort is the sort's `len / 10`-th value, bit for
+    /// bit, at every length (ties and negative energies included).
+    #[test]
+    fn the_tenth_percentile_is_the_sorted_value() {
+        assert_eq!(super::tenth_percentile(Vec::new()), None);
+        let mut x: u64 = 1;
+        for n in 1..300 {
+            let v: Vec<f64> = (0..n)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((x >> 40) % 97) as f64 - 60.0
+                })
+                .collect();
+            let mut sorted = v.clone();
+            sorted.sort_by(f64::total_cmp);
+            let want = sorted[sorted.len() / 10];
+            assert_eq!(
+                super::tenth_percentile(v).map(f64::to_bits),
+                Some(want.to_bits())
+            );
+        }
+    }
 
     /// A quiet floor, half a second of a loud tone, the floor again: the tone's frames
     /// are speech, the floor's are not, whichever chunk sizes the audio comes in.

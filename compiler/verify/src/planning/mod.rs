@@ -80,9 +80,6 @@ pub(crate) struct Space<'p, 'a, 'm> {
     fine: bool,
     /// Whether the shortcuts' edges are (they hug obstacles).
     shortcut_fine: bool,
-    /// Whether a shortcut also checks what stays of the two edges it cuts (sampled anew
-    /// from the cut, at other points than the whole edge was).
-    check_pieces: bool,
 }
 
 impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
@@ -108,7 +105,6 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
             checks: 0,
             fine: false,
             shortcut_fine: false,
-            check_pieces: false,
         }
     }
 
@@ -173,6 +169,14 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
     /// [`Self::edge_free_at`] at the search's resolution.
     fn edge_free(&mut self, a: &[f64], b: &[f64]) -> bool {
         self.edge_free_at(a, b, false)
+    }
+
+    /// Whether shortcuts are checked at the final check's 1° / 1 mm (after a search at
+    /// 1° / 1 mm, or when a quicker shortening failed the final check): then a random
+    /// shortcut also checks what stays of the two edges it cuts, which is sampled anew from
+    /// the cut, at other points than the whole edge was.
+    pub(super) fn shortcuts_fine(&self) -> bool {
+        self.fine || self.shortcut_fine
     }
 
     /// [`Self::edge_free_at`] for a shortcut.
@@ -249,17 +253,13 @@ pub fn plan(
         };
         connected = true;
         // Shortened as the search checked (quick, and enough for most paths); when the
-        // result fails the final check, shortened again with every new edge at 1° / 1 mm
-        // and the cut edges' pieces checked too. After a search at 1° / 1 mm, its edges
-        // and the pieces are checked at 1° / 1 mm.
-        let variants: &[(bool, bool)] = if fine {
-            &[(false, true)]
-        } else {
-            &[(false, false), (true, true)]
-        };
-        for &(fine_shortcuts, pieces) in variants {
+        // result fails the final check, shortened again at 1° / 1 mm, the cut edges'
+        // pieces checked too ([`Space::shortcuts_fine`]).
+        for fine_shortcuts in [false, true] {
+            if fine_shortcuts && fine {
+                break;
+            }
             space.shortcut_fine = fine_shortcuts;
-            space.check_pieces = pieces;
             let mut shortcut_rng = rng.clone();
             let path = rrt::shortcut(&mut space, raw.clone(), &mut shortcut_rng);
             if let Ok(checked) = check_path(problem, &path) {

@@ -199,8 +199,8 @@ pub(super) fn shortcut(
         // What stays of the two cut edges is sampled anew from its new end (by the search's
         // checks and by the final one), at other points than the whole edge was: checked
         // as such, or the final check can meet what the whole edge's samples stepped over.
-        // (Asked only when a path shortened without it failed the final check.)
-        if space.check_pieces
+        // (Asked only when shortcuts are checked at 1° / 1 mm.)
+        if space.shortcuts_fine()
             && (!space.edge_free_shortcut(&path[i], &qa)
                 || !space.edge_free_shortcut(&qb, &path[j + 1]))
         {

@@ -208,7 +208,10 @@ fn linear_samples(
     };
     // The closed forms are asked for the start's branch alone (the others would be
     // dropped below); only when that finds nothing is the full answer needed, for the
-    // failure's reason.
+    // failure's reason. From the second sample on, they are first asked for the geometric
+    // branch the previous sample came from, which alone is computed: the continuation of
+    // the path. When that finds no solution in the start's configuration (at a branch's
+    // edge), every branch of the configuration is asked for, as for the first sample.
     let mut tracked = IkOptions {
         branch: closed.then(|| start_config.clone()),
         ..ik_opts.clone()
@@ -227,6 +230,10 @@ fn linear_samples(
             seed.copy_from_slice(&prev);
         }
         let mut outcome = model.ik(&flange, &tracked);
+        if tracked.branch_key.is_some() && !matches!(outcome, IkOutcome::Solved { .. }) {
+            tracked.branch_key = None;
+            outcome = model.ik(&flange, &tracked);
+        }
         if closed && !matches!(outcome, IkOutcome::Solved { .. }) {
             ik_opts.seed.clone_from(&tracked.seed);
             outcome = model.ik(&flange, &ik_opts);
@@ -240,7 +247,10 @@ fn linear_samples(
                         .filter(|s| same_branch(&s.config, &start_config))
                         .min_by(|a, b| a.travel_from(&prev).total_cmp(&b.travel_from(&prev)));
                     match same {
-                        Some(s) => s.joints.to_vec(),
+                        Some(s) => {
+                            tracked.branch_key = s.branch_key;
+                            s.joints.to_vec()
+                        }
                         None => {
                             let to = solutions[0].config.clone();
                             return fail(

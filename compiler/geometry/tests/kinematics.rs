@@ -170,6 +170,83 @@ fn every_family_recovers_every_generating_configuration() {
     }
 }
 
+/// A branch asked for alone (`IkOptions::branch_key`, what a linear move asks from its
+/// second sample on) is the full answer's solution of that key, bit for bit, for every key
+/// of every shipped family; a key the full answer lacks gives no solution and no proof.
+#[test]
+fn a_branch_asked_for_alone_is_the_full_answers_branch() {
+    for name in ROBOTS {
+        let m = model(name);
+        let mut rng = SplitMix64::new(77);
+        let mut keys_seen = 0;
+        for _ in 0..sample_count(200) {
+            let q = m.random_joints(&mut rng);
+            let target = m.fk(&q).unwrap();
+            let seed = m.random_joints(&mut rng);
+            // The seed's arm angle, as a linear move's samples are solved.
+            let full_opts = IkOptions {
+                seed: Some(seed.to_vec()),
+                ..IkOptions::default()
+            };
+            let full = m.ik(&target, &full_opts);
+            for key in 0..8u8 {
+                let alone = m.ik(
+                    &target,
+                    &IkOptions {
+                        branch_key: Some(key),
+                        ..full_opts.clone()
+                    },
+                );
+                let expected: Vec<_> = full
+                    .solutions()
+                    .iter()
+                    .filter(|s| s.branch_key == Some(key))
+                    .collect();
+                assert!(
+                    !matches!(alone, IkOutcome::Unreachable { .. }),
+                    "{name}: branch {key} alone gave a proof: {alone:?}"
+                );
+                // A 7-axis arm's full answer may come from another arm angle than the
+                // seed's (when none is in limits there); the branch alone is asked there only.
+                let full_psi = full.solutions().first().and_then(|s| s.arm_angle_rad);
+                let alone_psi = alone.solutions().first().and_then(|s| s.arm_angle_rad);
+                if m.dof() == 7 && !alone.solutions().is_empty() && full_psi != alone_psi {
+                    continue;
+                }
+                if m.dof() == 7 && alone.solutions().is_empty() && !expected.is_empty() {
+                    // Only possible when the full answer searched away from the seed's angle.
+                    assert_ne!(
+                        full_psi,
+                        m.arm_angle(&seed),
+                        "{name}: branch {key} missing at the seed's arm angle"
+                    );
+                    continue;
+                }
+                let got: Vec<_> = alone.solutions().iter().collect();
+                assert_eq!(
+                    got.len(),
+                    expected.len(),
+                    "{name}: branch {key}: {alone:?} against {expected:?}"
+                );
+                for (a, b) in got.iter().zip(&expected) {
+                    assert_eq!(a.config, b.config, "{name}: branch {key}");
+                    assert!(
+                        a.joints
+                            .iter()
+                            .zip(&b.joints)
+                            .all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "{name}: branch {key}: {:?} against {:?}",
+                        a.joints,
+                        b.joints
+                    );
+                }
+                keys_seen += expected.len();
+            }
+        }
+        assert!(keys_seen > 0, "{name}: no branch compared");
+    }
+}
+
 #[test]
 fn irb140_closed_form_recovers_every_generating_configuration() {
     closed_form_recovers_generator("abb_irb140", sample_count(2000));

@@ -135,6 +135,7 @@ impl TaskVerifier<'_> {
             joints: q.iter().copied().collect(),
             config: self.model.configuration(q),
             arm_angle_rad: None,
+            branch_key: None,
         }];
         self.joint_move_among(&flange, &tcp_world, &solutions, None, describe, involved)
     }

@@ -29,15 +29,20 @@ pub(super) struct Branch {
     /// `(a + π, −b, c − π)` for `(a, b, c)`, the same rotation; it reaches the target if
     /// branch `k` does (up to the rounding of adding π), so it shares its re-check.
     pub(super) twin_of: Option<usize>,
+    /// The family's sign choices that made this branch, as bits (each family documents its
+    /// own): the same key names the same formulas at every target, so a linear move can
+    /// ask for the branch of its previous sample alone ([`IkOptions::branch_key`]).
+    pub(super) key: u8,
 }
 
 impl Branch {
-    /// A branch of the values `q`, no sines known yet.
-    pub(super) fn new(q: [f64; 7]) -> Branch {
+    /// The branch `key` of the values `q`, no sines known yet.
+    pub(super) fn new(key: u8, q: [f64; 7]) -> Branch {
         Branch {
             q,
             trig: [None; 7],
             twin_of: None,
+            key,
         }
     }
 
@@ -95,8 +100,31 @@ impl Tolerance {
     }
 }
 
-/// A solution found: its travel from the seed, its joints and its flags.
-type Found = (f64, [f64; 7], Configuration);
+/// A solution found: its travel from the seed, its joints, its flags and its branch key.
+type Found = (f64, [f64; 7], Configuration, u8);
+
+/// Whether a family computes the branch of key `key`, given the query's
+/// [`IkOptions::branch_key`]: every one, or only that one. `mask` selects the bits decided so
+/// far (a family skips a whole sub-loop whose bits already differ).
+#[inline]
+pub(super) fn wanted(only: Option<u8>, key: u8, mask: u8) -> bool {
+    only.is_none_or(|k| k & mask == key & mask)
+}
+
+/// What a family's query gives when it was asked for one branch ([`IkOptions::branch_key`]):
+/// a failure among fewer branches proves nothing, so it is never `Unreachable`.
+pub(super) fn keyed(opts: &IkOptions, outcome: IkOutcome) -> IkOutcome {
+    match outcome {
+        IkOutcome::Unreachable { .. } if opts.branch_key.is_some() => IkOutcome::NoSolutionFound {
+            attempts: 1,
+            iterations: 0,
+            best_position_error_m: f64::NAN,
+            best_orientation_error_rad: f64::NAN,
+            timed_out: false,
+        },
+        other => other,
+    }
+}
 
 /// The answer of a closed-form query from its geometric `branches` (each `dof` values long):
 /// limits, representatives, the re-check by the family's forward kinematics (which the
@@ -117,18 +145,18 @@ pub(super) fn finish(
     let tol = Tolerance::of(opts);
     let flags = super::config::FlagContext::new(model, target);
     let mut found: SmallVec<[Found; 8]> = SmallVec::new();
-    let push = |q: &[f64], config: Configuration, found: &mut SmallVec<[Found; 8]>| {
+    let push = |q: &[f64], config: Configuration, key: u8, found: &mut SmallVec<[Found; 8]>| {
         // Branches coincide at singular configurations (θ3 = 0, θ5 = 0, …): keep one.
         if found
             .iter()
-            .any(|(_, s, _)| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
+            .any(|(_, s, _, _)| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9))
         {
             return;
         }
         let travel: f64 = q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
         let mut joints = [0.0; 7];
         joints[..q.len()].copy_from_slice(q);
-        found.push((travel, joints, config));
+        found.push((travel, joints, config, key));
     };
     // The family angles of the branches so far and the sines and cosines computed of them:
     // branches share joint values (a wrist's twins share the arm's), computed once. In
@@ -183,10 +211,10 @@ pub(super) fn finish(
             if opts.all_turns {
                 for v in super::turn_variants(model, q) {
                     let config = flags.flags(model, &v);
-                    push(&v, config, &mut found);
+                    push(&v, config, b.key, &mut found);
                 }
             } else {
-                push(q, config, &mut found);
+                push(q, config, b.key, &mut found);
             }
             continue;
         }
@@ -215,10 +243,10 @@ pub(super) fn finish(
         if opts.all_turns {
             for v in super::turn_variants(model, &polished) {
                 let config = flags.flags(model, &v);
-                push(&v, config, &mut found);
+                push(&v, config, b.key, &mut found);
             }
         } else {
-            push(&polished, config, &mut found);
+            push(&polished, config, b.key, &mut found);
         }
     }
 
@@ -251,10 +279,11 @@ pub(super) fn finish(
     // Nearest the seed first (a stable sort: equal travels keep the branch order).
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut solutions = Vec::with_capacity(found.len());
-    solutions.extend(found.iter().map(|(_, q, config)| JointSolution {
+    solutions.extend(found.iter().map(|(_, q, config, key)| JointSolution {
         joints: JointValues::from_slice(&q[..dof]),
         config: config.clone(),
         arm_angle_rad: arm_angle,
+        branch_key: Some(*key),
     }));
     IkOutcome::Solved { solutions }
 }

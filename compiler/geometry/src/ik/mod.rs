@@ -48,6 +48,10 @@ pub struct JointSolution {
     /// plane (joint 3 at zero); `None` for other robots.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub arm_angle_rad: Option<f64>,
+    /// For a closed-form solution: the key of the geometric branch it came from (the
+    /// family's sign choices, see [`IkOptions::branch_key`]); `None` for numeric ones.
+    #[serde(skip)]
+    pub branch_key: Option<u8>,
 }
 
 impl JointSolution {
@@ -232,6 +236,12 @@ pub struct IkOptions {
     /// ([`crate::path::same_branch`]); the others are not re-checked by the forward
     /// kinematics. What a linear move tracks: it keeps its start's branch. `None`: all.
     pub branch: Option<Configuration>,
+    /// Closed-form solvers: only the geometric branch with this key (a solution's
+    /// [`JointSolution::branch_key`]), the others not even computed. What a linear move
+    /// tracks from one sample to the next: the branch its previous sample came from. A hint,
+    /// not a filter with a proof: the answer may lack solutions of other branches, and a
+    /// failure is always `NoSolutionFound`, never `Unreachable`. `None`: all.
+    pub branch_key: Option<u8>,
 }
 
 impl Default for IkOptions {
@@ -251,6 +261,7 @@ impl Default for IkOptions {
             all_turns: false,
             arm_angle: None,
             branch: None,
+            branch_key: None,
         }
     }
 }

@@ -52,6 +52,7 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
                         arm_angle_rad: model.arm_angle(&q),
                         joints: q.into(),
                         config,
+                        branch_key: None,
                     }],
                 };
             }

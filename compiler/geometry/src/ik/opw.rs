@@ -10,7 +10,7 @@
 //! branches (facing the wrist centre or reaching over backwards), two elbows, two wrists.
 
 use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{Branch, Branches, Family};
+use super::closed::{keyed, wanted, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -140,17 +140,24 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
     let seed = seed_array(model, opts);
     let frame = Frame::from_pose(target);
     let mut b = Branches::new();
-    match branches(&p, &frame, &seed, &mut b) {
-        Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
-        Err(reason) => IkOutcome::Unreachable { reason },
-    }
+    keyed(
+        opts,
+        match branches(&p, &frame, &seed, opts.branch_key, &mut b) {
+            Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
+            Err(reason) => IkOutcome::Unreachable { reason },
+        },
+    )
 }
 
-/// All geometric branches (up to 8) in the vendor's angles, or a proof that none exists.
+/// All geometric branches (up to 8) in the vendor's angles, or a proof that none exists;
+/// with `only`, the branch of that key alone (and no proof). A branch's key: bit 2 joint 1
+/// (set when turned half a revolution, reaching over backwards), bit 1 the arm (set for the
+/// second elbow solution), bit 0 the wrist (set for the twin with θ5 < 0).
 pub(super) fn branches(
     p: &OpwParams,
     t: &Frame,
     seed: &[f64; 7],
+    only: Option<u8>,
     out: &mut Branches,
 ) -> Result<(), Unreachable> {
     // The wrist centre, c4 behind the flange along its z axis.
@@ -174,7 +181,13 @@ pub(super) fn branches(
     let psi3 = atan2(p.a2, p.c3);
     let seed_t4 = p.solver_angle(3, seed[3]);
     let mut nearest: Option<(f64, f64)> = None;
-    for (t1, forward) in [(tmp1 - tmp2, nx1), (tmp1 + tmp2 - PI, -(nx1 + 2.0 * p.a1))] {
+    for (t1, forward, k1) in [
+        (tmp1 - tmp2, nx1, 0),
+        (tmp1 + tmp2 - PI, -(nx1 + 2.0 * p.a1), 4),
+    ] {
+        if !wanted(only, k1, 4) {
+            continue;
+        }
         // The distance from axis 2 to the wrist centre, and its direction from vertical.
         let s2 = forward.hypot(height);
         let Some(elbow) = acos_clamped((s2 * s2 + p.c2 * p.c2 - kappa2) / (2.0 * s2 * p.c2), 1e-12)
@@ -191,14 +204,17 @@ pub(super) fn branches(
             1e-12,
         )
         .unwrap_or(if s2 >= p.c2 { 0.0 } else { PI });
-        let arms: &[(f64, f64)] = if elbow == 0.0 {
-            &[(1.0, 1.0)]
+        let arms: &[(f64, f64, u8)] = if elbow == 0.0 {
+            &[(1.0, 1.0, 0)]
         } else {
-            &[(-1.0, 1.0), (1.0, -1.0)]
+            &[(-1.0, 1.0, 0), (1.0, -1.0, 2)]
         };
         let sc1 = libm::sincos(t1);
         let (s1, c1) = sc1;
-        for &(e2, e3) in arms {
+        for &(e2, e3, k2) in arms {
+            if !wanted(only, k1 | k2, 6) {
+                continue;
+            }
             let t2 = e2 * elbow + lean;
             let t3 = e3 * inner - psi3;
             // The wrist: R_c⁻¹·R = Rz(θ4)·Ry(θ5)·Rz(θ6), R_c = Rz(θ1)·Ry(θ2 + θ3).
@@ -207,13 +223,18 @@ pub(super) fn branches(
             let m = mul3(&rc.transpose(), &t.r);
             let first = out.len();
             for (k, [t4, t5, t6]) in zyz_angles(&m, seed_t4).into_iter().enumerate() {
+                let key = k1 | k2 | k as u8;
+                if !wanted(only, key, 7) {
+                    continue;
+                }
                 let s = [t1, t2, t3, t4, t5, t6];
                 let mut b = [0.0; 7];
                 for i in 0..6 {
                     b[i] = p.vendor_angle(i, s[i]);
                 }
-                let twin = (k > 0).then_some(first);
-                out.push(Branch::new(b).knows(0, t1, sc1).twin_of(twin));
+                // The twin of the first, when that one was computed.
+                let twin = (out.len() > first).then_some(first);
+                out.push(Branch::new(key, b).knows(0, t1, sc1).twin_of(twin));
             }
         }
     }

@@ -12,7 +12,7 @@
 //! two elbows, two wrists) in closed form.
 
 use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{Branch, Branches, Family};
+use super::closed::{keyed, wanted, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -158,15 +158,21 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
         .arm_angle
         .or_else(|| arm_angle(model, &seed[..7]))
         .unwrap_or(0.0);
-    let steps: u32 = if opts.arm_angle.is_some() { 0 } else { 90 };
+    // One branch asked for (a linear move's next sample) is asked at the seed's arm angle
+    // alone: the caller asks again without the key when that fails.
+    let steps: u32 = if opts.arm_angle.is_some() || opts.branch_key.is_some() {
+        0
+    } else {
+        90
+    };
     let mut b = Branches::new();
     for k in 0..=2 * steps {
         // ψ0, ψ0 + 2°, ψ0 − 2°, ψ0 + 4°, …
         let n = k.div_ceil(2) as f64;
         let psi = psi0 + if k % 2 == 1 { n } else { -n } * ARM_ANGLE_STEP;
         b.clear();
-        if let Err(reason) = branches(&p, &frame, &seed, psi, &mut b) {
-            return IkOutcome::Unreachable { reason };
+        if let Err(reason) = branches(&p, &frame, &seed, psi, opts.branch_key, &mut b) {
+            return keyed(opts, IkOutcome::Unreachable { reason });
         }
         if let out @ IkOutcome::Solved { .. } =
             finish(&p, model, target, &frame, opts, &seed, &b, Some(psi))
@@ -175,7 +181,7 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
         }
     }
     // No arm angle tried has a solution within limits: not a proof (the search samples ψ).
-    if opts.arm_angle.is_some() {
+    if opts.arm_angle.is_some() || opts.branch_key.is_some() {
         return IkOutcome::NoSolutionFound {
             attempts: 1,
             iterations: 0,
@@ -188,12 +194,15 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
 }
 
 /// The geometric branches at arm angle `psi` (up to 8) in the vendor's angles, or a proof
-/// that the wrist centre is out of the arm's reach (whatever the arm angle).
+/// that the wrist centre is out of the arm's reach (whatever the arm angle); with `only`,
+/// the branch of that key alone. A branch's key: bit 2 the elbow (set for θ4 < 0), bit 1 the
+/// shoulder (set for its z-y-z twin, θ2 < 0), bit 0 the wrist (set for its twin, θ6 < 0).
 pub(super) fn branches(
     p: &SrsParams,
     t: &Frame,
     seed: &[f64; 7],
     psi: f64,
+    only: Option<u8>,
     out: &mut Branches,
 ) -> Result<(), Unreachable> {
     let s = shoulder(p);
@@ -220,8 +229,15 @@ pub(super) fn branches(
     let u = v / l;
     let rot = about(&u, psi);
     let seed_s: [f64; 7] = std::array::from_fn(|i| p.signs[i] * seed[i]);
-    let elbows: &[f64] = if t4a == 0.0 { &[1.0] } else { &[1.0, -1.0] };
-    for &e in elbows {
+    let elbows: &[(f64, u8)] = if t4a == 0.0 {
+        &[(1.0, 0)]
+    } else {
+        &[(1.0, 0), (-1.0, 4)]
+    };
+    for &(e, k4) in elbows {
+        if !wanted(only, k4, 4) {
+            continue;
+        }
         let t4 = e * t4a;
         let r03 = mul3(&rot, &reference_shoulder(p, &v, t4));
         let r04 = mul3(&r03, &rot_y(t4));
@@ -230,11 +246,17 @@ pub(super) fn branches(
         // rotations), so they share its re-check.
         let first = out.len();
         let wrists = zyz_angles(&r47, seed_s[4]);
-        for [t1, t2, t3] in zyz_angles(&r03, seed_s[0]) {
-            for &[t5, t6, t7] in &wrists {
+        for (ks, [t1, t2, t3]) in zyz_angles(&r03, seed_s[0]).into_iter().enumerate() {
+            for (kw, &[t5, t6, t7]) in wrists.iter().enumerate() {
+                let key = k4 | (ks as u8) << 1 | kw as u8;
+                if !wanted(only, key, 7) {
+                    continue;
+                }
                 let sol = [t1, t2, t3, t4, t5, t6, t7];
                 let twin = (out.len() > first).then_some(first);
-                out.push(Branch::new(std::array::from_fn(|i| p.signs[i] * sol[i])).twin_of(twin));
+                out.push(
+                    Branch::new(key, std::array::from_fn(|i| p.signs[i] * sol[i])).twin_of(twin),
+                );
             }
         }
     }

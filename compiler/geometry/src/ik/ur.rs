@@ -9,7 +9,9 @@
 //! in the frame of joint 1.
 
 use super::closed::WRIST_SINGULAR;
-use super::closed::{acos_clamped, atan2, finish, seed_array, Branch, Branches, Family};
+use super::closed::{
+    acos_clamped, atan2, finish, keyed, seed_array, wanted, Branch, Branches, Family,
+};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::Frame;
 use crate::pose::Pose;
@@ -133,17 +135,23 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
     let seed = seed_array(model, opts);
     let frame = Frame::from_pose(target);
     let mut b = Branches::new();
-    match branches(&p, &frame, &seed, &mut b) {
-        Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
-        Err(reason) => IkOutcome::Unreachable { reason },
-    }
+    keyed(
+        opts,
+        match branches(&p, &frame, &seed, opts.branch_key, &mut b) {
+            Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
+            Err(reason) => IkOutcome::Unreachable { reason },
+        },
+    )
 }
 
-/// All geometric branches (up to 8), or a proof that none exists.
+/// All geometric branches (up to 8), or a proof that none exists; with `only`, the branch
+/// of that key alone (and no proof). A branch's key: bit 2 the shoulder (set for the second
+/// joint-1 solution), bit 1 the wrist (set for θ5 ≤ 0), bit 0 the elbow (set for θ3 ≤ 0).
 pub(super) fn branches(
     p: &UrParams,
     t: &Frame,
     seed: &[f64; 7],
+    only: Option<u8>,
     out: &mut Branches,
 ) -> Result<(), Unreachable> {
     let r = &t.r;
@@ -163,7 +171,10 @@ pub(super) fn branches(
     // The smallest miss of the planar two-link problem, for the proof.
     let mut nearest: Option<(f64, f64)> = None;
     let (d, a) = (p.d(), p.a());
-    for shoulder in [1.0, -1.0] {
+    for (shoulder, k1) in [(1.0, 0), (-1.0, 4)] {
+        if !wanted(only, k1, 4) {
+            continue;
+        }
         let t1 = psi + shoulder * phi + FRAC_PI_2;
         let sc1 = libm::sincos(t1);
         let (s1, c1) = sc1;
@@ -172,7 +183,10 @@ pub(super) fn branches(
         let t5a = libm::acos(c5);
         let a1 = dh_sc(sc1, d[0], a[0], SIN_ALPHA[0]);
         let a1_t = a1.inverse().then(t);
-        for wrist in [1.0, -1.0] {
+        for (wrist, k5) in [(1.0, k1), (-1.0, k1 | 2)] {
+            if !wanted(only, k5, 6) {
+                continue;
+            }
             let t5 = wrist * t5a;
             let sc5 = libm::sincos(t5);
             let s5 = sc5.0;
@@ -203,19 +217,23 @@ pub(super) fn branches(
             };
             let t234 = atan2(t14.r[(1, 0)], t14.r[(0, 0)]);
             let towards = atan2(y, x);
-            let elbows: &[f64] = if t3a == 0.0 || t3a == PI {
-                &[1.0]
+            let elbows: &[(f64, u8)] = if t3a == 0.0 || t3a == PI {
+                &[(1.0, 0)]
             } else {
-                &[1.0, -1.0]
+                &[(1.0, 0), (-1.0, 1)]
             };
-            for &elbow in elbows {
+            for &(elbow, k3) in elbows {
+                let key = k5 | k3;
+                if !wanted(only, key, 7) {
+                    continue;
+                }
                 let t3 = elbow * t3a;
                 let sc3 = libm::sincos(t3);
                 let (s3, c3) = sc3;
                 let t2 = towards - atan2(p.a3 * s3, p.a2 + p.a3 * c3);
                 let t4 = t234 - t2 - t3;
                 out.push(
-                    Branch::new([t1, t2, t3, t4, t5, t6, 0.0])
+                    Branch::new(key, [t1, t2, t3, t4, t5, t6, 0.0])
                         .knows(0, t1, sc1)
                         .knows(2, t3, sc3)
                         .knows(4, t5, sc5)

@@ -375,9 +375,24 @@ pub(crate) fn suggest(name: &str, candidates: &[&'static str]) -> Option<&'stati
     robotc_diagnostics::did_you_mean(name, candidates.iter().copied())
 }
 
+/// Each shipped robot as loaded the first time it was asked for: one `check` asks for its
+/// robot's model six times (verification, the simulator's cross-check, code generation…),
+/// and parsing the URDF cost 3.4 M instructions each time, 15 % of checking the palette
+/// example (docs/performance.md).
+static LOADED: [std::sync::OnceLock<Result<RobotModel, ModelError>>; SHIPPED.len()] =
+    [const { std::sync::OnceLock::new() }; SHIPPED.len()];
+
 impl RobotModel {
-    /// Loads a shipped model by name ([`shipped_robot_names`]).
+    /// Loads a shipped model by name ([`shipped_robot_names`]; parsed once per process, then
+    /// copied).
     pub fn shipped(name: &str) -> Result<RobotModel, ModelError> {
+        match SHIPPED.iter().position(|(n, _, _)| *n == name) {
+            Some(i) => LOADED[i].get_or_init(|| Self::load_shipped(name)).clone(),
+            None => Self::load_shipped(name),
+        }
+    }
+
+    fn load_shipped(name: &str) -> Result<RobotModel, ModelError> {
         let (_, urdf, meta) = SHIPPED.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
             ModelError::new(
                 name,

@@ -470,6 +470,7 @@ fn examples_retarget_across_the_line_ups() {
                 "abb_irb1200",
                 "kuka_iiwa7",
                 "kuka_iiwa14",
+                "kuka_med14",
             ],
         ),
         (
@@ -478,7 +479,10 @@ fn examples_retarget_across_the_line_ups() {
             &["ur5e", "ur10e", "ur16e"],
         ),
         ("regions", &["ur5e", "ur10e", "ur16e"]),
-        ("screw_nut", &["kuka_iiwa7", "kuka_iiwa14"]),
+        (
+            "screw_nut",
+            &["kuka_iiwa7", "kuka_iiwa14", "kuka_med7", "kuka_med14"],
+        ),
     ];
     for (example, models) in cases {
         for model in *models {

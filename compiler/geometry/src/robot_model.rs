@@ -333,6 +333,8 @@ const SHIPPED: &[(&str, &str, &str)] = shipped!(
     "abb_irb4600",
     "kuka_iiwa14",
     "kuka_iiwa7",
+    "kuka_med14",
+    "kuka_med7",
     "ur10e",
     "ur16e",
     "ur20",

@@ -14,7 +14,7 @@ use robotc_geometry::{pose, Configuration, RobotModel};
 use std::f64::consts::{PI, TAU};
 
 /// Every shipped model.
-const ROBOTS: [&str; 14] = [
+const ROBOTS: [&str; 16] = [
     "ur3e",
     "ur5e",
     "ur10e",
@@ -29,6 +29,8 @@ const ROBOTS: [&str; 14] = [
     "abb_irb4600",
     "kuka_iiwa7",
     "kuka_iiwa14",
+    "kuka_med7",
+    "kuka_med14",
 ];
 
 fn model(name: &str) -> RobotModel {

@@ -37,6 +37,8 @@ fn shipped_models_load() {
             "abb_irb4600",
             "kuka_iiwa14",
             "kuka_iiwa7",
+            "kuka_med14",
+            "kuka_med7",
             "ur10e",
             "ur16e",
             "ur20",
@@ -60,6 +62,8 @@ fn shipped_models_load() {
         ("abb_irb4600", 6, 60.0),
         ("kuka_iiwa7", 7, 7.0),
         ("kuka_iiwa14", 7, 14.0),
+        ("kuka_med7", 7, 7.0),
+        ("kuka_med14", 7, 14.0),
     ] {
         let m = RobotModel::shipped(name).unwrap();
         assert_eq!(m.dof(), dof);

@@ -136,6 +136,9 @@ pub fn reference(name: &str) -> DhRobot {
         // KUKA LBR specifications, dimension drawings.
         "kuka_iiwa7" => lbr(0.34, 0.4, 0.4, 0.126),
         "kuka_iiwa14" => lbr(0.36, 0.42, 0.4, 0.126),
+        // The LBR Med models: lbr-stack's chains from KUKA's CAD (docs/robots.md).
+        "kuka_med7" => lbr(0.34, 0.4, 0.4, 0.126),
+        "kuka_med14" => lbr(0.36, 0.42, 0.4, 0.126),
         other => panic!("no reference model for {other}"),
     }
 }

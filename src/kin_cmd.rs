@@ -742,7 +742,12 @@ mod tests {
         assert_eq!(out.code, 0);
         let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
         let robots = v["robots"].as_array().unwrap();
-        assert_eq!(robots.len(), 14);
+        assert_eq!(robots.len(), 16);
+        let med = robots.iter().find(|r| r["name"] == "kuka_med14").unwrap();
+        assert_eq!(
+            (med["dof"].as_u64(), med["payload_kg"].as_f64()),
+            (Some(7), Some(14.0))
+        );
         let abb = robots.iter().find(|r| r["name"] == "abb_irb140").unwrap();
         assert_eq!(
             (

@@ -609,14 +609,6 @@ impl Guard {
     }
 }
 
-/// The pose a fraction `f` of the way along a straight move (position interpolated,
-/// orientation slerped).
-pub(crate) fn interpolate(from: &Pose, to: &Pose, f: f64) -> Pose {
-    let t = from.translation.vector + (to.translation.vector - from.translation.vector) * f;
-    let r = from.rotation.slerp(&to.rotation, f);
-    Pose::from_parts(nalgebra::Translation3::from(t), r)
-}
-
 impl Machine<'_> {
     /// Puts the machine where an earlier run left it.
     fn restore(&mut self, r: &Resume) {
@@ -1471,11 +1463,11 @@ impl Machine<'_> {
         let f0 = guard.reading(&start);
         let mut n = 0.0;
         while n * contact::GUARD_CYCLE_S < duration {
-            let p = interpolate(&start, &to, at(n * contact::GUARD_CYCLE_S));
+            let p = pose::interpolate(&start, &to, at(n * contact::GUARD_CYCLE_S));
             if contact::guard_trips(guard.reading(&p) - f0, guard.threshold) {
                 let stop_t = n * contact::GUARD_CYCLE_S;
                 let f_stop = at(stop_t);
-                let end = interpolate(&start, &to, f_stop);
+                let end = pose::interpolate(&start, &to, f_stop);
                 let fraction = move |t: f64| (at(t) / f_stop.max(1e-12)).min(1.0);
                 return self.linear_segment(
                     &end,
@@ -1610,7 +1602,7 @@ impl Machine<'_> {
         let duration = timed.map(|(d, _)| d).unwrap_or(full);
         let force_of = |f: f64| -> f64 {
             guard
-                .map(|g| -g.force_along(&interpolate(&start, to, f)))
+                .map(|g| -g.force_along(&pose::interpolate(&start, to, f)))
                 .unwrap_or(0.0)
         };
         let progress = |t: f64| match timed {

@@ -63,7 +63,7 @@ pub fn linear_move(
         len += (cur.translation.vector - prev.translation.vector).norm();
         prev = cur;
     }
-    let angle = start.rotation.angle_to(&prev.rotation);
+    let angle = robotc_geometry::pose::angle_between(&start.rotation, &prev.rotation);
     let cart = Trapezoid::new(len, settings.speed_m_s, settings.accel_m_s2);
     let rot = Trapezoid::new(angle, speeds::ANGULAR_SPEED, speeds::ANGULAR_ACCEL);
     let joint_min: f64 = samples

@@ -185,7 +185,7 @@ fn face_points(prim: &Primitive, centre: &Pose) -> Vec<Point3<f64>> {
             for end in [-half_length, half_length] {
                 for i in 0..N {
                     let t = i as f64 * std::f64::consts::TAU / N as f64;
-                    v.push(centre * Point3::new(radius * t.cos(), radius * t.sin(), end));
+                    v.push(centre * Point3::new(radius * libm::cos(t), radius * libm::sin(t), end));
                 }
             }
             v
@@ -676,7 +676,7 @@ fn support_of(
         let up = b.centre.rotation * Vector3::z();
         let v = Violation::NotOnFace {
             object: b.object,
-            tilt: up.z.clamp(-1.0, 1.0).acos(),
+            tilt: libm::acos(up.z.clamp(-1.0, 1.0)),
         };
         return (Some(v), rests, None, false);
     }
@@ -1080,7 +1080,7 @@ fn inside_by(poly: &[[f64; 2]], q: [f64; 2]) -> f64 {
     let mut outside: f64 = 0.0;
     for i in 0..poly.len() {
         let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let len = libm::hypot(b[0] - a[0], b[1] - a[1]);
         if len == 0.0 {
             continue;
         }
@@ -1091,7 +1091,7 @@ fn inside_by(poly: &[[f64; 2]], q: [f64; 2]) -> f64 {
             let t = (((q[0] - a[0]) * (b[0] - a[0]) + (q[1] - a[1]) * (b[1] - a[1])) / (len * len))
                 .clamp(0.0, 1.0);
             let e = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-            let dist = (q[0] - e[0]).hypot(q[1] - e[1]);
+            let dist = libm::hypot(q[0] - e[0], q[1] - e[1]);
             outside = if outside == 0.0 {
                 dist
             } else {

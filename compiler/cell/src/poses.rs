@@ -300,7 +300,8 @@ impl Scene {
             }
         }
         grid.sort_by(|a, b| {
-            (a[0].hypot(a[1]) + a[2].abs()).total_cmp(&(b[0].hypot(b[1]) + b[2].abs()))
+            (libm::hypot(a[0], a[1]) + a[2].abs())
+                .total_cmp(&(libm::hypot(b[0], b[1]) + b[2].abs()))
         });
         let mut out = Vec::with_capacity(grid.len() * yaws.len());
         for xyz in grid {

@@ -920,9 +920,9 @@ fn frame(tcp: &Pose, config: &Configuration) -> String {
 /// the unit direction `d` (A about Z, then B about the new Y: `Rz(A)·Ry(B)·z = d`), the
 /// orientation a guarded move's force along the travel is read in.
 fn travel_frame(d: &[f64; 3]) -> String {
-    let b = d[2].clamp(-1.0, 1.0).acos();
-    let a = if d[0].hypot(d[1]) > 1e-12 {
-        d[1].atan2(d[0])
+    let b = libm::acos(d[2].clamp(-1.0, 1.0));
+    let a = if libm::hypot(d[0], d[1]) > 1e-12 {
+        libm::atan2(d[1], d[0])
     } else {
         0.0
     };

@@ -244,7 +244,7 @@ impl Primitive {
             Primitive::Cylinder {
                 radius,
                 half_length,
-            } => radius.hypot(half_length),
+            } => libm::hypot(radius, half_length),
             Primitive::Capsule {
                 radius,
                 half_length,
@@ -279,10 +279,7 @@ impl Primitive {
                 SharedShape::cylinder(f(half_length), f(radius)),
                 Pose::from_parts(
                     nalgebra::Translation3::identity(),
-                    UnitQuaternion::from_axis_angle(
-                        &Vector3::x_axis(),
-                        std::f64::consts::FRAC_PI_2,
-                    ),
+                    crate::pose::rotation_about(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
                 ),
             ),
             Primitive::Capsule {
@@ -1132,11 +1129,11 @@ fn build_outer_polytope(p: &Support) -> Option<SharedShape> {
     };
     match *p {
         Support::CylinderY(radius, half_length) => {
-            let r = radius / (step / 2.0).cos();
+            let r = radius / libm::cos(step / 2.0);
             for j in 0..SIDES {
                 let t = step * j as f64;
                 for y in [-half_length, half_length] {
-                    push(r * t.cos(), y, r * t.sin());
+                    push(r * libm::cos(t), y, r * libm::sin(t));
                 }
             }
         }
@@ -1144,7 +1141,7 @@ fn build_outer_polytope(p: &Support) -> Option<SharedShape> {
             let dphi = std::f64::consts::FRAC_PI_2 / BANDS as f64;
             // Every point of a hemisphere is within half a cell's diagonal of a vertex.
             let delta = ((step / 2.0).powi(2) + (dphi / 2.0).powi(2)).sqrt();
-            let r = radius / delta.cos();
+            let r = radius / libm::cos(delta);
             for (sign, z0) in [(1.0, half_length), (-1.0, -half_length)] {
                 push(0.0, 0.0, z0 + sign * r);
                 for k in 0..BANDS {
@@ -1152,9 +1149,9 @@ fn build_outer_polytope(p: &Support) -> Option<SharedShape> {
                     for j in 0..SIDES {
                         let t = step * j as f64;
                         push(
-                            r * phi.cos() * t.cos(),
-                            r * phi.cos() * t.sin(),
-                            z0 + sign * r * phi.sin(),
+                            r * libm::cos(phi) * libm::cos(t),
+                            r * libm::cos(phi) * libm::sin(t),
+                            z0 + sign * r * libm::sin(phi),
                         );
                     }
                 }

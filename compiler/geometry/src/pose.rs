@@ -85,7 +85,7 @@ pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
     let rotation = if rpy.iter().all(|a| a.to_bits() == 0) {
         UnitQuaternion::identity()
     } else {
-        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
+        rotation_from_rpy(rpy)
     };
     Pose::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation)
 }
@@ -100,8 +100,80 @@ pub fn from_xyz_abc(xyz: [f64; 3], abc: [f64; 3]) -> Pose {
 pub fn from_xyz_rotation_vector(xyz: [f64; 3], rv: [f64; 3]) -> Pose {
     Pose::from_parts(
         Translation3::new(xyz[0], xyz[1], xyz[2]),
-        UnitQuaternion::from_scaled_axis(Vector3::new(rv[0], rv[1], rv[2])),
+        rotation_from_vector(rv),
     )
+}
+
+// The rotations built from angles, and the angles measured between rotations, with the
+// `libm` crate's sines and cosines (as nalgebra's constructors compute them, term for
+// term, which take the platform's): the same bits on every machine, so that a check,
+// a plan and the code it emits are the same everywhere.
+
+/// `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (nalgebra's `from_euler_angles`).
+pub fn rotation_from_rpy(rpy: [f64; 3]) -> UnitQuaternion<f64> {
+    let (sr, cr) = libm::sincos(rpy[0] * 0.5);
+    let (sp, cp) = libm::sincos(rpy[1] * 0.5);
+    let (sy, cy) = libm::sincos(rpy[2] * 0.5);
+    UnitQuaternion::new_unchecked(Quaternion::new(
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ))
+}
+
+/// The rotation by `angle` (rad) about the unit `axis` (nalgebra's `from_axis_angle`).
+pub fn rotation_about(axis: &nalgebra::Unit<Vector3<f64>>, angle: f64) -> UnitQuaternion<f64> {
+    let (s, c) = libm::sincos(angle / 2.0);
+    UnitQuaternion::new_unchecked(Quaternion::from_parts(c, axis.as_ref() * s))
+}
+
+/// The rotation of a rotation vector (axis × angle; nalgebra's `from_scaled_axis`: the
+/// identity below `f64::EPSILON` of half the angle).
+pub fn rotation_from_vector(rv: [f64; 3]) -> UnitQuaternion<f64> {
+    let v = Vector3::new(rv[0], rv[1], rv[2]) / 2.0;
+    let nn = v.norm_squared();
+    if nn <= f64::EPSILON * f64::EPSILON {
+        return UnitQuaternion::identity();
+    }
+    let n = nn.sqrt();
+    let (s, c) = libm::sincos(n);
+    UnitQuaternion::new_unchecked(Quaternion::from_parts(c, v * (s / n)))
+}
+
+/// The angle (rad, in `[0, π]`) of the rotation from `a` to `b` (nalgebra's `angle_to`).
+pub fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
+    let d = b / a;
+    libm::atan2(d.quaternion().imag().norm(), d.quaternion().scalar().abs()) * 2.0
+}
+
+/// The rotation a fraction `t` of the way from `a` to `b` along the shorter arc, at constant
+/// angular speed (nalgebra's `try_slerp`); `None` when the two are half a turn apart within
+/// `epsilon` (no shorter arc).
+pub fn slerp(
+    a: &UnitQuaternion<f64>,
+    b: &UnitQuaternion<f64>,
+    t: f64,
+    epsilon: f64,
+) -> Option<UnitQuaternion<f64>> {
+    let (qa, mut qb) = (a.coords, b.coords);
+    if qa.dot(&qb) < 0.0 {
+        qb = -qb;
+    }
+    let c = qa.dot(&qb);
+    if c >= 1.0 {
+        return Some(*a);
+    }
+    let half = libm::acos(c);
+    let s = (1.0 - c * c).sqrt();
+    if s <= epsilon {
+        return None;
+    }
+    let ta = libm::sin((1.0 - t) * half) / s;
+    let tb = libm::sin(t * half) / s;
+    let mut r = qa.scale(ta);
+    r.axpy(tb, &qb, 1.0);
+    Some(UnitQuaternion::new_unchecked(Quaternion::from(r)))
 }
 
 /// Below this magnitude a component of a unit quaternion is rounding noise for the choice of
@@ -169,7 +241,7 @@ pub fn rotation_vector(rotation: &UnitQuaternion<f64>) -> [f64; 3] {
             v = -v;
         }
     }
-    let angle = 2.0 * s.atan2(w.abs());
+    let angle = 2.0 * libm::atan2(s, w.abs());
     // For tiny angles angle/s → 2 smoothly; the division is exact enough because s > 0.
     let rv = v * (angle / s);
     [rv.x, rv.y, rv.z]
@@ -182,18 +254,18 @@ pub fn abc(rotation: &UnitQuaternion<f64>) -> [f64; 3] {
     let m = rotation.to_rotation_matrix();
     let r = m.matrix();
     let sb = (-r[(2, 0)]).clamp(-1.0, 1.0);
-    let b = sb.asin();
+    let b = libm::asin(sb);
     // Below this the roll and yaw axes coincide to within double precision.
     if (1.0 - sb.abs()) < 1e-12 {
         let a = if sb > 0.0 {
-            r[(1, 2)].atan2(r[(0, 2)])
+            libm::atan2(r[(1, 2)], r[(0, 2)])
         } else {
-            (-r[(1, 2)]).atan2(-r[(0, 2)])
+            libm::atan2(-r[(1, 2)], -r[(0, 2)])
         };
         return [a, b, 0.0];
     }
-    let a = r[(1, 0)].atan2(r[(0, 0)]);
-    let c = r[(2, 1)].atan2(r[(2, 2)]);
+    let a = libm::atan2(r[(1, 0)], r[(0, 0)]);
+    let c = libm::atan2(r[(2, 1)], r[(2, 2)]);
     [a, b, c]
 }
 
@@ -217,21 +289,17 @@ pub fn interpolate(a: &Pose, b: &Pose, t: f64) -> Pose {
     // `slerp` picks the shorter of the two quaternion arcs; for antipodal orientations it
     // has no unique answer, and `try_slerp` returns None: fall back to rotating about the
     // x axis of `a`, which is as good as any other choice.
-    let r = a
-        .rotation
-        .try_slerp(&b.rotation, t, 1e-12)
-        .unwrap_or_else(|| {
-            let half_turn =
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * t);
-            a.rotation * half_turn
-        });
+    let r = slerp(&a.rotation, &b.rotation, t, 1e-12).unwrap_or_else(|| {
+        let half_turn = rotation_about(&Vector3::x_axis(), std::f64::consts::PI * t);
+        a.rotation * half_turn
+    });
     Pose::from_parts(Translation3::from(p), r)
 }
 
 /// Distance between two poses: (translation in m, rotation angle in rad).
 pub fn distance(a: &Pose, b: &Pose) -> (f64, f64) {
     let dp = (b.translation.vector - a.translation.vector).norm();
-    let da = a.rotation.angle_to(&b.rotation);
+    let da = angle_between(&a.rotation, &b.rotation);
     (dp, da)
 }
 

@@ -710,7 +710,11 @@ impl<'a> Controller<'a> {
     /// Where the motion under way is now (cell frame).
     fn moving_tcp(&self) -> Option<Pose> {
         let mv = self.moving.as_ref()?;
-        Some(super::interpolate(&mv.from, &mv.to, mv.fraction()))
+        Some(robotc_geometry::pose::interpolate(
+            &mv.from,
+            &mv.to,
+            mv.fraction(),
+        ))
     }
 
     /// Ends the motion under way at its current progress: the machine makes the move to
@@ -722,7 +726,7 @@ impl<'a> Controller<'a> {
         let (step, k) = self.current("a linear move")?;
         let step: &Step = &step;
         let f_end = mv.fraction();
-        let end = super::interpolate(&mv.from, &mv.to, f_end);
+        let end = robotc_geometry::pose::interpolate(&mv.from, &mv.to, f_end);
         let elapsed = mv.elapsed.min(mv.duration);
         let t0 = self.m.t;
         if mv.feed {

@@ -490,7 +490,7 @@ pub(super) fn rot_y(a: f64) -> Matrix3<f64> {
 /// twin `(a + π, −b, c − π)`), or, when `sin b` vanishes (the outer axes line up and only
 /// `a ± c` is determined), one, with `a` taken from `seed_a`.
 pub(super) fn zyz_angles(m: &Matrix3<f64>, seed_a: f64) -> SmallVec<[[f64; 3]; 2]> {
-    let sb = m[(0, 2)].hypot(m[(1, 2)]);
+    let sb = libm::hypot(m[(0, 2)], m[(1, 2)]);
     let b = atan2(sb, m[(2, 2)]);
     let mut out = SmallVec::new();
     if libm::sin(b).abs() < WRIST_SINGULAR {

@@ -62,7 +62,7 @@ impl OpwParams {
                     .chain(&offsets_rad)
                     .all(|v| v.is_finite());
                 let signs_ok = signs.iter().all(|s| *s == 1.0 || *s == -1.0);
-                (finite && signs_ok && c2 > 0.0 && c3.hypot(a2) > 0.0).then_some(p)
+                (finite && signs_ok && c2 > 0.0 && libm::hypot(c3, a2) > 0.0).then_some(p)
             }
             _ => None,
         }
@@ -166,7 +166,7 @@ pub(super) fn branches(
     if rho2 < 0.0 {
         return Err(Unreachable::TooClose {
             measured_from: "the axis of joint 1 (wrist centre)".to_string(),
-            distance_m: c.x.hypot(c.y),
+            distance_m: libm::hypot(c.x, c.y),
             min_m: p.b.abs(),
         });
     }
@@ -189,7 +189,7 @@ pub(super) fn branches(
             continue;
         }
         // The distance from axis 2 to the wrist centre, and its direction from vertical.
-        let s2 = forward.hypot(height);
+        let s2 = libm::hypot(forward, height);
         let Some(elbow) = acos_clamped((s2 * s2 + p.c2 * p.c2 - kappa2) / (2.0 * s2 * p.c2), 1e-12)
         else {
             let miss = (s2 - (p.c2 + kappa)).max((p.c2 - kappa).abs() - s2);

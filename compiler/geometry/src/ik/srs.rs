@@ -110,7 +110,7 @@ impl Family for SrsParams {
 fn reference_shoulder(p: &SrsParams, v: &Vector3<f64>, t4: f64) -> Matrix3<f64> {
     let (s4, c4) = libm::sincos(t4);
     let alpha = atan2(p.d_ew * s4, p.d_se + p.d_ew * c4);
-    let horizontal = v.x.hypot(v.y);
+    let horizontal = libm::hypot(v.x, v.y);
     let t1 = if horizontal < 1e-12 {
         0.0
     } else {

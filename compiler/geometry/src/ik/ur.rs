@@ -158,7 +158,7 @@ pub(super) fn branches(
     let z = r.column(2);
     // The wrist-1 point, d6 behind the flange along its z axis.
     let p05 = t.p - z * p.d6;
-    let rho = p05.x.hypot(p05.y);
+    let rho = libm::hypot(p05.x, p05.y);
     if rho < p.d4.abs() {
         return Err(Unreachable::TooClose {
             measured_from: "the axis of joint 1 (wrist point)".to_string(),
@@ -207,7 +207,7 @@ pub(super) fn branches(
             let (x, y) = (t14.p.x, t14.p.y);
             let c3 = (x * x + y * y - p.a2 * p.a2 - p.a3 * p.a3) / (2.0 * p.a2 * p.a3);
             let Some(t3a) = acos_clamped(c3, 1e-12) else {
-                let dist = x.hypot(y);
+                let dist = libm::hypot(x, y);
                 let miss =
                     (dist - (p.a2.abs() + p.a3.abs())).max((p.a2.abs() - p.a3.abs()).abs() - dist);
                 if nearest.is_none_or(|(m, _)| miss < m) {

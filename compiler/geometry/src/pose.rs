@@ -148,8 +148,9 @@ pub fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
 }
 
 /// The rotation a fraction `t` of the way from `a` to `b` along the shorter arc, at constant
-/// angular speed (nalgebra's `try_slerp`); `None` when the two are half a turn apart within
-/// `epsilon` (no shorter arc).
+/// angular speed (nalgebra's `try_slerp`); `None` when the arc's sine is below `epsilon`
+/// (nalgebra's rule; with an `epsilon` below 1e-8 it does not happen in `f64`, where the
+/// quaternions' dot product is 1, returning `a`, or at most 1 − 1.1e-16).
 pub fn slerp(
     a: &UnitQuaternion<f64>,
     b: &UnitQuaternion<f64>,
@@ -286,9 +287,8 @@ pub fn position_mm(pose: &Pose) -> [f64; 3] {
 /// linear move does.
 pub fn interpolate(a: &Pose, b: &Pose, t: f64) -> Pose {
     let p = a.translation.vector.lerp(&b.translation.vector, t);
-    // `slerp` picks the shorter of the two quaternion arcs; for antipodal orientations it
-    // has no unique answer, and `try_slerp` returns None: fall back to rotating about the
-    // x axis of `a`, which is as good as any other choice.
+    // `slerp` picks the shorter of the two quaternion arcs. Should it find no arc (see
+    // `slerp`), turn about the x axis of `a`, as good as any other choice.
     let r = slerp(&a.rotation, &b.rotation, t, 1e-12).unwrap_or_else(|| {
         let half_turn = rotation_about(&Vector3::x_axis(), std::f64::consts::PI * t);
         a.rotation * half_turn
@@ -476,6 +476,47 @@ mod tests {
         let back = rpy(&p.rotation);
         assert!((back[0] - 0.1).abs() < 1e-12 && (back[2] - 0.3).abs() < 1e-12);
         assert_eq!(position_mm(&p), [1000.0, 2000.0, 3000.0]);
+    }
+
+    /// The libm constructions agree with nalgebra's (which take the platform's sines) to
+    /// rounding, and the slerp has no arc between opposite rotations.
+    #[test]
+    fn libm_rotations_are_nalgebras() {
+        let mut rng = crate::rng::SplitMix64::new(9);
+        for _ in 0..2_000 {
+            let rpy = [
+                rng.range(-7.0, 7.0),
+                rng.range(-7.0, 7.0),
+                rng.range(-7.0, 7.0),
+            ];
+            let a = rotation_from_rpy(rpy);
+            let b = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+            assert!((a.coords - b.coords).norm() < 1e-15, "{rpy:?}");
+            let rv = [
+                rng.range(-3.0, 3.0),
+                rng.range(-3.0, 3.0),
+                rng.range(-3.0, 3.0),
+            ];
+            let c = rotation_from_vector(rv);
+            let d = UnitQuaternion::from_scaled_axis(Vector3::from(rv));
+            assert!((c.coords - d.coords).norm() < 1e-15, "{rv:?}");
+            assert!((angle_between(&a, &c) - a.angle_to(&c)).abs() < 1e-12);
+            let t = rng.range(0.0, 1.0);
+            if let (Some(x), Some(y)) = (slerp(&a, &c, t, 1e-12), a.try_slerp(&c, t, 1e-12)) {
+                assert!((x.coords - y.coords).norm() < 1e-14, "{t}");
+            }
+            let axis = nalgebra::Unit::new_normalize(Vector3::new(rv[0], rv[1], rv[2] + 0.1));
+            let e = rotation_about(&axis, rpy[0]);
+            let f = UnitQuaternion::from_axis_angle(&axis, rpy[0]);
+            assert!((e.coords - f.coords).norm() < 1e-15);
+        }
+        assert_eq!(rotation_from_vector([0.0; 3]), UnitQuaternion::identity());
+        // Half a turn apart: the arc is the half turn's, half way a quarter turn.
+        let x = UnitQuaternion::identity();
+        let y = rotation_about(&Vector3::y_axis(), std::f64::consts::PI);
+        let mid = slerp(&x, &y, 0.5, 1e-12).unwrap();
+        assert!((angle_between(&x, &mid) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(angle_between(&mid, &rotation_about(&Vector3::y_axis(), 1.0)) < 0.6);
     }
 
     #[test]

@@ -406,7 +406,7 @@ impl Speech {
         #[cfg(feature = "speech")]
         {
             let paths = robotc_speech::decoder::ModelPaths::locate(&dict.path);
-            let recogniser =
+            let mut recogniser =
                 robotc_speech::decoder::Recogniser::new(&paths, &jsgf).map_err(|e| {
                     Diagnostic::error(
                         codes::SPEECH_RECOGNISER,
@@ -414,6 +414,9 @@ impl Speech {
                         None,
                     )
                 })?;
+            // A live utterance whose words make a sentence nothing can follow ends
+            // after a short silence (docs/speech.md, "Live audio").
+            recogniser.sentences = Some(sg.clone());
             self.loaded = Some(Loaded {
                 jsgf,
                 grammar: sg,

@@ -10,7 +10,7 @@ use robotc_fusion::lexicon::Lexicon;
 use robotc_fusion::modality::{words, Perceived, Reading};
 use robotc_fusion::parser::{Context, Outcome, Parser};
 use robotc_sema::world::World;
-use robotc_speech::decoder::{ModelPaths, Recogniser};
+use robotc_speech::decoder::{LiveWaits, ModelPaths, Recogniser};
 use robotc_speech::dict::{dict_path, Dictionary};
 use robotc_speech::sentences;
 use robotc_speech::SpeechGrammar;
@@ -650,6 +650,293 @@ fn development_speech_from_which_the_settings_were_chosen() {
         outside_rejected >= 96,
         "{outside_rejected}/120 outside rejected"
     );
+}
+
+/// Where the speech of synthesised samples ends: the end of the last 10 ms frame 12 dB
+/// or more above the quietest tenth of the frames (the recogniser's own measure of
+/// speech, as `tests/speech_stream.rs` measures it).
+fn speech_end(samples: &[i16]) -> usize {
+    let db: Vec<f64> = samples
+        .chunks(160)
+        .map(|f| {
+            let e: f64 = f.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+            10.0 * (e / f.len() as f64 + 1.0).log10()
+        })
+        .collect();
+    let mut sorted = db.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor = sorted[sorted.len() / 10];
+    let last = db.iter().rposition(|&e| e > floor + 12.0).unwrap_or(0);
+    ((last + 1) * 160).min(samples.len())
+}
+
+/// The noise floor of the synthesised speech (white noise at 2 % of full scale), from a
+/// repeatable generator.
+fn noise_floor(n: usize, seed: &mut u64) -> Vec<i16> {
+    (0..n)
+        .map(|_| {
+            *seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let u = ((*seed >> 33) as f64) / f64::from(1u32 << 31);
+            ((u * 2.0 - 1.0) * 0.02 * 32767.0) as i16
+        })
+        .collect()
+}
+
+/// What a live stream made of one utterance.
+struct Live {
+    /// Every utterance in which the detector heard speech, in order.
+    utterances: Vec<robotc_speech::decoder::Decoded>,
+    /// How long after the speech ended the utterance that heard its end was ended (s).
+    after_speech_s: Option<f64>,
+}
+
+/// The samples of a file as a live stream (issue 21 item 8): 0.6 s of the noise floor,
+/// the file, 0.6 s of floor, fed in 20 ms pieces as `--audio-stream` reads them, each
+/// utterance ended where the live endpointing ends it (with `waits`) and the next begun.
+fn hear_live(rec: &mut Recogniser, samples: &[i16], waits: LiveWaits) -> Live {
+    let mut seed = samples.len() as u64;
+    let lead = noise_floor(9_600, &mut seed);
+    let end = lead.len() + speech_end(samples);
+    let mut audio = lead;
+    audio.extend_from_slice(samples);
+    audio.extend(noise_floor(9_600, &mut seed));
+    rec.waits = waits;
+    let mut live = Live {
+        utterances: Vec::new(),
+        after_speech_s: None,
+    };
+    let mut fed = 0usize;
+    let finish = |rec: &mut Recogniser, fed: usize, live: &mut Live| {
+        let heard = rec.heard();
+        let d = rec.end().unwrap();
+        if heard {
+            if live.after_speech_s.is_none() && fed >= end {
+                live.after_speech_s = Some((fed - end) as f64 / 16_000.0);
+            }
+            live.utterances.push(d);
+        }
+    };
+    for piece in audio.chunks(320) {
+        if !rec.in_utterance() {
+            rec.begin_live(16_000).unwrap();
+        }
+        rec.feed(piece).unwrap();
+        fed += piece.len();
+        if rec.ended() {
+            finish(rec, fed, &mut live);
+        }
+    }
+    if rec.in_utterance() {
+        finish(rec, fed, &mut live);
+    }
+    rec.waits = LiveWaits::DEFAULT;
+    live
+}
+
+/// The live endpointing (docs/speech.md, "Live audio") on every utterance of the speech
+/// tests and of the development speech: a sentence nothing can follow ends after
+/// [`robotc_speech::decoder::LIVE_END_COMPLETE_FRAMES`] of silence, everything else
+/// after 0.4 s. Against the same stream with 0.4 s for every utterance: no utterance is
+/// split, none is heard or judged (accepted, rejected) differently; and the pauses
+/// inside utterances that the waits were chosen against are printed.
+#[test]
+fn live_endpointing_ends_complete_sentences_early_and_changes_no_command() {
+    let dir = tmpdir("live-endpoint");
+    let old = LiveWaits {
+        incomplete: 40,
+        open: 40,
+        complete: 40,
+        ..LiveWaits::DEFAULT
+    };
+    let mut n = 0;
+    let mut early = 0;
+    let mut changed = Vec::new();
+    let mut tails: Vec<f64> = Vec::new();
+    let sets: [(&str, Vec<Said>); 2] = [
+        (
+            "examples/palette/main.robo",
+            PALETTE
+                .iter()
+                .map(|s| (*s, SPEEDS))
+                .chain(DEV_PALETTE.iter().map(|s| (*s, &[130u32, 160, 190][..])))
+                .chain(
+                    [
+                        "what time is it",
+                        "open the window please",
+                        "the weather is nice today",
+                        "play some music for me",
+                        "bring me a cup of coffee",
+                        "how are you doing",
+                    ]
+                    .iter()
+                    .map(|s| (*s, &[160u32][..])),
+                )
+                .chain(DEV_OUTSIDE.iter().map(|s| (*s, &[130u32, 190][..])))
+                .collect(),
+        ),
+        (
+            "examples/handover/main.robo",
+            HANDOVER
+                .iter()
+                .map(|s| (*s, SPEEDS))
+                .chain(DEV_HANDOVER.iter().map(|s| (*s, &[130u32, 160, 190][..])))
+                .chain(DEV_OUTSIDE.iter().map(|s| (*s, &[130u32, 190][..])))
+                .collect(),
+        ),
+    ];
+    // The two examples side by side, one thread each (each with its own recogniser).
+    type Example = (usize, usize, Vec<String>, Vec<f64>, (usize, usize));
+    let per_example: Vec<Example> = std::thread::scope(|scope| {
+        let handles: Vec<_> = sets
+            .into_iter()
+            .enumerate()
+            .map(|(k, (file, said))| {
+                let dir = &dir;
+                scope.spawn(move || one_example(dir, k, file, &said, old))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut longest = (0, 0);
+    for (a, b, c, d, (e, o)) in per_example {
+        n += a;
+        early += b;
+        changed.extend(c);
+        tails.extend(d);
+        longest = (longest.0.max(e), longest.1.max(o));
+    }
+
+    tails.sort_by(f64::total_cmp);
+    eprintln!(
+        "live endpointing: {early} of {n} utterances ended early; ended after the speech: \
+         median {:.0} ms, p95 {:.0} ms, max {:.0} ms; the longest pause inside an utterance \
+         at a settled complete sentence with the path in silence {} frames (the wait: {}), \
+         at an open one {} frames (the wait: {})",
+        tails[tails.len() / 2] * 1e3,
+        tails[tails.len() * 95 / 100] * 1e3,
+        tails.last().copied().unwrap_or(f64::NAN) * 1e3,
+        longest.0,
+        robotc_speech::decoder::LIVE_END_COMPLETE_FRAMES,
+        longest.1,
+        robotc_speech::decoder::LIVE_END_OPEN_FRAMES,
+    );
+    assert!(
+        longest.0 < robotc_speech::decoder::LIVE_END_COMPLETE_FRAMES,
+        "a pause of {} frames inside an utterance would end it early",
+        longest.0
+    );
+    assert!(
+        changed.is_empty(),
+        "changed by the live endpointing: {changed:#?}"
+    );
+}
+
+/// A sentence and the speeds it is said at.
+type Said<'a> = (&'a str, &'a [u32]);
+
+/// The utterances of one example for
+/// [`live_endpointing_ends_complete_sentences_early_and_changes_no_command`]: how many,
+/// how many ended early, what changed, and how long after the speech each was ended.
+fn one_example(
+    dir: &Path,
+    k: usize,
+    file: &str,
+    said: &[Said],
+    old: LiveWaits,
+) -> (usize, usize, Vec<String>, Vec<f64>, (usize, usize)) {
+    let (mut n, mut early, mut changed, mut tails) = (0, 0, Vec::new(), Vec::new());
+    let mut longest = (0, 0);
+    let f = fixture(file);
+    let mut rec = recogniser_for(&f);
+    rec.sentences = Some(f.sg.clone());
+    for (s, speeds) in said {
+        for voice in VOICES {
+            for speed in *speeds {
+                n += 1;
+                let wav = synthesise(dir, &format!("l{k}-{n}"), s, voice, *speed);
+                let audio = robotc_speech::wav::read(&wav).unwrap();
+                let new = hear_live(&mut rec, &audio.samples, LiveWaits::DEFAULT);
+                longest = longest_pauses(&new, longest);
+                let tail = new.after_speech_s.unwrap_or(f64::NAN);
+                tails.push(tail);
+                // Every utterance ended by the 0.4 s wait (or later): the same
+                // stream as with 0.4 s everywhere.
+                if new.utterances.iter().all(|d| d.trailing_s >= 0.4) {
+                    continue;
+                }
+                early += 1;
+                let before = hear_live(&mut rec, &audio.samples, old);
+                longest = longest_pauses(&before, longest);
+                // What queues: the accepted utterances' words.
+                let judged = |l: &Live| -> Vec<String> {
+                    l.utterances.iter().filter_map(|d| d.text.clone()).collect()
+                };
+                let (a, b) = (judged(&new), judged(&before));
+                let m = |l: &Live| {
+                    l.utterances
+                        .first()
+                        .map_or(f64::NAN, |d| d.margin_per_frame)
+                };
+                eprintln!(
+                        "ended {:4.0} ms after the speech  {s} [{voice} {speed}] -> {a:?} (margin {:.1}; with 0.4 s {:.1})",
+                        tail * 1e3,
+                        m(&new),
+                        m(&before)
+                    );
+                // A change for the better is the sentence said heard exactly, or speech
+                // outside the grammar rejected; anything else is a change.
+                let ws: Vec<&str> = s.split_whitespace().collect();
+                let better = if sentences::accepts(&f.sg, &ws) {
+                    a == [s.to_string()]
+                } else {
+                    a.is_empty()
+                };
+                if a != b {
+                    let line = format!("\"{s}\" [{voice} {speed}]: {a:?}, with 0.4 s {b:?}");
+                    eprintln!("{} {line}", if better { "better:" } else { "changed:" });
+                    if !better {
+                        changed.push(line);
+                    }
+                }
+            }
+        }
+    }
+    (n, early, changed, tails, longest)
+}
+
+/// The longest pauses inside the utterances (speech before and after) in which the
+/// settled partial result was a complete sentence with the grammar's path gone into
+/// silence as the early end asks, and an open one: what the two waits must exceed.
+fn longest_pauses(l: &Live, (complete, open): (usize, usize)) -> (usize, usize) {
+    use robotc_speech::decoder::{LIVE_PATH_SILENCE_FRAMES, LIVE_PATH_SILENCE_SLACK};
+    use robotc_speech::sentences::Completion;
+    let settled = |p: &&robotc_speech::decoder::Pause| {
+        p.hyp_age >= robotc_speech::decoder::LIVE_SETTLED_FRAMES
+    };
+    let pauses = || {
+        l.utterances
+            .iter()
+            .flat_map(|d| d.pauses.iter())
+            .filter(settled)
+    };
+    let c = pauses()
+        .filter(|p| p.sentence == Completion::Complete)
+        .filter(|p| {
+            p.after_word.is_some_and(|a| {
+                a >= LIVE_PATH_SILENCE_FRAMES && a <= p.frames + LIVE_PATH_SILENCE_SLACK
+            })
+        })
+        .map(|p| p.frames)
+        .max()
+        .unwrap_or(0);
+    let o = pauses()
+        .filter(|p| p.sentence == Completion::Open)
+        .map(|p| p.frames)
+        .max()
+        .unwrap_or(0);
+    (complete.max(c), open.max(o))
 }
 
 fn repl(args: &[&str], stdin: &str) -> (i32, String, String) {

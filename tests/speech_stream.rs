@@ -436,10 +436,11 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// The measurement of docs/speech.md ("Live audio"): utterances of the palette example
 /// streamed one after another at real-time rate with a pause of the noise floor between
 /// them; each queued command is undone (typed) so the next is verified against the same
-/// world. Reported: the end of speech (where the voice-activity detector heard it end:
-/// the `--timings` figure) to the verified, queued command, median and p95 (goals 100
-/// and 250 ms); and from the last sample of speech written to the `queued` line read,
-/// which adds the detector's wait for silence.
+/// world. Reported, as the operator waits for it: from the last sample of speech written
+/// to the `queued` line read (the live endpointing's wait for silence included), median
+/// and p95 against the goals 100 and 250 ms (not met; its median is held below 0.3 s);
+/// and from where the utterance was ended (the `--timings` figure) to the verified,
+/// queued command (asserted: goals 100 and 250 ms).
 #[test]
 fn end_of_speech_to_queued_on_a_real_time_stream() {
     let _serial = one_at_a_time();
@@ -515,16 +516,18 @@ fn end_of_speech_to_queued_on_a_real_time_stream() {
             .join(" ")
     );
     println!(
-        "  end of speech (detector) -> queued: median {:.1} ms, p95 {:.1} ms, max {:.1} ms (goals 100, 250)",
+        "  end of the utterance -> queued: median {:.1} ms, p95 {:.1} ms, max {:.1} ms (goals 100, 250)",
         percentile(&vad, 0.5),
         percentile(&vad, 0.95),
         vad.last().copied().unwrap_or(f64::NAN)
     );
     println!(
-        "  last sample of speech written -> queued line read: median {:.1} ms, p95 {:.1} ms",
+        "  last sample of speech written -> queued line read: median {:.1} ms, p95 {:.1} ms, max {:.1} ms (goals 100, 250)",
         percentile(&acoustic, 0.5),
-        percentile(&acoustic, 0.95)
+        percentile(&acoustic, 0.95),
+        acoustic.last().copied().unwrap_or(f64::NAN)
     );
+    println!("  last sample of speech written -> queued line read, sorted (ms): {acoustic:.1?}");
     // What each utterance was heard as (the misses say why).
     for l in all.iter().filter(|l| {
         l.starts_with("  (heard") || l.starts_with("not understood") || l.starts_with("? ")
@@ -538,6 +541,16 @@ fn end_of_speech_to_queued_on_a_real_time_stream() {
         said.len()
     );
     assert_eq!(vad.len(), queued.len(), "{all_text}");
+    assert_eq!(acoustic.len(), queued.len(), "{all_text}");
     assert!(percentile(&vad, 0.5) <= 100.0, "median {vad:?}");
     assert!(percentile(&vad, 0.95) <= 250.0, "p95 {vad:?}");
+    // The operator's wait. The goal (median 100 ms, p95 250 ms) is not met: a
+    // complete sentence still waits 0.16 s of silence, because pauses of up to 0.14 s
+    // inside utterances had the same signature (docs/speech.md, "Live audio"; measured
+    // 191 ms median, 429 ms p95). What is asserted is what the grammar-aware endpointing
+    // gives: most commands end well before the 0.4 s wait every utterance had before.
+    assert!(
+        percentile(&acoustic, 0.5) <= 300.0,
+        "last speech sample to queued: median {acoustic:?}"
+    );
 }

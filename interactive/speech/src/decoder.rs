@@ -174,16 +174,6 @@ impl Energies {
         self.pending.drain(..start);
     }
 
-    /// Whether the utterance so far has speech frames and ends in at least `frames`
-    /// frames without speech (by [`Energies::speech`]'s measure).
-    fn ends_in_silence(&self, frames: usize) -> bool {
-        if self.db.len() <= frames {
-            return false;
-        }
-        let trailing = self.trailing_silence();
-        trailing >= frames && trailing < self.db.len()
-    }
-
     /// The standard deviation (dB) of the speech frames' energies, when there are ten or
     /// more: speech rises and falls with its syllables by several dB, a steady sound (a
     /// tone, a machine's hum) hardly at all.
@@ -407,6 +397,33 @@ impl Decoder {
         unsafe { cmn_live_set(self.cmn, self.cmn_init.as_ptr()) };
     }
 
+    /// Frames of the best path so far after its last word (in silence or noise), `None`
+    /// before any word.
+    fn after_last_word(&self) -> Option<usize> {
+        // SAFETY: ps is valid; the iterator is walked to its end, where pocketsphinx
+        // frees it, and its strings are read before the next call.
+        unsafe {
+            let frames = ps_get_n_frames(self.ps).max(0);
+            let mut base = None;
+            let mut last_word_end = None;
+            let mut seg = ps_seg_iter(self.ps);
+            while !seg.is_null() {
+                let (mut sf, mut ef) = (0, 0);
+                ps_seg_frames(seg, &mut sf, &mut ef);
+                let b = *base.get_or_insert(sf);
+                let w = ps_seg_word(seg);
+                if !w.is_null() {
+                    let w = CStr::from_ptr(w).to_bytes();
+                    if !w.is_empty() && !w.starts_with(b"<") && !w.starts_with(b"[") {
+                        last_word_end = Some(ef - b);
+                    }
+                }
+                seg = ps_seg_next(seg);
+            }
+            last_word_end.map(|e| (frames - 1 - e).max(0) as usize)
+        }
+    }
+
     fn hyp(&self) -> (Option<String>, i32) {
         let mut score = 0i32;
         // SAFETY: ps is valid; the returned string belongs to the decoder and is copied.
@@ -423,7 +440,9 @@ impl Decoder {
     }
 }
 
-pub use crate::events::{Decoded, Partial, WordTiming};
+pub use crate::events::{Decoded, Partial, Pause, WordTiming};
+use crate::sentences::Completion;
+use crate::SpeechGrammar;
 
 struct Stream {
     rate: u32,
@@ -444,6 +463,16 @@ struct Stream {
     /// A live utterance: the frame of `energies` the decoder's search began at (its
     /// first segment), known when the detector first hears speech.
     searched_from: Option<usize>,
+    /// The last partial result as far as the grammar goes, and the frame (counted with
+    /// the dropped ones) from which it has been the partial result.
+    hyp: Completion,
+    hyp_since: usize,
+    /// Frames of silence at the end of the audio fed so far, and what the partial
+    /// result was when they were counted (for [`Decoded::pauses`]).
+    trailing: usize,
+    trailing_hyp: Pause,
+    trailing_after_speech: bool,
+    pauses: Vec<Pause>,
 }
 
 /// Frame energies a live stream keeps before the voice-activity detector hears speech:
@@ -459,6 +488,67 @@ const LIVE_LEAD_FRAMES: usize = 60;
 /// operator waits for. A pause inside a command longer than this ends it there
 /// (docs/speech.md, "Live audio").
 pub const LIVE_END_FRAMES: usize = 40;
+
+/// Frames without speech that end a live utterance whose partial result is a sentence
+/// no word can follow ([`Completion::Complete`]) and has not changed since the silence
+/// began: the words are there and the grammar allows nothing after them
+/// (docs/speech.md, "Live audio", where the length was measured).
+pub const LIVE_END_COMPLETE_FRAMES: usize = 16;
+
+/// Frames without speech that end a live utterance whose settled partial result is a
+/// sentence that is also the beginning of a longer one ([`Completion::Open`]): "move
+/// block six" may still go on "to palette l ten" (docs/speech.md, "Live audio").
+pub const LIVE_END_OPEN_FRAMES: usize = 40;
+
+/// Frames a live utterance's partial result must have stayed the same before what it
+/// is as a sentence chooses the wait: two or more of `--audio-stream`'s 20 ms pieces,
+/// so that a last word the search is still revising does not end the utterance.
+pub const LIVE_SETTLED_FRAMES: usize = 5;
+
+/// Frames the grammar decoder's best path must have spent after its last word (in
+/// silence) before a complete sentence's short wait counts: inside a command, at a
+/// pause, the partial result is often a wrong complete sentence ("move block four that"
+/// for "move block four to …") whose last word the path is still stretching over the
+/// pause; at the end of a command the path has gone into silence (docs/speech.md,
+/// "Live audio").
+pub const LIVE_PATH_SILENCE_FRAMES: usize = 2;
+
+/// Frames the grammar's path may have been in silence before the audio's silence began
+/// (the model's 25 ms window against the energy's), for a complete sentence's short wait.
+pub const LIVE_PATH_SILENCE_SLACK: usize = 2;
+
+/// How long (frames without speech) a live utterance waits before it ends, by what its
+/// partial result is ([`Recogniser::waits`]).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct LiveWaits {
+    pub incomplete: usize,
+    pub open: usize,
+    pub complete: usize,
+    /// Frames the partial result must have stayed the same for its wait to count
+    /// ([`LIVE_SETTLED_FRAMES`]).
+    pub settled: usize,
+    /// Frames the grammar's best path must have spent in silence after its last word
+    /// for [`LiveWaits::complete`] to count ([`LIVE_PATH_SILENCE_FRAMES`]).
+    pub path_silence: usize,
+}
+
+impl LiveWaits {
+    pub const DEFAULT: LiveWaits = LiveWaits {
+        incomplete: LIVE_END_FRAMES,
+        open: LIVE_END_OPEN_FRAMES,
+        complete: LIVE_END_COMPLETE_FRAMES,
+        settled: LIVE_SETTLED_FRAMES,
+        path_silence: LIVE_PATH_SILENCE_FRAMES,
+    };
+
+    fn of(&self, hyp: Option<Completion>) -> usize {
+        match hyp {
+            Some(Completion::Complete) => self.complete,
+            Some(Completion::Open) => self.open,
+            Some(Completion::Incomplete) | None => self.incomplete,
+        }
+    }
+}
 
 /// Frames of a live stream's recent utterances its floor is taken from (30 s).
 const LIVE_HISTORY_FRAMES: usize = 3000;
@@ -496,6 +586,11 @@ pub struct Recogniser {
     pub reject_margin: f64,
     /// [`MAX_UNEXPLAINED_S`] unless changed.
     pub max_unexplained_s: f64,
+    /// The grammar whose sentences end a live utterance early ([`Recogniser::waits`]);
+    /// without it every live utterance waits [`LiveWaits::incomplete`].
+    pub sentences: Option<SpeechGrammar>,
+    /// [`LiveWaits::DEFAULT`] unless changed.
+    pub waits: LiveWaits,
 }
 
 impl Recogniser {
@@ -544,6 +639,8 @@ impl Recogniser {
             chunk: 1600,
             reject_margin: DEFAULT_REJECT_MARGIN,
             max_unexplained_s: MAX_UNEXPLAINED_S,
+            sentences: None,
+            waits: LiveWaits::DEFAULT,
         })
     }
 
@@ -612,6 +709,17 @@ impl Recogniser {
             live,
             dropped_frames: 0,
             searched_from: None,
+            hyp: Completion::Incomplete,
+            hyp_since: 0,
+            trailing: 0,
+            trailing_hyp: Pause {
+                frames: 0,
+                sentence: Completion::Incomplete,
+                hyp_age: 0,
+                after_word: None,
+            },
+            trailing_after_speech: false,
+            pauses: Vec::new(),
         });
         Ok(())
     }
@@ -652,25 +760,69 @@ impl Recogniser {
             } else if st.heard && self.endpoint {
                 st.ended = true;
             }
+        }
+        let t = st.samples as f64 / st.rate as f64;
+        let frames = st.dropped_frames + st.energies.db.len();
+        let mut partial = None;
+        if let (Some(text), _) = self.grammar.hyp() {
+            if st.partials.last().is_none_or(|p| p.text != text) {
+                st.hyp = match &self.sentences {
+                    Some(sg) => {
+                        let ws: Vec<&str> = text.split_whitespace().collect();
+                        crate::sentences::completion(sg, &ws)
+                    }
+                    None => Completion::Incomplete,
+                };
+                st.hyp_since = frames;
+                let p = Partial { t, text };
+                st.partials.push(p.clone());
+                partial = Some(p);
+            }
+        }
+        if st.live && st.heard && self.endpoint {
             let too_long = (st.samples - st.heard_at) as f64 > LIVE_MAX_S * f64::from(st.rate);
-            if st.live
-                && st.heard
-                && self.endpoint
-                && (too_long || st.energies.ends_in_silence(LIVE_END_FRAMES))
-            {
+            // What the partial result is, once it has stayed the same for the last
+            // pieces: a sentence's words must have settled before its wait counts.
+            let settled = (frames - st.hyp_since >= self.waits.settled).then_some(st.hyp);
+            let trailing = st.energies.trailing_silence();
+            let after_word = if trailing > 0 {
+                self.grammar.after_last_word()
+            } else {
+                Some(0)
+            };
+            let wait = match settled {
+                // The path has gone into silence after the sentence, and no earlier
+                // than the audio did (speech the path puts into silence is the rest of
+                // a longer sentence, as the rejection's unexplained speech).
+                Some(Completion::Complete)
+                    if after_word.is_some_and(|a| {
+                        a >= self.waits.path_silence && a <= trailing + LIVE_PATH_SILENCE_SLACK
+                    }) =>
+                {
+                    self.waits.complete
+                }
+                Some(Completion::Complete) => self.waits.incomplete,
+                s => self.waits.of(s),
+            };
+            // A pause that speech came before and after (the silence before the first
+            // speech is none).
+            if trailing < st.trailing && st.trailing > 0 && st.trailing_after_speech {
+                st.pauses.push(st.trailing_hyp);
+            }
+            st.trailing = trailing;
+            st.trailing_after_speech = trailing < st.energies.db.len();
+            st.trailing_hyp = Pause {
+                frames: trailing,
+                sentence: st.hyp,
+                hyp_age: frames - st.hyp_since,
+                after_word,
+            };
+            let in_silence = trailing >= wait && trailing < st.energies.db.len();
+            if too_long || in_silence {
                 st.ended = true;
             }
         }
-        let t = st.samples as f64 / st.rate as f64;
-        if let (Some(text), _) = self.grammar.hyp() {
-            let st = self.stream.as_mut().ok_or(RecogniserError::NoUtterance)?;
-            if st.partials.last().is_none_or(|p| p.text != text) {
-                let p = Partial { t, text };
-                st.partials.push(p.clone());
-                return Ok(Some(p));
-            }
-        }
-        Ok(None)
+        Ok(partial)
     }
 
     /// Ends the utterance: the final hypothesis (or its rejection), word timings and the
@@ -803,6 +955,9 @@ impl Recogniser {
             margin_per_frame: margin,
             unexplained_s,
             frames,
+            end_pause: (st.live && st.trailing > 0).then_some(st.trailing_hyp),
+            pauses: st.pauses,
+            trailing_s: st.energies.trailing_silence() as f64 / FRAME_RATE,
             audio_s: st.samples as f64 / st.rate as f64,
             lead_s: st.dropped_frames as f64 / FRAME_RATE,
             variation_db,

@@ -46,6 +46,26 @@ pub struct Decoded {
     pub lead_s: f64,
     /// The standard deviation (dB) of the speech frames' energies (ten or more of them).
     pub variation_db: Option<f64>,
+    /// A live utterance: its pauses that speech followed, and the silence at its end.
+    pub pauses: Vec<Pause>,
+    pub end_pause: Option<Pause>,
+    /// Seconds without speech at the end of the audio fed (by the frame energies).
+    pub trailing_s: f64,
+}
+
+/// A pause (10 ms frames without speech) inside a live utterance, or the silence that
+/// ended it: what the live endpointing's waits were chosen against (docs/speech.md,
+/// "Live audio").
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct Pause {
+    pub frames: usize,
+    /// The partial result at its end, as a sentence of the grammar.
+    pub sentence: crate::sentences::Completion,
+    /// Frames the partial result had stayed the same at its end.
+    pub hyp_age: usize,
+    /// Frames the grammar's best path had spent after its last word at its end (in
+    /// silence or noise).
+    pub after_word: Option<usize>,
 }
 
 fn parser_text(sg: &SpeechGrammar, text: &str) -> String {

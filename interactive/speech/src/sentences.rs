@@ -7,26 +7,73 @@ use std::collections::{BTreeSet, HashMap};
 
 /// Whether the root rule accepts exactly `words`.
 pub fn accepts(sg: &SpeechGrammar, words: &[&str]) -> bool {
-    let index: HashMap<&str, usize> = sg
-        .rules
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (r.name.as_str(), i))
-        .collect();
-    let m = Matcher { sg, index, words };
-    m.rule(sg.root, 0, 0).contains(&words.len())
+    Matcher::new(sg, words, false)
+        .rule(sg.root, 0, 0)
+        .contains(&words.len())
+}
+
+/// What a sequence of words is as far as the grammar goes: the live endpointing's
+/// question about the recogniser's partial result (docs/speech.md, "Live audio").
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Completion {
+    /// Not a sentence of the grammar (perhaps the beginning of one).
+    Incomplete,
+    /// A sentence that is also the beginning of a longer one ("move block six" and
+    /// "move block six to palette l ten").
+    Open,
+    /// A sentence that no word can follow.
+    Complete,
+}
+
+/// Whether the root rule accepts `words`, and whether it accepts more words after them.
+pub fn completion(sg: &SpeechGrammar, words: &[&str]) -> Completion {
+    let ends = Matcher::new(sg, words, true).rule(sg.root, 0, 0);
+    match (
+        ends.contains(&words.len()),
+        ends.contains(&(words.len() + 1)),
+    ) {
+        (false, _) => Completion::Incomplete,
+        (true, true) => Completion::Open,
+        (true, false) => Completion::Complete,
+    }
 }
 
 struct Matcher<'a> {
     sg: &'a SpeechGrammar,
     index: HashMap<&'a str, usize>,
     words: &'a [&'a str],
+    /// Also follow the grammar past the last word: a word expected there moves to the
+    /// position `words.len() + 1` ("more words can follow"), which every item after it
+    /// keeps.
+    beyond: bool,
 }
 
-impl Matcher<'_> {
+impl<'a> Matcher<'a> {
+    fn new(sg: &'a SpeechGrammar, words: &'a [&'a str], beyond: bool) -> Matcher<'a> {
+        let index = sg
+            .rules
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.name.as_str(), i))
+            .collect();
+        Matcher {
+            sg,
+            index,
+            words,
+            beyond,
+        }
+    }
+
     fn rule(&self, r: usize, at: usize, depth: usize) -> BTreeSet<usize> {
         let mut out = BTreeSet::new();
         if depth > 64 {
+            return out;
+        }
+        if at > self.words.len() {
+            // Past the words: only whether the rule can say something matters.
+            if !self.sg.rules[r].alts.is_empty() {
+                out.insert(at);
+            }
             return out;
         }
         for a in &self.sg.rules[r].alts {
@@ -53,7 +100,9 @@ impl Matcher<'_> {
     fn item(&self, it: &SItem, at: usize, depth: usize) -> BTreeSet<usize> {
         match it {
             SItem::Word(w) => {
-                if self.words.get(at).is_some_and(|x| x == w) {
+                if at >= self.words.len() && self.beyond {
+                    [self.words.len() + 1].into()
+                } else if self.words.get(at).is_some_and(|x| x == w) {
                     [at + 1].into()
                 } else {
                     BTreeSet::new()
@@ -75,7 +124,14 @@ impl Matcher<'_> {
                 Some(&i) => self.rule(i, at, depth + 1),
                 None => BTreeSet::new(),
             },
-            SItem::Garbage => (at..=self.words.len()).collect(),
+            SItem::Garbage if at > self.words.len() => [at].into(),
+            SItem::Garbage => {
+                let mut s: BTreeSet<usize> = (at..=self.words.len()).collect();
+                if self.beyond {
+                    s.insert(self.words.len() + 1);
+                }
+                s
+            }
         }
     }
 }
@@ -211,4 +267,82 @@ pub fn to_parser_words(sg: &SpeechGrammar, words: &[String]) -> Vec<String> {
         i += 1;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{completion, Completion};
+    use crate::project::{SAlt, SItem, SRule, SpeechGrammar};
+
+    fn words(s: &str) -> Vec<SItem> {
+        s.split_whitespace()
+            .map(|w| SItem::Word(w.to_string()))
+            .collect()
+    }
+
+    fn alt(items: Vec<SItem>) -> SAlt {
+        SAlt { items, tag: None }
+    }
+
+    /// "pick up block five|six", "move block five|six [to palette l ten]", "say *".
+    fn grammar() -> SpeechGrammar {
+        let block = {
+            let mut v = words("block");
+            v.push(SItem::OneOf(vec![alt(words("five")), alt(words("six"))]));
+            v
+        };
+        let rule = |name: &str, alts: Vec<SAlt>| SRule {
+            name: name.into(),
+            public: name == "root",
+            alts,
+        };
+        let mut pick = words("pick up");
+        pick.push(SItem::Ref("object".into()));
+        let mut mv = words("move");
+        mv.push(SItem::Ref("object".into()));
+        let mut to = words("to");
+        to.push(SItem::Ref("place".into()));
+        mv.push(SItem::Optional(to));
+        let mut say = words("say");
+        say.push(SItem::Garbage);
+        SpeechGrammar {
+            name: "t".into(),
+            rules: vec![
+                rule("root", vec![alt(pick), alt(mv), alt(say)]),
+                rule("object", vec![alt(block)]),
+                rule("place", vec![alt(words("palette l ten"))]),
+            ],
+            root: 0,
+            spoken_forms: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_sentence_is_complete_open_or_not_a_sentence_by_the_grammar_graph() {
+        let g = grammar();
+        for (s, want) in [
+            ("pick up block five", Completion::Complete),
+            ("pick up block", Completion::Incomplete),
+            ("pick up", Completion::Incomplete),
+            ("", Completion::Incomplete),
+            ("move block six", Completion::Open),
+            ("move block six to", Completion::Incomplete),
+            ("move block six to palette l ten", Completion::Complete),
+            (
+                "move block six to palette l ten please",
+                Completion::Incomplete,
+            ),
+            ("pick up block five six", Completion::Incomplete),
+            ("say", Completion::Open),
+            ("say anything at all", Completion::Open),
+        ] {
+            let ws: Vec<&str> = s.split_whitespace().collect();
+            assert_eq!(completion(&g, &ws), want, "\"{s}\"");
+            assert_eq!(
+                super::accepts(&g, &ws),
+                want != Completion::Incomplete,
+                "\"{s}\""
+            );
+        }
+    }
 }

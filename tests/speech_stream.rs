@@ -547,8 +547,9 @@ fn end_of_speech_to_queued_on_a_real_time_stream() {
     // The operator's wait. The goal (median 100 ms, p95 250 ms) is not met: a
     // complete sentence still waits 0.16 s of silence, because pauses of up to 0.14 s
     // inside utterances had the same signature (docs/speech.md, "Live audio"; measured
-    // 191 ms median, 429 ms p95). What is asserted is what the grammar-aware endpointing
-    // gives: most commands end well before the 0.4 s wait every utterance had before.
+    // 191-195 ms median, 429-432 ms p95 in three runs). What is asserted is what the
+    // grammar-aware endpointing gives: most commands end well before the 0.4 s wait
+    // every utterance had before.
     assert!(
         percentile(&acoustic, 0.5) <= 300.0,
         "last speech sample to queued: median {acoustic:?}"

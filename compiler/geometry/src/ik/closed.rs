@@ -111,18 +111,44 @@ pub(super) fn wanted(only: Option<u8>, key: u8, mask: u8) -> bool {
     only.is_none_or(|k| k & mask == key & mask)
 }
 
-/// What a family's query gives when it was asked for one branch ([`IkOptions::branch_key`]):
-/// a failure among fewer branches proves nothing, so it is never `Unreachable`.
+/// A closed form's failure that proves nothing (a search that sampled, or fewer branches
+/// than all asked for).
+pub(super) fn no_proof() -> IkOutcome {
+    IkOutcome::NoSolutionFound {
+        attempts: 1,
+        iterations: 0,
+        best_position_error_m: f64::NAN,
+        best_orientation_error_rad: f64::NAN,
+        timed_out: false,
+    }
+}
+
+/// What a closed form's query gives when it was asked for one branch
+/// ([`IkOptions::branch_key`]): a failure among fewer branches proves nothing, so it is
+/// never `Unreachable`.
 pub(super) fn keyed(opts: &IkOptions, outcome: IkOutcome) -> IkOutcome {
     match outcome {
-        IkOutcome::Unreachable { .. } if opts.branch_key.is_some() => IkOutcome::NoSolutionFound {
-            attempts: 1,
-            iterations: 0,
-            best_position_error_m: f64::NAN,
-            best_orientation_error_rad: f64::NAN,
-            timed_out: false,
-        },
+        IkOutcome::Unreachable { .. } if opts.branch_key.is_some() => no_proof(),
         other => other,
+    }
+}
+
+/// The query of a family solved at one point of its (non-redundant) geometry: its
+/// geometric branches (`branches(target frame, seed, the key asked for, out)`), then
+/// [`finish`].
+pub(super) fn solve_branches<F: Family>(
+    family: &F,
+    model: &RobotModel,
+    target: &Pose,
+    opts: &IkOptions,
+    branches: impl FnOnce(&Frame, &[f64; 7], Option<u8>, &mut Branches) -> Result<(), Unreachable>,
+) -> IkOutcome {
+    let seed = seed_array(model, opts);
+    let frame = Frame::from_pose(target);
+    let mut b = Branches::new();
+    match branches(&frame, &seed, opts.branch_key, &mut b) {
+        Ok(()) => finish(family, model, target, &frame, opts, &seed, &b, None),
+        Err(reason) => IkOutcome::Unreachable { reason },
     }
 }
 

@@ -280,12 +280,13 @@ impl RobotModel {
     /// Solves IK for a flange pose in the base frame with the model's solver: closed form
     /// when the model has one (all branches), numeric otherwise.
     pub fn ik(&self, target: &Pose, opts: &IkOptions) -> IkOutcome {
-        match &self.info.solver {
-            SolverSpec::Numeric => self.ik_numeric(target, opts),
+        let closed = match &self.info.solver {
+            SolverSpec::Numeric => return self.ik_numeric(target, opts),
             SolverSpec::Ur { .. } => ur::solve(self, target, opts),
             SolverSpec::Opw { .. } => opw::solve(self, target, opts),
             SolverSpec::Srs { .. } => srs::solve(self, target, opts),
-        }
+        };
+        closed::keyed(opts, closed)
     }
 
     /// The numeric solver, for any chain (also usable on robots with a closed form).

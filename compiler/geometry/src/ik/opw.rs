@@ -9,8 +9,8 @@
 //! is `θ_solver = signs[i]·θ_vendor + offsets_rad[i]`. Up to 8 branches: two joint-1
 //! branches (facing the wrist centre or reaching over backwards), two elbows, two wrists.
 
-use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{keyed, wanted, Branch, Branches, Family};
+use super::closed::{acos_clamped, atan2, rot_y, rot_z, solve_branches, zyz_angles};
+use super::closed::{wanted, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -137,16 +137,9 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
     let Some(p) = OpwParams::of(&model.info.solver) else {
         return model.ik_numeric(target, opts);
     };
-    let seed = seed_array(model, opts);
-    let frame = Frame::from_pose(target);
-    let mut b = Branches::new();
-    keyed(
-        opts,
-        match branches(&p, &frame, &seed, opts.branch_key, &mut b) {
-            Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
-            Err(reason) => IkOutcome::Unreachable { reason },
-        },
-    )
+    solve_branches(&p, model, target, opts, |t, seed, only, out| {
+        branches(&p, t, seed, only, out)
+    })
 }
 
 /// All geometric branches (up to 8) in the vendor's angles, or a proof that none exists;

@@ -12,7 +12,7 @@
 //! two elbows, two wrists) in closed form.
 
 use super::closed::{acos_clamped, atan2, finish, rot_y, rot_z, seed_array, zyz_angles};
-use super::closed::{keyed, wanted, Branch, Branches, Family};
+use super::closed::{no_proof, wanted, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::{mul3, mul3v, Frame};
 use crate::pose::Pose;
@@ -172,7 +172,7 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
         let psi = psi0 + if k % 2 == 1 { n } else { -n } * ARM_ANGLE_STEP;
         b.clear();
         if let Err(reason) = branches(&p, &frame, &seed, psi, opts.branch_key, &mut b) {
-            return keyed(opts, IkOutcome::Unreachable { reason });
+            return IkOutcome::Unreachable { reason };
         }
         if let out @ IkOutcome::Solved { .. } =
             finish(&p, model, target, &frame, opts, &seed, &b, Some(psi))
@@ -182,13 +182,7 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
     }
     // No arm angle tried has a solution within limits: not a proof (the search samples ψ).
     if opts.arm_angle.is_some() || opts.branch_key.is_some() {
-        return IkOutcome::NoSolutionFound {
-            attempts: 1,
-            iterations: 0,
-            best_position_error_m: f64::NAN,
-            best_orientation_error_rad: f64::NAN,
-            timed_out: false,
-        };
+        return no_proof();
     }
     model.ik_numeric(target, opts)
 }

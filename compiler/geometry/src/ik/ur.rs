@@ -9,9 +9,7 @@
 //! in the frame of joint 1.
 
 use super::closed::WRIST_SINGULAR;
-use super::closed::{
-    acos_clamped, atan2, finish, keyed, seed_array, wanted, Branch, Branches, Family,
-};
+use super::closed::{acos_clamped, atan2, solve_branches, wanted, Branch, Branches, Family};
 use super::{IkOptions, IkOutcome, Unreachable};
 use crate::kinematics::Frame;
 use crate::pose::Pose;
@@ -132,16 +130,9 @@ pub(super) fn solve(model: &RobotModel, target: &Pose, opts: &IkOptions) -> IkOu
     let Some(p) = UrParams::of(&model.info.solver) else {
         return model.ik_numeric(target, opts);
     };
-    let seed = seed_array(model, opts);
-    let frame = Frame::from_pose(target);
-    let mut b = Branches::new();
-    keyed(
-        opts,
-        match branches(&p, &frame, &seed, opts.branch_key, &mut b) {
-            Ok(()) => finish(&p, model, target, &frame, opts, &seed, &b, None),
-            Err(reason) => IkOutcome::Unreachable { reason },
-        },
-    )
+    solve_branches(&p, model, target, opts, |t, seed, only, out| {
+        branches(&p, t, seed, only, out)
+    })
 }
 
 /// All geometric branches (up to 8), or a proof that none exists; with `only`, the branch

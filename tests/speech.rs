@@ -498,6 +498,17 @@ fn synthetic_speech_of_the_examples_is_recognised_exactly() {
     );
 }
 
+/// Everyday sentences outside the grammar (the rejection test's, and the live endpointing
+/// test's out-of-grammar speech).
+const OUT_OF_GRAMMAR: [&str; 6] = [
+    "what time is it",
+    "open the window please",
+    "the weather is nice today",
+    "play some music for me",
+    "bring me a cup of coffee",
+    "how are you doing",
+];
+
 // Measured: 14 of 18 rejected, none of the others a command (docs/speech.md, "Status");
 // the rejection thresholds come from other in-grammar speech than this test's.
 #[test]
@@ -505,14 +516,7 @@ fn out_of_grammar_speech_is_rejected_not_misheard() {
     let dir = tmpdir("reject");
     let mut f = fixture("examples/palette/main.robo");
     let mut rec = recogniser_for(&f);
-    let outside = [
-        "what time is it",
-        "open the window please",
-        "the weather is nice today",
-        "play some music for me",
-        "bring me a cup of coffee",
-        "how are you doing",
-    ];
+    let outside = OUT_OF_GRAMMAR;
     let mut n = 0;
     let mut rejected = 0;
     let mut commands = Vec::new();
@@ -652,38 +656,6 @@ fn development_speech_from_which_the_settings_were_chosen() {
     );
 }
 
-/// Where the speech of synthesised samples ends: the end of the last 10 ms frame 12 dB
-/// or more above the quietest tenth of the frames (the recogniser's own measure of
-/// speech, as `tests/speech_stream.rs` measures it).
-fn speech_end(samples: &[i16]) -> usize {
-    let db: Vec<f64> = samples
-        .chunks(160)
-        .map(|f| {
-            let e: f64 = f.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
-            10.0 * (e / f.len() as f64 + 1.0).log10()
-        })
-        .collect();
-    let mut sorted = db.clone();
-    sorted.sort_by(f64::total_cmp);
-    let floor = sorted[sorted.len() / 10];
-    let last = db.iter().rposition(|&e| e > floor + 12.0).unwrap_or(0);
-    ((last + 1) * 160).min(samples.len())
-}
-
-/// The noise floor of the synthesised speech (white noise at 2 % of full scale), from a
-/// repeatable generator.
-fn noise_floor(n: usize, seed: &mut u64) -> Vec<i16> {
-    (0..n)
-        .map(|_| {
-            *seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let u = ((*seed >> 33) as f64) / f64::from(1u32 << 31);
-            ((u * 2.0 - 1.0) * 0.02 * 32767.0) as i16
-        })
-        .collect()
-}
-
 /// What a live stream made of one utterance.
 struct Live {
     /// Every utterance in which the detector heard speech, in order.
@@ -697,11 +669,11 @@ struct Live {
 /// utterance ended where the live endpointing ends it (with `waits`) and the next begun.
 fn hear_live(rec: &mut Recogniser, samples: &[i16], waits: LiveWaits) -> Live {
     let mut seed = samples.len() as u64;
-    let lead = noise_floor(9_600, &mut seed);
-    let end = lead.len() + speech_end(samples);
+    let lead = synth::noise_floor(9_600, &mut seed);
+    let end = lead.len() + synth::speech_end(samples);
     let mut audio = lead;
     audio.extend_from_slice(samples);
-    audio.extend(noise_floor(9_600, &mut seed));
+    audio.extend(synth::noise_floor(9_600, &mut seed));
     rec.waits = waits;
     let mut live = Live {
         utterances: Vec::new(),
@@ -761,18 +733,7 @@ fn live_endpointing_ends_complete_sentences_early_and_changes_no_command() {
                 .iter()
                 .map(|s| (*s, SPEEDS))
                 .chain(DEV_PALETTE.iter().map(|s| (*s, &[130u32, 160, 190][..])))
-                .chain(
-                    [
-                        "what time is it",
-                        "open the window please",
-                        "the weather is nice today",
-                        "play some music for me",
-                        "bring me a cup of coffee",
-                        "how are you doing",
-                    ]
-                    .iter()
-                    .map(|s| (*s, &[160u32][..])),
-                )
+                .chain(OUT_OF_GRAMMAR.iter().map(|s| (*s, &[160u32][..])))
                 .chain(DEV_OUTSIDE.iter().map(|s| (*s, &[130u32, 190][..])))
                 .collect(),
         ),

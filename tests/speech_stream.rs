@@ -41,41 +41,13 @@ const PIECE: usize = RATE / 50;
 fn utterance(dir: &Path, name: &str, text: &str, voice: &str) -> (Vec<i16>, usize) {
     let wav = synth::synthesise(dir, name, text, voice, 160);
     let audio = robotc_speech::wav::read(&wav).unwrap();
-    let db: Vec<f64> = audio
-        .samples
-        .chunks(RATE / 100)
-        .map(|f| {
-            let e: f64 = f.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
-            10.0 * (e / f.len() as f64 + 1.0).log10()
-        })
-        .collect();
-    let mut sorted = db.clone();
-    sorted.sort_by(f64::total_cmp);
-    let floor = sorted[sorted.len() / 10];
-    let last = db
-        .iter()
-        .rposition(|&e| e > floor + 12.0)
-        .unwrap_or(db.len() - 1);
-    let end = ((last + 1) * RATE / 100).min(audio.samples.len());
+    let end = synth::speech_end(&audio.samples);
+    // The padding comes first, so a first frame's end means no speech at all.
     assert!(
-        end <= audio.samples.len() - (PAD_S * RATE as f64) as usize,
-        "speech in the padding of {name}"
+        end > RATE / 100 && end <= audio.samples.len() - (PAD_S * RATE as f64) as usize,
+        "no speech, or speech in the padding, in {name}"
     );
     (audio.samples, end)
-}
-
-/// The noise floor of the synthesised speech (white noise at 2 % of full scale) for the
-/// pauses between utterances: a repeatable generator, so every run streams the same.
-fn floor(n: usize, seed: &mut u64) -> Vec<i16> {
-    (0..n)
-        .map(|_| {
-            *seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let u = ((*seed >> 33) as f64) / f64::from(1u32 << 31);
-            ((u * 2.0 - 1.0) * 0.02 * 32767.0) as i16
-        })
-        .collect()
 }
 
 fn le_bytes(samples: &[i16]) -> Vec<u8> {
@@ -176,7 +148,10 @@ fn stream(
     let mut speech_ends = Vec::new();
     for (k, (samples, speech_end)) in utterances.iter().enumerate() {
         let mut audio = samples.clone();
-        audio.extend(floor((gap_s * RATE as f64) as usize, &mut seed));
+        audio.extend(synth::noise_floor(
+            (gap_s * RATE as f64) as usize,
+            &mut seed,
+        ));
         let mut at = 0usize;
         let mut end_seen = false;
         while at < audio.len() {
@@ -268,7 +243,7 @@ fn live_audio_chunks_of_the_events_protocol_queue_and_bad_chunks_are_replies() {
     let (samples, _) = utterance(&dir, "pick", "pick up block three", "en-us");
     let mut seed = 7;
     let mut audio = samples;
-    audio.extend(floor(RATE, &mut seed));
+    audio.extend(synth::noise_floor(RATE, &mut seed));
     let mut lines = vec![
         // A chunk that is not base64, one of an odd number of bytes, one at another
         // rate, one that is not a string: each a reply, the session goes on.
@@ -359,13 +334,13 @@ fn a_steady_tone_in_the_live_audio_is_no_command() {
     let _serial = one_at_a_time();
     let dir = tmpdir("live-tone");
     let mut seed = 3;
-    let mut audio = floor(RATE / 2, &mut seed);
-    let noise = floor(20 * RATE, &mut seed);
+    let mut audio = synth::noise_floor(RATE / 2, &mut seed);
+    let noise = synth::noise_floor(20 * RATE, &mut seed);
     audio.extend(noise.iter().enumerate().map(|(i, n)| {
         let x = (i as f64 * 2.0 * std::f64::consts::PI * 440.0 / RATE as f64).sin();
         (8000.0 * x) as i16 + n
     }));
-    audio.extend(floor(RATE, &mut seed));
+    audio.extend(synth::noise_floor(RATE, &mut seed));
     let out = events_session(
         &dir,
         &[r#"{"t": 0.0, "modality": "statement", "text": "pick block3"}"#],
@@ -390,9 +365,9 @@ fn a_live_utterance_ends_30_s_after_its_speech_began() {
     let (said, _) = utterance(&dir, "pick", "pick up block three", "en-us");
     let mut seed = 5;
     let mut audio = long;
-    audio.extend(floor(RATE, &mut seed));
+    audio.extend(synth::noise_floor(RATE, &mut seed));
     audio.extend(said);
-    audio.extend(floor(RATE, &mut seed));
+    audio.extend(synth::noise_floor(RATE, &mut seed));
     let out = events_session(&dir, &[], 0.0, &audio);
     let ended: Vec<f64> = out
         .lines()

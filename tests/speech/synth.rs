@@ -1,6 +1,8 @@
 //! Synthetic speech for the speech tests and the speech benchmark (one recipe, so the
 //! benchmark decodes the same kind of audio the tests check). Included by both with
-//! `#[path]`; panics with the install hint when espeak-ng or sox is missing.
+//! `#[path]`; panics with the install hint when espeak-ng or sox is missing. Each includer
+//! uses a part of it.
+#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -73,4 +75,36 @@ pub fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -
     noise(&pad, "0.4");
     sox(&[&pad, &mixed, &pad, out.to_str().unwrap()]);
     out
+}
+
+/// Where the speech of synthesised 16 kHz samples ends: the end of the last 10 ms frame
+/// 12 dB or more above the quietest tenth of the frames (the recogniser's own measure of
+/// speech); the first frame's end when none is.
+pub fn speech_end(samples: &[i16]) -> usize {
+    let db: Vec<f64> = samples
+        .chunks(160)
+        .map(|f| {
+            let e: f64 = f.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+            10.0 * (e / f.len() as f64 + 1.0).log10()
+        })
+        .collect();
+    let mut sorted = db.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor = sorted[sorted.len() / 10];
+    let last = db.iter().rposition(|&e| e > floor + 12.0).unwrap_or(0);
+    ((last + 1) * 160).min(samples.len())
+}
+
+/// The noise floor of the synthesised speech (white noise at 2 % of full scale), from a
+/// repeatable generator, so every run streams the same.
+pub fn noise_floor(n: usize, seed: &mut u64) -> Vec<i16> {
+    (0..n)
+        .map(|_| {
+            *seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let u = ((*seed >> 33) as f64) / f64::from(1u32 << 31);
+            ((u * 2.0 - 1.0) * 0.02 * 32767.0) as i16
+        })
+        .collect()
 }

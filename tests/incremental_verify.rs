@@ -94,12 +94,15 @@ fn an_edit_near_the_end_verifies_only_the_steps_after_it() {
 }
 
 #[test]
-fn an_edit_in_the_middle_verifies_from_the_first_changed_step() {
+fn an_edit_in_the_middle_verifies_the_steps_whose_state_changed() {
     let memo = StepMemo::new();
     with_memo(&program(MOVES, |_, l, _, _| l), &memo);
-    // Block 1 is moved back and forth before step 13: from there every step starts from
-    // another state (the robot stands elsewhere), so steps 13.. are verified again, and
-    // the two new ones.
+    // Block 1 is moved to the free slot and back before step 13: the two new steps are
+    // verified, and step 13, which starts from another state (the robot stands over
+    // block 1's slot). Block 1 is back bit for bit where it was (its release is recorded
+    // at the pose the place asked for), and step 13 ends where it ended before, so the
+    // steps after it start from the states they were verified from and are not verified
+    // again.
     let k0 = 12;
     let edited = program(MOVES, |k, l, free, slot_of| {
         if k == k0 {
@@ -114,7 +117,7 @@ fn an_edit_in_the_middle_verifies_from_the_first_changed_step() {
     let before = memo.verified();
     let r = with_memo(&edited, &memo);
     let verified = memo.verified() - before;
-    assert_eq!(verified, MOVES - k0 + 2, "steps from the first changed one");
+    assert_eq!(verified, 3, "the detour and the step after it");
     same(&r, &scratch(&edited));
 }
 

@@ -432,6 +432,15 @@ pub fn is_valid(p: &PoseRecord) -> bool {
         .all(|v| v.is_finite())
 }
 
+/// Where a place target puts the object (cell frame): the location's frame in `scene`
+/// (a slot, the top of an object), or `region_pose` for a goal region.
+pub fn place_pose(p: &Program, scene: &Scene, location: &Value, region_pose: Option<Pose>) -> Pose {
+    match location {
+        Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
+        other => scene.location_pose(p, other),
+    }
+}
+
 /// The TCP pose (cell frame) a target asks for in `scene`: a grasp on the object's frame,
 /// a place with the held object's pose in the TCP frame (`held`; else its first grasp),
 /// a height above another target, the operator's hand from above, or `here` (the current
@@ -460,10 +469,7 @@ pub fn target_pose(
             scene.pose(*object) * g
         }
         Target::Place { object, location } => {
-            let obj_at = match location {
-                Value::Region(_) => region_pose.unwrap_or_else(Pose::identity),
-                other => scene.location_pose(p, other),
-            };
+            let obj_at = place_pose(p, scene, location, region_pose);
             let rel = match held {
                 Some((o, rel)) if o == *object => rel,
                 _ => {

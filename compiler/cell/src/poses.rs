@@ -129,6 +129,30 @@ impl RegionSample {
     }
 }
 
+/// How far (m, rad) a released object may be from the pose its place asked for and still
+/// be recorded there: rounding, not a robot's accuracy (the closed-form IK and forward
+/// kinematics put it about 1e-15 m away).
+pub const RELEASE_SNAP: f64 = 1e-9;
+
+/// Where a released object is recorded: where the gripper let go of it (`at`: the TCP at
+/// the solved joints times the grasp), or `asked`, the pose the place asked for, when `at`
+/// is that pose up to rounding ([`RELEASE_SNAP`]). So a part taken away and put back is,
+/// bit for bit, where it was, and the steps after it start from the state they were
+/// verified from before (the memo of verified steps finds them).
+pub fn released_pose(at: Pose, asked: Option<Pose>) -> Pose {
+    match asked {
+        Some(asked) => {
+            let (dp, da) = pose::distance(&at, &asked);
+            if dp <= RELEASE_SNAP && da <= RELEASE_SNAP {
+                asked
+            } else {
+                at
+            }
+        }
+        None => at,
+    }
+}
+
 #[derive(Clone)]
 pub struct Scene {
     /// Current pose of each object in the cell frame; `None` until computed.
@@ -210,7 +234,7 @@ impl Scene {
     }
 
     /// The object is released at `at` (nothing stands on a picked object: `pick` requires
-    /// it clear).
+    /// it clear); see [`released_pose`] for what `at` is.
     pub fn release(&mut self, o: usize, at: Pose) {
         self.poses[o] = Some(at);
         if self.held == Some(o) {
@@ -425,5 +449,19 @@ mod tests {
         // One success does not make up for two failures.
         scene.record_region_sample(0, &fresh[0], true);
         assert_eq!(scene.region_candidates(&p, 0).last().unwrap().index, 0);
+    }
+
+    #[test]
+    fn a_release_within_rounding_of_the_place_is_recorded_at_the_place() {
+        let asked = pose::from_xyz_rpy([0.4, -0.1, 0.02], [0.0, 0.0, 0.7]);
+        let near = pose::from_xyz_rpy([0.4 + 3e-10, -0.1, 0.02], [0.0, 0.0, 0.7 + 2e-10]);
+        assert_ne!(near, asked);
+        assert_eq!(released_pose(near, Some(asked)), asked);
+        // A micrometre, or a microradian, is where the gripper let go: kept.
+        let off = pose::from_xyz_rpy([0.4 + 1e-6, -0.1, 0.02], [0.0, 0.0, 0.7]);
+        assert_eq!(released_pose(off, Some(asked)), off);
+        let turned = pose::from_xyz_rpy([0.4, -0.1, 0.02], [0.0, 0.0, 0.7 + 1e-6]);
+        assert_eq!(released_pose(turned, Some(asked)), turned);
+        assert_eq!(released_pose(near, None), near);
     }
 }

@@ -356,6 +356,10 @@ struct TaskVerifier<'a> {
     scene: Scene,
     /// The held object and its pose in the TCP frame.
     held: Option<(usize, Pose)>,
+    /// The object the step's last linear move took to a place target, and the pose the
+    /// place asked for: where its release records it (`poses::released_pose`). Cleared
+    /// when a step begins, so it is no state between steps.
+    placing: Option<(usize, Pose)>,
     /// The last collision world built, with what it was built from: the motions of a
     /// step (and consecutive steps) mostly see the same obstacles at the same poses, so
     /// the world (shapes, obstacle tree) is built once per scene state and reused.
@@ -453,6 +457,7 @@ impl<'a> TaskVerifier<'a> {
             q: model.home(),
             scene: Scene::new(p),
             held: None,
+            placing: None,
             world_cache: std::cell::RefCell::new(None),
             kept_obstacles: Default::default(),
             kept_bodies: Default::default(),
@@ -490,6 +495,7 @@ impl<'a> TaskVerifier<'a> {
 
     /// Verifies one step's motions, choosing its goal-region placement if it has one.
     fn step(&mut self, step: &mut Step) -> Result<(), StepFailure> {
+        self.placing = None;
         // A set: a cell declared with many overlaps made this lookup quadratic.
         let before: std::collections::HashSet<_> = self
             .physics(&step.pre)
@@ -667,7 +673,15 @@ impl<'a> TaskVerifier<'a> {
             },
             Motion::MoveLinear { target, .. } | Motion::GuardedMove { target, .. } => {
                 let t = self.target(target, region_pose)?;
-                Some(self.linear_move(&t, describe, involved)?)
+                let sol = self.linear_move(&t, describe, involved)?;
+                self.placing = match target {
+                    Target::Place { object, location } => Some((
+                        *object,
+                        robotc_cell::place_pose(self.p, &self.scene, location, region_pose),
+                    )),
+                    _ => None,
+                };
+                Some(sol)
             }
             Motion::Retract { distance_m } => {
                 let t = self.tcp_now() * pose::from_xyz_rpy([0.0, 0.0, -distance_m], [0.0; 3]);
@@ -733,7 +747,12 @@ impl<'a> TaskVerifier<'a> {
             }
             Motion::Detach { object } => {
                 if let Some((o, rel)) = self.held.take() {
-                    let at = self.tcp_now() * rel;
+                    let asked = self
+                        .placing
+                        .take()
+                        .filter(|(p, _)| *p == o)
+                        .map(|(_, at)| at);
+                    let at = scene::released_pose(self.tcp_now() * rel, asked);
                     self.scene.release(o, at);
                 } else {
                     self.scene.release(*object, self.scene.pose(*object));

@@ -2,12 +2,15 @@
 //! lsp` over stdio, as an editor drives it.
 //!
 //! The program is the palette shuffle (nine blocks, ten slots, an IRB 140) with a task of
-//! moves filling 10 000 lines; every move verifies. Measured from the `didChange` to the
+//! moves filling 10 000 lines, the block of each move drawn from a fixed pseudo-random
+//! sequence, so that the steps are different steps (the arrangement and the robot's pose
+//! almost never come back); every move verifies. Measured from the `didChange` to the
 //! server's `publishDiagnostics` for that version: the first publish is the symbolic
 //! diagnostics, the second the geometric ones (incremental: from the document's memo of
 //! verified steps). Edits: a move near the end, in the middle and at the start written as
-//! `pick` + `place` (the world after it is the same), a detour of block 1 inserted in the
-//! middle (every step after it starts from another state), and a burst of 60 edits
+//! `pick` + `place` (the world after it is the same), a detour of block 1 to the free slot
+//! and back inserted in the middle (the step after it starts from another state; block 1
+//! is back bit for bit where it was, so the later ones do not), and a burst of 60 edits
 //! typed faster than the server verifies (each cancels the one before); the server's
 //! resident memory (VmRSS, VmHWM) after each. Criterion times the near-end edit to its
 //! geometric diagnostics. Under `cargo test --benches` (no `--bench`) the program has 120
@@ -27,8 +30,8 @@ mod shuffle;
 
 /// The shuffle filling `lines` lines.
 fn program(lines: usize, edit: impl Fn(usize, String, usize, &[usize]) -> String) -> String {
-    let other = shuffle::program(0, |_, l, _, _| l).lines().count();
-    shuffle::program(lines - other, edit)
+    let other = shuffle::random_program(0, |_, l, _, _| l).lines().count();
+    shuffle::random_program(lines - other, edit)
 }
 
 /// Move `at` written as its two skills, `pick` then `place`: other steps, the same
@@ -48,7 +51,7 @@ fn split(k: usize, at: usize, line: String) -> String {
 /// Before move `at`, block 1 goes to the free slot and back: every step after it starts
 /// from another state (block 1 is not bit for bit where it was).
 fn detour(k: usize, at: usize, line: String, free: usize, slot_of: &[usize]) -> String {
-    if k != at || k.is_multiple_of(9) {
+    if k != at || line.contains("block1 ") {
         return line;
     }
     format!(
@@ -244,10 +247,11 @@ fn main() {
     let detoured = program(lines, |k, l, f, slots| detour(k, mid, l, f, slots));
     edit(
         &mut s,
-        "in the middle, changing the state of every step after it",
+        "in the middle, a detour of block 1 to the free slot and back",
         &detoured,
     );
     edit(&mut s, "back", &base);
+
     // Sixty edits typed at 50 ms: each cancels the verification before it.
     let burst = Instant::now();
     for n in 0..60 {

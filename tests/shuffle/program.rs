@@ -2,11 +2,49 @@
 //! benchmark: an IRB 140 with a pneumatic gripper, nine blocks in a 2 × 5 grid with L10
 //! free, a far shelf out of reach, and a task of moves, each moving block 1, 2, …, 9, 1, …
 //! into the free slot (whose old slot becomes the free one). Every move verifies.
-//! Included with `#[path]`.
+//! Included with `#[path]`; each includer uses one of the two orders.
+#![allow(dead_code)]
 
 /// The program with `moves` moves; `edit(k, line, free, slot_of)` gives the text of move
 /// `k` (its line, the free slot and each block's slot before it).
 pub fn program(moves: usize, edit: impl Fn(usize, String, usize, &[usize]) -> String) -> String {
+    shuffled(moves, |k, _| k % 9, edit)
+}
+
+/// As [`program`], with the block of each move drawn from a fixed pseudo-random sequence
+/// (never the block the move before placed): the arrangement of the blocks and the robot's
+/// pose between moves almost never come back, so the steps of a long task are different
+/// steps (in [`program`] they come back every 90 moves, bit for bit, and the memo of
+/// verified steps verifies only the first 90).
+pub fn random_program(
+    moves: usize,
+    edit: impl Fn(usize, String, usize, &[usize]) -> String,
+) -> String {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut last = usize::MAX;
+    shuffled(
+        moves,
+        move |_, _| loop {
+            // xorshift64*: fixed, portable, good enough to spread the choices.
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let b = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 33) as usize % 9;
+            if b != last {
+                last = b;
+                return b;
+            }
+        },
+        edit,
+    )
+}
+
+/// The shuffle whose move `k` moves block `pick(k, slot_of) + 1`.
+fn shuffled(
+    moves: usize,
+    mut pick: impl FnMut(usize, &[usize]) -> usize,
+    edit: impl Fn(usize, String, usize, &[usize]) -> String,
+) -> String {
     let mut s = String::from(
         "cell bench_cell {\n robot arm: abb_irb140 at [0, 0, 0] mm {\n  tool g: pneumatic_gripper\n }\n\
          object table: bench at [550, 0, 0] mm { size [500, 800, 20] mm }\n\
@@ -21,7 +59,7 @@ pub fn program(moves: usize, edit: impl Fn(usize, String, usize, &[usize]) -> St
     let mut slot_of: Vec<usize> = (1..=9).collect();
     let mut free = 10;
     for k in 0..moves {
-        let b = k % 9;
+        let b = pick(k, &slot_of);
         let line = format!("    move block{} to palette.L{free}", b + 1);
         s.push_str(&edit(k, line, free, &slot_of));
         s.push('\n');

@@ -103,7 +103,20 @@ fn the_cross_check_with_the_memo_is_the_cross_check_without_it() {
         let run = |memo: bool| {
             let m = memo.then(robotc_geometry::path::memo::PathMemo::open);
             let mut c = driver::check_for_robot(&loaded, None, None);
+            let verified = m.as_ref().map_or((0, 0), |m| (m.hits(), m.asked()));
             let runs = driver::cross_check(&mut c, &loaded.map, None, None);
+            if let Some(m) = &m {
+                // The palette's simulated world is the verified one bit for bit (its parts
+                // are released where their places asked, by both): every query of the
+                // simulator is answered by the verifier's.
+                let (hits, asked) = (m.hits() - verified.0, m.asked() - verified.1);
+                if file.ends_with("palette/main.robo") {
+                    assert!(
+                        asked > 0 && hits == asked,
+                        "palette: {hits} of {asked} answered"
+                    );
+                }
+            }
             let times: Vec<f64> = runs
                 .iter()
                 .flat_map(|r| r.paths.iter().map(|p| p.report.cycle_time_s))

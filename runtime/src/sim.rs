@@ -1884,6 +1884,17 @@ impl Machine<'_> {
             let (frame, mut rest, fell) = self.resting_place(o, &at);
             if !fell {
                 rest.translation.vector += fed;
+                // Recorded where the place asked for within rounding, as the verifier
+                // records it (`poses::released_pose`; not in a goal region, whose pose
+                // the verifier chose).
+                let asked = match frame {
+                    Frame::Slot(_) => Some(self.scene.frame_pose(self.p, frame)),
+                    Frame::Object(x) => Some(
+                        self.scene.pose(self.p, x) * robotc_cell::poses::top_in_owner(self.p, x),
+                    ),
+                    _ => None,
+                };
+                rest = robotc_cell::poses::released_pose(rest, asked);
             }
             self.scene.place(self.p, o, frame, &rest);
             let parent = self.frame_name(frame);

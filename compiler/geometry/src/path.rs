@@ -479,6 +479,7 @@ pub mod memo {
         clear: std::collections::HashSet<u128>,
         bytes: usize,
         hits: usize,
+        asked: usize,
     }
 
     /// A remembered path, flat: `joints` holds the samples one after the other.
@@ -540,6 +541,11 @@ pub mod memo {
         pub fn hits(&self) -> usize {
             MEMO.with(|m| m.borrow().hits)
         }
+
+        /// How many queries were asked of it so far (answered or not).
+        pub fn asked(&self) -> usize {
+            MEMO.with(|m| m.borrow().asked)
+        }
     }
 
     impl Drop for PathMemo {
@@ -563,6 +569,7 @@ pub mod memo {
             let mut m = m.borrow_mut();
             let path = m.paths.get(&key).map(Kept::path);
             m.hits += usize::from(path.is_some());
+            m.asked += 1;
             path
         })
     }
@@ -648,6 +655,7 @@ pub mod memo {
             let mut m = m.borrow_mut();
             let known = m.clear.contains(&key);
             m.hits += usize::from(known);
+            m.asked += 1;
             known
         })
     }

@@ -674,11 +674,15 @@ impl<'a> TaskVerifier<'a> {
             Motion::MoveLinear { target, .. } | Motion::GuardedMove { target, .. } => {
                 let t = self.target(target, region_pose)?;
                 let sol = self.linear_move(&t, describe, involved)?;
+                // Not in a goal region: its pose is a sample this verifier chose, which
+                // the simulator does not compute bit for bit.
                 self.placing = match target {
-                    Target::Place { object, location } => Some((
-                        *object,
-                        robotc_cell::place_pose(self.p, &self.scene, location, region_pose),
-                    )),
+                    Target::Place { object, location } if !matches!(location, Value::Region(_)) => {
+                        Some((
+                            *object,
+                            robotc_cell::place_pose(self.p, &self.scene, location, region_pose),
+                        ))
+                    }
                     _ => None,
                 };
                 Some(sol)

@@ -407,7 +407,8 @@ impl Speech {
         {
             let paths = robotc_speech::decoder::ModelPaths::locate(&dict.path);
             let mut recogniser =
-                robotc_speech::decoder::Recogniser::new(&paths, &jsgf).map_err(|e| {
+                robotc_speech::decoder::Recogniser::with_words(&paths, &jsgf, &sg.pronunciations)
+                    .map_err(|e| {
                     Diagnostic::error(
                         codes::SPEECH_RECOGNISER,
                         format!("the recogniser cannot start: {e}"),

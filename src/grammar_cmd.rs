@@ -24,7 +24,7 @@ pub struct ExportArgs<'a> {
 /// Loads the dictionary for export and recognition (E1002 when it cannot be read).
 pub fn load_dictionary(flag: Option<&Path>) -> Result<robotc_speech::dict::Dictionary, Diagnostic> {
     let path = robotc_speech::dict::dict_path(flag);
-    robotc_speech::dict::Dictionary::load(&path).map_err(|why| {
+    let dict = robotc_speech::dict::Dictionary::load(&path).map_err(|why| {
         Diagnostic::error(
             codes::SPEECH_NO_DICTIONARY,
             format!(
@@ -36,6 +36,12 @@ pub fn load_dictionary(flag: Option<&Path>) -> Result<robotc_speech::dict::Dicti
             "install Debian's pocketsphinx-en-us (apt-get install pocketsphinx-en-us), or give a CMUdict-format file with --dict FILE or ${}",
             robotc_speech::dict::DICT_ENV
         ))
+    })?;
+    // Words the dictionary lacks get a pronunciation from espeak-ng (docs/speech.md,
+    // "Letter to sound").
+    Ok(match robotc_speech::lts::Espeak::from_env() {
+        Some(e) => dict.with_letter_to_sound(Box::new(e)),
+        None => dict,
     })
 }
 

@@ -1105,10 +1105,22 @@ fn every_speech_code_is_produced() {
             String::from_utf8_lossy(&o.stderr).into_owned(),
         )
     };
+    // Without the letter-to-sound step a word the dictionary lacks has no pronunciation.
+    let no_lts = |args: &[&str]| {
+        let o = Command::new(BIN)
+            .args(args)
+            .env(robotc_speech::lts::LTS_ENV, "none")
+            .output()
+            .unwrap();
+        (
+            o.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
     let out = dir.join("x.gram");
     let o = out.to_str().unwrap();
-    // E1001 with the rule, at the rule.
-    let (c, e) = run(&[
+    // E1001 with the rule, at the rule, and why there is no pronunciation.
+    let (c, e) = no_lts(&[
         "grammar",
         "export",
         "tests/speech/unknown_word.robo",
@@ -1122,7 +1134,26 @@ fn every_speech_code_is_produced() {
         e.contains("E1001") && e.contains("`frobnicate`") && e.contains("rule `command`"),
         "{e}"
     );
+    assert!(e.contains("no letter-to-sound step"), "{e}");
     assert!(!out.exists(), "nothing is written on errors");
+    // A letter-to-sound program that cannot run is the reason given.
+    let o2 = Command::new(BIN)
+        .args([
+            "grammar",
+            "export",
+            "tests/speech/unknown_word.robo",
+            "--format",
+            "jsgf",
+        ])
+        .env(robotc_speech::lts::LTS_ENV, "/nonexistent/espeak-ng")
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o2.stderr);
+    assert_eq!(o2.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("E1001") && e.contains("cannot run `/nonexistent/espeak-ng`"),
+        "{e}"
+    );
     // E1002.
     let (c, e) = run(&[
         "grammar",
@@ -1169,8 +1200,9 @@ fn every_speech_code_is_produced() {
     ]);
     assert_eq!(c, 1, "{e}");
     assert!(e.contains("E1005"), "{e}");
-    // W1021 (the lexicon's Spanish verbs), W1022, W1023: warnings, the file is written.
-    let (c, e) = run(&[
+    // W1021 (the lexicon's Spanish verbs), W1022 (without letter to sound), W1023:
+    // warnings, the file is written.
+    let (c, e) = no_lts(&[
         "grammar",
         "export",
         "tests/speech/scene_word.robo",
@@ -1208,6 +1240,7 @@ fn every_speech_code_is_produced() {
         }],
         root: 0,
         spoken_forms: vec![],
+        pronunciations: vec![],
     };
     let d = robotc_speech::project::check(&sg);
     assert!(d.iter().any(|d| d.code.0 == "E1003"), "{d:?}");
@@ -1254,4 +1287,48 @@ fn declared_goals_are_spoken_commands_of_the_exported_jsgf() {
         pyjsgf_matches(&gram, &said),
         [true, true, true, false, false]
     );
+}
+
+/// Every word of the grammar can be said (issue 21, item 7): `florp` (a verb of the
+/// program's grammar) and `zorbex` (an object's name) are in no dictionary; the letter-to-
+/// sound step gives them pronunciations, the export keeps them (with the session
+/// dictionary's lines as comments), and a synthesised "florp the zorbex" queues the
+/// command.
+#[test]
+fn words_the_dictionary_lacks_are_said_through_letter_to_sound() {
+    let dir = tmpdir("lts");
+    let file = "tests/speech/invented_words.robo";
+    let out = dir.join("g.gram");
+    let o = Command::new(BIN)
+        .args(["grammar", "export", file, "--format", "jsgf", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(!e.contains("E1001") && !e.contains("W1022"), "{e}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("( florp [ the ] [ ( <robotc_deictic> | <robotc_object> ) ] ) {pick}"),
+        "{text}"
+    );
+    assert!(text.contains("zorbex {zorbex}"), "{text}");
+    assert!(
+        text.contains("(not in the dictionary): florp F L AO R P\n")
+            && text.contains("(not in the dictionary): zorbex Z AO R B EH K S\n"),
+        "{text}"
+    );
+    // The exported grammar still parses (pyjsgf) and loads with its pronunciations.
+    let o = tool(
+        "python3",
+        &["tests/speech/jsgf_tool.py", "check", out.to_str().unwrap()],
+        PYJSGF,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Heard: the REPL's recogniser has the words in its session dictionary.
+    let wav = synthesise(&dir, "florp", "florp the zorbex", "en-us", 160);
+    let (code, out, err) = repl(&["repl", file, "--audio", wav.to_str().unwrap()], "queue\n");
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("(heard \"florp the zorbex\""), "{out}");
+    assert!(out.contains("queued 1: pick zorbex"), "{out}");
 }

@@ -16,13 +16,32 @@ fn tool(cmd: &str, args: &[&str]) -> std::process::Output {
     }
 }
 
+/// The faint noise floor of the speech tests: white noise at 2 % of full scale.
+pub const FAINT_FLOOR: f64 = 0.02;
+/// A louder floor (5 % of full scale, 8 dB above the faint one) for the side-by-side
+/// comparison with `pocketsphinx_continuous` (tests/speech_versus.rs).
+pub const LOUD_FLOOR: f64 = 0.05;
+
 /// espeak-ng at `speed` words per minute (20 ms between words), as 16 kHz mono 16-bit,
-/// with a faint noise floor (white noise at 2 % of full scale) under the speech and as
-/// 0.4 s of padding on both sides. Plain silence does worse: the model's cepstral mean
-/// and noise estimates need some signal.
+/// with a faint noise floor ([`FAINT_FLOOR`]) under the speech and as 0.4 s of padding on
+/// both sides. Plain silence does worse: the model's cepstral mean and noise estimates
+/// need some signal.
 pub fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -> PathBuf {
+    synthesise_on(dir, name, text, voice, speed, FAINT_FLOOR)
+}
+
+/// [`synthesise`] with white noise at `floor` of full scale instead of the faint floor.
+pub fn synthesise_on(
+    dir: &Path,
+    name: &str,
+    text: &str,
+    voice: &str,
+    speed: u32,
+    floor: f64,
+) -> PathBuf {
     let p = |s: &str| dir.join(format!("{name}.{s}.wav")).display().to_string();
-    let (raw, speech, floor, mixed, pad) = (p("raw"), p("16k"), p("floor"), p("mixed"), p("pad"));
+    let (raw, speech, floor_wav, mixed, pad) =
+        (p("raw"), p("16k"), p("floor"), p("mixed"), p("pad"));
     let out = dir.join(format!("{name}.wav"));
     // `-R`: sox's repeatable mode seeds its noise generator and dither with a fixed
     // value, so the same sentence gives the same audio on every run (and the recogniser,
@@ -53,6 +72,7 @@ pub fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -
         .unwrap()
         .seconds();
     let secs = format!("{secs:.3}");
+    let vol = format!("{floor}");
     let noise = |path: &str, len: &str| {
         sox(&[
             "-n",
@@ -67,13 +87,17 @@ pub fn synthesise(dir: &Path, name: &str, text: &str, voice: &str, speed: u32) -
             len,
             "whitenoise",
             "vol",
-            "0.02",
+            &vol,
         ])
     };
-    noise(&floor, &secs);
-    sox(&["-m", &speech, &floor, &mixed]);
+    noise(&floor_wav, &secs);
+    sox(&["-m", &speech, &floor_wav, &mixed]);
     noise(&pad, "0.4");
     sox(&[&pad, &mixed, &pad, out.to_str().unwrap()]);
+    // Only the result is kept (the disk is small; a test set is hundreds of files).
+    for f in [&raw, &speech, &floor_wav, &mixed, &pad] {
+        let _ = std::fs::remove_file(f);
+    }
     out
 }
 

@@ -75,6 +75,12 @@ extern "C" {
     fn ps_init(config: *mut CmdLn) -> *mut PsDecoder;
     fn ps_free(ps: *mut PsDecoder) -> c_int;
     fn ps_set_jsgf_string(ps: *mut PsDecoder, name: *const c_char, jsgf: *const c_char) -> c_int;
+    fn ps_add_word(
+        ps: *mut PsDecoder,
+        word: *const c_char,
+        phones: *const c_char,
+        update: c_int,
+    ) -> c_int;
     fn ps_set_search(ps: *mut PsDecoder, name: *const c_char) -> c_int;
     fn ps_start_stream(ps: *mut PsDecoder) -> c_int;
     fn ps_start_utt(ps: *mut PsDecoder) -> c_int;
@@ -121,13 +127,15 @@ pub const DEFAULT_REJECT_MARGIN: f64 = 26.0;
 /// speech kept apart from the tests (docs/speech.md, "Rejection").
 pub const MAX_UNEXPLAINED_S: f64 = 0.2;
 
-/// The least variation (standard deviation, dB) of the speech frames' energies of an
-/// utterance that is accepted, which must also have ten or more speech frames: a steady
-/// loud tone in a live stream was heard as "undo" once a second with margins and
-/// unexplained speech both within their bounds (its frames vary by 0.0–0.8 dB, and once
-/// the stream's floor has risen to it none is 12 dB above it; speech varies by several
-/// dB, docs/speech.md "Rejection").
-pub const MIN_VARIATION_DB: f64 = 3.0;
+/// The least variation (standard deviation, dB) of an utterance's frame energies from its
+/// first speech frame to its last ([`Energies::variation_db`]) that is accepted, which
+/// must also have ten or more speech frames: a steady loud tone in a live stream was
+/// heard as "undo" once a second with margins and unexplained speech both within their
+/// bounds (its frames vary by 0.0–0.8 dB, and once the stream's floor has risen to it
+/// none is 12 dB above it). Speech varies by several dB on a faint floor, but a
+/// one-syllable command on a loud floor (white noise at 5 % of full scale) by as little as
+/// 1.8 dB: the bound is about twice the tone's most (docs/speech.md, "Rejection").
+pub const MIN_VARIATION_DB: f64 = 1.5;
 
 /// A frame (25 ms window every 10 ms, as the model's front end) is speech when its
 /// energy is this many dB above the utterance's quietest tenth.
@@ -174,21 +182,20 @@ impl Energies {
         self.pending.drain(..start);
     }
 
-    /// The standard deviation (dB) of the speech frames' energies, when there are ten or
-    /// more: speech rises and falls with its syllables by several dB, a steady sound (a
-    /// tone, a machine's hum) hardly at all.
+    /// The standard deviation (dB) of the frames' energies from the first speech frame to
+    /// the last, when ten or more are speech: speech rises and falls with its syllables,
+    /// down towards the floor between them, by several dB, a steady sound (a tone, a
+    /// machine's hum) hardly at all. The frames between the speech frames count: on a
+    /// loud floor only the loudest part of each syllable is 12 dB above it, and those
+    /// alone varied by as little as 1.6 dB (docs/speech.md, "Side by side").
     fn variation_db(&self) -> Option<f64> {
         let sp = self.speech();
-        let e: Vec<f64> = self
-            .db
-            .iter()
-            .zip(&sp)
-            .filter(|(_, s)| **s)
-            .map(|(e, _)| *e)
-            .collect();
-        if e.len() < 10 {
+        if sp.iter().filter(|s| **s).count() < 10 {
             return None;
         }
+        let first = sp.iter().position(|s| *s)?;
+        let last = sp.iter().rposition(|s| *s)?;
+        let e = &self.db[first..=last];
         let mean = e.iter().sum::<f64>() / e.len() as f64;
         let var = e.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / e.len() as f64;
         Some(var.sqrt())
@@ -596,6 +603,17 @@ pub struct Recogniser {
 impl Recogniser {
     /// Loads the model twice (grammar and phone loop) and the grammar.
     pub fn new(paths: &ModelPaths, jsgf: &str) -> Result<Recogniser, RecogniserError> {
+        Recogniser::with_words(paths, jsgf, &[])
+    }
+
+    /// [`Recogniser::new`] with a session dictionary: words the dictionary lacks and
+    /// their pronunciations in the model's phones ([`SpeechGrammar::pronunciations`],
+    /// from the letter-to-sound step), added to the grammar decoder before the grammar.
+    pub fn with_words(
+        paths: &ModelPaths,
+        jsgf: &str,
+        words: &[(String, Vec<String>)],
+    ) -> Result<Recogniser, RecogniserError> {
         paths.check()?;
         let common =
             |extra: Vec<(&'static str, CString)>| -> Result<Vec<(&'static str, CString)>, RecogniserError> {
@@ -616,6 +634,18 @@ impl Recogniser {
             ("-allphone", path_str(&paths.phone_lm)?),
             ("-allphone_ci", cstr("yes")?),
         ])?)?;
+        for (word, phones) in words {
+            let w = cstr(word)?;
+            let p = cstr(&phones.join(" "))?;
+            // SAFETY: a valid decoder and NUL-terminated strings, which pocketsphinx
+            // copies. Without `update` the word only enters the dictionary, which the
+            // grammar set next reads.
+            if unsafe { ps_add_word(grammar.ps, w.as_ptr(), p.as_ptr(), 0) } < 0 {
+                return Err(RecogniserError::Pocketsphinx(
+                    "rejected a pronunciation of the session dictionary",
+                ));
+            }
+        }
         let name = cstr("robotc")?;
         let text = cstr(jsgf)?;
         // SAFETY: valid decoder and NUL-terminated strings; pocketsphinx copies them.

@@ -1,8 +1,10 @@
 //! The recogniser's pronunciation dictionary (CMUdict format: `word PH ON ES`, alternates
 //! written `word(2)`): which words the recogniser can hear.
 
-use std::collections::HashSet;
+use crate::lts::LetterToSound;
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// Where Debian's `pocketsphinx-en-us` puts the US-English dictionary.
 pub const DEFAULT_DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
@@ -12,6 +14,11 @@ pub const DICT_ENV: &str = "ROBOTC_SPEECH_DICT";
 pub struct Dictionary {
     pub path: PathBuf,
     words: HashSet<String>,
+    /// The letter-to-sound step for words the file lacks ([`Dictionary::learn`]); none
+    /// unless given ([`Dictionary::with_letter_to_sound`]).
+    lts: Option<Box<dyn LetterToSound>>,
+    /// What the step said for each word asked about, so each is asked once.
+    learned: Mutex<BTreeMap<String, Result<Vec<String>, String>>>,
 }
 
 /// The dictionary path: the flag, else `$ROBOTC_SPEECH_DICT`, else the Debian path.
@@ -77,7 +84,29 @@ impl Dictionary {
         Dictionary {
             path: path.to_path_buf(),
             words,
+            lts: None,
+            learned: Mutex::new(BTreeMap::new()),
         }
+    }
+
+    /// The dictionary with a letter-to-sound step for the words it lacks.
+    pub fn with_letter_to_sound(mut self, lts: Box<dyn LetterToSound>) -> Dictionary {
+        self.lts = Some(lts);
+        self
+    }
+
+    /// A pronunciation (the acoustic model's phones) for a word the file lacks, from the
+    /// letter-to-sound step; why there is none otherwise (no step, or the step's reason).
+    pub fn learn(&self, word: &str) -> Result<Vec<String>, String> {
+        let w = word.to_lowercase();
+        let Some(lts) = &self.lts else {
+            return Err("no letter-to-sound step was given".into());
+        };
+        let mut learned = self.learned.lock().unwrap_or_else(|e| e.into_inner());
+        learned
+            .entry(w.clone())
+            .or_insert_with(|| lts.pronounce(&w))
+            .clone()
     }
 
     pub fn contains(&self, word: &str) -> bool {
@@ -139,5 +168,31 @@ mod tests {
         );
         assert_eq!(d.split_compound("quitar"), None);
         assert_eq!(d.split_compound("unfasten"), None);
+    }
+
+    struct Spell;
+    impl LetterToSound for Spell {
+        fn pronounce(&self, word: &str) -> Result<Vec<String>, String> {
+            match word {
+                "florp" => Ok(vec![
+                    "F".into(),
+                    "L".into(),
+                    "AO".into(),
+                    "R".into(),
+                    "P".into(),
+                ]),
+                _ => Err(format!("cannot say `{word}`")),
+            }
+        }
+    }
+
+    #[test]
+    fn a_word_the_file_lacks_is_learned_by_the_letter_to_sound_step() {
+        let d = Dictionary::parse("block B L AA K\n", Path::new("x"));
+        assert!(d.learn("florp").unwrap_err().contains("no letter-to-sound"));
+        let d = d.with_letter_to_sound(Box::new(Spell));
+        assert_eq!(d.learn("Florp").unwrap().join(" "), "F L AO R P");
+        assert_eq!(d.learn("zzz").unwrap_err(), "cannot say `zzz`");
+        assert!(!d.contains("florp"));
     }
 }

@@ -12,6 +12,7 @@
 pub mod decoder;
 pub mod dict;
 pub mod events;
+pub mod lts;
 pub mod project;
 pub mod sentences;
 pub mod wav;

@@ -57,6 +57,10 @@ pub struct SpeechGrammar {
     /// Recognised word sequences the parser knows as one word (`wooden block` →
     /// `woodenblock`).
     pub spoken_forms: Vec<(Vec<String>, String)>,
+    /// Words the dictionary lacks, with the pronunciation (the acoustic model's phones)
+    /// the letter-to-sound step gave them: the session dictionary the recogniser adds
+    /// to its own (docs/speech.md, "Letter to sound").
+    pub pronunciations: Vec<(String, Vec<String>)>,
 }
 
 /// Names of the rules the exporter adds.
@@ -95,6 +99,7 @@ struct Ctx<'a> {
     diags: Vec<Diagnostic>,
     reported: BTreeSet<(String, String)>,
     spoken_forms: BTreeMap<Vec<String>, String>,
+    pronunciations: BTreeMap<String, Vec<String>>,
     roles_used: BTreeSet<&'static str>,
     garbage_used: bool,
 }
@@ -108,6 +113,7 @@ pub fn project(pj: &Projection) -> (Option<SpeechGrammar>, Vec<Diagnostic>) {
         names: Vec::new(),
         diags: Vec::new(),
         reported: BTreeSet::new(),
+        pronunciations: BTreeMap::new(),
         spoken_forms: BTreeMap::new(),
         roles_used: BTreeSet::new(),
         garbage_used: false,
@@ -206,6 +212,11 @@ pub fn project(pj: &Projection) -> (Option<SpeechGrammar>, Vec<Diagnostic>) {
             .iter()
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect(),
+        pronunciations: cx
+            .pronunciations
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect(),
     };
     if cx.garbage_used {
         let vocab: BTreeSet<String> = vocabulary(&sg);
@@ -297,8 +308,22 @@ impl Ctx<'_> {
             return Some(parts);
         }
         let rname = self.shown_rule(rule);
+        let lexicon = rname.starts_with("lexicon:");
+        // A word of the program's grammar is said as the letter-to-sound step spells it;
+        // the lexicon's verbs (Spanish among them) are not, English rules would say them
+        // wrongly.
+        let learned = if lexicon {
+            None
+        } else {
+            match self.pj.dict.learn(&w) {
+                Ok(phones) => {
+                    self.pronunciations.insert(w.clone(), phones);
+                    return Some(vec![w]);
+                }
+                Err(why) => Some(why),
+            }
+        };
         if self.reported.insert((rname.clone(), w.clone())) {
-            let lexicon = rname.starts_with("lexicon:");
             let d = if lexicon {
                 Diagnostic::warning(
                     codes::SPEECH_LEXICON_WORD,
@@ -318,6 +343,10 @@ impl Ctx<'_> {
                 )
                 .with_primary_message(format!("rule `{rname}` uses `{w}`"))
                 .with_note(format!("dictionary: {}", self.pj.dict.path.display()))
+                .with_note(format!(
+                    "no pronunciation from letter to sound: {}",
+                    learned.unwrap_or_default()
+                ))
                 .with_help(
                     "use a word the recogniser knows, or a dictionary that has it (--dict FILE)",
                 )
@@ -506,6 +535,13 @@ impl Ctx<'_> {
             self.spoken_forms.insert(parts.clone(), token.to_string());
             return Some(parts);
         }
+        let why = match self.pj.dict.learn(token) {
+            Ok(phones) => {
+                self.pronunciations.insert(token.to_lowercase(), phones);
+                return Some(vec![token.to_lowercase()]);
+            }
+            Err(why) => why,
+        };
         if self.reported.insert(("<scene>".into(), token.to_string())) {
             self.diags.push(
                 Diagnostic::warning(
@@ -515,6 +551,7 @@ impl Ctx<'_> {
                     ), None
                 )
                 .with_note(format!("dictionary: {}", self.pj.dict.path.display()))
+                .with_note(format!("no pronunciation from letter to sound: {why}"))
                 .with_help("click or point at it instead, or give it a label of dictionary words"),
             );
         }

@@ -314,6 +314,7 @@ mod tests {
             ],
             root: 0,
             spoken_forms: Vec::new(),
+            pronunciations: Vec::new(),
         }
     }
 

@@ -18,6 +18,13 @@ pub fn srgs(sg: &SpeechGrammar) -> String {
         "<!-- robotc grammar export: the speech projection of grammar `{}` -->\n",
         xml_escape(&sg.name).replace("--", "- -")
     ));
+    for (w, phones) in &sg.pronunciations {
+        o.push_str(&format!(
+            "<!-- pronunciation from letter to sound (not in the dictionary): {} {} -->\n",
+            xml_escape(w).replace("--", "- -"),
+            phones.join(" ")
+        ));
+    }
     o.push_str(&format!(
         "<grammar xmlns=\"http://www.w3.org/2001/06/grammar\" version=\"1.0\" xml:lang=\"en-US\" mode=\"voice\" root=\"{}\" tag-format=\"semantics/1.0-literals\">\n",
         xml_escape(&sg.rules[sg.root].name)
@@ -90,6 +97,13 @@ pub fn jsgf(sg: &SpeechGrammar) -> String {
         "// robotc grammar export: the speech projection of grammar `{}`\n",
         sg.name.replace('\n', " ")
     ));
+    // The session dictionary a recogniser needs besides its own (CMUdict lines).
+    for (w, phones) in &sg.pronunciations {
+        o.push_str(&format!(
+            "// pronunciation from letter to sound (not in the dictionary): {w} {}\n",
+            phones.join(" ")
+        ));
+    }
     o.push_str(&format!("grammar {};\n\n", jsgf_name(&sg.name)));
     for r in &sg.rules {
         let head = format!("{}<{}> = ", if r.public { "public " } else { "" }, r.name);

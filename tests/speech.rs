@@ -25,6 +25,11 @@ use common::tmpdir;
 mod synth;
 use synth::synthesise;
 
+/// robotc against `pocketsphinx_continuous` on the same synthetic speech, and
+/// out-of-grammar speech through the REPL (docs/speech.md, "Side by side").
+#[path = "speech/versus.rs"]
+mod versus;
+
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
 
 /// Runs a tool, failing loudly with the install hint when it is missing.

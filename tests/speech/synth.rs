@@ -19,7 +19,7 @@ fn tool(cmd: &str, args: &[&str]) -> std::process::Output {
 /// The faint noise floor of the speech tests: white noise at 2 % of full scale.
 pub const FAINT_FLOOR: f64 = 0.02;
 /// A louder floor (5 % of full scale, 8 dB above the faint one) for the side-by-side
-/// comparison with `pocketsphinx_continuous` (tests/speech_versus.rs).
+/// comparison with `pocketsphinx_continuous` (tests/speech/versus.rs).
 pub const LOUD_FLOOR: f64 = 0.05;
 
 /// espeak-ng at `speed` words per minute (20 ms between words), as 16 kHz mono 16-bit,

@@ -477,9 +477,12 @@ codes! {
          would expand it forever, so its alternatives are not used.";
     SPEECH_UNKNOWN_WORD = "E1001", "word not in the recogniser's dictionary",
         "A word of a grammar rule is not in the speech recogniser's pronunciation dictionary \
-         (`cmudict-en-us.dict`, or the file given with --dict), nor can it be written as \
-         dictionary words (`woodenblock` as `wooden block`). A recogniser cannot hear a \
-         word it cannot pronounce, so the grammar is not exported.";
+         (`cmudict-en-us.dict`, or the file given with --dict), cannot be written as \
+         dictionary words (`woodenblock` as `wooden block`), and the letter-to-sound step \
+         gave it no pronunciation (espeak-ng is missing or failed, `$ROBOTC_SPEECH_LTS` is \
+         `none`, or espeak-ng gave a phoneme the acoustic model has no phone for; the note \
+         says which). A recogniser cannot hear a word it cannot pronounce, so the grammar \
+         is not exported.";
     SPEECH_NO_DICTIONARY = "E1002", "recogniser dictionary missing",
         "The pronunciation dictionary the exported grammar is checked against cannot be \
          read. It comes from Debian's `pocketsphinx-en-us` package \
@@ -518,7 +521,8 @@ codes! {
          takes them.";
     SPEECH_SCENE_WORD = "W1022", "scene word not in the recogniser's dictionary",
         "A word describing something in the scene (a name part, kind, colour or label) is \
-         not in the recogniser's dictionary. Spoken descriptions with it are left out; the \
+         not in the recogniser's dictionary and the letter-to-sound step gave it no \
+         pronunciation (the note says why). Spoken descriptions with it are left out; the \
          thing can still be clicked or pointed at.";
     SPEECH_WILDCARD = "W1023", "wildcard approximated in JSGF",
         "JSGF has no wildcard. A `*` of the grammar is written as any word of the grammar, \

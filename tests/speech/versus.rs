@@ -11,7 +11,9 @@
 //! Out-of-grammar speech, through the same path and conditions, queues nothing in at
 //! least 98 % of utterances.
 //!
-//! Needs espeak-ng, sox, pocketsphinx and pocketsphinx-en-us (installed by .ci/run).
+//! Needs espeak-ng, sox, pocketsphinx and pocketsphinx-en-us (installed by .ci/run). A
+//! module of tests/speech.rs, so that CI's speech run has it (`cargo test --features
+//! speech --test speech versus -- --nocapture` runs these two alone).
 
 use robotc::driver;
 use robotc_fusion::reply;
@@ -24,11 +26,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
-use common::tmpdir;
-
-#[path = "speech/synth.rs"]
-mod synth;
+use super::common::tmpdir;
+use super::synth;
 
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
 const CELL: &str = "examples/palette/main.robo";
@@ -183,7 +182,7 @@ const DEICTIC_WORDS: &[&str] = &["this", "that", "here", "there"];
 #[derive(Clone, Debug)]
 struct Sentence {
     words: Vec<String>,
-    inputs: Vec<Input2>,
+    inputs: Vec<Pointing>,
     prefix: Option<&'static str>,
     tag: String,
 }
@@ -198,20 +197,20 @@ impl Sentence {
 
 /// A click or a point, as a REPL line and as an event.
 #[derive(Clone, Debug)]
-struct Input2 {
+struct Pointing {
     line: String,
     event: String,
 }
 
-fn click(name: &str) -> Input2 {
-    Input2 {
+fn click(name: &str) -> Pointing {
+    Pointing {
         line: format!("click {name}"),
         event: format!("\"modality\": \"select\", \"target\": \"{name}\""),
     }
 }
 
 /// A point at `name`: 5 mm above an object's top, at a slot's point (mm).
-fn point(s: &mut Session, name: &str) -> Input2 {
+fn point(s: &mut Session, name: &str) -> Pointing {
     let scene = s.scene();
     let e = scene.by_name(name).expect("in the scene");
     let x = scene.entry(e).unwrap();
@@ -220,7 +219,7 @@ fn point(s: &mut Session, name: &str) -> Input2 {
         p[2] += x.half[2] + 0.005;
     }
     let [x, y, z] = p.map(|v| v * 1000.0);
-    Input2 {
+    Pointing {
         line: format!("point {x:.1} {y:.1} {z:.1}"),
         event: format!("\"modality\": \"point\", \"x\": {x:.1}, \"y\": {y:.1}, \"z\": {z:.1}"),
     }
@@ -483,7 +482,7 @@ fn events(utts: &[&Utterance]) -> String {
     let mut out = String::new();
     for (k, u) in utts.iter().enumerate() {
         let t0 = (k + 1) as f64 * TRIAL_S;
-        let (prefix, inputs): (Option<&str>, &[Input2]) = match &u.trial {
+        let (prefix, inputs): (Option<&str>, &[Pointing]) = match &u.trial {
             Trial::Command(s, _) => (s.prefix, &s.inputs),
             // Something queued first, so that an undo or a stop heard would show.
             Trial::Outside(_) => (Some(HELD), &[]),

@@ -1409,7 +1409,8 @@ Fix: `pitch 1.25 mm` (M8 coarse; M6 is 1 mm, M10 1.5 mm), or no `pitch` for a sc
     ),
     (
         SPEECH_UNKNOWN_WORD,
-        r#"Wrong (from `tests/speech/unknown_word.robo`):
+        r#"Wrong (from `tests/speech/unknown_word.robo`, exported with `ROBOTC_SPEECH_LTS=none` or
+without espeak-ng):
 
 ```robo
 grammar shop {
@@ -1417,7 +1418,9 @@ grammar shop {
 }
 ```
 
-Fix: Use a word the recogniser knows (`"pick"`), or give a dictionary that has it (`--dict FILE`)."#,
+Fix: Install espeak-ng (`apt-get install espeak-ng`: its letter-to-sound step gives the word
+a pronunciation), use a word the recogniser knows (`"pick"`), or give a dictionary that has
+it (`--dict FILE`)."#,
     ),
     (
         SPEECH_NO_DICTIONARY,
@@ -1914,9 +1917,10 @@ Fix: Refer to the rule from `command` (`rule command = <fetch> | <drop>`), or re
     ),
     (
         SPEECH_SCENE_WORD,
-        r#"Wrong (from `tests/speech/scene_word.robo`): `object qzxv2: block in tray.L2`
+        r#"Wrong (from `tests/speech/scene_word.robo`, exported without a letter-to-sound step): `object qzxv2: block in tray.L2`
 
-Fix: Name it with dictionary words (`block2`), or give it a `label` of dictionary words."#,
+Fix: Install espeak-ng (its letter-to-sound step gives the word a pronunciation), name it
+with dictionary words (`block2`), or give it a `label` of dictionary words."#,
     ),
     (
         SPEECH_WILDCARD,

@@ -1,6 +1,6 @@
 //! Speech at least as good as the recogniser alone (issue 21, item 7), measured side by
 //! side in one run: a test set synthesised here — every command form of the standard
-//! grammar of the palette example, said by three espeak-ng voices at two rates on two
+//! grammar (of the palette example, and of two more for the forms it refuses), said by three espeak-ng voices at two rates on two
 //! noise floors — goes (a) through robotc's whole path (`robotc repl CELL --events`, the
 //! audio events with the clicks the deictic forms need) and (b) through
 //! `pocketsphinx_continuous -infile FILE -jsgf EXPORTED.gram` with the same acoustic
@@ -30,20 +30,49 @@ use super::common::tmpdir;
 use super::synth;
 
 const BIN: &str = env!("CARGO_BIN_EXE_robotc");
-const CELL: &str = "examples/palette/main.robo";
 const PS: &str = "apt-get install pocketsphinx pocketsphinx-en-us";
 
 const VOICES: &[&str] = &["en-us", "en-us+m2", "en-us+m4"];
 const RATES: &[u32] = &[140, 175];
 const FLOORS: &[(&str, f64)] = &[("faint", synth::FAINT_FLOOR), ("loud", synth::LOUD_FLOOR)];
 
-/// The things of the palette example the forms' slots are filled with.
-const OBJECTS: &[&str] = &["block3", "block4"];
-const PLACES: &[&str] = &["palette.L10"];
-/// Picked first when a form speaks of what the gripper holds, or of an undo.
-const HELD: &str = "pick block5";
-/// Typed first when a form speaks of what the last command acted on.
-const LAST: &str = "move block5 to palette.L10";
+/// An example cell and the things its forms' slots are filled with.
+struct Cell {
+    file: &'static str,
+    objects: &'static [&'static str],
+    places: &'static [&'static str],
+    /// Typed first when a form speaks of what the gripper holds, undoes or runs.
+    held: &'static str,
+    /// Typed first when a form speaks of what the last command acted on.
+    last: &'static str,
+}
+
+/// The palette example, and for the forms it does not take (handing over: it has no
+/// operator; removing: its blocks have no bolts) the handover and die assembly examples.
+/// A form is said on the first cell that takes it, and nowhere else.
+const CELLS: &[Cell] = &[
+    Cell {
+        file: "examples/palette/main.robo",
+        objects: &["block3", "block4"],
+        places: &["palette.L10"],
+        held: "pick block5",
+        last: "move block5 to palette.L10",
+    },
+    Cell {
+        file: "examples/handover/main.robo",
+        objects: &["box3", "box2"],
+        places: &["shelf.S2"],
+        held: "pick box5",
+        last: "move box5 to shelf.S2",
+    },
+    Cell {
+        file: "examples/die_assembly/main.robo",
+        objects: &["bolt_b", "bolt_d"],
+        places: &["tray.T1"],
+        held: "pick bolt_b",
+        last: "move bolt_b to tray.T1",
+    },
+];
 
 /// One piece of a command form of the speech projection.
 #[derive(Clone, Debug)]
@@ -185,6 +214,8 @@ struct Sentence {
     inputs: Vec<Pointing>,
     prefix: Option<&'static str>,
     tag: String,
+    /// Which of [`CELLS`] it is said in.
+    cell: usize,
 }
 
 impl Sentence {
@@ -234,10 +265,17 @@ enum Fill {
     DeicticPoint,
 }
 
-fn realise(sg: &SpeechGrammar, s: &mut Session, form: &Form, fill: Fill) -> Option<Sentence> {
+fn realise(
+    sg: &SpeechGrammar,
+    s: &mut Session,
+    cell: usize,
+    form: &Form,
+    fill: Fill,
+) -> Option<Sentence> {
+    let c = &CELLS[cell];
     let mut words: Vec<String> = Vec::new();
     let mut inputs = Vec::new();
-    let (mut objects, mut places) = (OBJECTS.iter(), PLACES.iter());
+    let (mut objects, mut places) = (c.objects.iter(), c.places.iter());
     let mut deictics = ["this", "that"].iter();
     for (i, p) in form.pieces.iter().enumerate() {
         match p {
@@ -283,9 +321,9 @@ fn realise(sg: &SpeechGrammar, s: &mut Session, form: &Form, fill: Fill) -> Opti
     }
     let prefix = if form.tag.starts_with("holding_") || form.tag == "undo" || form.tag == "execute"
     {
-        Some(HELD)
+        Some(c.held)
     } else if form.tag.starts_with("last_") {
-        Some(LAST)
+        Some(c.last)
     } else {
         None
     };
@@ -294,6 +332,7 @@ fn realise(sg: &SpeechGrammar, s: &mut Session, form: &Form, fill: Fill) -> Opti
         inputs,
         prefix,
         tag: form.tag.clone(),
+        cell,
     })
 }
 
@@ -371,76 +410,94 @@ fn typed(s: &mut Session, t0: f64, sent: &Sentence, sg: &SpeechGrammar) -> Outco
     Outcome { said, queue }
 }
 
-fn session() -> Session {
-    let loaded = driver::load(&[PathBuf::from(CELL)]).unwrap();
+fn session(cell: usize) -> Session {
+    let loaded = driver::load(&[PathBuf::from(CELLS[cell].file)]).unwrap();
     let c = driver::check_symbolic(&loaded, None);
     Session::new(c.program, loaded.map, None).expect("a session")
 }
 
-fn speech_grammar() -> SpeechGrammar {
-    let loaded = driver::load(&[PathBuf::from(CELL)]).unwrap();
+fn speech_grammar(cell: usize) -> SpeechGrammar {
+    let loaded = driver::load(&[PathBuf::from(CELLS[cell].file)]).unwrap();
     let c = driver::check_symbolic(&loaded, None);
     let mut map = loaded.map;
     let (graph, spans, _) = robotc_speech::repl_grammar(&c.program, &mut map, None);
     let dict = Dictionary::load(&dict_path(None))
         .expect("cmudict-en-us.dict (apt-get install pocketsphinx-en-us)");
-    let (sg, diags) = robotc_speech::speech_grammar(&c.program, &graph, &spans, &dict, "palette");
+    let (sg, diags) = robotc_speech::speech_grammar(&c.program, &graph, &spans, &dict, "cell");
     sg.unwrap_or_else(|| panic!("{diags:?}"))
 }
 
-/// One sentence per command form: the first fill the session takes as a command that
-/// does something (queues, undoes, stops or runs), and what it means.
-fn test_set(sg: &SpeechGrammar) -> (Vec<(Sentence, Outcome)>, Vec<String>) {
-    let mut s = session();
-    let root = &sg.rules[sg.root];
-    let forms: Vec<Form> = root
-        .alts
-        .iter()
-        .flat_map(|a| expand(sg, &a.items, a.tag.as_deref().unwrap_or(""), 0))
-        .collect();
+/// A form's shape, the same in every cell (its words and slots, not their fill).
+fn shape(f: &Form) -> String {
+    format!("{:?} {}", f.pieces, f.tag)
+}
+
+/// One sentence per command form: on the first cell that takes it, the first fill the
+/// session takes as a command that does something (queues, undoes, stops or runs) and
+/// asks nothing, and what it means. The forms no cell takes are returned apart.
+fn test_set(sgs: &[SpeechGrammar]) -> (Vec<(Sentence, Outcome)>, Vec<String>) {
     let mut out: Vec<(Sentence, Outcome)> = Vec::new();
-    let mut left_out = Vec::new();
-    let mut t = 0.0;
-    for (k, form) in forms.iter().enumerate() {
-        // Alternate which fill is tried first, so that both kinds are in the set.
-        let fills = if k % 2 == 0 {
-            [Fill::Spoken, Fill::DeicticClick, Fill::DeicticPoint]
-        } else {
-            [Fill::DeicticClick, Fill::Spoken, Fill::DeicticPoint]
-        };
-        let mut found = None;
-        for fill in fills {
-            let Some(sent) = realise(sg, &mut s, form, fill) else {
+    let mut left: Vec<Form> = Vec::new();
+    for (cell, sg) in sgs.iter().enumerate() {
+        let mut s = session(cell);
+        let root = &sg.rules[sg.root];
+        let forms: Vec<Form> = root
+            .alts
+            .iter()
+            .flat_map(|a| expand(sg, &a.items, a.tag.as_deref().unwrap_or(""), 0))
+            .collect();
+        let mut t = 0.0;
+        let mut still = Vec::new();
+        for (k, form) in forms.iter().enumerate() {
+            // The first cell tries every form, the others what is left.
+            if cell > 0 && !left.iter().any(|f| shape(f) == shape(form)) {
                 continue;
-            };
-            let ws: Vec<&str> = sent.words.iter().map(String::as_str).collect();
-            assert!(
-                sentences::accepts(sg, &ws),
-                "\"{}\" is not a sentence of the projection",
-                sent.words.join(" ")
-            );
-            t += TRIAL_S;
-            let o = if sent.alone() {
-                typed(&mut session(), TRIAL_S, &sent, sg)
+            }
+            // Alternate which fill is tried first, so that both kinds are in the set.
+            let fills = if k % 2 == 0 {
+                [Fill::Spoken, Fill::DeicticClick, Fill::DeicticPoint]
             } else {
-                typed(&mut s, t, &sent, sg)
+                [Fill::DeicticClick, Fill::Spoken, Fill::DeicticPoint]
             };
-            let asks = o.said.iter().any(|l| l.starts_with("? "));
-            if o.acted(sent.prefix) && !asks {
-                found = Some((sent, o));
-                break;
+            let mut found = None;
+            for fill in fills {
+                let Some(sent) = realise(sg, &mut s, cell, form, fill) else {
+                    continue;
+                };
+                let ws: Vec<&str> = sent.words.iter().map(String::as_str).collect();
+                assert!(
+                    sentences::accepts(sg, &ws),
+                    "\"{}\" is not a sentence of the projection",
+                    sent.words.join(" ")
+                );
+                t += TRIAL_S;
+                let o = if sent.alone() {
+                    typed(&mut session(cell), TRIAL_S, &sent, sg)
+                } else {
+                    typed(&mut s, t, &sent, sg)
+                };
+                let asks = o.said.iter().any(|l| l.starts_with("? "));
+                if o.acted(sent.prefix) && !asks {
+                    found = Some((sent, o));
+                    break;
+                }
+            }
+            match found {
+                // Forms of the same words (the same sentence with another tag) are one.
+                Some((sent, o)) => {
+                    if !out
+                        .iter()
+                        .any(|(x, _)| x.cell == cell && x.words == sent.words)
+                    {
+                        out.push((sent, o))
+                    }
+                }
+                None => still.push(form.clone()),
             }
         }
-        match found {
-            // Forms of the same words (the same sentence with another tag) are one.
-            Some((sent, o)) if !out.iter().any(|(x, _)| x.words == sent.words) => {
-                out.push((sent, o))
-            }
-            Some(_) => {}
-            None => left_out.push(format!("{form:?}")),
-        }
+        left = still;
     }
-    (out, left_out)
+    (out, left.iter().map(|f| format!("{f:?}")).collect())
 }
 
 /// A condition of the test set: voice, rate, floor.
@@ -485,7 +542,7 @@ fn events(utts: &[&Utterance]) -> String {
         let (prefix, inputs): (Option<&str>, &[Pointing]) = match &u.trial {
             Trial::Command(s, _) => (s.prefix, &s.inputs),
             // Something queued first, so that an undo or a stop heard would show.
-            Trial::Outside(_) => (Some(HELD), &[]),
+            Trial::Outside(_) => (Some(CELLS[0].held), &[]),
         };
         if let Some(p) = prefix {
             out += &format!("{{\"t\": {t0}, \"modality\": \"statement\", \"text\": \"{p}\"}}\n");
@@ -512,11 +569,11 @@ fn events(utts: &[&Utterance]) -> String {
 }
 
 /// Runs the REPL over one condition's trials; per trial its decisive replies and queue.
-fn robotc_run(dir: &Path, cond: usize, utts: &[&Utterance]) -> Vec<Outcome> {
-    let file = dir.join(format!("events{cond}.jsonl"));
+fn robotc_run(dir: &Path, cell: usize, run: usize, utts: &[&Utterance]) -> Vec<Outcome> {
+    let file = dir.join(format!("events{cell}-{run}.jsonl"));
     std::fs::write(&file, events(utts)).unwrap();
     let o = Command::new(BIN)
-        .args(["repl", CELL, "--events", file.to_str().unwrap()])
+        .args(["repl", CELLS[cell].file, "--events", file.to_str().unwrap()])
         .output()
         .expect("robotc runs");
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
@@ -593,10 +650,10 @@ fn share(n: usize, of: usize) -> String {
 #[test]
 fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
     let started = std::time::Instant::now();
-    let sg = speech_grammar();
-    let (set, left_out) = test_set(&sg);
+    let sgs: Vec<SpeechGrammar> = (0..CELLS.len()).map(speech_grammar).collect();
+    let (set, left_out) = test_set(&sgs);
     eprintln!(
-        "{} command forms said; left out (no command when typed):",
+        "{} command forms said; left out (no command when typed in any cell):",
         set.len()
     );
     for l in &left_out {
@@ -604,7 +661,8 @@ fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
     }
     for (s, o) in &set {
         eprintln!(
-            "  \"{}\" {:?} [{}] -> {:?}",
+            "  {} \"{}\" {:?} [{}] -> {:?}",
+            CELLS[s.cell].file,
             s.words.join(" "),
             s.inputs.iter().map(|i| &i.line).collect::<Vec<_>>(),
             s.tag,
@@ -612,8 +670,15 @@ fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
         );
     }
     let dir = tmpdir("versus");
-    let gram = dir.join("palette.gram");
-    std::fs::write(&gram, robotc_speech::write::jsgf(&sg)).unwrap();
+    let grams: Vec<PathBuf> = sgs
+        .iter()
+        .enumerate()
+        .map(|(k, sg)| {
+            let gram = dir.join(format!("cell{k}.gram"));
+            std::fs::write(&gram, robotc_speech::write::jsgf(sg)).unwrap();
+            gram
+        })
+        .collect();
     let dict = dict_path(None);
     let conds = conditions();
     let mut utts = Vec::new();
@@ -641,22 +706,39 @@ fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
     let (ps_words, robotc_out) = std::thread::scope(|sc| {
         let ps = sc.spawn(|| {
             utts.iter()
-                .map(|u| pocketsphinx(&u.wav, &gram, &dict))
+                .map(|u| {
+                    let Trial::Command(s, _) = &u.trial else {
+                        unreachable!()
+                    };
+                    pocketsphinx(&u.wav, &grams[s.cell], &dict)
+                })
                 .collect::<Vec<_>>()
         });
-        let mut outs = Vec::new();
+        // Per condition and cell one session; a trial that runs the queue alone.
+        let mut outs: Vec<Option<Outcome>> = vec![None; utts.len()];
+        let cell_of = |u: &Utterance| match &u.trial {
+            Trial::Command(s, _) => (s.cell, s.alone()),
+            Trial::Outside(_) => (0, false),
+        };
         for ci in 0..conds.len() {
-            let mine: Vec<&Utterance> = utts.iter().filter(|u| u.cond == ci).collect();
-            // Trials in a session of their own run at the condition's end, in order.
-            let alone = |u: &Utterance| matches!(&u.trial, Trial::Command(s, _) if s.alone());
-            let shared: Vec<&Utterance> = mine.iter().copied().filter(|u| !alone(u)).collect();
-            let mut got: Vec<Outcome> = robotc_run(&dir, ci, &shared);
-            for (k, u) in mine.iter().enumerate().filter(|(_, u)| alone(u)) {
-                let o = robotc_run(&dir, ci * 1000 + k, &[*u]).remove(0);
-                got.insert(k, o);
+            for cell in 0..CELLS.len() {
+                let shared: Vec<usize> = (0..utts.len())
+                    .filter(|&i| utts[i].cond == ci && cell_of(&utts[i]) == (cell, false))
+                    .collect();
+                if !shared.is_empty() {
+                    let mine: Vec<&Utterance> = shared.iter().map(|&i| &utts[i]).collect();
+                    for (i, o) in shared.iter().zip(robotc_run(&dir, cell, ci, &mine)) {
+                        outs[*i] = Some(o);
+                    }
+                }
+                for i in (0..utts.len())
+                    .filter(|&i| utts[i].cond == ci && cell_of(&utts[i]) == (cell, true))
+                {
+                    outs[i] = Some(robotc_run(&dir, cell, 1000 + i, &[&utts[i]]).remove(0));
+                }
             }
-            outs.extend(got);
         }
+        let outs: Vec<Outcome> = outs.into_iter().map(|o| o.expect("run")).collect();
         (ps.join().unwrap(), outs)
     });
     // Per condition: (robotc correct, pocketsphinx exact, utterances).
@@ -762,7 +844,7 @@ const OUTSIDE: &[&str] = &[
 #[test]
 fn out_of_grammar_speech_queues_nothing_in_98_percent_of_utterances() {
     let started = std::time::Instant::now();
-    let sg = speech_grammar();
+    let sg = speech_grammar(0);
     let dir = tmpdir("versus-outside");
     let conds = conditions();
     let mut utts = Vec::new();
@@ -801,7 +883,7 @@ fn out_of_grammar_speech_queues_nothing_in_98_percent_of_utterances() {
                         .map(|ci| {
                             let mine: Vec<&Utterance> =
                                 utts.iter().filter(|u| u.cond == ci).collect();
-                            (ci, robotc_run(dir, ci, &mine))
+                            (ci, robotc_run(dir, 0, ci, &mine))
                         })
                         .collect::<Vec<_>>()
                 })

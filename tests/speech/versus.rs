@@ -528,6 +528,21 @@ struct Utterance {
     trial: Trial,
 }
 
+impl Utterance {
+    /// `text` synthesised in condition `cond` as `dir/name.wav`.
+    fn synthesised(dir: &Path, name: &str, text: &str, cond: usize, trial: Trial) -> Utterance {
+        let c = &conditions()[cond];
+        let wav = synth::synthesise_on(dir, name, text, c.voice, c.rate, c.floor.1);
+        let seconds = robotc_speech::wav::read(&wav).unwrap().seconds();
+        Utterance {
+            cond,
+            wav,
+            seconds,
+            trial,
+        }
+    }
+}
+
 enum Trial {
     Command(Sentence, Outcome),
     Outside(String),
@@ -682,23 +697,11 @@ fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
     let dict = dict_path(None);
     let conds = conditions();
     let mut utts = Vec::new();
-    for (ci, c) in conds.iter().enumerate() {
+    for ci in 0..conds.len() {
         for (k, (s, o)) in set.iter().enumerate() {
-            let wav = synth::synthesise_on(
-                &dir,
-                &format!("c{ci}u{k}"),
-                &s.words.join(" "),
-                c.voice,
-                c.rate,
-                c.floor.1,
-            );
-            let seconds = robotc_speech::wav::read(&wav).unwrap().seconds();
-            utts.push(Utterance {
-                cond: ci,
-                wav,
-                seconds,
-                trial: Trial::Command(s.clone(), o.clone()),
-            });
+            let (name, text) = (format!("c{ci}u{k}"), s.words.join(" "));
+            let trial = Trial::Command(s.clone(), o.clone());
+            utts.push(Utterance::synthesised(&dir, &name, &text, ci, trial));
         }
     }
     let synthesised = started.elapsed().as_secs_f64();
@@ -804,15 +807,10 @@ fn robotc_queues_at_least_as_many_commands_as_pocketsphinx_decodes_exactly() {
     );
 }
 
-/// Everyday sentences outside the grammar: the speech tests' six (tests/speech.rs), then
-/// requests, small talk and shop-floor talk, some with the grammar's words in them.
-const OUTSIDE: &[&str] = &[
-    "what time is it",
-    "open the window please",
-    "the weather is nice today",
-    "play some music for me",
-    "bring me a cup of coffee",
-    "how are you doing",
+/// Everyday sentences outside the grammar besides the speech tests' six
+/// (`OUT_OF_GRAMMAR`): requests, small talk and shop-floor talk, some with the grammar's
+/// words in them.
+const MORE_OUTSIDE: &[&str] = &[
     "could you help me with this report",
     "i will be back after lunch",
     "did you see the game last night",
@@ -848,28 +846,22 @@ fn out_of_grammar_speech_queues_nothing_in_98_percent_of_utterances() {
     let dir = tmpdir("versus-outside");
     let conds = conditions();
     let mut utts = Vec::new();
-    for (ci, c) in conds.iter().enumerate() {
-        for (k, text) in OUTSIDE.iter().enumerate() {
+    for ci in 0..conds.len() {
+        let outside = super::OUT_OF_GRAMMAR.iter().chain(MORE_OUTSIDE);
+        for (k, text) in outside.enumerate() {
             let ws: Vec<&str> = text.split_whitespace().collect();
             assert!(
                 !sentences::accepts(&sg, &ws),
                 "\"{text}\" is in the grammar"
             );
-            let wav = synth::synthesise_on(
+            let trial = Trial::Outside(text.to_string());
+            utts.push(Utterance::synthesised(
                 &dir,
                 &format!("c{ci}o{k}"),
                 text,
-                c.voice,
-                c.rate,
-                c.floor.1,
-            );
-            let seconds = robotc_speech::wav::read(&wav).unwrap().seconds();
-            utts.push(Utterance {
-                cond: ci,
-                wav,
-                seconds,
-                trial: Trial::Outside(text.to_string()),
-            });
+                ci,
+                trial,
+            ));
         }
     }
     // Two threads, a condition at a time each.

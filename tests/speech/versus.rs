@@ -67,7 +67,7 @@ const CELLS: &[Cell] = &[
     },
     Cell {
         file: "examples/die_assembly/main.robo",
-        objects: &["bolt_b", "bolt_d"],
+        objects: &["bolt_b", "bolt_d", "die"],
         places: &["tray.T1"],
         held: "pick bolt_b",
         last: "move bolt_b to tray.T1",
@@ -271,11 +271,22 @@ fn realise(
     cell: usize,
     form: &Form,
     fill: Fill,
+    skip: usize,
 ) -> Option<Sentence> {
     let c = &CELLS[cell];
     let mut words: Vec<String> = Vec::new();
     let mut inputs = Vec::new();
-    let (mut objects, mut places) = (c.objects.iter(), c.places.iter());
+    // The objects from the `skip`th on, round the list.
+    let n = c.objects.len();
+    let rotated: Vec<&str> = c
+        .objects
+        .iter()
+        .cycle()
+        .skip(skip)
+        .take(n)
+        .copied()
+        .collect();
+    let (mut objects, mut places) = (rotated.iter(), c.places.iter());
     let mut deictics = ["this", "that"].iter();
     for (i, p) in form.pieces.iter().enumerate() {
         match p {
@@ -460,8 +471,11 @@ fn test_set(sgs: &[SpeechGrammar]) -> (Vec<(Sentence, Outcome)>, Vec<String>) {
                 [Fill::DeicticClick, Fill::Spoken, Fill::DeicticPoint]
             };
             let mut found = None;
-            for fill in fills {
-                let Some(sent) = realise(sg, &mut s, cell, form, fill) else {
+            // Each fill with the cell's objects in their order first, then starting
+            // from the next object (a form about burrs needs the part that has them).
+            let tries = (0..CELLS[cell].objects.len()).flat_map(|k| fills.map(|f| (k, f)));
+            for (skip, fill) in tries {
+                let Some(sent) = realise(sg, &mut s, cell, form, fill, skip) else {
                     continue;
                 };
                 let ws: Vec<&str> = sent.words.iter().map(String::as_str).collect();

@@ -211,16 +211,9 @@ impl SceneGraph {
             return false;
         }
         let parent = self.frame_pose(p, f);
-        // A part put exactly at its frame (a release recorded at its slot) is the frame
-        // itself, bit for bit, as when the cell declares it there.
-        let local = if *at == parent {
-            Pose::identity()
-        } else {
-            parent.inverse() * at
-        };
         self.nodes[o] = Node {
             parent: f,
-            local,
+            local: parent.inverse() * at,
             removed: self.nodes[o].removed,
             absent: self.nodes[o].absent,
         };

@@ -48,8 +48,9 @@ fn split(k: usize, at: usize, line: String) -> String {
     format!("    pick {block}\n    place {block} at {slot}")
 }
 
-/// Before move `at`, block 1 goes to the free slot and back: every step after it starts
-/// from another state (block 1 is not bit for bit where it was).
+/// Before move `at`, block 1 goes to the free slot and back: the step after it starts
+/// from another state (the robot stands elsewhere); block 1 is back bit for bit where it
+/// was, so the later steps do not.
 fn detour(k: usize, at: usize, line: String, free: usize, slot_of: &[usize]) -> String {
     if k != at || line.contains("block1 ") {
         return line;
@@ -251,7 +252,6 @@ fn main() {
         &detoured,
     );
     edit(&mut s, "back", &base);
-
     // Sixty edits typed at 50 ms: each cancels the verification before it.
     let burst = Instant::now();
     for n in 0..60 {

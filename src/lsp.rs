@@ -288,28 +288,19 @@ impl Server {
         if doc.revision != a.revision {
             return; // A newer text is queued; its analysis will come.
         }
-        // What the new analysis replaces (the last text's program, IR and verified IR: tens
-        // of megabytes for a long program) is freed on another thread, after the publish.
-        let mut old = (
-            doc.analysis.replace(a.clone()),
-            doc.verification.take(),
-            None,
-        );
+        doc.analysis = Some(a.clone());
+        doc.verification = None;
         if a.ide.symbolically_sound() {
             self.verify.put(a.uri.clone(), a.revision, a.clone());
         }
         if a.ide.program().cell_name.is_some() {
-            old.2 = doc.last_with_cell.replace(a.clone());
+            doc.last_with_cell = Some(a.clone());
         }
         let version = doc.version;
         self.publish(a.uri.clone(), a.diagnostics.clone(), Some(version));
         for req in self.take_pending(&a.uri) {
             self.answer(req);
         }
-        // When no thread can be started, the closure (and `old` with it) is dropped here.
-        let _ = std::thread::Builder::new()
-            .name("robotc-lsp-free".into())
-            .spawn(move || drop(old));
     }
 
     fn on_request(&mut self, req: Request) {

@@ -8,7 +8,7 @@
 /// The program with `moves` moves; `edit(k, line, free, slot_of)` gives the text of move
 /// `k` (its line, the free slot and each block's slot before it).
 pub fn program(moves: usize, edit: impl Fn(usize, String, usize, &[usize]) -> String) -> String {
-    shuffled(moves, |k, _| k % 9, edit)
+    shuffled(moves, |k| k % 9, edit)
 }
 
 /// As [`program`], with the block of each move drawn from a fixed pseudo-random sequence
@@ -20,16 +20,12 @@ pub fn random_program(
     moves: usize,
     edit: impl Fn(usize, String, usize, &[usize]) -> String,
 ) -> String {
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut rng = robotc_geometry::rng::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
     let mut last = usize::MAX;
     shuffled(
         moves,
-        move |_, _| loop {
-            // xorshift64*: fixed, portable, good enough to spread the choices.
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            let b = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 33) as usize % 9;
+        move |_| loop {
+            let b = (rng.next_u64() % 9) as usize;
             if b != last {
                 last = b;
                 return b;
@@ -39,10 +35,10 @@ pub fn random_program(
     )
 }
 
-/// The shuffle whose move `k` moves block `pick(k, slot_of) + 1`.
+/// The shuffle whose move `k` moves block `pick(k) + 1`.
 fn shuffled(
     moves: usize,
-    mut pick: impl FnMut(usize, &[usize]) -> usize,
+    mut pick: impl FnMut(usize) -> usize,
     edit: impl Fn(usize, String, usize, &[usize]) -> String,
 ) -> String {
     let mut s = String::from(
@@ -59,7 +55,7 @@ fn shuffled(
     let mut slot_of: Vec<usize> = (1..=9).collect();
     let mut free = 10;
     for k in 0..moves {
-        let b = pick(k, &slot_of);
+        let b = pick(k);
         let line = format!("    move block{} to palette.L{free}", b + 1);
         s.push_str(&edit(k, line, free, &slot_of));
         s.push('\n');

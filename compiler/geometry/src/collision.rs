@@ -16,6 +16,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::sync::Arc;
 
+mod segments;
+pub use segments::Refined;
+
 /// A collision primitive in its own frame (cylinders and capsules along z, centred; a
 /// mesh's frame at the centre of its bounding box).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -989,12 +992,81 @@ fn pair_gap(a: &Posed, b: &Posed) -> Option<f64> {
     if spheres >= ROOM_CAP {
         return Some(spheres);
     }
-    let axes = axis_gap(a, b).max(spheres);
+    let mut axes = axis_gap(a, b).max(spheres);
+    if axes <= SEPARATION_MARGIN {
+        if let Some(g) = round_gap(a, b) {
+            axes = axes.max(g);
+        }
+    }
     if spheres > 0.0 || axes > SEPARATION_MARGIN {
         return Some(axes);
     }
     let touch = parry_touch(a, b) || inside_exact(a, b) || inside_exact(b, a);
     (!touch).then_some(axes)
+}
+
+/// The segment and radius of a round solid's hull (a capsule is its segment swept by its
+/// radius; a cylinder lies inside the capsule of its axis and radius; a ball is a point
+/// swept), or `None` for a box.
+fn swept_segment(p: &Posed) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
+    let (axis, h, r) = match p.support {
+        Support::CylinderY(r, h) => (p.rot.column(1).into_owned(), h, r),
+        Support::CapsuleZ(r, h) => (p.rot.column(2).into_owned(), h, r),
+        Support::Ball(r) => (Vector3::zeros(), 0.0, r),
+        Support::Box(_) => return None,
+    };
+    Some((p.centre - axis * h, p.centre + axis * h, r))
+}
+
+/// A lower bound on the distance between two round solids (capsules, cylinders, balls):
+/// the distance between their hulls' segments less the two radii, in `f64` (a nanometre
+/// taken off for its rounding); `None` when either is a box. Where two such solids' axes
+/// cross near each other (a wrist beside the forearm), no plane of [`axis_gap`] separates
+/// them, but this does.
+fn round_gap(a: &Posed, b: &Posed) -> Option<f64> {
+    let (p1, q1, ra) = swept_segment(a)?;
+    let (p2, q2, rb) = swept_segment(b)?;
+    Some(segment_distance(&p1, &q1, &p2, &q2) - ra - rb - 1e-9)
+}
+
+/// The distance between the segments `p1 q1` and `p2 q2` (the closest points by clamping
+/// the lines' parameters, Ericson's "Real-Time Collision Detection", 5.1.9).
+fn segment_distance(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
+    const EPS: f64 = 1e-18;
+    let (s, t) = if a <= EPS && e <= EPS {
+        (0.0, 0.0)
+    } else if a <= EPS {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= EPS {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let s = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let t = (b * s + f) / e;
+            if t < 0.0 {
+                ((-c / a).clamp(0.0, 1.0), 0.0)
+            } else if t > 1.0 {
+                (((b - c) / a).clamp(0.0, 1.0), 1.0)
+            } else {
+                (s, t)
+            }
+        }
+    };
+    ((p1 + d1 * s) - (p2 + d2 * t)).norm()
 }
 
 /// parry's intersection test of two posed solids, with its "apart" checked where parry
@@ -1661,23 +1733,15 @@ impl<'m> CollisionWorld<'m> {
         None
     }
 
-    /// Whether the robot posed at `poses` is proven clear by the rooms of the last query
-    /// without contact (the anchor): each shape has moved, at any of its points, by at most
-    /// `|Δc| + ‖R − R₀‖·r` (its centre's travel plus its turn at its bounding radius,
-    /// `‖R − R₀‖ = 2·sin(θ/2)` for a turn by θ), so a pair whose travels together stay
-    /// below its room at the anchor is still more than [`SEPARATION_MARGIN`] apart, and
-    /// parry would report no contact for it. Exact for the sample: no bound on the joint
-    /// speeds between samples is assumed, every sample is either tested or proven.
-    ///
-    /// A pair that had less than [`TIGHT`] room at the anchor (a finger next to the block
-    /// it is about to take) is tested again here, by the same test as the full query.
-    fn still_clear<'a>(
+    /// Each shape's pose at `poses` into `s.now`, and its travel since the anchor
+    /// (`|Δc| + ‖R − R₀‖·r`, see [`Self::still_clear`]) into `s.travel`.
+    fn travel_since_anchor<'a>(
         &'a self,
         poses: &[Pose],
         flange: &Pose,
         held: Option<&'a [Compiled]>,
         s: &mut Scratch<'a>,
-    ) -> bool {
+    ) {
         // The shapes' poses alone (what the travel needs); a tight pair poses its two
         // shapes in full.
         s.now.clear();
@@ -1696,10 +1760,103 @@ impl<'m> CollisionWorld<'m> {
                 let turn = 2.0 * (q0.inverse() * w.rotation).imag().norm();
                 (w.translation.vector - c0).norm() + turn * r
             }));
+    }
+
+    /// The largest `λ ≥ 0` for which the rooms of the last query prove the straight
+    /// joint segment from `poses` by a joint travel of `λ·delta` clear, by the same
+    /// conditions as [`Self::still_clear`] with `ahead` (each shape's reach grows in
+    /// proportion to the travel): 0 when a room is tight or already used up.
+    fn clear_fraction<'a>(
+        &'a self,
+        poses: &[Pose],
+        flange: &Pose,
+        held: Option<&'a [Compiled]>,
+        s: &mut Scratch<'a>,
+        (reach, delta): (&segments::Reach, &[f64]),
+    ) -> f64 {
+        self.travel_since_anchor(poses, flange, held, s);
+        // Slack over rate, keeping what `Reach` adds for its rounding and as much again.
+        let per = |slack: f64, rate: f64| {
+            let slack = slack - 2e-9;
+            if slack.is_nan() || slack <= 0.0 {
+                0.0
+            } else if rate <= 0.0 {
+                f64::INFINITY
+            } else {
+                slack / rate
+            }
+        };
+        let (now, travel) = (&s.now, &s.travel);
+        let mut lambda = f64::INFINITY;
+        for r in &s.rooms {
+            if r.room < TIGHT {
+                return 0.0;
+            }
+            let allowed = match r.b {
+                NO_SHAPE => per(r.room - travel[r.a], reach.along_rate(r.a, delta)),
+                b => {
+                    let apart = per(
+                        r.room - travel[r.a] - travel[b],
+                        reach.along_rate(r.a, delta) + reach.along_rate(b, delta),
+                    );
+                    // The relative travel, asked only when the two travels constrain.
+                    if apart >= lambda {
+                        apart
+                    } else {
+                        apart.max(per(
+                            r.room - relative_travel(&s.anchor, now, r.a, b),
+                            reach.between_rate(r.a, b, delta),
+                        ))
+                    }
+                }
+            };
+            lambda = lambda.min(allowed);
+            if lambda.is_nan() || lambda <= 0.0 {
+                return 0.0;
+            }
+        }
+        lambda
+    }
+
+    /// Whether the robot posed at `poses` is proven clear by the rooms of the last query
+    /// without contact (the anchor): each shape has moved, at any of its points, by at most
+    /// `|Δc| + ‖R − R₀‖·r` (its centre's travel plus its turn at its bounding radius,
+    /// `‖R − R₀‖ = 2·sin(θ/2)` for a turn by θ), so a pair whose travels together stay
+    /// below its room at the anchor is still more than [`SEPARATION_MARGIN`] apart, and
+    /// parry would report no contact for it. Exact for the sample: no bound on the joint
+    /// speeds between samples is assumed, every sample is either tested or proven.
+    ///
+    /// A pair that had less than [`TIGHT`] room at the anchor (a finger next to the block
+    /// it is about to take) is tested again here, by the same test as the full query.
+    ///
+    /// With `ahead` (the shapes' reach and the joints' travel `|Δq|` of a straight joint
+    /// segment starting at this sample), whether the whole segment is proven clear: each
+    /// shape's travel plus how far the segment can carry its points
+    /// ([`segments::Reach`]) stays below every room; a tight room proves no segment.
+    fn still_clear<'a>(
+        &'a self,
+        poses: &[Pose],
+        flange: &Pose,
+        held: Option<&'a [Compiled]>,
+        s: &mut Scratch<'a>,
+        ahead: Option<(&segments::Reach, &[f64])>,
+    ) -> bool {
+        self.travel_since_anchor(poses, flange, held, s);
+        if let Some((reach, delta)) = ahead {
+            // What the segment adds: every shape's own reach (its travel bound), and the
+            // pairs' relative reach below.
+            s.travel
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, t)| *t += reach.along(i, delta));
+        }
         let (now, travel) = (&s.now, &s.travel);
         let full = |i: usize| posed_world(now[i].1, now[i].0);
         s.rooms.iter().all(|r| {
             if r.room < TIGHT {
+                if ahead.is_some() {
+                    return false;
+                }
                 return match r.b {
                     NO_SHAPE => false,
                     // A tight room names an obstacle the query met, so its slot is full.
@@ -1716,9 +1873,16 @@ impl<'m> CollisionWorld<'m> {
                 // `b`'s travel relative to `a` bounds how much it shrank. That is much less
                 // than their two travels when the joints between them hardly move (the
                 // wrist's links while the base turns); asked only when the sum is too much.
+                //
+                // For a sample, a pair whose travel outgrew its room is tested again, as a
+                // tight one is (two links close beside each other stay close: testing
+                // the pair costs far less than the query of the whole robot).
                 b => {
                     travel[r.a] + travel[b] < r.room
-                        || relative_travel(&s.anchor, now, r.a, b) < r.room
+                        || relative_travel(&s.anchor, now, r.a, b)
+                            + ahead.map_or(0.0, |(reach, delta)| reach.between(r.a, b, delta))
+                            < r.room
+                        || (ahead.is_none() && pair_gap(&full(r.a), &full(b)).is_some())
                 }
             }
         })
@@ -1798,7 +1962,7 @@ impl<'m> CollisionWorld<'m> {
                 }
             };
             let flange = poses[poses.len() - 1];
-            if anchored && self.still_clear(poses, &flange, held_c.as_deref(), &mut scratch) {
+            if anchored && self.still_clear(poses, &flange, held_c.as_deref(), &mut scratch, None) {
                 continue;
             }
             if let Some((a, b)) = self.first_collision_scratch(
@@ -2140,7 +2304,9 @@ mod tests {
                         m.body_poses_into(q, &mut poses);
                         let flange = poses[poses.len() - 1];
                         total += 1;
-                        if anchored && w.still_clear(&poses, &flange, held_c.as_deref(), &mut s) {
+                        if anchored
+                            && w.still_clear(&poses, &flange, held_c.as_deref(), &mut s, None)
+                        {
                             skipped += 1;
                             continue;
                         }

@@ -50,7 +50,8 @@ pub mod speeds;
 pub mod tool;
 
 pub use collision::{
-    penetration_depth, Attached, CollisionWorld, Contact, Obstacles, PartId, PathContact, Primitive,
+    penetration_depth, Attached, CollisionWorld, Contact, Obstacles, PartId, PathContact,
+    Primitive, Refined,
 };
 pub use ik::{
     nearest_solution, turn_variants, Configuration, IkOptions, IkOutcome, JointSolution,

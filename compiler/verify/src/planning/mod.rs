@@ -33,6 +33,9 @@ const EDGE_STEP_RAD: f64 = std::f64::consts::PI / 180.0;
 /// The TCP step (m) of the final check of a planned path.
 const TCP_STEP_M: f64 = 0.001;
 
+/// How often a 1° piece is halved at most to bring the TCP step to [`TCP_STEP_M`].
+const MAX_HALVINGS: u32 = 8;
+
 /// What a path is planned in: the step's collision world, what the robot holds, the
 /// intended contacts, and the TCP in the flange frame (for the 1 mm check).
 pub struct Problem<'a, 'm> {
@@ -144,8 +147,23 @@ impl<'p, 'a, 'm> Space<'p, 'a, 'm> {
         if !(self.fine || always_fine) {
             return true;
         }
-        let fine = fine_samples(self.model, &self.problem.tcp, &[a.to_vec(), b.to_vec()]);
-        fine.len() == coarse.len() || self.free_in_bisection_order(&fine)
+        // The 1 mm samples in order, each 1° piece refined only where the rooms of the
+        // queries do not prove the whole piece clear.
+        let found = self.problem.world.first_collision_along_refined(
+            &coarse,
+            self.problem.held,
+            self.problem.ignore,
+            &self.problem.tcp,
+            TCP_STEP_M,
+            MAX_HALVINGS,
+        );
+        match found {
+            Ok(r) => {
+                self.checks += r.samples;
+                r.contact.is_none()
+            }
+            Err(_) => false,
+        }
     }
 
     /// Whether `samples[1..]` are all free, checked in bisection order.
@@ -360,7 +378,7 @@ fn refine_between(
         (Some(x), Some(y)) => (x - y).norm() > TCP_STEP_M,
         _ => false,
     };
-    if far && depth < 8 {
+    if far && depth < MAX_HALVINGS {
         let mid: Vec<f64> = a.0.iter().zip(b.0).map(|(x, y)| (x + y) / 2.0).collect();
         let pm = at(&mid);
         refine_between(a, (&mid, pm), depth + 1, out, at);

@@ -12,6 +12,8 @@
 //! `ROBOTC_PLANNING_BENCH=quick` (or a run without `--bench`: `cargo test --benches`) runs 10
 //! queries per scene and no quality runs; `ROBOTC_PLANNING_BENCH=one` plans the first
 //! query of every scene once each (for callgrind instruction counts).
+//! `ROBOTC_PLANNING_SOLVABLE=1` plans every failed query again with five other seeds and 20×
+//! the budget, and says how many of the failed no run solves.
 
 use criterion::Criterion;
 use robotc_geometry::ik::{IkOptions, IkOutcome};
@@ -318,6 +320,9 @@ fn main() {
     };
     // `ROBOTC_PLANNING_ROBOT=ur5e` measures one family only.
     let only = std::env::var("ROBOTC_PLANNING_ROBOT").ok();
+    // `ROBOTC_PLANNING_SOLVABLE=1` tries every failed query again with other seeds and
+    // more samples, to tell the queries without a path from the planner's misses.
+    let solvable_runs = std::env::var("ROBOTC_PLANNING_SOLVABLE").is_ok_and(|v| v == "1");
     let quality_queries = std::env::var("ROBOTC_PLANNING_QUALITY")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -346,7 +351,7 @@ fn main() {
             let mut times = Vec::new();
             let mut ratios = Vec::new();
             let mut found = 0;
-            let (mut unconnected, mut failed_check) = (0, 0);
+            let (mut unconnected, mut failed_check, mut no_path_known) = (0, 0, 0);
             let (mut peer_times, mut peer_ratios, mut peer_found) = (Vec::new(), Vec::new(), 0);
             for (qi, (start, goal)) in st.queries.iter().enumerate() {
                 let t = Instant::now();
@@ -367,6 +372,23 @@ fn main() {
                     Ok(_) => found += 1,
                     Err(e) if e.connected => failed_check += 1,
                     Err(_) => unconnected += 1,
+                }
+                // Whether a failed query has a path at all, as far as five other seeds with
+                // twenty times the budget find.
+                if r.is_err() && solvable_runs {
+                    let known = (1..=5u64).any(|seed| {
+                        planning::plan(
+                            &problem,
+                            start,
+                            std::slice::from_ref(goal),
+                            20 * planning::DEFAULT_BUDGET,
+                            seed,
+                        )
+                        .is_ok()
+                    });
+                    if !known {
+                        no_path_known += 1;
+                    }
                 }
                 let t = Instant::now();
                 let pr = peer(
@@ -426,8 +448,16 @@ fn main() {
                 },
             );
             if found < st.queries.len() {
+                let known = if solvable_runs {
+                    format!(
+                        "; {no_path_known} of the failed have no path that 5 other seeds with 20× the budget find ({:.1} % of the rest planned)",
+                        100.0 * found as f64 / (st.queries.len() - no_path_known).max(1) as f64
+                    )
+                } else {
+                    String::new()
+                };
                 failures.push(format!(
-                    "{family}, {}: {unconnected} not connected within the budget, {failed_check} connected but failed the final check",
+                    "{family}, {}: {unconnected} not connected within the budget, {failed_check} connected but failed the final check{known}",
                     scene.name
                 ));
             }

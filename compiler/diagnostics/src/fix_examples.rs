@@ -1227,7 +1227,7 @@ Fix: Declare what the robot stands on (`object pedestal: bench at [0, 0, 0] mm {
 Every direct joint move from above the pick to above the place hits a wall, and five
 samples are too few to find the way over the one on the table.
 
-Fix: Leave the budget at its default (1500 samples), which finds the path over the wall, or
+Fix: Leave the budget at its default (3000 samples), which finds the path over the wall, or
 give a larger one (`planning budget 6000`); or move the walls."#,
     ),
     (

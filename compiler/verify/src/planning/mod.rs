@@ -21,7 +21,7 @@ use robotc_geometry::rng::SplitMix64;
 use robotc_geometry::{Attached, CollisionWorld, PartId, PathContact, Pose, RobotModel};
 
 /// The planner's samples per motion when the cell does not say (`planning budget N`).
-pub const DEFAULT_BUDGET: usize = 1500;
+pub const DEFAULT_BUDGET: usize = 3000;
 
 /// The seed of every plan (the same program, the same path).
 pub const SEED: u64 = 0x726f_626f_7463_2d70;

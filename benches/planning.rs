@@ -375,17 +375,18 @@ fn main() {
                 }
                 // Whether a failed query has a path at all, as far as five other seeds with
                 // twenty times the budget find.
+                // A run with another seed and twenty times the budget.
+                let longer = |seed: u64| {
+                    planning::plan(
+                        &problem,
+                        start,
+                        std::slice::from_ref(goal),
+                        20 * planning::DEFAULT_BUDGET,
+                        seed,
+                    )
+                };
                 if r.is_err() && solvable_runs {
-                    let known = (1..=5u64).any(|seed| {
-                        planning::plan(
-                            &problem,
-                            start,
-                            std::slice::from_ref(goal),
-                            20 * planning::DEFAULT_BUDGET,
-                            seed,
-                        )
-                        .is_ok()
-                    });
+                    let known = (1..=5u64).any(|seed| longer(seed).is_ok());
                     if !known {
                         no_path_known += 1;
                     }
@@ -410,15 +411,9 @@ fn main() {
                 // The best of 20 runs with other seeds and twenty times the budget.
                 let best = (1..=20u64)
                     .filter_map(|seed| {
-                        planning::plan(
-                            &problem,
-                            start,
-                            std::slice::from_ref(goal),
-                            20 * planning::DEFAULT_BUDGET,
-                            seed,
-                        )
-                        .ok()
-                        .map(|p| planning::path_cost(model, &p.path))
+                        longer(seed)
+                            .ok()
+                            .map(|p| planning::path_cost(model, &p.path))
                     })
                     .chain(cost)
                     .fold(f64::INFINITY, f64::min);

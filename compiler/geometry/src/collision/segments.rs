@@ -612,6 +612,21 @@ mod tests {
                 out.push(b.to_vec());
             }
         }
+        // A move's 1° samples (at least `pieces` pieces) and its 1° / 1 mm samples.
+        let samples = |a: &[f64], b: &[f64], pieces: usize| {
+            let span = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            let n = ((span / 1f64.to_radians()).ceil() as usize).max(pieces);
+            let coarse: Vec<Vec<f64>> = (0..=n).map(|i| lerp(a, b, i as f64 / n as f64)).collect();
+            let mut fine = vec![coarse[0].clone()];
+            for w in coarse.windows(2) {
+                halve(&w[0], &w[1], 0, &tcp_at, &mut fine);
+            }
+            (coarse, fine)
+        };
         let mut rng = SplitMix64::new(11);
         let (mut hits, mut clear, mut tried) = (0, 0, 0);
         let free = |q: &[f64], holding: Option<&Attached>| {
@@ -626,18 +641,7 @@ mod tests {
                 continue;
             }
             tried += 1;
-            let span = a
-                .iter()
-                .zip(&b)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
-            let n = ((span / 1f64.to_radians()).ceil() as usize).max(1);
-            let coarse: Vec<Vec<f64>> =
-                (0..=n).map(|i| lerp(&a, &b, i as f64 / n as f64)).collect();
-            let mut fine = vec![coarse[0].clone()];
-            for w in coarse.windows(2) {
-                halve(&w[0], &w[1], 0, &tcp_at, &mut fine);
-            }
+            let (coarse, fine) = samples(&a, &b, 1);
             for holding in [None, Some(&h)] {
                 let every = world
                     .first_collision_along(&fine, holding, &[])
@@ -672,18 +676,7 @@ mod tests {
             let a = model.random_joints(&mut rng);
             let b = model.random_joints(&mut rng);
             let b = lerp(&a, &b, rng.range(0.02, 0.3));
-            let span = a
-                .iter()
-                .zip(&b)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
-            let n = ((span / 1f64.to_radians()).ceil() as usize).max(2);
-            let coarse: Vec<Vec<f64>> =
-                (0..=n).map(|i| lerp(&a, &b, i as f64 / n as f64)).collect();
-            let mut fine = vec![coarse[0].clone()];
-            for w in coarse.windows(2) {
-                halve(&w[0], &w[1], 0, &tcp_at, &mut fine);
-            }
+            let (coarse, fine) = samples(&a, &b, 2);
             let x = &fine[1 + (rng.next_u64() as usize) % (fine.len() - 2)];
             let mut poses = Vec::new();
             model.body_poses_into(x, &mut poses);

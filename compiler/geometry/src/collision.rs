@@ -1019,14 +1019,17 @@ fn swept_segment(p: &Posed) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
 }
 
 /// A lower bound on the distance between two round solids (capsules, cylinders, balls):
-/// the distance between their hulls' segments less the two radii, in `f64` (a nanometre
-/// taken off for its rounding); `None` when either is a box. Where two such solids' axes
+/// the distance between their hulls' segments less the two radii, in `f64`, with a tenth
+/// of a micrometre taken off for its rounding (nearly parallel axes lose digits in the
+/// closest points' parameters: a few nanometres at most on segments of a metre, where
+/// a distance found between other points than the closest ones is too large); `None`
+/// when either is a box. Where two such solids' axes
 /// cross near each other (a wrist beside the forearm), no plane of [`axis_gap`] separates
 /// them, but this does.
 fn round_gap(a: &Posed, b: &Posed) -> Option<f64> {
     let (p1, q1, ra) = swept_segment(a)?;
     let (p2, q2, rb) = swept_segment(b)?;
-    Some(segment_distance(&p1, &q1, &p2, &q2) - ra - rb - 1e-9)
+    Some(segment_distance(&p1, &q1, &p2, &q2) - ra - rb - 1e-7)
 }
 
 /// The distance between the segments `p1 q1` and `p2 q2` (the closest points by clamping

@@ -718,7 +718,8 @@ mod tests {
     /// The round solids' gap is a lower bound on their distance: never more than what
     /// parry measures between the solids themselves (less its `f32` rounding), on random
     /// capsules, cylinders and balls near each other; and the segments' distance is the
-    /// least of a dense sampling of the two segments.
+    /// least of a dense sampling of the two segments, and stays within the rounding
+    /// allowance on nearly parallel segments.
     #[test]
     fn the_round_gap_never_exceeds_the_distance() {
         let mut rng = SplitMix64::new(3);
@@ -804,6 +805,26 @@ mod tests {
             }
             assert!(d <= least + 1e-12, "{d} > sampled {least}");
             assert!(least - d < 0.02, "{d} far below sampled {least}");
+        }
+        // Nearly parallel segments, whose closest points' parameters lose digits: the
+        // distance found stays within the tenth of a micrometre `round_gap` takes off.
+        for k in 0..=30 {
+            let tilt = 10f64.powf(-3.0 - 0.3 * k as f64);
+            for gap in [1e-3, 0.05, 0.3] {
+                let (p1, q1) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0));
+                // Tilting away from the first: closest at the second's start.
+                let (p2, q2) = (
+                    Vector3::new(0.2, gap, 0.0),
+                    Vector3::new(1.2, gap + tilt, 0.0),
+                );
+                assert!(segment_distance(&p1, &q1, &p2, &q2) - 1e-7 <= gap);
+                // Tilting toward it and ending above it: closest at the second's end.
+                let (p2, q2) = (
+                    Vector3::new(0.1, gap, 0.0),
+                    Vector3::new(0.9, gap - tilt, 0.0),
+                );
+                assert!(segment_distance(&p1, &q1, &p2, &q2) - 1e-7 <= gap - tilt);
+            }
         }
     }
 }

@@ -373,8 +373,6 @@ fn main() {
                     Err(e) if e.connected => failed_check += 1,
                     Err(_) => unconnected += 1,
                 }
-                // Whether a failed query has a path at all, as far as five other seeds with
-                // twenty times the budget find.
                 // A run with another seed and twenty times the budget.
                 let longer = |seed: u64| {
                     planning::plan(
@@ -385,6 +383,7 @@ fn main() {
                         seed,
                     )
                 };
+                // Whether a failed query has a path at all, as far as five such runs find.
                 if r.is_err() && solvable_runs {
                     let known = (1..=5u64).any(|seed| longer(seed).is_ok());
                     if !known {

@@ -1023,9 +1023,8 @@ fn swept_segment(p: &Posed) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
 /// of a micrometre taken off for its rounding (nearly parallel axes lose digits in the
 /// closest points' parameters: a few nanometres at most on segments of a metre, where
 /// a distance found between other points than the closest ones is too large); `None`
-/// when either is a box. Where two such solids' axes
-/// cross near each other (a wrist beside the forearm), no plane of [`axis_gap`] separates
-/// them, but this does.
+/// when either is a box. Where two such solids' axes cross near each other (a wrist
+/// beside the forearm), no plane of [`axis_gap`] separates them, but this does.
 fn round_gap(a: &Posed, b: &Posed) -> Option<f64> {
     let (p1, q1, ra) = swept_segment(a)?;
     let (p2, q2, rb) = swept_segment(b)?;
@@ -1765,10 +1764,14 @@ impl<'m> CollisionWorld<'m> {
             }));
     }
 
-    /// The largest `λ ≥ 0` for which the rooms of the last query prove the straight
-    /// joint segment from `poses` by a joint travel of `λ·delta` clear, by the same
-    /// conditions as [`Self::still_clear`] with `ahead` (each shape's reach grows in
-    /// proportion to the travel): 0 when a room is tight or already used up.
+    /// The largest `λ ≥ 0` for which the rooms of the last query prove the whole straight
+    /// joint segment from `poses` by a joint travel of `λ·delta` clear: each shape's
+    /// travel since the anchor (as in [`Self::still_clear`]) plus how far the segment can
+    /// carry its points ([`segments::Reach`], in proportion to `λ`) stays below its room,
+    /// and a pair's below theirs (by their two travels, or by the one's travel relative to
+    /// the other). 0 when a room is tight (it proves no segment) or used up already.
+    /// Stops as soon as the answer is known to be below `enough` (then some value below
+    /// it).
     fn clear_fraction<'a>(
         &'a self,
         poses: &[Pose],
@@ -1776,9 +1779,10 @@ impl<'m> CollisionWorld<'m> {
         held: Option<&'a [Compiled]>,
         s: &mut Scratch<'a>,
         (reach, delta): (&segments::Reach, &[f64]),
+        enough: f64,
     ) -> f64 {
         self.travel_since_anchor(poses, flange, held, s);
-        // Slack over rate, keeping what `Reach` adds for its rounding and as much again.
+        // Slack over rate, two nanometres kept for the rounding of the sums.
         let per = |slack: f64, rate: f64| {
             let slack = slack - 2e-9;
             if slack.is_nan() || slack <= 0.0 {
@@ -1796,11 +1800,11 @@ impl<'m> CollisionWorld<'m> {
                 return 0.0;
             }
             let allowed = match r.b {
-                NO_SHAPE => per(r.room - travel[r.a], reach.along_rate(r.a, delta)),
+                NO_SHAPE => per(r.room - travel[r.a], reach.along(r.a, delta)),
                 b => {
                     let apart = per(
                         r.room - travel[r.a] - travel[b],
-                        reach.along_rate(r.a, delta) + reach.along_rate(b, delta),
+                        reach.along(r.a, delta) + reach.along(b, delta),
                     );
                     // The relative travel, asked only when the two travels constrain.
                     if apart >= lambda {
@@ -1808,7 +1812,7 @@ impl<'m> CollisionWorld<'m> {
                     } else {
                         apart.max(per(
                             r.room - relative_travel(&s.anchor, now, r.a, b),
-                            reach.between_rate(r.a, b, delta),
+                            reach.between(r.a, b, delta),
                         ))
                     }
                 }
@@ -1816,6 +1820,9 @@ impl<'m> CollisionWorld<'m> {
             lambda = lambda.min(allowed);
             if lambda.is_nan() || lambda <= 0.0 {
                 return 0.0;
+            }
+            if lambda < enough {
+                return lambda;
             }
         }
         lambda
@@ -1831,35 +1838,18 @@ impl<'m> CollisionWorld<'m> {
     ///
     /// A pair that had less than [`TIGHT`] room at the anchor (a finger next to the block
     /// it is about to take) is tested again here, by the same test as the full query.
-    ///
-    /// With `ahead` (the shapes' reach and the joints' travel `|Δq|` of a straight joint
-    /// segment starting at this sample), whether the whole segment is proven clear: each
-    /// shape's travel plus how far the segment can carry its points
-    /// ([`segments::Reach`]) stays below every room; a tight room proves no segment.
     fn still_clear<'a>(
         &'a self,
         poses: &[Pose],
         flange: &Pose,
         held: Option<&'a [Compiled]>,
         s: &mut Scratch<'a>,
-        ahead: Option<(&segments::Reach, &[f64])>,
     ) -> bool {
         self.travel_since_anchor(poses, flange, held, s);
-        if let Some((reach, delta)) = ahead {
-            // What the segment adds: every shape's own reach (its travel bound), and the
-            // pairs' relative reach below.
-            s.travel
-                .iter_mut()
-                .enumerate()
-                .for_each(|(i, t)| *t += reach.along(i, delta));
-        }
         let (now, travel) = (&s.now, &s.travel);
         let full = |i: usize| posed_world(now[i].1, now[i].0);
         s.rooms.iter().all(|r| {
             if r.room < TIGHT {
-                if ahead.is_some() {
-                    return false;
-                }
                 return match r.b {
                     NO_SHAPE => false,
                     // A tight room names an obstacle the query met, so its slot is full.
@@ -1877,15 +1867,13 @@ impl<'m> CollisionWorld<'m> {
                 // than their two travels when the joints between them hardly move (the
                 // wrist's links while the base turns); asked only when the sum is too much.
                 //
-                // For a sample, a pair whose travel outgrew its room is tested again, as a
-                // tight one is (two links close beside each other stay close: testing
-                // the pair costs far less than the query of the whole robot).
+                // A pair whose travel outgrew its room is tested again, as a tight one is
+                // (two links close beside each other stay close: testing the pair costs
+                // far less than the query of the whole robot).
                 b => {
                     travel[r.a] + travel[b] < r.room
-                        || relative_travel(&s.anchor, now, r.a, b)
-                            + ahead.map_or(0.0, |(reach, delta)| reach.between(r.a, b, delta))
-                            < r.room
-                        || (ahead.is_none() && pair_gap(&full(r.a), &full(b)).is_some())
+                        || relative_travel(&s.anchor, now, r.a, b) < r.room
+                        || pair_gap(&full(r.a), &full(b)).is_some()
                 }
             }
         })
@@ -1965,7 +1953,7 @@ impl<'m> CollisionWorld<'m> {
                 }
             };
             let flange = poses[poses.len() - 1];
-            if anchored && self.still_clear(poses, &flange, held_c.as_deref(), &mut scratch, None) {
+            if anchored && self.still_clear(poses, &flange, held_c.as_deref(), &mut scratch) {
                 continue;
             }
             if let Some((a, b)) = self.first_collision_scratch(
@@ -2307,9 +2295,7 @@ mod tests {
                         m.body_poses_into(q, &mut poses);
                         let flange = poses[poses.len() - 1];
                         total += 1;
-                        if anchored
-                            && w.still_clear(&poses, &flange, held_c.as_deref(), &mut s, None)
-                        {
+                        if anchored && w.still_clear(&poses, &flange, held_c.as_deref(), &mut s) {
                             skipped += 1;
                             continue;
                         }

@@ -87,26 +87,16 @@ impl Reach {
         }
     }
 
-    /// How far shape `s`'s points can move along a segment of joint travel `delta` (with
-    /// a nanometre for the rounding of the sum).
+    /// How far shape `s`'s points can move along a segment of joint travel `delta`
+    /// (linear in `delta`).
     pub(super) fn along(&self, s: usize, delta: &[f64]) -> f64 {
-        padded(self.along_rate(s, delta))
+        self.sum(s, 0, delta)
     }
 
     /// How far the points of one of shapes `a` and `b` can move relative to the other's
     /// body along a segment of joint travel `delta`: the farther one's reach over the
-    /// joints between their two bodies (with a nanometre for the rounding).
+    /// joints between their two bodies (linear in `delta`).
     pub(super) fn between(&self, a: usize, b: usize, delta: &[f64]) -> f64 {
-        padded(self.between_rate(a, b, delta))
-    }
-
-    /// [`Reach::along`] without the nanometre: linear in `delta`.
-    pub(super) fn along_rate(&self, s: usize, delta: &[f64]) -> f64 {
-        self.sum(s, 0, delta)
-    }
-
-    /// [`Reach::between`] without the nanometre: linear in `delta`.
-    pub(super) fn between_rate(&self, a: usize, b: usize, delta: &[f64]) -> f64 {
         let (near, far) = if self.body[a] <= self.body[b] {
             (a, b)
         } else {
@@ -122,15 +112,6 @@ impl Reach {
             .zip(&delta[from..])
             .map(|(r, d)| r * d)
             .sum()
-    }
-}
-
-/// A reach with a nanometre added for the rounding of its sum; infinite when not finite.
-fn padded(d: f64) -> f64 {
-    if d.is_finite() {
-        d + 1e-9
-    } else {
-        f64::INFINITY
     }
 }
 
@@ -269,8 +250,7 @@ impl Walk<'_, '_> {
         self.pose(q);
         self.samples += 1;
         let flange = self.poses[self.poses.len() - 1];
-        if self.anchored && w.still_clear(&self.poses, &flange, self.held, &mut self.scratch, None)
-        {
+        if self.anchored && w.still_clear(&self.poses, &flange, self.held, &mut self.scratch) {
             return None;
         }
         if let Some((a, b)) = w.first_collision_scratch(
@@ -291,24 +271,32 @@ impl Walk<'_, '_> {
         None
     }
 
-    /// Whether the rooms of the last query prove the whole straight segment between `a`
-    /// and `b` clear (from `a`'s poses; the segment is the same either way).
-    fn proves(&mut self, a: &[f64], b: &[f64]) -> bool {
+    /// How much of the straight segment from `a` toward `b` the rooms of the last query
+    /// prove clear, as a fraction of it ([`CollisionWorld::clear_fraction`], from `a`'s
+    /// poses; stopping once it is known to be below `enough`). 0 before any query.
+    fn fraction_to(&mut self, a: &[f64], b: &[f64], enough: f64) -> f64 {
         if !self.anchored {
-            return false;
+            return 0.0;
         }
         self.pose(a);
         for ((d, x), y) in self.delta.iter_mut().zip(a).zip(b) {
             *d = (y - x).abs();
         }
         let flange = self.poses[self.poses.len() - 1];
-        self.world.still_clear(
+        self.world.clear_fraction(
             &self.poses,
             &flange,
             self.held,
             &mut self.scratch,
-            Some((self.reach, &self.delta)),
+            (self.reach, &self.delta),
+            enough,
         )
+    }
+
+    /// Whether the rooms of the last query prove the whole straight segment between `a`
+    /// and `b` clear (the segment is the same either way).
+    fn proves(&mut self, a: &[f64], b: &[f64]) -> bool {
+        self.fraction_to(a, b, 1.0) >= 1.0
     }
 
     /// The piece from `from` to `to` (each with its TCP position) of a 1° segment, at
@@ -342,54 +330,28 @@ impl Walk<'_, '_> {
         self.piece((&mid, t_mid), (to, t_to), depth + 1, to_known)
     }
 
-    /// From `at` (the sample visited last), the farthest of the samples `ahead` (which
-    /// follow it on the same straight joint path) such that the rooms of the last query
-    /// prove the whole stretch from `at` to it clear. How far the rooms reach along the
-    /// path is one pass over them ([`CollisionWorld::clear_fraction`]); the sample chosen
-    /// is then proven by [`CollisionWorld::still_clear`] itself. `None` when not even the
-    /// stretch to the first sample is proven.
+    /// From `at`, the farthest of the samples `ahead` (which follow it on the same
+    /// straight joint path) such that the rooms of the last query prove the whole stretch
+    /// from `at` to it clear: how far they reach along the path is one pass over them,
+    /// and the stretch to the sample chosen is then proven on its own joint travel. `None`
+    /// when not even the stretch to the first sample is proven.
     fn leap(&mut self, at: &[f64], ahead: &[Vec<f64>]) -> Option<usize> {
-        if !self.anchored || ahead.is_empty() {
-            return None;
-        }
-        self.pose(at);
-        let w = self.world;
-        let flange = self.poses[self.poses.len() - 1];
+        let last = ahead.last()?;
+        let lambda = self.fraction_to(at, last, 0.0);
         let span = |q: &[f64]| {
             q.iter()
                 .zip(at)
                 .map(|(b, a)| (b - a).abs())
                 .fold(0.0, f64::max)
         };
-        let last = ahead.len() - 1;
-        for ((d, a), b) in self.delta.iter_mut().zip(at).zip(&ahead[last]) {
-            *d = (b - a).abs();
-        }
-        let lambda = w.clear_fraction(
-            &self.poses,
-            &flange,
-            self.held,
-            &mut self.scratch,
-            (self.reach, &self.delta),
-        );
-        let full = span(&ahead[last]);
-        if lambda.is_nan() || lambda <= 0.0 || full <= 0.0 {
+        let full = span(last);
+        if lambda <= 0.0 || full <= 0.0 {
             return None;
         }
         // The samples are in order along the path: the last within the fraction.
         let within = ahead.partition_point(|q| span(q) <= lambda * full);
         let j = within.checked_sub(1)?;
-        for ((d, a), b) in self.delta.iter_mut().zip(at).zip(&ahead[j]) {
-            *d = (b - a).abs();
-        }
-        let ok = w.still_clear(
-            &self.poses,
-            &flange,
-            self.held,
-            &mut self.scratch,
-            Some((self.reach, &self.delta)),
-        );
-        ok.then_some(j)
+        self.proves(at, &ahead[j]).then_some(j)
     }
 }
 
@@ -495,7 +457,7 @@ mod tests {
                     for s in 0..f.len() {
                         let m = moved(&f0[s], &f[s], radii[s]);
                         assert!(
-                            m <= reach.along(s, &delta),
+                            m <= reach.along(s, &delta) + 1e-9,
                             "{}: shape {s} moved {m} > reach {}",
                             model.info.name,
                             reach.along(s, &delta)
@@ -509,7 +471,7 @@ mod tests {
                             let r = f[o].inverse() * f[s];
                             let m = moved(&r0, &r, radii[s]);
                             assert!(
-                                m <= reach.between(o, s, &delta) + 1e-9,
+                                m <= reach.between(o, s, &delta) + 2e-9,
                                 "{}: shape {s} moved {m} relative to shape {o} > {}",
                                 model.info.name,
                                 reach.between(o, s, &delta)

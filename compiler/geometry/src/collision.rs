@@ -1771,7 +1771,7 @@ impl<'m> CollisionWorld<'m> {
     /// and a pair's below theirs (by their two travels, or by the one's travel relative to
     /// the other). 0 when a room is tight (it proves no segment) or used up already.
     /// Stops as soon as the answer is known to be below `enough` (then some value below
-    /// it).
+    /// it); an answer of at least `enough` may be less than the largest (still proven).
     fn clear_fraction<'a>(
         &'a self,
         poses: &[Pose],
@@ -1793,21 +1793,24 @@ impl<'m> CollisionWorld<'m> {
                 slack / rate
             }
         };
-        let (now, travel) = (&s.now, &s.travel);
+        // Each shape's reach along the whole segment, once.
+        s.reach.clear();
+        s.reach
+            .extend((0..s.travel.len()).map(|i| reach.along(i, delta)));
+        let (now, travel, along) = (&s.now, &s.travel, &s.reach);
         let mut lambda = f64::INFINITY;
         for r in &s.rooms {
             if r.room < TIGHT {
                 return 0.0;
             }
             let allowed = match r.b {
-                NO_SHAPE => per(r.room - travel[r.a], reach.along(r.a, delta)),
+                NO_SHAPE => per(r.room - travel[r.a], along[r.a]),
                 b => {
-                    let apart = per(
-                        r.room - travel[r.a] - travel[b],
-                        reach.along(r.a, delta) + reach.along(b, delta),
-                    );
-                    // The relative travel, asked only when the two travels constrain.
-                    if apart >= lambda {
+                    let apart = per(r.room - travel[r.a] - travel[b], along[r.a] + along[b]);
+                    // The relative travel, asked only when the two travels constrain: below
+                    // the fraction so far, or below what is asked (past it, the smaller of
+                    // the two is a fraction the rooms prove as well).
+                    if apart >= lambda || (enough > 0.0 && apart >= enough) {
                         apart
                     } else {
                         apart.max(per(
@@ -2000,6 +2003,8 @@ struct Scratch<'a> {
     /// what it is.
     now: Vec<(Pose, &'a Compiled)>,
     travel: Vec<f64>,
+    /// Per shape, its reach along the segment [`CollisionWorld::clear_fraction`] is asked.
+    reach: Vec<f64>,
 }
 
 /// How far any point of shape `b` has moved, in shape `a`'s frame, since the anchor:

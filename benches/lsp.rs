@@ -143,18 +143,26 @@ impl Server {
     }
 
     /// Waits for the publishes of `version`: the time of the first (symbolic) and of the
-    /// second (geometric), from `since`; the geometric diagnostics.
-    fn published(&mut self, version: i64, since: Instant) -> (Duration, Duration, Value) {
+    /// second (geometric), from `since`; the geometric diagnostics; the page faults from
+    /// `faults` (a count taken at `since`) to the symbolic publish.
+    fn published(
+        &mut self,
+        version: i64,
+        since: Instant,
+        faults: u64,
+    ) -> (Duration, Duration, Value, u64) {
         let is = |m: &Value| {
             m["method"] == "textDocument/publishDiagnostics" && m["params"]["version"] == version
         };
         self.until(is);
         let symbolic = since.elapsed();
+        let faults = self.faults() - faults;
         let geo = self.until(is);
         (
             symbolic,
             since.elapsed(),
             geo["params"]["diagnostics"].clone(),
+            faults,
         )
     }
 
@@ -171,6 +179,17 @@ impl Server {
             json!({ "textDocument": { "uri": URI, "version": version },
                 "contentChanges": [ { "text": text } ] }),
         );
+    }
+
+    /// The server's minor page faults so far (fresh memory touched: on this machine each
+    /// costs a few microseconds, which is why the first edit after the open is the slowest).
+    fn faults(&self) -> u64 {
+        let stat =
+            std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap_or_default();
+        // The fields after the command's closing parenthesis; minflt is the eighth.
+        stat.rfind(')')
+            .and_then(|i| stat[i + 1..].split_whitespace().nth(7)?.parse().ok())
+            .unwrap_or(0)
     }
 
     /// VmRSS and VmHWM of the server (MB).
@@ -205,23 +224,23 @@ fn main() {
     let base = program(lines, |_, l, _, _| l);
     let moves = base.lines().filter(|l| l.contains("move")).count();
     let mut s = Server::start();
-    let t0 = Instant::now();
+    let (t0, f0) = (Instant::now(), s.faults());
     s.open(&base);
-    let (sym, geo, d) = s.published(1, t0);
+    let (sym, geo, d, faults) = s.published(1, t0, f0);
     assert_eq!(d, json!([]), "the program verifies");
     let (rss, hwm) = s.memory_mb();
     println!(
-        "lsp open {lines} lines: symbolic {sym:?}, geometric {geo:?}; VmRSS {rss:.0} MB, VmHWM {hwm:.0} MB"
+        "lsp open {lines} lines: symbolic {sym:?} ({faults} page faults), geometric {geo:?}; VmRSS {rss:.0} MB, VmHWM {hwm:.0} MB"
     );
     let mut version = 1;
     let mut edit = |s: &mut Server, what: &str, text: &str| {
         version += 1;
-        let t = Instant::now();
+        let (t, f) = (Instant::now(), s.faults());
         s.change(version, text);
-        let (sym, geo, d) = s.published(version, t);
+        let (sym, geo, d, faults) = s.published(version, t, f);
         let (rss, hwm) = s.memory_mb();
         println!(
-            "lsp edit {what}: symbolic {sym:?}, geometric {geo:?} ({} diagnostics); VmRSS {rss:.0} MB, VmHWM {hwm:.0} MB",
+            "lsp edit {what}: symbolic {sym:?} ({faults} page faults), geometric {geo:?} ({} diagnostics); VmRSS {rss:.0} MB, VmHWM {hwm:.0} MB",
             d.as_array().map_or(0, Vec::len)
         );
         (sym, geo)
@@ -253,7 +272,7 @@ fn main() {
     );
     edit(&mut s, "back", &base);
     // Sixty edits typed at 50 ms: each cancels the verification before it.
-    let burst = Instant::now();
+    let (burst, f) = (Instant::now(), s.faults());
     for n in 0..60 {
         version += 1;
         s.change(
@@ -262,7 +281,7 @@ fn main() {
         );
         std::thread::sleep(Duration::from_millis(50));
     }
-    let (sym, geo, _) = s.published(version, burst);
+    let (sym, geo, _, _) = s.published(version, burst, f);
     let (rss, hwm) = s.memory_mb();
     println!(
         "lsp 60 quick edits: last symbolic {sym:?}, last geometric {geo:?} after the burst began; VmRSS {rss:.0} MB, VmHWM {hwm:.0} MB"
@@ -284,9 +303,9 @@ fn main() {
                 for _ in 0..iters {
                     n += 1;
                     version += 1;
-                    let t = Instant::now();
+                    let (t, f) = (Instant::now(), s.faults());
                     s.change(version, &edited[n % 2]);
-                    s.published(version, t);
+                    s.published(version, t, f);
                     total += t.elapsed();
                 }
                 total

@@ -288,19 +288,26 @@ impl Server {
         if doc.revision != a.revision {
             return; // A newer text is queued; its analysis will come.
         }
-        doc.analysis = Some(a.clone());
-        doc.verification = None;
+        // What this analysis replaces is freed after the publish and the answers: freeing
+        // a 10 000-line analysis and its verification takes 5–7 ms, which the symbolic
+        // diagnostics need not wait for.
+        let mut replaced = (
+            doc.analysis.replace(a.clone()),
+            doc.verification.take(),
+            None,
+        );
         if a.ide.symbolically_sound() {
             self.verify.put(a.uri.clone(), a.revision, a.clone());
         }
         if a.ide.program().cell_name.is_some() {
-            doc.last_with_cell = Some(a.clone());
+            replaced.2 = doc.last_with_cell.replace(a.clone());
         }
         let version = doc.version;
         self.publish(a.uri.clone(), a.diagnostics.clone(), Some(version));
         for req in self.take_pending(&a.uri) {
             self.answer(req);
         }
+        drop(replaced);
     }
 
     fn on_request(&mut self, req: Request) {

@@ -120,7 +120,7 @@ fn completion(a: &Analysis, fallback: Option<&Analysis>, offset: usize) -> Vec<C
     };
     // The token being typed (if the cursor is at the end of or inside a word) and the
     // tokens before it.
-    let before: Vec<&Spanned> = a.tokens.iter().filter(|(s, _, _)| *s < offset).collect();
+    let before: Vec<&Spanned> = a.tokens().iter().filter(|(s, _, _)| *s < offset).collect();
     let (typing, prev) = match before.last() {
         Some(t @ (_, Tok::Ident(_) | Tok::Unit(_), e)) if *e >= offset => {
             (Some(*t), before.len().checked_sub(2).map(|i| before[i]))

@@ -37,7 +37,7 @@ impl Analysis {
         // Words the name table does not hold: units and motion primitives.
         let at = offset as usize;
         let word = self
-            .tokens
+            .tokens()
             .iter()
             .find(|(s, _, e)| *s <= at && at <= *e && s < e)
             .and_then(|(start, tok, end)| {

@@ -26,6 +26,7 @@ use robotc_sema::names::NameTable;
 use robotc_syntax::ast;
 use robotc_syntax::lexer::Spanned;
 use std::collections::HashMap;
+use std::sync::OnceLock;
 
 /// A checked document with the files it uses, as the caller loaded them.
 pub struct Input {
@@ -45,23 +46,29 @@ pub struct Input {
 /// Everything the features need about one revision of a document.
 pub struct Analysis {
     input: Input,
-    tokens: Vec<Spanned>,
+    /// The document's tokens, lexed when a feature first asks (hover and completion do;
+    /// an edit's diagnostics never do, and 10 000 lines of tokens are about 6 MB).
+    tokens: OnceLock<Vec<Spanned>>,
     names: NameTable,
 }
 
 impl Analysis {
     pub fn new(input: Input) -> Analysis {
-        let mut ignored = Vec::new();
-        let tokens = match input.map.try_get(input.doc) {
-            Some(f) => robotc_syntax::lexer::lex(&f.text, input.doc, &mut ignored),
-            None => Vec::new(),
-        };
         let names = NameTable::build(input.files.iter().map(|(_, f, _)| f), &input.program);
         Analysis {
             input,
-            tokens,
+            tokens: OnceLock::new(),
             names,
         }
+    }
+
+    /// The document's tokens (lexed on the first call).
+    fn tokens(&self) -> &[Spanned] {
+        self.tokens
+            .get_or_init(|| match self.input.map.try_get(self.input.doc) {
+                Some(f) => robotc_syntax::lexer::lex(&f.text, self.input.doc, &mut Vec::new()),
+                None => Vec::new(),
+            })
     }
 
     /// An analysis that knows nothing (the compiler could not check the text).

@@ -13,7 +13,8 @@
 //! queries per scene and no quality runs; `ROBOTC_PLANNING_BENCH=one` plans the first
 //! query of every scene once each (for callgrind instruction counts).
 //! `ROBOTC_PLANNING_SOLVABLE=1` plans every failed query again with five other seeds and 20×
-//! the budget, and says how many of the failed no run solves.
+//! the budget, and says how many of the failed no run solves. `ROBOTC_PLANNING_SCENE=window`
+//! measures the scenes whose name holds that word only.
 
 use criterion::Criterion;
 use robotc_geometry::ik::{IkOptions, IkOutcome};
@@ -327,6 +328,8 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(QUALITY_QUERIES);
+    // `ROBOTC_PLANNING_SCENE=window` measures the scenes whose name holds the word only.
+    let scene_filter = std::env::var("ROBOTC_PLANNING_SCENE").unwrap_or_default();
     let models: Vec<(&str, RobotModel)> = FAMILIES
         .iter()
         .filter(|(_, m)| only.as_deref().is_none_or(|o| o == *m))
@@ -341,6 +344,9 @@ fn main() {
     let mut failures: Vec<String> = Vec::new();
     for (family, model) in &models {
         for scene in scenes() {
+            if !scene.name.contains(scene_filter.as_str()) {
+                continue;
+            }
             let st = setup(model, &scene, n);
             let problem = Problem {
                 world: &st.world,
@@ -493,6 +499,9 @@ fn main() {
     for (family, model) in &models {
         let mut g = c.benchmark_group(format!("plan/{family}"));
         for scene in scenes() {
+            if !scene.name.contains(scene_filter.as_str()) {
+                continue;
+            }
             let st = setup(model, &scene, 1);
             let Some((start, goal)) = st.queries.first().cloned() else {
                 continue;

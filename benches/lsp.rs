@@ -156,7 +156,8 @@ impl Server {
         };
         self.until(is);
         let symbolic = since.elapsed();
-        let faults = self.faults() - faults;
+        // (0 when the count could not be read, as when the server has gone.)
+        let faults = self.faults().saturating_sub(faults);
         let geo = self.until(is);
         (
             symbolic,

@@ -13,8 +13,8 @@
 //! queries per scene and no quality runs; `ROBOTC_PLANNING_BENCH=one` plans the first
 //! query of every scene once each (for callgrind instruction counts).
 //! `ROBOTC_PLANNING_SOLVABLE=1` plans every failed query again with five other seeds and 20×
-//! the budget, and says how many of the failed no run solves. `ROBOTC_PLANNING_SCENE=window`
-//! measures the scenes whose name holds that word only.
+//! the budget, and says how many of the failed no run solves. `ROBOTC_PLANNING_SCENE=narrow`
+//! measures the scenes whose name holds that word only (here the narrow passage).
 
 use criterion::Criterion;
 use robotc_geometry::ik::{IkOptions, IkOutcome};
@@ -328,7 +328,7 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(QUALITY_QUERIES);
-    // `ROBOTC_PLANNING_SCENE=window` measures the scenes whose name holds the word only.
+    // `ROBOTC_PLANNING_SCENE=narrow` measures the scenes whose name holds the word only.
     let scene_filter = std::env::var("ROBOTC_PLANNING_SCENE").unwrap_or_default();
     let models: Vec<(&str, RobotModel)> = FAMILIES
         .iter()

@@ -291,23 +291,21 @@ impl Server {
         // What this analysis replaces is freed after the publish and the answers: freeing
         // a 10 000-line analysis and its verification takes 5–7 ms, which the symbolic
         // diagnostics need not wait for.
-        let mut replaced = (
-            doc.analysis.replace(a.clone()),
-            doc.verification.take(),
-            None,
-        );
+        let old_analysis = doc.analysis.replace(a.clone());
+        let old_verification = doc.verification.take();
+        let old_with_cell = match a.ide.program().cell_name {
+            Some(_) => doc.last_with_cell.replace(a.clone()),
+            None => None,
+        };
         if a.ide.symbolically_sound() {
             self.verify.put(a.uri.clone(), a.revision, a.clone());
-        }
-        if a.ide.program().cell_name.is_some() {
-            replaced.2 = doc.last_with_cell.replace(a.clone());
         }
         let version = doc.version;
         self.publish(a.uri.clone(), a.diagnostics.clone(), Some(version));
         for req in self.take_pending(&a.uri) {
             self.answer(req);
         }
-        drop(replaced);
+        drop((old_analysis, old_verification, old_with_cell));
     }
 
     fn on_request(&mut self, req: Request) {

@@ -137,10 +137,34 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-/// The palette example's cell with a task of `moves` `move` statements that cycle the nine
-/// blocks through the ten slots (each `move` is a pick and a place: two joint moves, four
-/// linear moves, grasp and release), every one verified geometrically and simulated.
+/// The palette example's cell with a task of `moves` `move` statements, each moving a block
+/// into the free slot (each `move` is a pick and a place: two joint moves, four linear moves,
+/// grasp and release), every one verified geometrically and simulated. The block of each
+/// move is drawn from a fixed pseudo-random sequence (never the block the move before
+/// placed), so the arrangements almost never come back and every step is verified: in the
+/// cyclic order of [`palette_moves_cyclic`] they come back every 90 moves, bit for bit, and
+/// the memo of verified steps answers all the others.
 pub fn palette_moves(moves: usize) -> String {
+    let mut rng = robotc_geometry::rng::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
+    let mut last = 0;
+    palette_shuffle(moves, move |_| loop {
+        let b = (rng.next_u64() % 9) as usize + 1;
+        if b != last {
+            last = b;
+            return b;
+        }
+    })
+}
+
+/// The palette example's cell with `moves` moves cycling the nine blocks (1, 2, …, 9, 1, …)
+/// through the ten slots: the preview's workload.
+pub fn palette_moves_cyclic(moves: usize) -> String {
+    palette_shuffle(moves, |i| i % 9 + 1)
+}
+
+/// The palette example's cell with a task of `moves` moves, move `i` taking block
+/// `pick(i)` into the free slot.
+fn palette_shuffle(moves: usize, mut pick: impl FnMut(usize) -> usize) -> String {
     let src = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/examples/palette/main.robo"
@@ -152,7 +176,7 @@ pub fn palette_moves(moves: usize) -> String {
     let mut free = 10;
     let mut s = format!("{cell}task shuffle {{\n");
     for i in 0..moves {
-        let b = i % 9 + 1;
+        let b = pick(i);
         s.push_str(&format!("    move block{b} to palette.L{free}\n"));
         std::mem::swap(&mut slot_of[b], &mut free);
     }
@@ -242,7 +266,7 @@ fn end_to_end(c: &mut Criterion) {
     // with `/usr/bin/time`; its load in Chromium: tests/browser/time_preview.mjs).
     let m = if n == 1000 { 10_000 } else { 10 };
     let long = dir.join("preview.robo");
-    std::fs::write(&long, palette_moves(m)).unwrap();
+    std::fs::write(&long, palette_moves_cyclic(m)).unwrap();
     let page = dir.join("preview.html");
     let mut g = c.benchmark_group("robotc_preview");
     g.sample_size(10);

@@ -160,6 +160,10 @@ struct Machine<'a> {
     place_target: Option<Target>,
     attached_in_step: bool,
     slip_done: bool,
+    /// The step's last linear move proven clear, as the verifier keeps it: a linear move
+    /// straight back along it takes its joint curve reversed
+    /// (`check_linear_move_collision_free_after`). Cleared when a step begins.
+    last_linear: std::cell::RefCell<robotc_geometry::LastLinear>,
     /// The skill calls of the step under way, outermost first (for its failure reaction).
     active: Vec<(robotc_sema::model::SkillId, Vec<Value>)>,
     /// A failure reaction is running: injected faults no longer apply (they hit the
@@ -295,6 +299,7 @@ fn machine<'a>(setup: &Setup<'a>, obs: &'a mut dyn Observer) -> Result<Machine<'
         place_target: None,
         attached_in_step: false,
         slip_done: false,
+        last_linear: Default::default(),
         active: Vec::new(),
         reacting: false,
         physics_before: Default::default(),
@@ -737,6 +742,7 @@ impl Machine<'_> {
         self.place_target = None;
         self.attached_in_step = false;
         self.slip_done = false;
+        self.last_linear.borrow_mut().clear();
     }
 
     fn fault_seen(&mut self, index: usize, message: String) {
@@ -1493,13 +1499,14 @@ impl Machine<'_> {
         let path = {
             let (world, ignore) = self.collision_world();
             let held = self.held_shape();
-            robotc_geometry::check_linear_move_collision_free(
+            robotc_geometry::check_linear_move_collision_free_after(
                 &world,
                 &self.q,
                 &target_base,
                 &opts,
                 held.as_ref(),
                 &ignore,
+                &mut self.last_linear.borrow_mut(),
             )
         };
         path.map_err(|e| match &e.failure {

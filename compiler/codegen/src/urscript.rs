@@ -489,7 +489,11 @@ fn program_body(
             printer.grasp = crate::io::close_grasps(&task.ops, i)
                 .is_some()
                 .then(|| op.source.clone());
-            printer.withdrawal = crate::withdrawal_direction(&task.ops, i);
+            // Only a force wait reads it (looked up for every op, a long program's
+            // printing was quadratic: each lookup scans back to the last guarded move).
+            if matches!(op.kind, OpKind::WaitForce { .. }) {
+                printer.withdrawal = crate::withdrawal_direction(&task.ops, i);
+            }
             printer.op(op);
             if holds[i] {
                 printer.held_check(&op.source);

@@ -59,9 +59,9 @@ pub use ik::{
 };
 pub use kinematics::KinError;
 pub use path::{
-    check_linear_move, check_linear_move_collision_free, interpolate_joint_move,
-    joint_move_duration, joint_move_duration_with, JointPath, LinearMoveError, LinearMoveFailure,
-    LinearMoveOptions,
+    check_linear_move, check_linear_move_collision_free, check_linear_move_collision_free_after,
+    interpolate_joint_move, joint_move_duration, joint_move_duration_with, JointPath, LastLinear,
+    LinearMoveError, LinearMoveFailure, LinearMoveOptions,
 };
 pub use pose::Pose;
 pub use robot_model::{shipped_robot_names, ModelError, RobotModel, UserRobot};

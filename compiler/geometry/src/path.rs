@@ -408,18 +408,109 @@ pub fn check_linear_move_collision_free(
     held: Option<&crate::collision::Attached>,
     ignore: &[(crate::collision::PartId, crate::collision::PartId)],
 ) -> Result<JointPath, LinearMoveError> {
+    linear_move_collision_free(world, start, target, opts, held, ignore, None)
+}
+
+/// The last linear move a verifier or a simulator proved clear, kept for its next linear
+/// move ([`check_linear_move_collision_free_after`]).
+#[derive(Debug, Clone, Default)]
+pub struct LastLinear(Option<Box<Traversed>>);
+
+impl LastLinear {
+    /// Forgets the kept move (a new step begins, or the state was restored).
+    pub fn clear(&mut self) {
+        self.0 = None;
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Traversed {
+    /// [`RobotModel::digest`] of the arm that moved.
+    model: u128,
+    opts: LinearMoveOptions,
+    /// The TCP pose the move went to (base frame).
+    target: Pose,
+    path: Followed,
+}
+
+#[derive(Debug, Clone)]
+enum Followed {
+    /// The path, with the samples' body poses (`dof() + 2` each) or none.
+    Here(JointPath, Vec<Pose>),
+    /// The path is the memo's answer to this key (not copied unless a move back misses
+    /// the memo).
+    Remembered(u128),
+}
+
+/// [`check_linear_move_collision_free`], for a caller that keeps its last proven linear
+/// move in `last`. A move straight back along that one — it starts at the joints where
+/// that one ended, bit for bit, and goes to within 1e-9 m and 1e-9 rad of where that one
+/// began, with the same options and arm — follows the same joint curve backwards: away
+/// from singularities the joint path of a line is the one continuation of its start
+/// (`same_branch`, no joint jump, above the manipulability threshold, all of which hold
+/// backwards as they held forwards). So its samples are that move's, reversed; the end
+/// they reach (that move's start) is checked as a sample of a fresh check would be (joint
+/// limits, configuration, manipulability), and the collisions are queried again, since
+/// what the arm holds and the world may have changed (a retract after a grasp). A
+/// reversed path that fails any of these is computed afresh, so failures report what
+/// [`check_linear_move_collision_free`] reports. The answer is the path of a line within
+/// 1e-9 m of the one asked (the IK's own tolerance), not the bits a fresh check gives.
+pub fn check_linear_move_collision_free_after(
+    world: &crate::collision::CollisionWorld,
+    start: &[f64],
+    target: &Pose,
+    opts: &LinearMoveOptions,
+    held: Option<&crate::collision::Attached>,
+    ignore: &[(crate::collision::PartId, crate::collision::PartId)],
+    last: &mut LastLinear,
+) -> Result<JointPath, LinearMoveError> {
+    linear_move_collision_free(world, start, target, opts, held, ignore, Some(last))
+}
+
+fn linear_move_collision_free(
+    world: &crate::collision::CollisionWorld,
+    start: &[f64],
+    target: &Pose,
+    opts: &LinearMoveOptions,
+    held: Option<&crate::collision::Attached>,
+    ignore: &[(crate::collision::PartId, crate::collision::PartId)],
+    mut last: Option<&mut LastLinear>,
+) -> Result<JointPath, LinearMoveError> {
+    let model = world.model();
+    let back = last.as_deref_mut().and_then(|l| l.0.take());
+    let keep = |last: Option<&mut LastLinear>, path: Followed| {
+        if let Some(l) = last {
+            l.0 = Some(Box::new(Traversed {
+                model: model.digest(),
+                opts: opts.clone(),
+                target: *target,
+                path,
+            }));
+        }
+    };
     let key =
         memo::active().then(|| memo::linear_move_key(world, start, target, opts, held, ignore));
     if let Some(path) = key.and_then(memo::get) {
+        keep(last, Followed::Remembered(key.unwrap_or_default()));
         return Ok(path);
     }
+    if let Some((path, bodies)) = back.and_then(|b| reversed(model, start, target, opts, *b)) {
+        if let Ok(None) = world.first_collision_along_posed(&path.samples, &bodies, held, ignore) {
+            if let Some(k) = key {
+                memo::put(k, &path);
+            }
+            keep(last, Followed::Here(path.clone(), bodies));
+            return Ok(path);
+        }
+    }
     let mut bodies = Vec::new();
-    let path = linear_samples(world.model(), start, target, opts, Some(&mut bodies))?;
+    let path = linear_samples(model, start, target, opts, Some(&mut bodies))?;
     match world.first_collision_along_posed(&path.samples, &bodies, held, ignore) {
         Ok(None) => {
             if let Some(k) = key {
                 memo::put(k, &path);
             }
+            keep(last, Followed::Here(path.clone(), bodies));
             Ok(path)
         }
         Ok(Some(hit)) => Err(LinearMoveError {
@@ -435,6 +526,89 @@ pub fn check_linear_move_collision_free(
             },
         }),
     }
+}
+
+/// `back` reversed, with its body poses, when the move from `start` to `target` goes
+/// straight back along it (see [`check_linear_move_collision_free_after`]); else `None`.
+fn reversed(
+    model: &RobotModel,
+    start: &[f64],
+    target: &Pose,
+    opts: &LinearMoveOptions,
+    back: Traversed,
+) -> Option<(JointPath, Vec<Pose>)> {
+    let bits = |a: f64, b: f64| a.to_bits() == b.to_bits();
+    let same_opts = bits(back.opts.max_step_m, opts.max_step_m)
+        && bits(back.opts.max_step_rad, opts.max_step_rad)
+        && bits(back.opts.max_joint_step_rad, opts.max_joint_step_rad)
+        && match (back.opts.min_manipulability, opts.min_manipulability) {
+            (None, None) => true,
+            (Some(a), Some(b)) => bits(a, b),
+            _ => false,
+        }
+        && back.opts.tcp == opts.tcp;
+    if back.model != model.digest() || !same_opts {
+        return None;
+    }
+    let (path, bodies) = match back.path {
+        Followed::Here(path, bodies) => (path, bodies),
+        Followed::Remembered(key) => (memo::get(key)?, Vec::new()),
+    };
+    let n = path.samples.len();
+    if n < 2 || path.flanges.len() != n {
+        return None;
+    }
+    let end = &path.samples[n - 1];
+    if end.len() != start.len() || end.iter().zip(start).any(|(a, b)| !bits(*a, *b)) {
+        return None;
+    }
+    let near = |a: &Pose, b: &Pose| {
+        let (dp, da) = pose::distance(a, b);
+        dp <= 1e-9 && da <= 1e-9
+    };
+    // The line back: from where that move ended (this one's start) to where it began.
+    let began = path.flanges[0] * opts.tcp;
+    let ended = path.flanges[n - 1] * opts.tcp;
+    if !near(&began, target) || !near(&ended, &back.target) {
+        return None;
+    }
+    // Where the reversed path ends, checked as a fresh check checks each sample.
+    let first = &path.samples[0];
+    let threshold = opts
+        .min_manipulability
+        .unwrap_or(model.info.singularity_manipulability);
+    let mut jac = Matrix6xX::zeros(model.dof());
+    model.jacobian_into(first, &mut jac);
+    let m = manipulability_of(&jac);
+    if !model.within_limits(first, 1e-12)
+        || !same_branch(&model.configuration(first), &model.configuration(start))
+        || m.is_nan()
+        || m < threshold
+    {
+        return None;
+    }
+    let per = model.dof() + 2;
+    let mut path = path;
+    path.samples.reverse();
+    path.flanges.reverse();
+    let steps = (n - 1) as f64;
+    path.fractions = (0..n).map(|i| i as f64 / steps).collect();
+    let bodies = if bodies.len() == n * per {
+        let mut all = Vec::with_capacity(n * per);
+        for one in bodies.chunks(per).rev() {
+            all.extend_from_slice(one);
+        }
+        all
+    } else {
+        let mut all = Vec::with_capacity(n * per);
+        let mut one = Vec::with_capacity(per);
+        for q in &path.samples {
+            model.body_poses_into(q, &mut one);
+            all.extend_from_slice(&one);
+        }
+        all
+    };
+    Some((path, bodies))
 }
 
 /// Verified moves remembered between the verifier and the simulator's cross-check.

@@ -5,8 +5,9 @@ use robotc_geometry::collision::{LinkShape, Obstacles, Primitive};
 use robotc_geometry::path::memo::PathMemo;
 use robotc_geometry::rng::SplitMix64;
 use robotc_geometry::{
-    check_linear_move_collision_free, interpolate_joint_move, pose, Attached, CollisionWorld,
-    LinearMoveOptions, PartId, Pose, RobotModel, ToolModel,
+    check_linear_move_collision_free, check_linear_move_collision_free_after,
+    interpolate_joint_move, pose, Attached, CollisionWorld, LastLinear, LinearMoveOptions, PartId,
+    Pose, RobotModel, ToolModel,
 };
 
 fn shifted(p: &Pose, dx: f64, dy: f64, dz: f64) -> Pose {
@@ -298,4 +299,127 @@ fn a_models_digest_is_its_content() {
             "{other}"
         );
     }
+}
+
+/// A linear move straight back along the last one (a retract after the move down to a
+/// grasp) takes that move's joint samples reversed, bit for bit, and answers as a fresh
+/// check of the move back does: clear or blocked alike (what is held is queried again),
+/// the same failure, and an end within 1e-9 rad of the fresh check's. A move that does not
+/// go back to within 1e-9 of where the last one began is computed afresh.
+#[test]
+fn a_move_straight_back_is_the_last_one_reversed_and_answers_as_a_fresh_check() {
+    let mut rng = SplitMix64::new(41);
+    let tool = ToolModel::shipped("pneumatic_gripper").unwrap();
+    let (mut reversed, mut blocked) = (0, 0);
+    for name in ["abb_irb140", "ur5e", "kuka_iiwa14"] {
+        let m = RobotModel::shipped(name).unwrap();
+        for w in 0..16 {
+            let mut set = random_obstacles(&mut rng, 6 + w);
+            let start = m.home();
+            let from = m.fk(&start).unwrap() * tool.tcp;
+            let to = shifted(
+                &from,
+                rng.range(-0.1, 0.1),
+                rng.range(-0.1, 0.1),
+                rng.range(-0.15, -0.05),
+            );
+            if w % 4 == 2 {
+                // A pin beside the gripper's jaws at the start, where a held block ends
+                // the way back (the block is held in the flange's frame).
+                let pin = || Primitive::Sphere { radius: 0.01 };
+                let flange = m.fk(&start).unwrap();
+                let at = flange * pose::from_xyz_rpy([0.0, 0.08, 0.17], [0.0; 3]);
+                set.place(100, 100, "pin", pin, at).unwrap();
+            }
+            let mut world = CollisionWorld::with_obstacles(&m, &set);
+            world.set_tool(&tool.attached("gripper"));
+            let opts = LinearMoveOptions {
+                tcp: tool.tcp,
+                ..LinearMoveOptions::default()
+            };
+            let ignore = [(PartId::Tool, PartId::Obstacle(0))];
+            let mut last = LastLinear::default();
+            let Ok(down) = check_linear_move_collision_free_after(
+                &world, &start, &to, &opts, None, &ignore, &mut last,
+            ) else {
+                continue;
+            };
+            let end = down.samples.last().unwrap().clone();
+            // Going back up with a block in the gripper on every other world.
+            let held = (w % 2 == 0).then(|| block(0.1));
+            let mut kept = last.clone();
+            let back = check_linear_move_collision_free_after(
+                &world,
+                &end,
+                &from,
+                &opts,
+                held.as_ref(),
+                &ignore,
+                &mut kept,
+            );
+            let fresh = check_linear_move_collision_free(
+                &world,
+                &end,
+                &from,
+                &opts,
+                held.as_ref(),
+                &ignore,
+            );
+            assert_eq!(back.is_ok(), fresh.is_ok(), "{name}, world {w}");
+            match (&back, &fresh) {
+                (Ok(back), Ok(fresh)) => {
+                    let mut expected = down.samples.clone();
+                    expected.reverse();
+                    assert_eq!(
+                        back.samples, expected,
+                        "{name}, world {w}: not the way down reversed"
+                    );
+                    let n = back.samples.len();
+                    assert_eq!(back.fractions[0], 0.0);
+                    assert_eq!(back.fractions[n - 1], 1.0);
+                    for (a, b) in back.samples[n - 1]
+                        .iter()
+                        .zip(fresh.samples.last().unwrap())
+                    {
+                        assert!(
+                            (a - b).abs() < 1e-9,
+                            "{name}, world {w}: end {a} against {b}"
+                        );
+                    }
+                    for (q, f) in back.samples.iter().zip(&back.flanges) {
+                        assert_eq!(m.fk(q).unwrap(), *f, "{name}, world {w}");
+                    }
+                    reversed += 1;
+                }
+                (Err(back), Err(fresh)) => {
+                    assert_eq!(back, fresh, "{name}, world {w}");
+                    blocked += 1;
+                }
+                _ => unreachable!(),
+            }
+            // Not quite back (1 µm short): computed afresh, the fresh answer to the bit.
+            let short = shifted(&from, 0.0, 0.0, -1e-6);
+            let mut kept = last.clone();
+            let near = check_linear_move_collision_free_after(
+                &world, &end, &short, &opts, None, &ignore, &mut kept,
+            );
+            let fresh =
+                check_linear_move_collision_free(&world, &end, &short, &opts, None, &ignore);
+            assert_eq!(near, fresh, "{name}, world {w}");
+            // Nor from another start, bit for bit.
+            let mut nudged = end.clone();
+            nudged[0] = f64::from_bits(nudged[0].to_bits() + 1);
+            let mut kept = last.clone();
+            let other = check_linear_move_collision_free_after(
+                &world, &nudged, &from, &opts, None, &ignore, &mut kept,
+            );
+            let fresh =
+                check_linear_move_collision_free(&world, &nudged, &from, &opts, None, &ignore);
+            assert_eq!(other, fresh, "{name}, world {w}");
+        }
+    }
+    assert!(
+        reversed >= 10 && blocked >= 3,
+        "{reversed} reversed, {blocked} blocked"
+    );
 }

@@ -360,6 +360,11 @@ struct TaskVerifier<'a> {
     /// place asked for: where its release records it (`poses::released_pose`). Cleared
     /// when a step begins, so it is no state between steps.
     placing: Option<(usize, Pose)>,
+    /// The step's last linear move proven clear: a linear move straight back along it
+    /// (a retract after the move down to a grasp or a place) takes its joint curve
+    /// reversed (`check_linear_move_collision_free_after`). Cleared when a step begins
+    /// and when the state is restored, so it is no state between steps.
+    last_linear: robotc_geometry::LastLinear,
     /// The last collision world built, with what it was built from: the motions of a
     /// step (and consecutive steps) mostly see the same obstacles at the same poses, so
     /// the world (shapes, obstacle tree) is built once per scene state and reused.
@@ -461,6 +466,7 @@ impl<'a> TaskVerifier<'a> {
             world_cache: std::cell::RefCell::new(None),
             kept_obstacles: Default::default(),
             kept_bodies: Default::default(),
+            last_linear: Default::default(),
             priorities: choice::Priorities::default(),
             incr: memo::Run::none(),
         }
@@ -496,6 +502,7 @@ impl<'a> TaskVerifier<'a> {
     /// Verifies one step's motions, choosing its goal-region placement if it has one.
     fn step(&mut self, step: &mut Step) -> Result<(), StepFailure> {
         self.placing = None;
+        self.last_linear.clear();
         // A set: a cell declared with many overlaps made this lookup quadratic.
         let before: std::collections::HashSet<_> = self
             .physics(&step.pre)
@@ -790,6 +797,7 @@ impl<'a> TaskVerifier<'a> {
         // What was learnt about the region samples stays learnt.
         self.scene.set_region_priorities(learnt);
         self.held = s.held;
+        self.last_linear.clear();
     }
 
     /// The diagnostic of a step that cannot be executed, at the user's statement.
@@ -1107,13 +1115,14 @@ impl<'a> TaskVerifier<'a> {
         };
         let (world, ignore) = (&step_world.0, &step_world.1);
         let held = self.held_shape();
-        match robotc_geometry::check_linear_move_collision_free(
+        match robotc_geometry::check_linear_move_collision_free_after(
             world,
             &self.q,
             &target_base,
             &opts,
             held.as_ref(),
             ignore,
+            &mut self.last_linear,
         ) {
             Ok(path) => {
                 let end = path

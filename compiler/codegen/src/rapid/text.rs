@@ -23,23 +23,39 @@ pub const ACCEL: usize = 3;
 
 /// `v` rounded to `decimals`, trailing zeros trimmed, `-0` printed as `0`.
 pub fn num(v: f64, decimals: usize) -> String {
-    let s = format!("{v:.decimals$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" {
-        "0".to_string()
-    } else {
-        s
+    let mut s = String::with_capacity(16);
+    push_num(&mut s, v, decimals);
+    s
+}
+
+/// [`num`] appended to `out` (no string of its own: a program prints tens of thousands).
+pub fn push_num(out: &mut String, v: f64, decimals: usize) {
+    use std::fmt::Write;
+    let start = out.len();
+    // Writing to a `String` cannot fail.
+    let _ = write!(out, "{v:.decimals$}");
+    if out[start..].contains('.') {
+        let kept = out.trim_end_matches('0').trim_end_matches('.').len();
+        out.truncate(kept);
+    }
+    if &out[start..] == "-0" {
+        out.truncate(start);
+        out.push('0');
     }
 }
 
 /// A list of numbers as a RAPID array aggregate: `[a,b,c]`.
 pub fn list(values: &[f64], decimals: usize) -> String {
-    let items: Vec<String> = values.iter().map(|v| num(*v, decimals)).collect();
-    format!("[{}]", items.join(","))
+    let mut s = String::with_capacity(2 + 12 * values.len());
+    s.push('[');
+    for (i, v) in values.iter().enumerate() {
+        if i > 0 {
+            s.push(',');
+        }
+        push_num(&mut s, *v, decimals);
+    }
+    s.push(']');
+    s
 }
 
 /// The longest piece of user text put into one comment, in characters.
@@ -74,6 +90,13 @@ mod tests {
         assert_eq!(num(12.5, MM), "12.5");
         assert_eq!(num(1e-9, DEG), "0");
         assert_eq!(list(&[1.0, 0.0, -0.0, 0.5], QUAT), "[1,0,0,0.5]");
+        assert_eq!(list(&[-0.0, 100.0, -12.34000], MM), "[0,100,-12.34]");
+        assert_eq!(list(&[], MM), "[]");
+        let mut s = "x=".to_string();
+        push_num(&mut s, -0.00001, MM);
+        push_num(&mut s, 10.0, MM);
+        push_num(&mut s, -1.5, MM);
+        assert_eq!(s, "x=010-1.5");
     }
 
     #[test]

@@ -379,9 +379,35 @@ pub fn cross_check(
     task: Option<&str>,
     robot: Option<&str>,
 ) -> Option<SimulatedRuns> {
+    let (runs, found) = cross_check_of(c, map, task, robot);
+    c.diagnostics.extend(found);
+    runs
+}
+
+/// [`cross_check`] without changing `c`: the runs, and the diagnostics it would add (a
+/// caller that runs the code generator beside it, on another thread, adds them after the
+/// generator's).
+pub fn cross_check_of(
+    c: &Compilation,
+    map: &SourceMap,
+    task: Option<&str>,
+    robot: Option<&str>,
+) -> (Option<SimulatedRuns>, Vec<Diagnostic>) {
+    let mut found = Vec::new();
     if c.diagnostics.iter().any(|d| d.is_error()) {
-        return None;
+        return (None, found);
     }
+    let runs = simulate_paths(c, map, task, robot, &mut found);
+    (runs, found)
+}
+
+fn simulate_paths(
+    c: &Compilation,
+    map: &SourceMap,
+    task: Option<&str>,
+    robot: Option<&str>,
+    found: &mut Vec<Diagnostic>,
+) -> Option<SimulatedRuns> {
     let t = run_task(&c.ir.tasks, task)?;
     if waits_for_inputs(t) {
         return None;
@@ -436,7 +462,7 @@ pub fn cross_check(
         if let Some(text) = robotc_sema::print::path_text(&c.program, map, &t.branches, &reads) {
             d = d.with_note(format!("on the path {text}"));
         }
-        c.diagnostics.push(d);
+        found.push(d);
         // The first path that differs is reported; its run is the last one returned.
         runs.paths.push(PathRun {
             reads,

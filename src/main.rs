@@ -448,19 +448,47 @@ fn check(
         let memo = robotc_geometry::path::memo::PathMemo::open();
         let mut c = driver::check_for_robot(&loaded, None, robot);
         let mut built_for = None;
-        if !c.diagnostics.iter().any(|d| d.is_error()) && target != Some("sim") {
-            match driver::generate(&c, &loaded.map, robot, target) {
-                Ok((t, _)) => built_for = Some(t.name()),
-                Err(driver::BuildError::Program(diags)) => c.diagnostics.extend(diags),
-                Err(driver::BuildError::Usage(msg, exit)) => {
-                    report.print_check(&c.diagnostics, &loaded.map);
-                    eprintln!("error: {msg}");
-                    code = code.max(exit);
-                    continue;
-                }
+        // The code generator and the simulator's cross-check both read the verified IR
+        // alone: the generator runs on a second thread while the simulator runs here
+        // (the path memo is this thread's). The result is the one of running them one
+        // after the other: the generator's diagnostics first, and no cross-check after
+        // a generator's error.
+        let generate = !c.diagnostics.iter().any(|d| d.is_error()) && target != Some("sim");
+        let (generated, (checked_run, found)) = std::thread::scope(|s| {
+            let generator = generate.then(|| {
+                std::thread::Builder::new()
+                    .name("codegen".into())
+                    // A main thread's usual 8 MiB, not a spawned one's 2 MiB.
+                    .stack_size(8 << 20)
+                    .spawn_scoped(s, || driver::generate(&c, &loaded.map, robot, target))
+            });
+            let checked = driver::cross_check_of(&c, &loaded.map, None, robot);
+            let generated = generator.map(|g| match g {
+                Ok(handle) => handle
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                // No thread to be had: generate here.
+                Err(_) => driver::generate(&c, &loaded.map, robot, target),
+            });
+            (generated, checked)
+        });
+        match generated {
+            Some(Err(driver::BuildError::Usage(msg, exit))) => {
+                report.print_check(&c.diagnostics, &loaded.map);
+                eprintln!("error: {msg}");
+                code = code.max(exit);
+                continue;
             }
+            Some(Err(driver::BuildError::Program(diags))) => c.diagnostics.extend(diags),
+            Some(Ok((t, _))) => built_for = Some(t.name()),
+            None => {}
         }
-        let run = driver::cross_check(&mut c, &loaded.map, None, robot);
+        let run = if c.diagnostics.iter().any(|d| d.is_error()) {
+            None
+        } else {
+            c.diagnostics.extend(found);
+            checked_run
+        };
         if std::env::var_os("ROBOTC_MEMO_HITS").is_some() {
             eprintln!("path memo: {} hits", memo.hits());
         }

@@ -26,8 +26,12 @@ pub fn build_main(a: &BuildArgs) -> i32 {
         eprintln!("{msg}");
         return 2;
     }
-    // No code for a task the simulator does not run as verified (E0770).
-    let _ = driver::cross_check(&mut c, &loaded.map, a.task, a.robot);
+    // No code for a task the simulator does not run as verified (E0770). The code is
+    // generated beside the cross-check and used only when the cross-check agrees.
+    let generate = !c.diagnostics.iter().any(|d| d.is_error());
+    let (generated, (_, found)) =
+        driver::generate_beside_cross_check(&c, &loaded.map, a.task, a.robot, a.target, generate);
+    c.diagnostics.extend(found);
     a.report.print(&c.diagnostics, &loaded.map);
     if c.diagnostics.iter().any(|d| d.is_error()) {
         return 1;
@@ -43,7 +47,9 @@ pub fn build_main(a: &BuildArgs) -> i32 {
         );
         return 2;
     }
-    let files = match driver::generate(&c, &loaded.map, a.robot, a.target) {
+    let generated =
+        generated.unwrap_or_else(|| driver::generate(&c, &loaded.map, a.robot, a.target));
+    let files = match generated {
         Ok((_, files)) => files,
         Err(driver::BuildError::Usage(msg, code)) => {
             eprintln!("error: {msg}");

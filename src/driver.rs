@@ -473,6 +473,43 @@ fn simulate_paths(
     Some(runs)
 }
 
+/// What [`generate`] gives, when it ran.
+pub type Generated =
+    Option<Result<(robotc_codegen::Target, Vec<robotc_codegen::OutputFile>), BuildError>>;
+
+/// [`generate`] (when `generate` is set) on a second thread, and [`cross_check_of`] on
+/// this one (whose path memo the cross-check's moves meet): both only read the verified
+/// compilation, so the two answers are those of running them one after the other. The
+/// caller decides what each answer means in its order (`check` adds the generator's
+/// diagnostics first, `build` the cross-check's).
+pub fn generate_beside_cross_check(
+    c: &Compilation,
+    map: &SourceMap,
+    task: Option<&str>,
+    robot: Option<&str>,
+    target: Option<&str>,
+    generate: bool,
+) -> (Generated, (Option<SimulatedRuns>, Vec<Diagnostic>)) {
+    std::thread::scope(|s| {
+        let generator = generate.then(|| {
+            std::thread::Builder::new()
+                .name("codegen".into())
+                // A main thread's usual 8 MiB, not a spawned one's 2 MiB.
+                .stack_size(8 << 20)
+                .spawn_scoped(s, || self::generate(c, map, robot, target))
+        });
+        let checked = cross_check_of(c, map, task, robot);
+        let generated = generator.map(|g| match g {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread to be had: generate here.
+            Err(_) => self::generate(c, map, robot, target),
+        });
+        (generated, checked)
+    })
+}
+
 /// At most this many paths of a task are simulated by [`cross_check`] (a `while … max
 /// 100` has 101; independent `if`s double the paths each).
 pub const MAX_SIMULATED_PATHS: usize = 128;

@@ -448,30 +448,11 @@ fn check(
         let memo = robotc_geometry::path::memo::PathMemo::open();
         let mut c = driver::check_for_robot(&loaded, None, robot);
         let mut built_for = None;
-        // The code generator and the simulator's cross-check both read the verified IR
-        // alone: the generator runs on a second thread while the simulator runs here
-        // (the path memo is this thread's). The result is the one of running them one
-        // after the other: the generator's diagnostics first, and no cross-check after
-        // a generator's error.
+        // The code generator beside the cross-check; the generator's diagnostics come
+        // first, and no cross-check counts after a generator's error.
         let generate = !c.diagnostics.iter().any(|d| d.is_error()) && target != Some("sim");
-        let (generated, (checked_run, found)) = std::thread::scope(|s| {
-            let generator = generate.then(|| {
-                std::thread::Builder::new()
-                    .name("codegen".into())
-                    // A main thread's usual 8 MiB, not a spawned one's 2 MiB.
-                    .stack_size(8 << 20)
-                    .spawn_scoped(s, || driver::generate(&c, &loaded.map, robot, target))
-            });
-            let checked = driver::cross_check_of(&c, &loaded.map, None, robot);
-            let generated = generator.map(|g| match g {
-                Ok(handle) => handle
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
-                // No thread to be had: generate here.
-                Err(_) => driver::generate(&c, &loaded.map, robot, target),
-            });
-            (generated, checked)
-        });
+        let (generated, (checked_run, found)) =
+            driver::generate_beside_cross_check(&c, &loaded.map, None, robot, target, generate);
         match generated {
             Some(Err(driver::BuildError::Usage(msg, exit))) => {
                 report.print_check(&c.diagnostics, &loaded.map);

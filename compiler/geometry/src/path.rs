@@ -538,15 +538,23 @@ fn reversed(
     back: Traversed,
 ) -> Option<(JointPath, Vec<Pose>)> {
     let bits = |a: f64, b: f64| a.to_bits() == b.to_bits();
-    let same_opts = bits(back.opts.max_step_m, opts.max_step_m)
-        && bits(back.opts.max_step_rad, opts.max_step_rad)
-        && bits(back.opts.max_joint_step_rad, opts.max_joint_step_rad)
-        && match (back.opts.min_manipulability, opts.min_manipulability) {
+    // Every option, bit for bit (destructured: an option added later must be compared).
+    let LinearMoveOptions {
+        max_step_m,
+        max_step_rad,
+        min_manipulability,
+        max_joint_step_rad,
+        tcp,
+    } = &back.opts;
+    let same_opts = bits(*max_step_m, opts.max_step_m)
+        && bits(*max_step_rad, opts.max_step_rad)
+        && bits(*max_joint_step_rad, opts.max_joint_step_rad)
+        && match (min_manipulability, opts.min_manipulability) {
             (None, None) => true,
-            (Some(a), Some(b)) => bits(a, b),
+            (Some(a), Some(b)) => bits(*a, b),
             _ => false,
         }
-        && back.opts.tcp == opts.tcp;
+        && *tcp == opts.tcp;
     if back.model != model.digest() || !same_opts {
         return None;
     }
@@ -593,22 +601,16 @@ fn reversed(
     path.flanges.reverse();
     let steps = (n - 1) as f64;
     path.fractions = (0..n).map(|i| i as f64 / steps).collect();
-    let bodies = if bodies.len() == n * per {
-        let mut all = Vec::with_capacity(n * per);
+    // The body poses reversed where they were kept; none where the memo answered (the
+    // collision query then poses the samples itself).
+    let mut reversed_bodies = Vec::new();
+    if bodies.len() == n * per {
+        reversed_bodies.reserve_exact(n * per);
         for one in bodies.chunks(per).rev() {
-            all.extend_from_slice(one);
+            reversed_bodies.extend_from_slice(one);
         }
-        all
-    } else {
-        let mut all = Vec::with_capacity(n * per);
-        let mut one = Vec::with_capacity(per);
-        for q in &path.samples {
-            model.body_poses_into(q, &mut one);
-            all.extend_from_slice(&one);
-        }
-        all
-    };
-    Some((path, bodies))
+    }
+    Some((path, reversed_bodies))
 }
 
 /// Verified moves remembered between the verifier and the simulator's cross-check.

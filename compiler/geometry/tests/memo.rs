@@ -29,6 +29,22 @@ fn block(half: f64) -> Attached {
     }
 }
 
+/// The world of `set` with the pneumatic gripper on the flange, and the linear-move
+/// options of its TCP.
+fn gripper_world<'m>(
+    m: &'m RobotModel,
+    set: &'m Obstacles,
+    tool: &ToolModel,
+) -> (CollisionWorld<'m>, LinearMoveOptions) {
+    let mut world = CollisionWorld::with_obstacles(m, set);
+    world.set_tool(&tool.attached("gripper"));
+    let opts = LinearMoveOptions {
+        tcp: tool.tcp,
+        ..LinearMoveOptions::default()
+    };
+    (world, opts)
+}
+
 /// A random cell of boxes and spheres around the robot, as a kept obstacle set.
 fn random_obstacles(rng: &mut SplitMix64, n: usize) -> Obstacles {
     let mut set = Obstacles::new();
@@ -68,8 +84,7 @@ fn a_remembered_answer_is_the_answer_computed() {
         let m = RobotModel::shipped(name).unwrap();
         for w in 0..12 {
             let set = random_obstacles(&mut rng, 6 + w);
-            let mut world = CollisionWorld::with_obstacles(&m, &set);
-            world.set_tool(&tool.attached("gripper"));
+            let (world, opts) = gripper_world(&m, &set, &tool);
             let start = m.home();
             let from = m.fk(&start).unwrap() * tool.tcp;
             let to = shifted(
@@ -80,10 +95,6 @@ fn a_remembered_answer_is_the_answer_computed() {
             );
             let end = m.random_joints(&mut rng);
             let held = (w % 2 == 0).then(|| block(0.02));
-            let opts = LinearMoveOptions {
-                tcp: tool.tcp,
-                ..LinearMoveOptions::default()
-            };
             let ignore = [(PartId::Tool, PartId::Obstacle(0))];
             let joint = interpolate_joint_move(&m, &start, &end, 1f64.to_radians()).unwrap();
             // Both queries: the linear move, and the joint path's first collision.
@@ -331,12 +342,7 @@ fn a_move_straight_back_is_the_last_one_reversed_and_answers_as_a_fresh_check() 
                 let at = flange * pose::from_xyz_rpy([0.0, 0.08, 0.17], [0.0; 3]);
                 set.place(100, 100, "pin", pin, at).unwrap();
             }
-            let mut world = CollisionWorld::with_obstacles(&m, &set);
-            world.set_tool(&tool.attached("gripper"));
-            let opts = LinearMoveOptions {
-                tcp: tool.tcp,
-                ..LinearMoveOptions::default()
-            };
+            let (world, opts) = gripper_world(&m, &set, &tool);
             let ignore = [(PartId::Tool, PartId::Obstacle(0))];
             let mut last = LastLinear::default();
             let Ok(down) = check_linear_move_collision_free_after(
@@ -416,6 +422,18 @@ fn a_move_straight_back_is_the_last_one_reversed_and_answers_as_a_fresh_check() 
             let fresh =
                 check_linear_move_collision_free(&world, &nudged, &from, &opts, None, &ignore);
             assert_eq!(other, fresh, "{name}, world {w}");
+            // Nor with other options (samples 2 mm apart, not 1 mm).
+            let coarser = LinearMoveOptions {
+                max_step_m: 0.002,
+                ..opts.clone()
+            };
+            let mut kept = last.clone();
+            let other = check_linear_move_collision_free_after(
+                &world, &end, &from, &coarser, None, &ignore, &mut kept,
+            );
+            let fresh =
+                check_linear_move_collision_free(&world, &end, &from, &coarser, None, &ignore);
+            assert_eq!(other, fresh, "{name}, world {w}: other options");
         }
     }
     assert!(
